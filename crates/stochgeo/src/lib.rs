@@ -1,1 +1,30 @@
 //! The stochastic-geometry model of the UAV network and its analysis (Section V of the paper).
+//!
+//! * [`Network`]: density λ (per m²), height law, path-loss exponent α, Nakagami m and Ω, CoMP
+//!   set size k, region — validated at construction;
+//! * [`sampling`]: the marked PPP on a disk and homogeneous 3D PPPs;
+//! * distance laws and moments ([`Network::moment`], [`Network::cross_moment`]);
+//! * Lemma 1 / Lemma 2 Gamma approximations in every variant ([`SignalFit`],
+//!   [`InterferenceFit`]), Theorem 3 ([`Theorem3`]) and the [`Analysis`] routes;
+//! * [`numerics`]: incomplete gamma of any order, parabolic cylinder D, quadrature, Laplace
+//!   inversion.
+//!
+//! ```
+//! use uavcomp_stochgeo::{Analysis, Network};
+//! let net = Network::builder().density_per_km2(16.0).alpha(2.8).build().unwrap();
+//! let p = net.coverage_probability(Analysis::ConditionalGamma, &[1.0]).unwrap()[0];
+//! assert!(p > 0.0 && p < 1.0);
+//! ```
+
+mod coverage;
+mod distance;
+mod error;
+mod lemmas;
+mod network;
+pub mod numerics;
+pub mod sampling;
+
+pub use coverage::{Analysis, Theorem3};
+pub use error::{Error, Result};
+pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
+pub use network::{HeightLaw, Nakagami, Network, NetworkBuilder, Region};

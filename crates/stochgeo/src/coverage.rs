@@ -1,0 +1,578 @@
+//! Theorem 3 (`Thm: typical`): coverage probability (`Eq: CP`) and ergodic rate (`Eq: ADR`,
+//! `Eq: ADR1`) from Gamma laws of T and I, plus the conditional-Gamma and exact routes.
+
+use crate::lemmas::{GammaParams, InterferenceFit, SignalFit};
+use crate::network::Network;
+use crate::numerics::{gamma_q, integrate, integrate_to_infinity, ln_gamma, pcf_d_scaled};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Theorem 3 evaluated for Gamma laws T ~ Γ(ν, θ) and I ~ Γ(ν′, θ′) (independent).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Theorem3 {
+    /// (ν, θ) of the signal amplitude T.
+    pub signal: GammaParams,
+    /// (ν′, θ′) of the interference I.
+    pub interference: GammaParams,
+}
+
+fn log_gamma_pdf(p: &GammaParams, x: f64) -> f64 {
+    (p.shape - 1.0) * x.ln() - x / p.scale - p.shape * p.scale.ln() - ln_gamma(p.shape)
+}
+
+impl Theorem3 {
+    /// Coverage probability P(SIR > γ) for a linear threshold γ, `Eq: CP`:
+    /// ∫₀^∞ f_I(x)·Q(ν, √(γx)/θ) dx, adaptive Gauss–Kronrod on x = θ′y (rtol 1e-11).
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`].
+    pub fn coverage(&self, gamma_th: f64) -> Result<f64> {
+        if gamma_th <= 0.0 {
+            return Ok(1.0);
+        }
+        let (s, i) = (self.signal, self.interference);
+        let c = (gamma_th * i.scale).sqrt() / s.scale;
+        let lg = ln_gamma(i.shape);
+        let f = |y: f64| {
+            if y <= 0.0 {
+                0.0
+            } else {
+                ((i.shape - 1.0) * y.ln() - y - lg).exp() * gamma_q(s.shape, c * y.sqrt())
+            }
+        };
+        integrate_to_infinity("Eq: CP", f, 0.0, i.shape.max(1.0), 1e-11, 1e-15)
+            .map(|p| p.clamp(0.0, 1.0))
+    }
+
+    /// Density of the SIR at z, `Eq: SIR1-apdf`: ∫ x·f_S(zx)·f_I(x) dx with f_S the density
+    /// of S = T² (`Eq: S-ccdf`).
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`].
+    pub fn sir_pdf(&self, z: f64) -> Result<f64> {
+        if z <= 0.0 {
+            return Ok(0.0);
+        }
+        let (s, i) = (self.signal, self.interference);
+        // f_S(v) = f_T(√v)/(2√v); x = θ′y.
+        let f = |y: f64| {
+            if y <= 0.0 {
+                return 0.0;
+            }
+            let x = i.scale * y;
+            let t = (z * x).sqrt();
+            (log_gamma_pdf(&i, x) + log_gamma_pdf(&s, t) + x.ln() - (2.0 * t).ln() + i.scale.ln())
+                .exp()
+        };
+        integrate_to_infinity("Eq: SIR1-apdf", f, 0.0, i.shape.max(1.0), 1e-11, 0.0)
+    }
+
+    /// Density of S = T² at v (`Eq: S-ccdf`).
+    pub fn signal_power_pdf(&self, v: f64) -> f64 {
+        if v <= 0.0 {
+            return 0.0;
+        }
+        let t = v.sqrt();
+        (log_gamma_pdf(&self.signal, t) - (2.0 * t).ln()).exp()
+    }
+
+    /// A typical SIR scale E[T²]/E[I] used to place the quadrature.
+    fn sir_scale(&self) -> f64 {
+        let (s, i) = (self.signal, self.interference);
+        (s.shape * (s.shape + 1.0) * s.scale * s.scale / i.mean()).max(1e-6)
+    }
+
+    /// ∫₀^∞ g(z) dz for a function concentrated around `scale`, via z = scale·e^t.
+    fn integrate_log(what: &'static str, g: impl Fn(f64) -> f64, scale: f64) -> Result<f64> {
+        let h = |t: f64| {
+            let z = scale * t.exp();
+            let v = g(z) * z;
+            if v.is_finite() { v } else { 0.0 }
+        };
+        let right = integrate_to_infinity(what, h, 0.0, 2.0, 1e-10, 1e-14)?;
+        let left = integrate_to_infinity(what, |t| h(-t), 0.0, 2.0, 1e-10, 1e-14)?;
+        Ok(left + right)
+    }
+
+    /// Ergodic rate E[ln(1 + SIR)] (nats) as the double integral `Eq: ADR` (the reference
+    /// evaluation: nested adaptive quadrature).
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`].
+    pub fn ergodic_rate_double(&self) -> Result<f64> {
+        Self::integrate_log(
+            "Eq: ADR",
+            |z| z.ln_1p() * self.sir_pdf(z).unwrap_or(f64::NAN),
+            self.sir_scale(),
+        )
+    }
+
+    /// Ergodic rate (nats) through the parabolic cylinder function, `Eq: ADR1` **with the
+    /// factor 2Γ(ν + 2ν′) that the printed formula misses** (see docs/errata.md):
+    /// R = 2Γ(p)(2/θ′)^{−p/2}/(2θ^ν θ′^{ν′}Γ(ν)Γ(ν′))·∫ z^{(ν−2)/2} ln(1+z) e^{w²/4}D_{−p}(w) dz,
+    /// p = ν + 2ν′, w = √(θ′z/(2θ²)).
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`].
+    pub fn ergodic_rate_pcf(&self) -> Result<f64> {
+        let (s, i) = (self.signal, self.interference);
+        let p = s.shape + 2.0 * i.shape;
+        let ln_c = (2.0f64).ln() + ln_gamma(p)
+            - 0.5 * p * (2.0 / i.scale).ln()
+            - (2.0f64.ln()
+                + s.shape * s.scale.ln()
+                + i.shape * i.scale.ln()
+                + ln_gamma(s.shape)
+                + ln_gamma(i.shape));
+        let g = |z: f64| {
+            let w = (i.scale * z / (2.0 * s.scale * s.scale)).sqrt();
+            match pcf_d_scaled(p, w) {
+                Ok(d) => (ln_c + 0.5 * (s.shape - 2.0) * z.ln() + d.ln()).exp() * z.ln_1p(),
+                Err(_) => f64::NAN,
+            }
+        };
+        Self::integrate_log("Eq: ADR1", g, self.sir_scale())
+    }
+
+    /// The factor 2Γ(ν + 2ν′) by which the printed `Eq: ADR1` falls short.
+    pub fn adr1_missing_factor(&self) -> f64 {
+        2.0 * (ln_gamma(self.signal.shape + 2.0 * self.interference.shape)).exp()
+    }
+
+    /// Ergodic rate (nats) by R = ∫₀^∞ P(SIR > e^t − 1) dt — the fastest route, equal to
+    /// `Eq: ADR` by integration by parts.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`].
+    pub fn ergodic_rate(&self) -> Result<f64> {
+        let scale = self.sir_scale().ln_1p().max(0.1);
+        integrate_to_infinity(
+            "ergodic rate",
+            |t| self.coverage(t.exp_m1()).unwrap_or(f64::NAN),
+            0.0,
+            scale,
+            1e-9,
+            1e-12,
+        )
+    }
+}
+
+/// Which analysis evaluates the coverage probability and rate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Analysis {
+    /// Theorem 3 with Gamma laws from Lemma 1 and Lemma 2 in the chosen variants.
+    Gamma {
+        /// Lemma 1 variant.
+        signal: SignalFit,
+        /// Lemma 2 variant.
+        interference: InterferenceFit,
+    },
+    /// Condition on r_k (then T and I are independent), fit a Gamma law to each conditional law
+    /// from its exact conditional moments, apply `Eq: CP`, and average over r_k.
+    ConditionalGamma,
+    /// Approximation-free numerical evaluation (currently for k = 1: the Laplace functional of
+    /// the interference beyond r_1, exact derivatives for integer m).
+    Exact,
+}
+
+impl Analysis {
+    /// The paper as printed: Lemma 1 and Lemma 2 literal.
+    pub const PAPER: Self = Self::Gamma {
+        signal: SignalFit::Literal,
+        interference: InterferenceFit::Literal,
+    };
+
+    /// Every variant, the paper's first.
+    pub fn all() -> Vec<Self> {
+        let mut v = Vec::new();
+        for signal in [
+            SignalFit::Literal,
+            SignalFit::Corrected,
+            SignalFit::ExactMoments,
+        ] {
+            for interference in [
+                InterferenceFit::Literal,
+                InterferenceFit::Campbell,
+                InterferenceFit::Excluded,
+            ] {
+                v.push(Self::Gamma {
+                    signal,
+                    interference,
+                });
+            }
+        }
+        v.push(Self::ConditionalGamma);
+        v.push(Self::Exact);
+        v
+    }
+
+    /// A stable name, e.g. `gamma-literal-literal`, `conditional-gamma`, `exact`.
+    pub fn name(&self) -> String {
+        match self {
+            Self::Gamma {
+                signal,
+                interference,
+            } => {
+                let s = match signal {
+                    SignalFit::Literal => "literal",
+                    SignalFit::Corrected => "corrected",
+                    SignalFit::ExactMoments => "exact-moments",
+                };
+                let i = match interference {
+                    InterferenceFit::Literal => "literal",
+                    InterferenceFit::Campbell => "campbell",
+                    InterferenceFit::Excluded => "excluded",
+                };
+                format!("gamma-{s}-{i}")
+            }
+            Self::ConditionalGamma => "conditional-gamma".into(),
+            Self::Exact => "exact".into(),
+        }
+    }
+
+    /// Parses [`Self::name`]; also accepts `paper` for [`Self::PAPER`].
+    pub fn parse(s: &str) -> Option<Self> {
+        if s == "paper" {
+            return Some(Self::PAPER);
+        }
+        Self::all().into_iter().find(|a| a.name() == s)
+    }
+}
+
+impl Network {
+    /// Theorem 3's Gamma parameters for the chosen Lemma 1 and Lemma 2 variants.
+    ///
+    /// # Errors
+    /// As [`Network::signal_gamma`] and [`Network::interference_gamma`].
+    pub fn theorem3(&self, signal: SignalFit, interference: InterferenceFit) -> Result<Theorem3> {
+        Ok(Theorem3 {
+            signal: self.signal_gamma(signal)?,
+            interference: self.interference_gamma(interference)?,
+        })
+    }
+
+    /// Conditional Gamma laws of T and I given u_k = λπr_k² (exact conditional moments).
+    fn conditional_theorem3(&self, u_k: f64) -> Result<Theorem3> {
+        let lp = self.lambda_pi();
+        let a = self.alpha();
+        let k = self.k() as f64;
+        let f = self.fading();
+        let eh = f.mean_amplitude();
+        // (1/U)∫₀^U (u + c)^{−s} du.
+        let avg_pow = |c: f64, s: f64| -> f64 {
+            if (s - 1.0).abs() < 1e-12 {
+                ((u_k + c) / c).ln() / u_k
+            } else {
+                ((u_k + c).powf(1.0 - s) - c.powf(1.0 - s)) / (u_k * (1.0 - s))
+            }
+        };
+        let (mut c1_in, mut c2_in, mut c1_k, mut c2_k) = (0.0, 0.0, 0.0, 0.0);
+        for (h, w) in self.heights().nodes() {
+            let c = lp * h * h;
+            if self.k() > 1 {
+                if c == 0.0 && a / 2.0 >= 1.0 {
+                    return Err(Error::Divergent {
+                        quantity: "conditional signal moment",
+                        reason:
+                            "serving UAVs at zero height inside r_k: E[r^-α] infinite for α ≥ 2"
+                                .into(),
+                    });
+                }
+                c1_in += w * avg_pow(c, a / 4.0);
+                c2_in += w * avg_pow(c, a / 2.0);
+            }
+            c1_k += w * (u_k + c).powf(-a / 4.0);
+            c2_k += w * (u_k + c).powf(-a / 2.0);
+        }
+        let (s1, s2) = (lp.powf(a / 4.0), lp.powf(a / 2.0));
+        let (c1_in, c2_in, c1_k, c2_k) = (c1_in * s1, c2_in * s2, c1_k * s1, c2_k * s2);
+        let mean = eh * ((k - 1.0) * c1_in + c1_k);
+        let var = (k - 1.0) * (f.omega * c2_in - (eh * c1_in).powi(2))
+            + (f.omega * c2_k - (eh * c1_k).powi(2));
+        let signal = GammaParams::from_mean_var("conditional signal", mean, var)?;
+        let (mi, vi) = self.interference_mean_var_given(u_k)?;
+        let interference = GammaParams::from_mean_var("conditional interference", mi, vi)?;
+        Ok(Theorem3 {
+            signal,
+            interference,
+        })
+    }
+
+    /// E over u_k ~ Gamma(k, 1) (truncated to the disk) of a function of u_k.
+    fn average_over_uk(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
+        let k = self.k() as f64;
+        let lg = ln_gamma(k);
+        let f = |u: f64| {
+            let d = if u <= 0.0 {
+                if k == 1.0 { 1.0 } else { 0.0 }
+            } else {
+                ((k - 1.0) * u.ln() - u - lg).exp()
+            };
+            if d == 0.0 { 0.0 } else { d * g(u) }
+        };
+        let upper = self.mean_count();
+        if upper.is_finite() {
+            integrate(what, f, 0.0, upper, 1e-10, 1e-14)
+        } else {
+            integrate_to_infinity(what, f, 0.0, k, 1e-10, 1e-14)
+        }
+    }
+
+    /// Log-Laplace transform Ψ(s | u_1) of the interference beyond r_1 and its derivatives
+    /// Ψ^{(j)}(s), j = 0..=jmax, for real s ≥ 0:
+    /// Ψ(s) = πλ·E_h∫_{r_1²+h²}^{R²+h²} [1 − (1 + sΩw^{−α/2}/m)^{−m}] dw.
+    fn log_laplace_derivatives(&self, s: f64, u_1: f64, jmax: usize) -> Result<Vec<f64>> {
+        let f = self.fading();
+        let (m, om) = (f.m, f.omega);
+        let a = self.alpha();
+        let r0sq = u_1 / self.lambda_pi();
+        let big = self.radius();
+        let mut out = vec![0.0; jmax + 1];
+        for (h, wt) in self.heights().nodes() {
+            let w0 = r0sq + h * h;
+            if w0 <= 0.0 {
+                return Err(Error::Divergent {
+                    quantity: "interference Laplace transform",
+                    reason: "interferer at zero distance".into(),
+                });
+            }
+            let xmax = if big.is_finite() {
+                ((big * big + h * h) / w0).ln()
+            } else {
+                f64::INFINITY
+            };
+            for (j, slot) in out.iter_mut().enumerate() {
+                // d^j/ds^j [1 − (1 + s p)^{−m}] = −(−1)^j (m)_j p^j (1 + s p)^{−m−j}, j ≥ 1.
+                let rising: f64 = (0..j).map(|i| m + i as f64).product();
+                let g = |x: f64| {
+                    let w = w0 * x.exp();
+                    let p = om * w.powf(-a / 2.0) / m;
+                    let val = if j == 0 {
+                        -(-m * (s * p).ln_1p()).exp_m1()
+                    } else {
+                        -(if j % 2 == 0 { 1.0 } else { -1.0 })
+                            * rising
+                            * p.powi(j as i32)
+                            * (1.0 + s * p).powf(-m - j as f64)
+                    };
+                    val * w
+                };
+                let v = if xmax.is_finite() {
+                    integrate("interference Laplace functional", g, 0.0, xmax, 1e-12, 0.0)?
+                } else {
+                    integrate_to_infinity(
+                        "interference Laplace functional",
+                        g,
+                        0.0,
+                        1.0 / (a / 2.0 - 1.0),
+                        1e-12,
+                        0.0,
+                    )?
+                };
+                *slot += wt * std::f64::consts::PI * self.lambda() * v;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Exact coverage of the nearest-UAV link (k = 1) at a linear threshold γ:
+    /// P = E_{r_1,h}[E_I Q(m, mγ I d^α/Ω)], and for integer m
+    /// E_I[Q(m, κI)] = Σ_{j<m} (−κ)^j/j!·L^{(j)}(κ) with L = e^{−Ψ} differentiated exactly.
+    fn exact_coverage_k1(&self, gamma_th: f64) -> Result<f64> {
+        let f = self.fading();
+        if f.m.fract() != 0.0 || f.m > 20.0 {
+            return Err(Error::InvalidParameter {
+                name: "Nakagami m for the exact route",
+                value: f.m,
+                valid: "an integer in 1..=20 (non-integer m: not implemented yet)",
+            });
+        }
+        let m = f.m as usize;
+        let lp = self.lambda_pi();
+        let a = self.alpha();
+        let nodes = self.heights().nodes();
+        let err = std::cell::RefCell::new(None);
+        let g = |u: f64| {
+            let mut acc = 0.0;
+            for &(h, w) in &nodes {
+                let d2 = (u + lp * h * h) / lp;
+                let kappa = f.m * gamma_th * d2.powf(a / 2.0) / f.omega;
+                let psi = match self.log_laplace_derivatives(kappa, u, m - 1) {
+                    Ok(p) => p,
+                    Err(e) => {
+                        *err.borrow_mut() = Some(e);
+                        return f64::NAN;
+                    }
+                };
+                // L^{(n)} = −Σ_{i<n} C(n−1, i) Ψ^{(i+1)} L^{(n−1−i)}.
+                let mut l = vec![(-psi[0]).exp()];
+                for n in 1..m {
+                    let mut v = 0.0;
+                    let mut c = 1.0;
+                    for i in 0..n {
+                        if i > 0 {
+                            c *= (n - i) as f64 / i as f64;
+                        }
+                        v -= c * psi[i + 1] * l[n - 1 - i];
+                    }
+                    l.push(v);
+                }
+                let mut term = 0.0;
+                let mut fact = 1.0;
+                for (j, lj) in l.iter().enumerate() {
+                    if j > 0 {
+                        fact *= j as f64;
+                    }
+                    term += (-kappa).powi(j as i32) / fact * lj;
+                }
+                acc += w * term;
+            }
+            acc
+        };
+        let v = self.average_over_uk("exact coverage (k = 1)", g);
+        if let Some(e) = err.into_inner() {
+            return Err(e);
+        }
+        v
+    }
+
+    /// Coverage probability P(SIR > γ) at each linear threshold, by the chosen analysis.
+    ///
+    /// # Errors
+    /// The variant's errors; [`Error::InvalidParameter`] for the exact route with k > 1
+    /// (not implemented yet) or non-integer m.
+    pub fn coverage_probability(&self, analysis: Analysis, thresholds: &[f64]) -> Result<Vec<f64>> {
+        match analysis {
+            Analysis::Gamma {
+                signal,
+                interference,
+            } => {
+                let t = self.theorem3(signal, interference)?;
+                thresholds.iter().map(|&g| t.coverage(g)).collect()
+            }
+            Analysis::ConditionalGamma => thresholds
+                .iter()
+                .map(|&g| {
+                    self.average_over_uk("conditional-Gamma coverage", |u| {
+                        self.conditional_theorem3(u)
+                            .and_then(|t| t.coverage(g))
+                            .unwrap_or(f64::NAN)
+                    })
+                })
+                .collect(),
+            Analysis::Exact => {
+                if self.k() != 1 {
+                    return Err(Error::InvalidParameter {
+                        name: "CoMP set size k for the exact route",
+                        value: self.k() as f64,
+                        valid: "1 (k > 1: not implemented yet)",
+                    });
+                }
+                thresholds
+                    .iter()
+                    .map(|&g| self.exact_coverage_k1(g))
+                    .collect()
+            }
+        }
+    }
+
+    /// Ergodic rate E[ln(1 + SIR)] in nats by the chosen analysis.
+    ///
+    /// # Errors
+    /// As [`Self::coverage_probability`].
+    pub fn ergodic_rate(&self, analysis: Analysis) -> Result<f64> {
+        match analysis {
+            Analysis::Gamma {
+                signal,
+                interference,
+            } => self.theorem3(signal, interference)?.ergodic_rate(),
+            Analysis::ConditionalGamma => self.average_over_uk("conditional-Gamma rate", |u| {
+                self.conditional_theorem3(u)
+                    .and_then(|t| t.ergodic_rate())
+                    .unwrap_or(f64::NAN)
+            }),
+            Analysis::Exact => {
+                self.coverage_probability(analysis, &[1.0])?;
+                integrate_to_infinity(
+                    "exact rate",
+                    |t| self.exact_coverage_k1(t.exp_m1()).unwrap_or(f64::NAN),
+                    0.0,
+                    1.0,
+                    1e-8,
+                    1e-12,
+                )
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t3() -> Theorem3 {
+        let net = Network::builder().build().unwrap();
+        net.theorem3(SignalFit::Corrected, InterferenceFit::Campbell)
+            .unwrap()
+    }
+
+    #[test]
+    fn adr_routes_agree_and_adr1_misses_a_factor() {
+        let t = t3();
+        let (a, b, c) = (
+            t.ergodic_rate_double().unwrap(),
+            t.ergodic_rate_pcf().unwrap(),
+            t.ergodic_rate().unwrap(),
+        );
+        assert!(((a - b) / a).abs() < 1e-6, "{a} vs {b}");
+        assert!(((a - c) / a).abs() < 1e-6, "{a} vs {c}");
+        assert!(t.adr1_missing_factor() > 1.0);
+    }
+
+    #[test]
+    fn sir_pdf_integrates_to_one_and_matches_coverage() {
+        let t = t3();
+        let total = Theorem3::integrate_log("t", |z| t.sir_pdf(z).unwrap(), t.sir_scale()).unwrap();
+        assert!((total - 1.0).abs() < 1e-8);
+        let g = 2.0;
+        let tail =
+            integrate_to_infinity("t", |z| t.sir_pdf(z).unwrap(), g, 5.0, 1e-11, 0.0).unwrap();
+        assert!((tail - t.coverage(g).unwrap()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn coverage_is_a_decreasing_probability_in_every_variant() {
+        let net = Network::builder().build().unwrap();
+        let th: Vec<f64> = [-10.0, -5.0, 0.0, 5.0, 10.0, 20.0]
+            .iter()
+            .map(|db: &f64| 10f64.powf(db / 10.0))
+            .collect();
+        for a in Analysis::all() {
+            if a == Analysis::Exact {
+                continue;
+            }
+            let p = net.coverage_probability(a, &th).unwrap();
+            assert!(p.iter().all(|x| (0.0..=1.0).contains(x)), "{}", a.name());
+            assert!(p.windows(2).all(|w| w[1] <= w[0]), "{}: {p:?}", a.name());
+        }
+    }
+
+    #[test]
+    fn andrews_baccelli_ganti_from_the_exact_route() {
+        let net = Network::builder()
+            .comp_size(1)
+            .nakagami(1.0, 1.0)
+            .heights(crate::HeightLaw::Fixed(0.0))
+            .alpha(4.0)
+            .region(crate::Region::Plane)
+            .build()
+            .unwrap();
+        for db in [-10.0, -5.0, 0.0, 5.0, 10.0, 20.0] {
+            let g: f64 = 10f64.powf(db / 10.0);
+            let abg =
+                1.0 / (1.0 + g.sqrt() * (std::f64::consts::FRAC_PI_2 - (1.0 / g.sqrt()).atan()));
+            let p = net.coverage_probability(Analysis::Exact, &[g]).unwrap()[0];
+            assert!((p - abg).abs() < 1e-8, "{db} dB: {p} vs {abg}");
+        }
+    }
+}

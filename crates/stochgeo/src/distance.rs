@@ -1,0 +1,348 @@
+//! Distance laws of the n-th nearest UAV and their negative moments.
+//!
+//! With u = λπr², the horizontal distances of the ordered PPP points map to the arrival times
+//! of a unit-rate Poisson process: u_n ~ Gamma(n, 1), and u_j − u_i ~ Gamma(j − i, 1)
+//! independent of u_i. Heights are i.i.d. marks, independent of positions. The serving-distance
+//! laws are those of the infinite plane; on a disk of radius R they are exact given that the
+//! disk holds at least n UAVs (probability 1 − Q(n, λπR²); 1 − 1e-190 at the paper's values).
+
+use crate::network::Network;
+use crate::numerics::{gamma_p, integrate_to_infinity, ln_gamma, upper_gamma};
+use crate::{Error, Result};
+
+/// M_n(a, s) = E[(u + a)^{−s}] for u ~ Gamma(n, 1), a ≥ 0.
+///
+/// Exact form (substituting w = u + a and expanding (w − a)^{n−1} binomially):
+/// M_n(a, s) = e^a/Γ(n) · Σ_{k=0}^{n−1} C(n−1, k)(−a)^{n−1−k} Γ(k+1−s, a),
+/// a finite sum of upper incomplete gamma functions of possibly negative order. The sum
+/// alternates; when its terms cancel by more than 1e-4 (large a), the integral is evaluated by
+/// adaptive quadrature instead, so the result is accurate to ~1e-12 relative either way.
+pub(crate) fn gamma_shift_moment(n: usize, a: f64, s: f64) -> Result<f64> {
+    let nf = n as f64;
+    if a == 0.0 {
+        if nf > s {
+            return Ok((ln_gamma(nf - s) - ln_gamma(nf)).exp());
+        }
+        return Err(Error::Divergent {
+            quantity: "E[d_n^-β] with zero height",
+            reason: format!("E[r_n^-{}] is infinite for n = {n} ≤ β/2 = {s}", 2.0 * s),
+        });
+    }
+    let lgn = ln_gamma(nf);
+    let mut sum = 0.0;
+    let mut abs_sum = 0.0;
+    let mut binom = 1.0;
+    for k in 0..n {
+        if k > 0 {
+            binom *= (n - k) as f64 / k as f64;
+        }
+        let p = (n - 1 - k) as i32;
+        let sign = if p % 2 == 0 { 1.0 } else { -1.0 };
+        let term = sign * binom * a.powi(p) * upper_gamma(k as f64 + 1.0 - s, a);
+        sum += term;
+        abs_sum += term.abs();
+    }
+    let closed = sum * (a - lgn).exp();
+    if abs_sum <= 1e4 * sum.abs() && closed.is_finite() && closed > 0.0 {
+        return Ok(closed);
+    }
+    let f = |u: f64| ((nf - 1.0) * u.ln() - u - lgn - s * (u + a).ln()).exp();
+    integrate_to_infinity("E[(u+a)^-s], u ~ Gamma(n)", f, 0.0, nf, 1e-13, 0.0)
+}
+
+impl Network {
+    /// PDF of the horizontal distance r_n of the n-th nearest UAV (per m), `Eq: rn-pdf`:
+    /// f(r) = 2(λπ)^n r^{2n−1} e^{−λπr²}/Γ(n).
+    pub fn horizontal_pdf(&self, n: usize, r: f64) -> f64 {
+        if r <= 0.0 || n == 0 {
+            return 0.0;
+        }
+        let lp = self.lambda_pi();
+        let nf = n as f64;
+        (2f64.ln() + nf * lp.ln() + (2.0 * nf - 1.0) * r.ln() - lp * r * r - ln_gamma(nf)).exp()
+    }
+
+    /// CDF of r_n: P(n, λπr²).
+    pub fn horizontal_cdf(&self, n: usize, r: f64) -> f64 {
+        if r <= 0.0 {
+            0.0
+        } else {
+            gamma_p(n as f64, self.lambda_pi() * r * r)
+        }
+    }
+
+    /// PDF of the 3D distance d_n = √(r_n² + h²) (per m), `Eq: dn-pdf` corrected:
+    /// f(x) = ∫_{Hmin}^{min(Hmax, x)} f_H(h)·2(λπ)^n x (x² − h²)^{n−1} e^{−λπ(x² − h²)}/Γ(n) dh
+    /// (the printed form has +λ(x² − h)^{1/2} in the exponent and limits in h instead of h²).
+    /// Evaluated by adaptive quadrature over h (point mass for a fixed height).
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] if the integral fails.
+    pub fn distance_pdf(&self, n: usize, x: f64) -> Result<f64> {
+        let (lo, hi) = self.heights().range();
+        let jac = |h: f64| {
+            let r2 = x * x - h * h;
+            if r2 <= 0.0 {
+                0.0
+            } else {
+                self.horizontal_pdf(n, r2.sqrt()) * x / r2.sqrt()
+            }
+        };
+        if lo == hi {
+            return Ok(jac(lo));
+        }
+        let top = hi.min(x);
+        if top <= lo {
+            return Ok(0.0);
+        }
+        crate::numerics::integrate(
+            "f_{d_n}",
+            |h| self.heights().pdf(h) * jac(h),
+            lo,
+            top,
+            1e-11,
+            1e-300,
+        )
+    }
+
+    /// CDF of d_n: E_h[P(n, λπ(x² − h²))·1{h < x}], adaptive over h ∈ [Hmin, min(Hmax, x)].
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] if the integral fails.
+    pub fn distance_cdf(&self, n: usize, x: f64) -> Result<f64> {
+        let (lo, hi) = self.heights().range();
+        let p = |h: f64| {
+            if x > h {
+                gamma_p(n as f64, self.lambda_pi() * (x * x - h * h))
+            } else {
+                0.0
+            }
+        };
+        if lo == hi {
+            return Ok(p(lo));
+        }
+        if x <= lo {
+            return Ok(0.0);
+        }
+        let top = hi.min(x);
+        // Beyond Hmax the CDF of the height is 1: the height integral splits at min(Hmax, x).
+        crate::numerics::integrate(
+            "F_{d_n}",
+            |h| self.heights().pdf(h) * p(h),
+            lo,
+            top,
+            1e-12,
+            1e-300,
+        )
+    }
+
+    /// E[d_n^{−β}] of the n-th nearest (horizontally) UAV, `Eq: T-para3` corrected:
+    /// (λπ)^{β/2} E_h[M_n(λπh², β/2)] with M_n the finite incomplete-gamma sum of
+    /// [`gamma_shift_moment`]; heights by Gauss–Legendre. Units: m^{−β}.
+    ///
+    /// # Errors
+    /// [`Error::Divergent`] when infinite (zero heights and n ≤ β/2).
+    pub fn moment(&self, n: usize, beta: f64) -> Result<f64> {
+        let lp = self.lambda_pi();
+        let mut acc = 0.0;
+        for (h, w) in self.heights().nodes() {
+            acc += w * gamma_shift_moment(n, lp * h * h, beta / 2.0)?;
+        }
+        Ok(lp.powf(beta / 2.0) * acc)
+    }
+
+    /// E[d_i^{−β} d_j^{−β}] for i ≠ j from the joint law of ordered PPP distances (they are
+    /// dependent): with i < j, u_i ~ Gamma(i) and u_j = u_i + w, w ~ Gamma(j − i) independent,
+    /// E = (λπ)^β ∫ f_{Γ(i)}(u)·E_h[(u + λπh²)^{−β/2}]·E_{h′}[M_{j−i}(u + λπh′², β/2)] du,
+    /// the inner expectation in closed form, the outer by adaptive quadrature (1e-11).
+    /// For i = j it is the ordinary moment of order 2β.
+    ///
+    /// # Errors
+    /// [`Error::Divergent`] or [`Error::Quadrature`].
+    pub fn cross_moment(&self, i: usize, j: usize, beta: f64) -> Result<f64> {
+        if i == j {
+            return self.moment(i, 2.0 * beta);
+        }
+        let (i, j) = (i.min(j), i.max(j));
+        let lp = self.lambda_pi();
+        let s = beta / 2.0;
+        let nodes = self.heights().nodes();
+        if self.heights().range().0 == 0.0 && (i as f64) <= s {
+            return Err(Error::Divergent {
+                quantity: "E[d_i^-β d_j^-β] with zero height",
+                reason: format!("the nearest-point factor r_{i}^-{beta} is not integrable"),
+            });
+        }
+        let lgi = ln_gamma(i as f64);
+        let f = |u: f64| {
+            let g: f64 = nodes
+                .iter()
+                .map(|&(h, w)| w * (u + lp * h * h).powf(-s))
+                .sum();
+            let mut big = 0.0;
+            for &(h, w) in &nodes {
+                match gamma_shift_moment(j - i, u + lp * h * h, s) {
+                    Ok(v) => big += w * v,
+                    Err(_) => return f64::NAN,
+                }
+            }
+            let dens = if u > 0.0 {
+                ((i as f64 - 1.0) * u.ln() - u - lgi).exp()
+            } else if i == 1 {
+                1.0
+            } else {
+                0.0
+            };
+            dens * g * big
+        };
+        let v = integrate_to_infinity("E[d_i^-β d_j^-β]", f, 0.0, i as f64, 1e-11, 0.0)?;
+        Ok(lp.powf(beta) * v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::HeightLaw;
+    use crate::numerics::integrate;
+
+    fn net() -> Network {
+        Network::builder()
+            .density_per_km2(16.0)
+            .alpha(2.8)
+            .build()
+            .unwrap()
+    }
+
+    /// Independent 2D quadrature of E[d_n^-β] = ∫∫ f_H(h) f_{r_n}(r) (r² + h²)^{-β/2} dr dh in
+    /// the original variables, adaptive in both.
+    fn moment_2d(net: &Network, n: usize, beta: f64) -> f64 {
+        let (lo, hi) = net.heights().range();
+        let inner = |h: f64| {
+            let rs = (n as f64 / net.lambda_pi()).sqrt();
+            integrate_to_infinity(
+                "t",
+                |r| net.horizontal_pdf(n, r) * (r * r + h * h).powf(-beta / 2.0),
+                0.0,
+                rs,
+                1e-13,
+                0.0,
+            )
+            .unwrap()
+        };
+        integrate("t", |h| inner(h) / (hi - lo), lo, hi, 1e-13, 0.0).unwrap()
+    }
+
+    #[test]
+    fn moment_matches_direct_2d_quadrature() {
+        let net = net();
+        for n in 1..=4 {
+            for &beta in &[1.2, 1.4, 2.0, 2.8, 4.0, 5.6] {
+                let a = net.moment(n, beta).unwrap();
+                let b = moment_2d(&net, n, beta);
+                assert!(((a - b) / b).abs() < 1e-10, "n={n} β={beta}: {a} vs {b}");
+            }
+        }
+        // Large a (dense network, high UAVs): the closed form cancels and the guard switches
+        // to quadrature; still right.
+        let dense = Network::builder()
+            .density_per_km2(400.0)
+            .heights(HeightLaw::Uniform {
+                min: 200.0,
+                max: 300.0,
+            })
+            .build()
+            .unwrap();
+        for n in [1, 4, 8] {
+            let (a, b) = (dense.moment(n, 2.8).unwrap(), moment_2d(&dense, n, 2.8));
+            assert!(((a - b) / b).abs() < 1e-10, "dense n={n}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn zero_height_moments_are_gamma_ratios_or_divergent() {
+        let net = Network::builder()
+            .heights(HeightLaw::Fixed(0.0))
+            .build()
+            .unwrap();
+        // E[r_n^-β] = (λπ)^{β/2} Γ(n − β/2)/Γ(n).
+        let v = net.moment(3, 2.8).unwrap();
+        let exact = net.lambda_pi().powf(1.4) * crate::numerics::gamma(1.6) / 2.0;
+        assert!(((v - exact) / exact).abs() < 1e-13);
+        assert!(matches!(net.moment(1, 2.8), Err(Error::Divergent { .. })));
+    }
+
+    #[test]
+    fn cross_moment_against_double_quadrature_and_bounds() {
+        let net = net();
+        let lp = net.lambda_pi();
+        let nodes = net.heights().nodes();
+        let g = |u: f64, s: f64| -> f64 {
+            nodes
+                .iter()
+                .map(|&(h, w)| w * (u + lp * h * h).powf(-s))
+                .sum()
+        };
+        // Independent: nested adaptive quadrature over (u_i, w) with no closed form inside.
+        let direct = |i: usize, j: usize, beta: f64| {
+            let s = beta / 2.0;
+            let gi = ln_gamma(i as f64);
+            let gd = ln_gamma((j - i) as f64);
+            let outer = |u: f64| {
+                let inner = integrate_to_infinity(
+                    "t",
+                    |w: f64| {
+                        if w <= 0.0 && j - i > 1 {
+                            0.0
+                        } else {
+                            (((j - i) as f64 - 1.0) * w.ln() - w - gd).exp() * g(u + w, s)
+                        }
+                    },
+                    0.0,
+                    (j - i) as f64,
+                    1e-12,
+                    0.0,
+                )
+                .unwrap();
+                let d = if i == 1 {
+                    (-u).exp()
+                } else {
+                    ((i as f64 - 1.0) * u.ln() - u - gi).exp()
+                };
+                d * g(u, s) * inner
+            };
+            lp.powf(beta) * integrate_to_infinity("t", outer, 0.0, i as f64, 1e-12, 0.0).unwrap()
+        };
+        for &(i, j) in &[(1, 2), (1, 4), (2, 3), (3, 4)] {
+            let a = net.cross_moment(i, j, 1.4).unwrap();
+            let b = direct(i, j, 1.4);
+            assert!(((a - b) / b).abs() < 1e-9, "({i},{j}): {a} vs {b}");
+            // Dependence: positive correlation, bounded by Cauchy–Schwarz.
+            let (mi, mj) = (net.moment(i, 1.4).unwrap(), net.moment(j, 1.4).unwrap());
+            let (si, sj) = (net.moment(i, 2.8).unwrap(), net.moment(j, 2.8).unwrap());
+            assert!(a > mi * mj && a <= (si * sj).sqrt());
+        }
+    }
+
+    #[test]
+    fn distance_pdf_integrates_to_cdf() {
+        let net = net();
+        for n in [1, 4] {
+            for &x in &[120.0, 250.0, 400.0] {
+                let c = integrate(
+                    "t",
+                    |y| net.distance_pdf(n, y).unwrap(),
+                    50.0,
+                    x,
+                    1e-10,
+                    0.0,
+                )
+                .unwrap();
+                assert!(
+                    (c - net.distance_cdf(n, x).unwrap()).abs() < 1e-9,
+                    "n={n} x={x}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,59 @@
+//! The stochgeo crate's error type.
+
+/// Errors of the network model and its analysis. Messages name the parameter, the value and the
+/// valid range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A parameter is outside its domain.
+    #[error("invalid {name} = {value}: must be {valid}")]
+    InvalidParameter {
+        /// Parameter name with unit, e.g. "density λ (per m²)".
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The valid range, in words.
+        valid: &'static str,
+    },
+    /// A quantity of the model is infinite for these parameters (e.g. E[I] with α ≤ 2 on the
+    /// infinite plane, or E[d^-α] of serving UAVs at height 0).
+    #[error("{quantity} diverges: {reason}")]
+    Divergent {
+        /// What diverges.
+        quantity: &'static str,
+        /// Why, in words.
+        reason: String,
+    },
+    /// A Gamma approximation's moment matching produced a non-positive or non-finite parameter.
+    #[error(
+        "{variant}: moment matching gives {parameter} = {value}, not a valid Gamma parameter (> 0, finite)"
+    )]
+    InvalidGammaFit {
+        /// Which variant.
+        variant: &'static str,
+        /// ν, θ, ν′ or θ′.
+        parameter: &'static str,
+        /// The value obtained.
+        value: f64,
+    },
+    /// A numerical integration failed to meet its tolerance.
+    #[error("quadrature for {what} did not converge (estimate {value}, error {error})")]
+    Quadrature {
+        /// What was being integrated.
+        what: &'static str,
+        /// The estimate reached.
+        value: f64,
+        /// The error estimate.
+        error: f64,
+    },
+}
+
+/// Result alias of stochgeo.
+pub type Result<T> = std::result::Result<T, Error>;
+
+pub(crate) fn check(name: &'static str, value: f64, ok: bool, valid: &'static str) -> Result<()> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter { name, value, valid })
+    }
+}

@@ -1,0 +1,331 @@
+//! Gamma approximations of the aggregated signal amplitude T (Lemma 1, `Lem: T-pdf`) and of the
+//! interference I (Lemma 2, `Lem: I-pdf`), in each variant the analysis offers.
+
+use crate::network::Network;
+use crate::numerics::{integrate, integrate_to_infinity, ln_gamma};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// A Gamma law with shape ν and scale θ (mean νθ, variance νθ²).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GammaParams {
+    /// Shape ν > 0.
+    pub shape: f64,
+    /// Scale θ > 0 (unit of the variable).
+    pub scale: f64,
+}
+
+impl GammaParams {
+    /// Moment matching: ν = E²/Var, θ = Var/E (`Eq: Gamma-paras`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidGammaFit`] when a parameter is non-positive or not finite.
+    pub fn from_mean_var(variant: &'static str, mean: f64, var: f64) -> Result<Self> {
+        Self::checked(variant, mean * mean / var, var / mean)
+    }
+
+    pub(crate) fn checked(variant: &'static str, shape: f64, scale: f64) -> Result<Self> {
+        for (parameter, value) in [("shape", shape), ("scale", scale)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidGammaFit {
+                    variant,
+                    parameter,
+                    value,
+                });
+            }
+        }
+        Ok(Self { shape, scale })
+    }
+
+    /// Mean νθ.
+    pub fn mean(&self) -> f64 {
+        self.shape * self.scale
+    }
+
+    /// Density at x.
+    pub fn pdf(&self, x: f64) -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        ((self.shape - 1.0) * x.ln()
+            - x / self.scale
+            - self.shape * self.scale.ln()
+            - ln_gamma(self.shape))
+        .exp()
+    }
+}
+
+/// Variant of Lemma 1 (signal amplitude T = Σ_{i≤k} d_i^{−α/2}‖h_i‖).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum SignalFit {
+    /// As printed (`Eq: T-para1`, `Eq: T-para2`): the cross terms E[‖h_i‖‖h_j‖] are taken as
+    /// E‖h‖² = Ω, and E[d_i^{−α/2}d_j^{−α/2}] as the product of the means.
+    Literal,
+    /// Moment matching done right: cross terms (E‖h‖)², distances still treated as independent.
+    Corrected,
+    /// Exact moments: cross terms (E‖h‖)²·E[d_i^{−α/2}d_j^{−α/2}] from the joint law of the
+    /// ordered distances.
+    ExactMoments,
+}
+
+/// Variant of Lemma 2 (interference I = Σ_{j∉Φ0} d_j^{−α}|g_j|²).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum InterferenceFit {
+    /// As printed (`Eq: I-para1`, `Eq: I-para2`): integrals from r = 0 to ∞ over the whole
+    /// plane, ν′ with the printed factor m²/Ω.
+    Literal,
+    /// Campbell's theorem over the model's region from r = 0 (the serving UAVs counted as
+    /// interferers, as the printed integrals do), ν′ derived correctly.
+    Campbell,
+    /// The interferers are the UAVs beyond the k serving ones: conditional on r_k by Campbell,
+    /// then deconditioned (law of total variance).
+    Excluded,
+}
+
+impl Network {
+    /// ∫_{r0}^{R} r (r² + h²)^{−β/2} dr in closed form (m^{2−β}); R = ∞ needs β > 2.
+    pub(crate) fn radial_integral(h: f64, beta: f64, r0: f64, big_r: f64) -> f64 {
+        let a = r0 * r0 + h * h;
+        if big_r.is_infinite() {
+            return a.powf(1.0 - beta / 2.0) / (beta / 2.0 - 1.0) / 2.0;
+        }
+        let b = big_r * big_r + h * h;
+        if (beta - 2.0).abs() < 1e-12 {
+            0.5 * (b / a).ln()
+        } else {
+            (b.powf(1.0 - beta / 2.0) - a.powf(1.0 - beta / 2.0)) / (2.0 - beta)
+        }
+    }
+
+    /// E_h of [`Self::radial_integral`], with divergence checks.
+    fn mean_radial(&self, beta: f64, r0: f64, big_r: f64) -> Result<f64> {
+        if big_r.is_infinite() && beta <= 2.0 {
+            return Err(Error::Divergent {
+                quantity: "interference moment",
+                reason: format!("∫ r^(1-{beta}) dr to ∞ with exponent ≤ 2"),
+            });
+        }
+        let mut acc = 0.0;
+        for (h, w) in self.heights().nodes() {
+            if h == 0.0 && r0 == 0.0 {
+                return Err(Error::Divergent {
+                    quantity: "interference moment from r = 0",
+                    reason: "an interferer at zero height and zero distance: ∫₀ r^(1-β) dr diverges for β ≥ 2".into(),
+                });
+            }
+            acc += w * Self::radial_integral(h, beta, r0, big_r);
+        }
+        Ok(acc)
+    }
+
+    /// Conditional mean and variance of I given that the k-th serving UAV is at u_k = λπr_k²:
+    /// the interferers form a PPP beyond r_k (Campbell), E = 2πλΩ·E_h∫ r d^{−α},
+    /// Var = 2πλ·Ω²(m+1)/m·E_h∫ r d^{−2α}.
+    ///
+    /// # Errors
+    /// Divergence (see [`Error::Divergent`]).
+    pub fn interference_mean_var_given(&self, u_k: f64) -> Result<(f64, f64)> {
+        let r0 = (u_k / self.lambda_pi()).sqrt();
+        let f = self.fading();
+        let c = 2.0 * std::f64::consts::PI * self.lambda();
+        let r = self.radius();
+        if r0 >= r {
+            return Ok((0.0, 0.0));
+        }
+        Ok((
+            c * f.omega * self.mean_radial(self.alpha(), r0, r)?,
+            c * f.fourth_moment() * self.mean_radial(2.0 * self.alpha(), r0, r)?,
+        ))
+    }
+
+    /// Lemma 2: Gamma parameters (ν′, θ′) of the interference in the chosen variant.
+    ///
+    /// # Errors
+    /// [`Error::Divergent`] (e.g. α ≤ 2 on the plane, zero heights from r = 0),
+    /// [`Error::InvalidGammaFit`], [`Error::Quadrature`].
+    pub fn interference_gamma(&self, fit: InterferenceFit) -> Result<GammaParams> {
+        let f = self.fading();
+        let (m, omega) = (f.m, f.omega);
+        let pil = std::f64::consts::PI * self.lambda();
+        match fit {
+            InterferenceFit::Literal => {
+                let j1 = self.mean_radial(self.alpha(), 0.0, f64::INFINITY)?;
+                let j2 = self.mean_radial(2.0 * self.alpha(), 0.0, f64::INFINITY)?;
+                let nu = 2.0 * m * m * pil * j1 * j1 / ((m + 1.0) * omega * j2);
+                let theta = (m + 1.0) * omega * j2 / (m * j1);
+                GammaParams::checked("Lemma 2 literal", nu, theta)
+            }
+            InterferenceFit::Campbell => {
+                let (mean, var) = self.interference_mean_var_given(0.0)?;
+                GammaParams::from_mean_var("Lemma 2 Campbell", mean, var)
+            }
+            InterferenceFit::Excluded => {
+                let (mean, var) = self.excluded_interference_moments()?;
+                GammaParams::from_mean_var("Lemma 2 excluded", mean, var)
+            }
+        }
+    }
+
+    /// Unconditional mean and variance of the interference from the UAVs beyond the k serving
+    /// ones: E[I] = E[μ(u_k)], Var[I] = E[σ²(u_k)] + Var[μ(u_k)], u_k ~ Gamma(k).
+    ///
+    /// # Errors
+    /// As [`Self::interference_mean_var_given`].
+    pub fn excluded_interference_moments(&self) -> Result<(f64, f64)> {
+        let k = self.k() as f64;
+        let lg = ln_gamma(k);
+        let dens = |u: f64| {
+            if u <= 0.0 {
+                if k == 1.0 { 1.0 } else { 0.0 }
+            } else {
+                ((k - 1.0) * u.ln() - u - lg).exp()
+            }
+        };
+        self.interference_mean_var_given(1.0)?; // surfaces divergence errors early
+        let stat = |which: usize| {
+            move |u: f64| {
+                let (m, v) = self
+                    .interference_mean_var_given(u)
+                    .unwrap_or((f64::NAN, f64::NAN));
+                dens(u) * [m, v, m * m][which]
+            }
+        };
+        let upper = self.mean_count();
+        let integ = |which: usize| {
+            if upper.is_finite() {
+                integrate(
+                    "excluded interference moments",
+                    stat(which),
+                    0.0,
+                    upper,
+                    1e-11,
+                    0.0,
+                )
+            } else {
+                integrate_to_infinity(
+                    "excluded interference moments",
+                    stat(which),
+                    0.0,
+                    k,
+                    1e-11,
+                    0.0,
+                )
+            }
+        };
+        let (m1, v1, m2) = (integ(0)?, integ(1)?, integ(2)?);
+        Ok((m1, v1 + m2 - m1 * m1))
+    }
+
+    /// Mean and second moment of T = Σ_{i≤k} d_i^{−α/2}‖h_i‖ in the chosen variant (the
+    /// `Literal` variant returns the printed appendix's "second moment").
+    ///
+    /// # Errors
+    /// [`Error::Divergent`], [`Error::Quadrature`].
+    pub fn signal_moments(&self, fit: SignalFit) -> Result<(f64, f64)> {
+        let k = self.k();
+        let a = self.alpha();
+        let f = self.fading();
+        let eh = f.mean_amplitude();
+        let mu1: Vec<f64> = (1..=k)
+            .map(|n| self.moment(n, a / 2.0))
+            .collect::<Result<_>>()?;
+        let mu2: Vec<f64> = (1..=k).map(|n| self.moment(n, a)).collect::<Result<_>>()?;
+        let s1: f64 = mu1.iter().sum();
+        let s2: f64 = mu2.iter().sum();
+        let cross_indep = s1 * s1 - mu1.iter().map(|x| x * x).sum::<f64>();
+        let mean = eh * s1;
+        let second = match fit {
+            SignalFit::Literal => f.omega * (s2 + cross_indep),
+            SignalFit::Corrected => f.omega * s2 + eh * eh * cross_indep,
+            SignalFit::ExactMoments => {
+                let mut cross = 0.0;
+                for i in 1..=k {
+                    for j in i + 1..=k {
+                        cross += 2.0 * self.cross_moment(i, j, a / 2.0)?;
+                    }
+                }
+                f.omega * s2 + eh * eh * cross
+            }
+        };
+        Ok((mean, second))
+    }
+
+    /// Lemma 1: Gamma parameters (ν, θ) of T in the chosen variant. `Literal` evaluates the
+    /// printed `Eq: T-para1`/`Eq: T-para2` literally.
+    ///
+    /// # Errors
+    /// [`Error::InvalidGammaFit`], [`Error::Divergent`], [`Error::Quadrature`].
+    pub fn signal_gamma(&self, fit: SignalFit) -> Result<GammaParams> {
+        let (mean, second) = self.signal_moments(fit)?;
+        let name = match fit {
+            SignalFit::Literal => "Lemma 1 literal",
+            SignalFit::Corrected => "Lemma 1 corrected",
+            SignalFit::ExactMoments => "Lemma 1 exact moments",
+        };
+        GammaParams::from_mean_var(name, mean, second - mean * mean)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literal_signal_matches_printed_formula() {
+        // Eq: T-para1 / T-para2 evaluated term by term, as printed.
+        let net = Network::builder().build().unwrap();
+        let m: f64 = 2.0;
+        let a = net.alpha();
+        let mu1: Vec<f64> = (1..=4).map(|n| net.moment(n, a / 2.0).unwrap()).collect();
+        let mu2: Vec<f64> = (1..=4).map(|n| net.moment(n, a).unwrap()).collect();
+        let s1: f64 = mu1.iter().sum();
+        let bracket: f64 = mu2.iter().sum::<f64>()
+            + (0..4)
+                .flat_map(|i| (0..4).map(move |j| (i, j)))
+                .filter(|(i, j)| i != j)
+                .map(|(i, j)| mu1[i] * mu1[j])
+                .sum::<f64>();
+        let g = (ln_gamma(m) - ln_gamma(m + 0.5)).exp();
+        let nu = s1 * s1 / (m * g * g * bracket - s1 * s1);
+        let theta = (m * 1.0f64).sqrt() * g / s1 * bracket - (1.0 / g) * (1.0 / m).sqrt() * s1;
+        let p = net.signal_gamma(SignalFit::Literal).unwrap();
+        assert!(((p.shape - nu) / nu).abs() < 1e-12 && ((p.scale - theta) / theta).abs() < 1e-12);
+    }
+
+    #[test]
+    fn campbell_and_literal_interference() {
+        // Fixed height h on the plane: closed forms E[I] = 2πλΩ h^{2−α}/(α−2),
+        // Var[I] = 2πλΩ²(m+1)/m · h^{2−2α}/(2α−2).
+        let h: f64 = 100.0;
+        let net = Network::builder()
+            .heights(crate::HeightLaw::Fixed(h))
+            .region(crate::Region::Plane)
+            .build()
+            .unwrap();
+        let (lam, a, m) = (net.lambda(), net.alpha(), 2.0);
+        let mean = 2.0 * std::f64::consts::PI * lam * h.powf(2.0 - a) / (a - 2.0);
+        let var = 2.0 * std::f64::consts::PI * lam * (m + 1.0) / m * h.powf(2.0 - 2.0 * a)
+            / (2.0 * a - 2.0);
+        let c = net.interference_gamma(InterferenceFit::Campbell).unwrap();
+        assert!(((c.shape - mean * mean / var) / c.shape).abs() < 1e-12);
+        assert!(((c.scale - var / mean) / c.scale).abs() < 1e-12);
+        // The printed ν′ carries an extra factor m/Ω.
+        let l = net.interference_gamma(InterferenceFit::Literal).unwrap();
+        assert!((l.shape / c.shape - m).abs() < 1e-12);
+        assert!((l.scale / c.scale - 1.0).abs() < 1e-12);
+        // Excluding the serving UAVs lowers the mean interference.
+        let e = net.interference_gamma(InterferenceFit::Excluded).unwrap();
+        assert!(e.mean() < c.mean());
+        // α ≤ 2 on the plane cannot be built; zero height from r = 0 diverges.
+        let zero = Network::builder()
+            .heights(crate::HeightLaw::Fixed(0.0))
+            .region(crate::Region::Plane)
+            .build()
+            .unwrap();
+        assert!(matches!(
+            zero.interference_gamma(InterferenceFit::Campbell),
+            Err(Error::Divergent { .. })
+        ));
+        assert!(zero.interference_gamma(InterferenceFit::Excluded).is_ok());
+    }
+}

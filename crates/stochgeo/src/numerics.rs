@@ -1,0 +1,441 @@
+//! Special functions and quadrature that the analysis needs, each with its method and accuracy.
+//!
+//! * [`upper_gamma`] Γ(s, x) for **any real s** (statrs stops at s > 0): Lentz continued fraction
+//!   for x ≥ 1; for x < 1, Γ(s, 1) plus the term-wise integrated series of ∫ₓ¹ t^{s−1}e^{−t} dt
+//!   (stable near non-positive integers, where it passes through E₁). ~1e-14 relative.
+//! * [`gamma_q`], [`gamma_p`]: regularized incomplete gamma for s > 0 (statrs).
+//! * [`pcf_d_scaled`]: e^{z²/4}·D_{−ν}(z) for ν > 0, z ≥ 0 from the integral representation
+//!   D_{−ν}(z) = e^{−z²/4}/Γ(ν)·∫₀^∞ t^{ν−1}e^{−zt−t²/2} dt (Gradshteyn 9.241.2), adaptive
+//!   Gauss–Kronrod; ~1e-12 relative.
+//! * [`integrate`], [`integrate_to_infinity`]: adaptive Gauss–Kronrod (bilby, G10K21) with a
+//!   convergence check; [`GaussLegendre`] fixed rules for smooth integrands.
+//! * [`euler_inversion`]: Abate–Whitt Euler algorithm for numerical Laplace inversion.
+
+use crate::{Error, Result};
+use num_complex::Complex64;
+use statrs::function::gamma as sg;
+
+/// Γ(s) for real s (statrs; reflection for s < 0.5).
+pub fn gamma(s: f64) -> f64 {
+    sg::gamma(s)
+}
+
+/// ln Γ(s) for s > 0 (statrs).
+pub fn ln_gamma(s: f64) -> f64 {
+    sg::ln_gamma(s)
+}
+
+/// Regularized upper incomplete gamma Q(s, x) = Γ(s, x)/Γ(s) for s > 0, x ≥ 0 (statrs).
+pub fn gamma_q(s: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        1.0
+    } else if x.is_infinite() {
+        0.0
+    } else {
+        sg::gamma_ur(s, x)
+    }
+}
+
+/// Regularized lower incomplete gamma P(s, x) = 1 − Q(s, x) for s > 0, x ≥ 0 (statrs).
+pub fn gamma_p(s: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        0.0
+    } else if x.is_infinite() {
+        1.0
+    } else {
+        sg::gamma_lr(s, x)
+    }
+}
+
+/// Γ(s, x) by the continued fraction (modified Lentz), valid for x > 0 and all real s; used
+/// for x ≥ 1 where it converges in a few dozen terms.
+fn upper_gamma_cf(s: f64, x: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    let mut b = x + 1.0 - s;
+    let mut c = 1.0 / TINY;
+    let mut d = 1.0 / b;
+    let mut h = d;
+    for i in 1..2000 {
+        let an = -f64::from(i) * (f64::from(i) - s);
+        b += 2.0;
+        d = an * d + b;
+        if d.abs() < TINY {
+            d = TINY;
+        }
+        c = b + an / c;
+        if c.abs() < TINY {
+            c = TINY;
+        }
+        d = 1.0 / d;
+        let del = d * c;
+        h *= del;
+        if (del - 1.0).abs() < 1e-16 {
+            break;
+        }
+    }
+    (s * x.ln() - x).exp() * h
+}
+
+/// The non-regularized upper incomplete gamma Γ(s, x) = ∫ₓ^∞ t^{s−1}e^{−t} dt, any real s,
+/// x > 0 (x = 0 allowed for s > 0). Accuracy ~1e-14 relative (see module docs).
+pub fn upper_gamma(s: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return if s > 0.0 { gamma(s) } else { f64::INFINITY };
+    }
+    if s >= 1.0 {
+        return gamma(s) * gamma_q(s, x);
+    }
+    if x >= 1.0 {
+        return upper_gamma_cf(s, x);
+    }
+    // Γ(s, x) = Γ(s, 1) + Σ_k (−1)^k/k! ∫ₓ¹ t^{s+k−1} dt, with ∫ₓ¹ t^{c−1} dt = −expm1(c ln x)/c.
+    let lx = x.ln();
+    let mut sum = 0.0;
+    let mut fact = 1.0;
+    for k in 0..60 {
+        if k > 0 {
+            fact *= f64::from(k);
+        }
+        let c = s + f64::from(k);
+        let integral = if c == 0.0 {
+            -lx
+        } else {
+            -(c * lx).exp_m1() / c
+        };
+        let term = integral / fact;
+        let term = if k % 2 == 0 { term } else { -term };
+        sum += term;
+        if k > 3 && term.abs() < 1e-17 * sum.abs() {
+            break;
+        }
+    }
+    upper_gamma_cf(s, 1.0) + sum
+}
+
+/// Exponential integral E₁(x) = Γ(0, x), x > 0.
+pub fn exp_integral_e1(x: f64) -> f64 {
+    upper_gamma(0.0, x)
+}
+
+/// Adaptive Gauss–Kronrod (G10K21) on a finite interval to relative tolerance `rtol` (and an
+/// absolute floor `atol`).
+///
+/// # Errors
+/// [`Error::Quadrature`] if the tolerance is not met within the evaluation budget.
+pub fn integrate(
+    what: &'static str,
+    f: impl Fn(f64) -> f64,
+    a: f64,
+    b: f64,
+    rtol: f64,
+    atol: f64,
+) -> Result<f64> {
+    if a == b {
+        return Ok(0.0);
+    }
+    let r = bilby::AdaptiveIntegrator::default()
+        .with_pair(bilby::GKPair::G10K21)
+        .with_rel_tol(rtol)
+        .with_abs_tol(atol)
+        .with_max_evals(200_000)
+        .integrate(a, b, f)
+        .map_err(|_| Error::Quadrature {
+            what,
+            value: f64::NAN,
+            error: f64::NAN,
+        })?;
+    if r.value.is_finite()
+        && (r.is_converged() || r.error_estimate <= 10.0 * (rtol * r.value.abs()).max(atol))
+    {
+        Ok(r.value)
+    } else {
+        Err(Error::Quadrature {
+            what,
+            value: r.value,
+            error: r.error_estimate,
+        })
+    }
+}
+
+/// ∫ₐ^∞ f(x) dx by the map x = a + L·t/(1−t) onto [0, 1), `scale` = L the length scale of f.
+///
+/// # Errors
+/// As [`integrate`].
+pub fn integrate_to_infinity(
+    what: &'static str,
+    f: impl Fn(f64) -> f64,
+    a: f64,
+    scale: f64,
+    rtol: f64,
+    atol: f64,
+) -> Result<f64> {
+    let g = |t: f64| {
+        if t >= 1.0 {
+            return 0.0;
+        }
+        let u = 1.0 - t;
+        let v = f(a + scale * t / u) * scale / (u * u);
+        if v.is_finite() { v } else { 0.0 }
+    };
+    integrate(what, g, 0.0, 1.0, rtol, atol)
+}
+
+/// A fixed Gauss–Legendre rule on [−1, 1] (nodes from bilby's Newton iteration, exact for
+/// polynomials of degree 2n − 1).
+#[derive(Clone, Debug)]
+pub struct GaussLegendre {
+    nodes: Vec<f64>,
+    weights: Vec<f64>,
+}
+
+impl GaussLegendre {
+    /// An `n`-point rule (n ≥ 1).
+    pub fn new(n: usize) -> Self {
+        let gl = bilby::GaussLegendre::new(n.max(1)).expect("n >= 1");
+        let r = gl.rule();
+        Self {
+            nodes: r.nodes.clone(),
+            weights: r.weights.clone(),
+        }
+    }
+
+    /// Nodes and weights mapped to [a, b].
+    pub fn on(&self, a: f64, b: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+        self.nodes
+            .iter()
+            .zip(&self.weights)
+            .map(move |(x, w)| (c + h * x, h * w))
+    }
+
+    /// ∫ₐᵇ f.
+    pub fn integrate(&self, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+        self.on(a, b).map(|(x, w)| w * f(x)).sum()
+    }
+}
+
+/// e^{z²/4}·D_{−ν}(z), ν > 0, z ≥ 0: the scaled parabolic cylinder function, via
+/// (1/Γ(ν))∫₀^∞ t^{ν−1}e^{−zt−t²/2} dt (Gradshteyn 9.241.2). Unscaled D_p for other orders
+/// follows from the recurrence D_{p+1}(z) = z·D_p(z) − p·D_{p−1}(z).
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for ν ≤ 0 or z < 0; [`Error::Quadrature`] on failure.
+pub fn pcf_d_scaled(nu: f64, z: f64) -> Result<f64> {
+    crate::error::check("order ν of D_{−ν}", nu, nu > 0.0, "> 0")?;
+    crate::error::check("argument z of D_{−ν}(z)", z, z >= 0.0, ">= 0 and finite")?;
+    // Integrand peak: (ν−1)/t = z + t.
+    let lg = ln_gamma(nu);
+    let tpk = if nu > 1.0 {
+        0.5 * (-z + (z * z + 4.0 * (nu - 1.0)).sqrt())
+    } else {
+        0.0
+    };
+    let log_at = |t: f64| (nu - 1.0) * t.ln() - z * t - 0.5 * t * t - lg;
+    let shift = if tpk > 0.0 { log_at(tpk) } else { 0.0 };
+    let f = |t: f64| {
+        if t <= 0.0 {
+            0.0
+        } else {
+            (log_at(t) - shift).exp()
+        }
+    };
+    let mut total = 0.0;
+    if tpk > 0.0 {
+        total += integrate("parabolic cylinder D", f, 0.0, tpk, 1e-13, 0.0)?;
+    }
+    // Beyond the peak the integrand decays like e^{−zt−t²/2}: length scale 1/(1+z).
+    total += integrate_to_infinity("parabolic cylinder D", f, tpk, 1.0 / (1.0 + z), 1e-13, 0.0)?;
+    Ok(total * shift.exp())
+}
+
+/// D_p(z) for real p and z ≥ 0: `pcf_d_scaled` for p < 0, e^{−z²/4} for p = 0, and upward
+/// recurrence from the two orders just below for p > 0.
+///
+/// # Errors
+/// As [`pcf_d_scaled`].
+pub fn pcf_d(p: f64, z: f64) -> Result<f64> {
+    let scale = (-z * z / 4.0).exp();
+    if p < 0.0 {
+        return Ok(pcf_d_scaled(-p, z)? * scale);
+    }
+    // Start from orders p0−1 < 0 and p0 ≤ 0 with p0 = p − floor(p), then recur upward.
+    let frac = p - p.floor();
+    let (mut dm1, mut d0) = if frac == 0.0 {
+        (pcf_d_scaled(1.0, z)? * scale, scale)
+    } else {
+        (
+            pcf_d_scaled(2.0 - frac, z)? * scale,
+            pcf_d_scaled(1.0 - frac, z)? * scale,
+        )
+    };
+    let mut order = if frac == 0.0 { 0.0 } else { frac - 1.0 };
+    while order < p - 1e-12 {
+        let next = z * d0 - order * dm1;
+        dm1 = d0;
+        d0 = next;
+        order += 1.0;
+    }
+    Ok(d0)
+}
+
+/// Abate–Whitt Euler algorithm: f(t) from its Laplace transform f̂(s), t > 0.
+///
+/// f(t) ≈ e^{A/2}/t · [½Re f̂(A/2t) + Σ_{k≥1} (−1)^k Re f̂((A + 2kπi)/2t)] with the alternating
+/// series accelerated by binomial (Euler) averaging of partial sums n..n+m. With A = 20,
+/// n = 15, m = 11 the discretisation error is ≈ e^{−A} ≈ 2e-9 times sup|f| and round-off
+/// ≈ e^{A/2}·ε ≈ 5e-12: use it for bounded f (a CDF: f̂(s) = L(s)/s); ~1e-8 absolute.
+pub fn euler_inversion(fhat: impl Fn(Complex64) -> Complex64, t: f64) -> f64 {
+    const A: f64 = 20.0;
+    const N: usize = 15;
+    const M: usize = 11;
+    let x = A / (2.0 * t);
+    let h = std::f64::consts::PI / t;
+    let mut partial = [0.0f64; N + M + 1];
+    let mut sum = 0.5 * fhat(Complex64::new(x, 0.0)).re;
+    for (k, slot) in partial.iter_mut().enumerate() {
+        if k > 0 {
+            let term = fhat(Complex64::new(x, h * k as f64)).re;
+            sum += if k % 2 == 0 { term } else { -term };
+        }
+        *slot = sum;
+    }
+    // Binomial average of partial sums S_N … S_{N+M}.
+    let mut avg = 0.0;
+    let mut binom = 1.0;
+    for j in 0..=M {
+        if j > 0 {
+            binom *= (M + 1 - j) as f64 / j as f64;
+        }
+        avg += binom * partial[N + j];
+    }
+    avg /= 2f64.powi(M as i32);
+    (A / 2.0).exp() / t * avg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad_upper_gamma(s: f64, x: f64) -> f64 {
+        // Independent: direct quadrature of the definition in log-space, t = x·e^u.
+        integrate_to_infinity(
+            "test",
+            |u: f64| (s * (x.ln() + u) - x * u.exp()).exp(),
+            0.0,
+            1.0,
+            1e-13,
+            0.0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn upper_gamma_matches_quadrature_all_orders() {
+        for &s in &[
+            -3.0, -2.6, -1.4, -1.0, -0.4, 0.0, 1e-9, 0.3, 0.7, 1.0, 1.3, 2.6, 4.3,
+        ] {
+            for &x in &[1e-6, 0.01, 0.126, 0.5, 0.999, 1.0, 1.7, 4.5, 12.0, 40.0] {
+                let a = upper_gamma(s, x);
+                let b = quad_upper_gamma(s, x);
+                assert!(((a - b) / b).abs() < 2e-12, "s={s} x={x}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn upper_gamma_identities() {
+        // E1 reference values (Abramowitz & Stegun table 5.1).
+        assert!((exp_integral_e1(1.0) - 0.219_383_934_395_520_27).abs() < 1e-15);
+        assert!((exp_integral_e1(0.1) - 1.822_923_958_419_390_7).abs() < 1e-14);
+        // Recurrence Γ(s+1, x) = sΓ(s, x) + x^s e^{−x} across the s = 0 and s < 0 branches.
+        for &s in &[-2.5, -1.0, -0.5, 0.0, 0.5] {
+            for &x in &[0.05, 0.8, 3.0] {
+                let lhs = upper_gamma(s + 1.0, x);
+                let rhs = s * upper_gamma(s, x) + x.powf(s) * (-x).exp();
+                assert!(((lhs - rhs) / lhs).abs() < 1e-13, "s={s} x={x}");
+            }
+        }
+        // Γ(1, x) = e^{−x}; Γ(½, 0.7) = √π erfc(√0.7) from mpmath 1.3 at 30 digits (statrs'
+        // erfc is off by 5e-11 here, so it cannot serve as the reference).
+        assert!((upper_gamma(1.0, 2.0) - (-2.0f64).exp()).abs() < 1e-16);
+        let e = 0.419_581_604_377_174_247_78;
+        assert!(
+            ((upper_gamma(0.5, 0.7) - e) / e).abs() < 1e-14,
+            "{} vs {e}",
+            upper_gamma(0.5, 0.7)
+        );
+    }
+
+    #[test]
+    fn parabolic_cylinder_identities() {
+        // D_{−1}(z) = e^{z²/4}√(π/2)erfc(z/√2) and D_{−2.5}(z): mpmath 1.3 `pcfd` at 30 digits.
+        let reference = [
+            (
+                0.0,
+                1.253_314_137_315_500_251_2,
+                0.810_853_476_171_680_188_74,
+            ),
+            (
+                0.3,
+                0.979_547_758_286_636_911_29,
+                0.525_657_986_568_044_112_51,
+            ),
+            (
+                1.0,
+                0.510_643_741_079_660_674_9,
+                0.183_206_394_638_937_719_05,
+            ),
+            (
+                2.5,
+                0.074_258_001_405_076_151_837,
+                0.013_223_242_130_492_058_825,
+            ),
+            (
+                6.0,
+                0.000_020_038_995_319_335_700_172,
+                1.253_451_459_657_520_205_7e-6,
+            ),
+        ];
+        for &(z, d1, d25) in &reference {
+            // D_0(z) = e^{−z²/4}
+            assert!((pcf_d(0.0, z).unwrap() - (-z * z / 4.0).exp()).abs() < 1e-15);
+            let got = pcf_d(-1.0, z).unwrap();
+            assert!(((got - d1) / d1).abs() < 1e-12, "z={z}: {got} vs {d1}");
+            let got = pcf_d(-2.5, z).unwrap();
+            assert!(((got - d25) / d25).abs() < 1e-12, "z={z}: {got} vs {d25}");
+            // Recurrence D_{ν+1} − z D_ν + ν D_{ν−1} = 0 at negative and positive orders.
+            for &nu in &[-4.3, -2.5, -0.5, 0.7, 2.0] {
+                let (a, b, c) = (
+                    pcf_d(nu + 1.0, z).unwrap(),
+                    pcf_d(nu, z).unwrap(),
+                    pcf_d(nu - 1.0, z).unwrap(),
+                );
+                let scale = a.abs().max(b.abs()).max((nu * c).abs());
+                assert!((a - z * b + nu * c).abs() < 1e-11 * scale, "nu={nu} z={z}");
+            }
+        }
+        // D_1(z) = z e^{−z²/4}, D_2(z) = (z² − 1) e^{−z²/4}.
+        let z: f64 = 1.3;
+        assert!((pcf_d(1.0, z).unwrap() - z * (-z * z / 4.0).exp()).abs() < 1e-13);
+        assert!((pcf_d(2.0, z).unwrap() - (z * z - 1.0) * (-z * z / 4.0).exp()).abs() < 1e-13);
+        assert!(pcf_d_scaled(-1.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn euler_inversion_of_known_cdfs() {
+        // Exp(2): F(t) = 1 − e^{−2t}, F̂(s) = 2/(s(s+2)).
+        for &t in &[0.05, 0.5, 1.0, 3.0] {
+            let f = euler_inversion(|s| Complex64::new(2.0, 0.0) / (s * (s + 2.0)), t);
+            assert!((f - (1.0 - (-2.0 * t).exp())).abs() < 1e-8, "t={t}");
+        }
+        // Gamma(2.5, 1) CDF: F̂(s) = (1+s)^{−2.5}/s.
+        for &t in &[0.3, 2.0, 6.0] {
+            let f = euler_inversion(|s| (Complex64::new(1.0, 0.0) + s).powf(-2.5) / s, t);
+            assert!(
+                (f - gamma_p(2.5, t)).abs() < 1e-8,
+                "t={t}: {f} vs {}",
+                gamma_p(2.5, t)
+            );
+        }
+    }
+}
