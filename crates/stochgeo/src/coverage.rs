@@ -298,24 +298,8 @@ impl Network {
         })
     }
 
-    /// E over u_k ~ Gamma(k, 1) (truncated to the disk) of a function of u_k.
     fn average_over_uk(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
-        let k = self.k() as f64;
-        let lg = ln_gamma(k);
-        let f = |u: f64| {
-            let d = if u <= 0.0 {
-                if k == 1.0 { 1.0 } else { 0.0 }
-            } else {
-                ((k - 1.0) * u.ln() - u - lg).exp()
-            };
-            if d == 0.0 { 0.0 } else { d * g(u) }
-        };
-        let upper = self.mean_count();
-        if upper.is_finite() {
-            integrate(what, f, 0.0, upper, 1e-10, 1e-14)
-        } else {
-            integrate_to_infinity(what, f, 0.0, k, 1e-10, 1e-14)
-        }
+        self.expect_over_uk(what, g)
     }
 
     /// Log-Laplace transform Ψ(s | u_1) of the interference beyond r_1 and its derivatives

@@ -83,6 +83,32 @@ pub enum InterferenceFit {
 }
 
 impl Network {
+    /// E[g(u_k)] for u_k = λπr_k² ~ Gamma(k, 1), truncated at λπR² on a disk (adaptive
+    /// Gauss–Kronrod, rtol 1e-11). On a disk so large that the truncated mass is below 1e-30,
+    /// the semi-infinite map is used: a finite-interval rule on [0, λπR²] would miss the mass
+    /// concentrated near u ≈ k.
+    pub(crate) fn expect_over_uk(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
+        let k = self.k() as f64;
+        let lg = ln_gamma(k);
+        let upper = self.mean_count();
+        let f = |u: f64| {
+            if u > upper {
+                return 0.0;
+            }
+            let d = if u <= 0.0 {
+                if k == 1.0 { 1.0 } else { 0.0 }
+            } else {
+                ((k - 1.0) * u.ln() - u - lg).exp()
+            };
+            if d == 0.0 { 0.0 } else { d * g(u) }
+        };
+        if upper.is_finite() && upper < k + 30.0 * k.sqrt() + 80.0 {
+            integrate(what, f, 0.0, upper, 1e-11, 1e-300)
+        } else {
+            integrate_to_infinity(what, f, 0.0, k, 1e-11, 1e-300)
+        }
+    }
+
     /// ∫_{r0}^{R} r (r² + h²)^{−β/2} dr in closed form (m^{2−β}); R = ∞ needs β > 2.
     pub(crate) fn radial_integral(h: f64, beta: f64, r0: f64, big_r: f64) -> f64 {
         let a = r0 * r0 + h * h;
@@ -172,46 +198,17 @@ impl Network {
     /// # Errors
     /// As [`Self::interference_mean_var_given`].
     pub fn excluded_interference_moments(&self) -> Result<(f64, f64)> {
-        let k = self.k() as f64;
-        let lg = ln_gamma(k);
-        let dens = |u: f64| {
-            if u <= 0.0 {
-                if k == 1.0 { 1.0 } else { 0.0 }
-            } else {
-                ((k - 1.0) * u.ln() - u - lg).exp()
-            }
-        };
         self.interference_mean_var_given(1.0)?; // surfaces divergence errors early
         let stat = |which: usize| {
             move |u: f64| {
                 let (m, v) = self
                     .interference_mean_var_given(u)
                     .unwrap_or((f64::NAN, f64::NAN));
-                dens(u) * [m, v, m * m][which]
+                [m, v, m * m][which]
             }
         };
-        let upper = self.mean_count();
-        let integ = |which: usize| {
-            if upper.is_finite() {
-                integrate(
-                    "excluded interference moments",
-                    stat(which),
-                    0.0,
-                    upper,
-                    1e-11,
-                    0.0,
-                )
-            } else {
-                integrate_to_infinity(
-                    "excluded interference moments",
-                    stat(which),
-                    0.0,
-                    k,
-                    1e-11,
-                    0.0,
-                )
-            }
-        };
+        let integ =
+            |which: usize| self.expect_over_uk("excluded interference moments", stat(which));
         let (m1, v1, m2) = (integ(0)?, integ(1)?, integ(2)?);
         Ok((m1, v1 + m2 - m1 * m1))
     }

@@ -1,0 +1,113 @@
+//! The analysis (stochgeo) against the simulation (montecarlo): they meet only here.
+#![allow(missing_docs)]
+
+use uavcomp::montecarlo::{RunConfig, Scheme, run};
+use uavcomp::stochgeo::{Analysis, HeightLaw, Network, Region, SignalFit};
+
+fn db(x: f64) -> f64 {
+    10f64.powf(x / 10.0)
+}
+
+/// Andrews–Baccelli–Ganti (2011): nearest-BS coverage with Rayleigh fading, α = 4, no noise.
+fn abg(g: f64) -> f64 {
+    1.0 / (1.0 + g.sqrt() * (std::f64::consts::FRAC_PI_2 - (1.0 / g.sqrt()).atan()))
+}
+
+#[test]
+fn no_comp_rayleigh_matches_andrews_baccelli_ganti() {
+    // λπR² = 3000 UAVs per drop on average; the scale is irrelevant with zero heights.
+    let lambda = 1e-4;
+    let radius = (3000.0 / (lambda * std::f64::consts::PI)).sqrt();
+    let net = Network::builder()
+        .density_per_m2(lambda)
+        .heights(HeightLaw::Fixed(0.0))
+        .alpha(4.0)
+        .nakagami(1.0, 1.0)
+        .comp_size(1)
+        .disk(radius)
+        .build()
+        .unwrap();
+    let th: Vec<f64> = (-10..=20).step_by(5).map(f64::from).collect();
+    let drops = 40_000;
+    let cfg = RunConfig::new(
+        net.clone(),
+        vec![Scheme::WithoutComp],
+        th.clone(),
+        drops,
+        11,
+    )
+    .unwrap();
+    let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+    // The disk's edge is negligible: the exact route on this disk vs the plane's closed form.
+    let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
+    let exact_disk = net.coverage_probability(Analysis::Exact, &lin).unwrap();
+    for (c, (&g, &e)) in est.coverage().iter().zip(lin.iter().zip(&exact_disk)) {
+        let sigma = (abg(g) * (1.0 - abg(g)) / drops as f64).sqrt();
+        assert!(
+            (e - abg(g)).abs() < 0.25 * sigma,
+            "edge effect at {} dB: {e} vs {}",
+            c.threshold_db,
+            abg(g)
+        );
+        assert!(
+            (c.p - abg(g)).abs() < 4.0 * sigma,
+            "{} dB: sim {} vs ABG {}",
+            c.threshold_db,
+            c.p,
+            abg(g)
+        );
+    }
+}
+
+fn moments_check(net: &Network, with_companion: bool) {
+    let mut schemes = vec![Scheme::Proposed { k: net.k() }];
+    if with_companion {
+        // A second scheme forces the full-drop path (sorted construction) instead of the fast one.
+        schemes.push(Scheme::Conventional { n: 1 });
+    }
+    let cfg = RunConfig::new(net.clone(), schemes, vec![0.0], 60_000, 5).unwrap();
+    let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+    let (ms, ses) = est.signal_mean();
+    let (mi, sei) = est.interference_mean();
+    let (_, second) = net.signal_moments(SignalFit::ExactMoments).unwrap();
+    let (mean_i, _) = net.excluded_interference_moments().unwrap();
+    assert!(
+        (ms - second).abs() < 4.0 * ses,
+        "E[S]: sim {ms} ± {ses} vs exact {second}"
+    );
+    assert!(
+        (mi - mean_i).abs() < 4.0 * sei,
+        "E[I]: sim {mi} ± {sei} vs exact {mean_i}"
+    );
+}
+
+#[test]
+fn signal_and_interference_means_match_the_exact_moments() {
+    let net = Network::builder().build().unwrap();
+    moments_check(&net, false);
+    moments_check(&net, true);
+    // Fixed height, Rayleigh: E[I] is Campbell's theorem beyond r_k on the disk.
+    let fixed = Network::builder()
+        .heights(HeightLaw::Fixed(120.0))
+        .nakagami(1.0, 1.0)
+        .build()
+        .unwrap();
+    moments_check(&fixed, false);
+    moments_check(&fixed.to_builder().comp_size(2).build().unwrap(), true);
+}
+
+#[test]
+fn coverage_falls_as_the_disk_grows_towards_the_plane() {
+    // At α = 2.8 the interference from beyond 3 km is not negligible (the paper analyses the
+    // plane but simulates a 3 km disk): coverage decreases with R towards the plane's value.
+    let disk = Network::builder().build().unwrap();
+    let p = |net: &Network| {
+        net.coverage_probability(Analysis::ConditionalGamma, &[1.0])
+            .unwrap()[0]
+    };
+    let r3 = p(&disk);
+    let r6 = p(&disk.to_builder().disk(6000.0).build().unwrap());
+    let plane = p(&disk.to_builder().region(Region::Plane).build().unwrap());
+    eprintln!("P(SIR > 0 dB): R = 3 km {r3:.4}, R = 6 km {r6:.4}, plane {plane:.4}");
+    assert!(r3 > r6 && r6 > plane);
+}
