@@ -1,0 +1,160 @@
+//! Integrator tests against closed forms.
+#![allow(missing_docs)]
+
+use rand::SeedableRng;
+use uavcomp_dynamics::{Method, Problem, System, equidistant, integrate};
+
+struct Linear(nalgebra::Matrix2<f64>);
+impl System for Linear {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        let v = self.0 * nalgebra::Vector2::new(x[0], x[1]);
+        dx[0] = v[0];
+        dx[1] = v[1];
+    }
+}
+
+fn problem(t_end: f64, x0: Vec<f64>) -> Problem {
+    Problem {
+        t0: 0.0,
+        t_end,
+        x0,
+        outputs: vec![t_end],
+        ..Problem::default()
+    }
+}
+
+#[test]
+fn rk4_is_fourth_order_on_the_harmonic_oscillator() {
+    let sys = Linear(nalgebra::Matrix2::new(0.0, 1.0, -1.0, 0.0));
+    let err = |dt: f64| {
+        let tr = integrate(
+            &sys,
+            &Method::Rk4 { dt },
+            &problem(10.0, vec![1.0, 0.0]),
+            &mut |_, _| {},
+            None,
+        )
+        .unwrap();
+        ((tr.states[0][0] - 10f64.cos()).powi(2) + (tr.states[0][1] + 10f64.sin()).powi(2)).sqrt()
+    };
+    for dt in [0.1, 0.05] {
+        let ratio = err(dt) / err(dt / 2.0);
+        assert!((14.0..18.0).contains(&ratio), "dt={dt}: ratio {ratio}");
+    }
+}
+
+#[test]
+fn rk45_meets_tolerance_against_the_matrix_exponential() {
+    let a = nalgebra::Matrix2::new(0.0, 1.0, -2.0, -0.3);
+    let sys = Linear(a);
+    let x0 = nalgebra::Vector2::new(1.0, -0.5);
+    for rtol in [1e-6, 1e-9] {
+        let tr = integrate(
+            &sys,
+            &Method::Rk45 {
+                rtol,
+                atol: rtol * 1e-2,
+            },
+            &problem(8.0, vec![1.0, -0.5]),
+            &mut |_, _| {},
+            None,
+        )
+        .unwrap();
+        let exact = (a * 8.0).exp() * x0;
+        let e = (tr.states[0][0] - exact[0])
+            .abs()
+            .max((tr.states[0][1] - exact[1]).abs());
+        assert!(e < 50.0 * rtol, "rtol={rtol}: error {e}");
+    }
+}
+
+struct Decay(f64);
+impl System for Decay {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = -self.0 * x[0];
+    }
+}
+
+#[test]
+fn impulsive_linear_system_matches_closed_form() {
+    // x' = −a x, x(t_k⁺) = (1 − ℓ) x(t_k) at t_k = kτ: x(t) = e^{−at}(1 − ℓ)^{#{t_k < t}}.
+    let (a, l, tau) = (0.7, 0.3, 0.25);
+    let impulses = equidistant(0.0, tau, 3.0).unwrap();
+    let outputs: Vec<f64> = (0..=30).map(|i| 0.1 * f64::from(i)).collect();
+    let p = Problem {
+        t0: 0.0,
+        t_end: 3.0,
+        x0: vec![2.0],
+        impulses: impulses.clone(),
+        breakpoints: vec![],
+        outputs: outputs.clone(),
+    };
+    for method in [
+        Method::Rk45 {
+            rtol: 1e-11,
+            atol: 1e-13,
+        },
+        Method::Rk4 { dt: 1e-3 },
+    ] {
+        let tr = integrate(&Decay(a), &method, &p, &mut |_, x| x[0] *= 1.0 - l, None).unwrap();
+        assert_eq!(tr.times.len(), outputs.len());
+        for (t, x) in tr.times.iter().zip(&tr.states) {
+            let jumps = impulses.iter().filter(|&&tk| tk < *t - 1e-12).count();
+            let exact = 2.0 * (-a * t).exp() * (1.0 - l).powi(jumps as i32);
+            assert!(
+                (x[0] - exact).abs() < 1e-9,
+                "{method:?} t={t}: {} vs {exact}",
+                x[0]
+            );
+        }
+    }
+    assert!(equidistant(0.0, 0.0, 1.0).is_err());
+}
+
+#[test]
+fn euler_maruyama_ornstein_uhlenbeck_mean_and_variance() {
+    // dX = −θX dt + σ dW: E X_t = x0 e^{−θt}, Var X_t = σ²(1 − e^{−2θt})/(2θ).
+    let (theta, sigma, x0, t) = (1.0, 0.5, 1.0, 1.0);
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(9);
+    let paths = 20_000;
+    let (mut s, mut s2) = (0.0, 0.0);
+    for _ in 0..paths {
+        let tr = integrate(
+            &Decay(theta),
+            &Method::EulerMaruyama {
+                dt: 1e-3,
+                sigma: vec![sigma],
+            },
+            &problem(t, vec![x0]),
+            &mut |_, _| {},
+            Some(&mut rng),
+        )
+        .unwrap();
+        let x = tr.states[0][0];
+        s += x;
+        s2 += x * x;
+    }
+    let n = f64::from(paths);
+    let mean = s / n;
+    let var = s2 / n - mean * mean;
+    let (m_exact, v_exact) = (
+        x0 * (-theta * t).exp(),
+        sigma * sigma * (1.0 - (-2.0 * theta * t).exp()) / (2.0 * theta),
+    );
+    let se_mean = (v_exact / n).sqrt();
+    let se_var = v_exact * (2.0 / n).sqrt();
+    assert!(
+        (mean - m_exact).abs() < 4.0 * se_mean,
+        "mean {mean} vs {m_exact}"
+    );
+    assert!(
+        (var - v_exact).abs() < 4.0 * se_var,
+        "var {var} vs {v_exact}"
+    );
+}
