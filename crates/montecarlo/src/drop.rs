@@ -264,12 +264,12 @@ pub(crate) fn evaluate(
     lambda_pi: f64,
     total_interference: f64,
     scratch: &mut Vec<usize>,
+    keys: &mut Vec<f64>,
 ) -> Option<DropSample> {
     let n = scheme.size();
     if drop.uavs.len() < n || n == 0 {
         return None;
     }
-    let keys_buf;
     let set: &[usize] = match scheme {
         Scheme::Proposed { k } => {
             scratch.clear();
@@ -282,21 +282,19 @@ pub(crate) fn evaluate(
             scratch
         }
         Scheme::Conventional { n } => {
-            keys_buf = drop
-                .uavs
-                .iter()
-                .map(|x| -(x.path_gain * x.amplitude * x.amplitude))
-                .collect::<Vec<_>>();
-            select_smallest(&keys_buf, n, scratch);
+            keys.clear();
+            keys.extend(
+                drop.uavs
+                    .iter()
+                    .map(|x| -(x.path_gain * x.amplitude * x.amplitude)),
+            );
+            select_smallest(keys, n, scratch);
             scratch
         }
         Scheme::Nearest3d { n } => {
-            keys_buf = drop
-                .uavs
-                .iter()
-                .map(|x| x.u / lambda_pi + x.h * x.h)
-                .collect::<Vec<_>>();
-            select_smallest(&keys_buf, n, scratch);
+            keys.clear();
+            keys.extend(drop.uavs.iter().map(|x| x.u / lambda_pi + x.h * x.h));
+            select_smallest(keys, n, scratch);
             scratch
         }
         Scheme::DelaunayTriangle => {
@@ -366,22 +364,39 @@ pub fn simulate_drop<R: Rng + ?Sized>(
     let s = Samplers::new(net)?;
     let mut d = Drop::default();
     s.full_drop(rng, &mut d);
-    Ok(evaluate_all(&s, &d, schemes, &mut Vec::new()))
+    Ok(evaluate_all(&s, &d, schemes, &mut Scratch::default()).to_vec())
 }
 
-pub(crate) fn evaluate_all(
+/// Reusable buffers of the per-drop evaluation, so the Monte Carlo loop does not allocate.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    idx: Vec<usize>,
+    keys: Vec<f64>,
+    samples: Vec<Option<DropSample>>,
+}
+
+pub(crate) fn evaluate_all<'a>(
     s: &Samplers,
     d: &Drop,
     schemes: &[Scheme],
-    scratch: &mut Vec<usize>,
-) -> Vec<Option<DropSample>> {
+    scratch: &'a mut Scratch,
+) -> &'a [Option<DropSample>] {
     let total: f64 = d
         .uavs
         .iter()
         .map(|x| x.path_gain * x.interference_gain)
         .sum();
-    schemes
-        .iter()
-        .map(|&sc| evaluate(d, sc, s.lambda_pi, total, scratch))
-        .collect()
+    scratch.samples.clear();
+    for &sc in schemes {
+        let x = evaluate(
+            d,
+            sc,
+            s.lambda_pi,
+            total,
+            &mut scratch.idx,
+            &mut scratch.keys,
+        );
+        scratch.samples.push(x);
+    }
+    &scratch.samples
 }

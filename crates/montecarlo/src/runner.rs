@@ -1,6 +1,6 @@
 //! The deterministic parallel runner.
 
-use crate::drop::{Drop, Samplers, evaluate_all};
+use crate::drop::{Drop, Samplers, Scratch, evaluate_all};
 use crate::{Error, Estimate, Histogram, Result, Scheme};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -122,16 +122,17 @@ pub fn run(cfg: &RunConfig, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<Vec<
             let n = CHUNK.min(cfg.drops - c * CHUNK);
             let mut est = empty();
             let mut drop = Drop::default();
-            let mut scratch = Vec::new();
+            let mut scratch = Scratch::default();
             for _ in 0..n {
                 if let Some(k) = fast {
                     est[0].add(s.proposed_fast(&mut rng, k));
                 } else {
                     s.full_drop(&mut rng, &mut drop);
-                    for (e, x) in
-                        est.iter_mut()
-                            .zip(evaluate_all(&s, &drop, &cfg.schemes, &mut scratch))
-                    {
+                    for (e, x) in est.iter_mut().zip(
+                        evaluate_all(&s, &drop, &cfg.schemes, &mut scratch)
+                            .iter()
+                            .copied(),
+                    ) {
                         e.add(x);
                     }
                 }
