@@ -298,10 +298,6 @@ impl Network {
         })
     }
 
-    fn average_over_uk(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
-        self.expect_over_uk(what, g)
-    }
-
     /// Log-Laplace transform Ψ(s | u_1) of the interference beyond r_1 and its derivatives
     /// Ψ^{(j)}(s), j = 0..=jmax, for real s ≥ 0:
     /// Ψ(s) = πλ·E_h∫_{r_1²+h²}^{R²+h²} [1 − (1 + sΩw^{−α/2}/m)^{−m}] dw.
@@ -359,18 +355,32 @@ impl Network {
         Ok(out)
     }
 
+    /// The exact route covers k = 1 with integer m ≤ 20 so far.
+    fn check_exact_supported(&self) -> Result<()> {
+        if self.k() != 1 {
+            return Err(Error::InvalidParameter {
+                name: "CoMP set size k for the exact route",
+                value: self.k() as f64,
+                valid: "1 (k > 1: not implemented yet)",
+            });
+        }
+        let m = self.fading().m;
+        if m.fract() != 0.0 || m > 20.0 {
+            return Err(Error::InvalidParameter {
+                name: "Nakagami m for the exact route",
+                value: m,
+                valid: "an integer in 1..=20 (non-integer m: not implemented yet)",
+            });
+        }
+        Ok(())
+    }
+
     /// Exact coverage of the nearest-UAV link (k = 1) at a linear threshold γ:
     /// P = E_{r_1,h}[E_I Q(m, mγ I d^α/Ω)], and for integer m
     /// E_I[Q(m, κI)] = Σ_{j<m} (−κ)^j/j!·L^{(j)}(κ) with L = e^{−Ψ} differentiated exactly.
     fn exact_coverage_k1(&self, gamma_th: f64) -> Result<f64> {
+        self.check_exact_supported()?;
         let f = self.fading();
-        if f.m.fract() != 0.0 || f.m > 20.0 {
-            return Err(Error::InvalidParameter {
-                name: "Nakagami m for the exact route",
-                value: f.m,
-                valid: "an integer in 1..=20 (non-integer m: not implemented yet)",
-            });
-        }
         let m = f.m as usize;
         let lp = self.lambda_pi();
         let a = self.alpha();
@@ -413,7 +423,7 @@ impl Network {
             }
             acc
         };
-        let v = self.average_over_uk("exact coverage (k = 1)", g);
+        let v = self.expect_over_uk("exact coverage (k = 1)", g);
         if let Some(e) = err.into_inner() {
             return Err(e);
         }
@@ -437,26 +447,17 @@ impl Network {
             Analysis::ConditionalGamma => thresholds
                 .iter()
                 .map(|&g| {
-                    self.average_over_uk("conditional-Gamma coverage", |u| {
+                    self.expect_over_uk("conditional-Gamma coverage", |u| {
                         self.conditional_theorem3(u)
                             .and_then(|t| t.coverage(g))
                             .unwrap_or(f64::NAN)
                     })
                 })
                 .collect(),
-            Analysis::Exact => {
-                if self.k() != 1 {
-                    return Err(Error::InvalidParameter {
-                        name: "CoMP set size k for the exact route",
-                        value: self.k() as f64,
-                        valid: "1 (k > 1: not implemented yet)",
-                    });
-                }
-                thresholds
-                    .iter()
-                    .map(|&g| self.exact_coverage_k1(g))
-                    .collect()
-            }
+            Analysis::Exact => thresholds
+                .iter()
+                .map(|&g| self.exact_coverage_k1(g))
+                .collect(),
         }
     }
 
@@ -470,13 +471,13 @@ impl Network {
                 signal,
                 interference,
             } => self.theorem3(signal, interference)?.ergodic_rate(),
-            Analysis::ConditionalGamma => self.average_over_uk("conditional-Gamma rate", |u| {
+            Analysis::ConditionalGamma => self.expect_over_uk("conditional-Gamma rate", |u| {
                 self.conditional_theorem3(u)
                     .and_then(|t| t.ergodic_rate())
                     .unwrap_or(f64::NAN)
             }),
             Analysis::Exact => {
-                self.coverage_probability(analysis, &[1.0])?;
+                self.check_exact_supported()?;
                 integrate_to_infinity(
                     "exact rate",
                     |t| self.exact_coverage_k1(t.exp_m1()).unwrap_or(f64::NAN),

@@ -50,6 +50,18 @@ pub(crate) fn gamma_shift_moment(n: usize, a: f64, s: f64) -> Result<f64> {
     integrate_to_infinity("E[(u+a)^-s], u ~ Gamma(n)", f, 0.0, nf, 1e-13, 0.0)
 }
 
+/// Density of Gamma(n, 1) at u ≥ 0 (the law of u_n = λπr_n²), with its value e⁰ = 1 at
+/// u = 0 for n = 1.
+pub(crate) fn unit_gamma_density(n: f64, ln_gamma_n: f64, u: f64) -> f64 {
+    if u > 0.0 {
+        ((n - 1.0) * u.ln() - u - ln_gamma_n).exp()
+    } else if n == 1.0 {
+        1.0
+    } else {
+        0.0
+    }
+}
+
 impl Network {
     /// PDF of the horizontal distance r_n of the n-th nearest UAV (per m), `Eq: rn-pdf`:
     /// f(r) = 2(λπ)^n r^{2n−1} e^{−λπr²}/Γ(n).
@@ -186,14 +198,7 @@ impl Network {
                     Err(_) => return f64::NAN,
                 }
             }
-            let dens = if u > 0.0 {
-                ((i as f64 - 1.0) * u.ln() - u - lgi).exp()
-            } else if i == 1 {
-                1.0
-            } else {
-                0.0
-            };
-            dens * g * big
+            unit_gamma_density(i as f64, lgi, u) * g * big
         };
         let v = integrate_to_infinity("E[d_i^-β d_j^-β]", f, 0.0, i as f64, 1e-11, 0.0)?;
         Ok(lp.powf(beta) * v)

@@ -95,11 +95,7 @@ impl Network {
             if u > upper {
                 return 0.0;
             }
-            let d = if u <= 0.0 {
-                if k == 1.0 { 1.0 } else { 0.0 }
-            } else {
-                ((k - 1.0) * u.ln() - u - lg).exp()
-            };
+            let d = crate::distance::unit_gamma_density(k, lg, u);
             if d == 0.0 { 0.0 } else { d * g(u) }
         };
         if upper.is_finite() && upper < k + 30.0 * k.sqrt() + 80.0 {

@@ -40,6 +40,15 @@ impl Default for HeightLaw {
 /// Quadrature nodes of a height law: `(h in m, probability weight)`, weights summing to 1.
 pub(crate) type HeightNodes = Vec<(f64, f64)>;
 
+/// Total mass of a piecewise-linear density through the knots (exact trapezoid rule).
+fn trapezoid_mass(heights: &[f64], density: &[f64]) -> f64 {
+    heights
+        .windows(2)
+        .zip(density.windows(2))
+        .map(|(h, d)| 0.5 * (h[1] - h[0]) * (d[0] + d[1]))
+        .sum()
+}
+
 impl HeightLaw {
     /// Validates the law.
     ///
@@ -77,11 +86,7 @@ impl HeightLaw {
                 for &d in density {
                     check("tabulated height density", d, d >= 0.0, ">= 0 and finite")?;
                 }
-                let mass: f64 = heights
-                    .windows(2)
-                    .zip(density.windows(2))
-                    .map(|(h, d)| 0.5 * (h[1] - h[0]) * (d[0] + d[1]))
-                    .sum();
+                let mass = trapezoid_mass(heights, density);
                 check(
                     "tabulated height density: total mass",
                     mass,
@@ -113,11 +118,7 @@ impl HeightLaw {
             }
             Self::Fixed(_) => 0.0,
             Self::Tabulated { heights, density } => {
-                let mass: f64 = heights
-                    .windows(2)
-                    .zip(density.windows(2))
-                    .map(|(x, d)| 0.5 * (x[1] - x[0]) * (d[0] + d[1]))
-                    .sum();
+                let mass = trapezoid_mass(heights, density);
                 match heights.windows(2).position(|w| (w[0]..=w[1]).contains(&h)) {
                     Some(i) => {
                         let t = (h - heights[i]) / (heights[i + 1] - heights[i]);
