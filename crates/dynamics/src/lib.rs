@@ -60,6 +60,13 @@ pub trait System {
     fn dim(&self) -> usize;
     /// Writes F(t, x) into `dx`.
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]);
+    /// Number of independent Wiener processes of a state-dependent diffusion G(t, x) (0: none).
+    /// Used by Euler–Maruyama only.
+    fn noise_dim(&self) -> usize {
+        0
+    }
+    /// Adds G(t, x)·dW to `dx` for the Wiener increments `dw` (length [`Self::noise_dim`]).
+    fn diffusion(&self, _t: f64, _x: &[f64], _dw: &[f64], _dx: &mut [f64]) {}
 }
 
 /// The integration method.
@@ -77,7 +84,8 @@ pub enum Method {
         /// Absolute tolerance (state units).
         atol: f64,
     },
-    /// Euler–Maruyama for dX = F dt + diag(σ) dW with steps ≤ `dt` (s).
+    /// Euler–Maruyama for dX = F dt + diag(σ) dW + G(t, X) dW′ with steps ≤ `dt` (s); the
+    /// state-dependent part G comes from [`System::diffusion`]. Strong order ½, weak order 1.
     EulerMaruyama {
         /// Maximum step (s).
         dt: f64,
@@ -345,10 +353,23 @@ pub fn integrate<S: System>(
                     let h = len / steps as f64;
                     let sq = h.sqrt();
                     let r = rng.as_deref_mut().expect("checked");
+                    let mut dw = vec![0.0; sys.noise_dim()];
+                    let mut incr = vec![0.0; n];
                     for s in 0..steps {
-                        st.f(t + s as f64 * h, &x, 0);
+                        let ts = t + s as f64 * h;
+                        st.f(ts, &x, 0);
+                        // Itô: drift and diffusion both evaluated at the start of the step.
                         for i in 0..n {
-                            x[i] += h * st.k[0][i] + sigma[i] * sq * r.normal();
+                            incr[i] = h * st.k[0][i] + sigma[i] * sq * r.normal();
+                        }
+                        if !dw.is_empty() {
+                            for w in &mut dw {
+                                *w = sq * r.normal();
+                            }
+                            sys.diffusion(ts, &x, &dw, &mut incr);
+                        }
+                        for i in 0..n {
+                            x[i] += incr[i];
                         }
                     }
                 }

@@ -158,3 +158,64 @@ fn euler_maruyama_ornstein_uhlenbeck_mean_and_variance() {
         "var {var} vs {v_exact}"
     );
 }
+
+struct Gbm {
+    mu: f64,
+    sigma: f64,
+}
+impl System for Gbm {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = self.mu * x[0];
+    }
+    fn noise_dim(&self) -> usize {
+        1
+    }
+    fn diffusion(&self, _t: f64, x: &[f64], dw: &[f64], dx: &mut [f64]) {
+        dx[0] += self.sigma * x[0] * dw[0];
+    }
+}
+
+#[test]
+fn euler_maruyama_state_dependent_noise_geometric_brownian_motion() {
+    // dX = μX dt + σX dW: E X_t = x0 e^{μt}, Var X_t = x0² e^{2μt}(e^{σ²t} − 1).
+    let sys = Gbm {
+        mu: -0.5,
+        sigma: 0.4,
+    };
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(10);
+    let paths = 20_000;
+    let (mut s, mut s2) = (0.0, 0.0);
+    for _ in 0..paths {
+        let tr = integrate(
+            &sys,
+            &Method::EulerMaruyama {
+                dt: 1e-3,
+                sigma: vec![0.0],
+            },
+            &problem(1.0, vec![1.0]),
+            &mut |_, _| {},
+            Some(&mut rng),
+        )
+        .unwrap();
+        s += tr.states[0][0];
+        s2 += tr.states[0][0].powi(2);
+    }
+    let n = f64::from(paths);
+    let mean = s / n;
+    let var = s2 / n - mean * mean;
+    let m_exact = (-0.5f64).exp();
+    let v_exact = (-1.0f64).exp() * (0.16f64.exp() - 1.0);
+    assert!(
+        (mean - m_exact).abs() < 4.0 * (v_exact / n).sqrt(),
+        "mean {mean} vs {m_exact}"
+    );
+    // Var of the sample variance for a log-normal: use a generous 4σ with the fourth moment.
+    let m4 = (4.0 * -0.5 + 6.0 * 0.16f64).exp();
+    assert!(
+        (var - v_exact).abs() < 4.0 * (m4 / n).sqrt(),
+        "var {var} vs {v_exact}"
+    );
+}
