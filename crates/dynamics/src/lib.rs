@@ -60,6 +60,13 @@ pub trait System {
     fn dim(&self) -> usize;
     /// Writes F(t, x) into `dx`.
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]);
+    /// F on the integration segment `(a, b)` between two consecutive stop times. A system with
+    /// piecewise-constant parameters (breakpoints in [`Problem::breakpoints`]) looks them up at
+    /// the segment, so a stage evaluated exactly at an endpoint never sees the neighbouring
+    /// piece. Default: [`Self::rhs`].
+    fn rhs_on_segment(&self, t: f64, _segment: (f64, f64), x: &[f64], dx: &mut [f64]) {
+        self.rhs(t, x, dx);
+    }
     /// Number of independent Wiener processes of a state-dependent diffusion G(t, x) (0: none).
     /// Used by Euler–Maruyama only.
     fn noise_dim(&self) -> usize {
@@ -141,6 +148,7 @@ pub fn equidistant(t0: f64, tau: f64, t_end: f64) -> Result<Vec<f64>> {
 
 struct Stepper<'a, S: System> {
     sys: &'a S,
+    segment: (f64, f64),
     k: Vec<Vec<f64>>,
     tmp: Vec<f64>,
     evals: u64,
@@ -148,7 +156,7 @@ struct Stepper<'a, S: System> {
 
 impl<S: System> Stepper<'_, S> {
     fn f(&mut self, t: f64, x: &[f64], i: usize) {
-        self.sys.rhs(t, x, &mut self.k[i]);
+        self.sys.rhs_on_segment(t, self.segment, x, &mut self.k[i]);
         self.evals += 1;
     }
 
@@ -317,6 +325,7 @@ pub fn integrate<S: System>(
     stops.dedup();
     let mut st = Stepper {
         sys,
+        segment: (p.t0, p.t0),
         k: vec![vec![0.0; n]; 7],
         tmp: vec![0.0; n],
         evals: 0,
@@ -339,6 +348,7 @@ pub fn integrate<S: System>(
     let mut out = vec![0.0; n];
     for &stop in &stops {
         let len = stop - t;
+        st.segment = (t, stop);
         if len > 0.0 {
             match method {
                 Method::Rk4 { dt } => {

@@ -219,3 +219,44 @@ fn euler_maruyama_state_dependent_noise_geometric_brownian_motion() {
         "var {var} vs {v_exact}"
     );
 }
+
+struct Schedule;
+impl System for Schedule {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, t: f64, _x: &[f64], dx: &mut [f64]) {
+        dx[0] = if t <= 1.0 { 1.0 } else { 3.0 };
+    }
+    fn rhs_on_segment(&self, _t: f64, seg: (f64, f64), x: &[f64], dx: &mut [f64]) {
+        self.rhs(0.5 * (seg.0 + seg.1), x, dx);
+    }
+}
+
+#[test]
+fn piecewise_constant_parameters_change_exactly_at_breakpoints() {
+    // ẋ = c(t), c = 1 on [0, 1], 3 after: x(2) = 4 exactly, even though the RK4 stages of the
+    // step starting at t = 1 are evaluated at t = 1.
+    let p = Problem {
+        t0: 0.0,
+        t_end: 2.0,
+        x0: vec![0.0],
+        breakpoints: vec![1.0],
+        outputs: vec![1.0, 2.0],
+        ..Problem::default()
+    };
+    for method in [
+        Method::Rk4 { dt: 0.3 },
+        Method::Rk45 {
+            rtol: 1e-10,
+            atol: 1e-12,
+        },
+    ] {
+        let tr = integrate(&Schedule, &method, &p, &mut |_, _| {}, None).unwrap();
+        assert!(
+            (tr.states[0][0] - 1.0).abs() < 1e-12 && (tr.states[1][0] - 4.0).abs() < 1e-12,
+            "{method:?}: {:?}",
+            tr.states
+        );
+    }
+}
