@@ -24,11 +24,19 @@ impl Graph {
     pub fn new(a: &[Vec<f64>], b: &[f64]) -> Result<Self> {
         let n = a.len();
         if n == 0 {
-            return Err(Error::InvalidParameter { name: "number of followers", value: 0.0, valid: ">= 1" });
+            return Err(Error::InvalidParameter {
+                name: "number of followers",
+                value: 0.0,
+                valid: ">= 1",
+            });
         }
         for (i, row) in a.iter().enumerate() {
             if row.len() != n {
-                return Err(Error::InvalidParameter { name: "adjacency row length", value: row.len() as f64, valid: "equal to the number of rows (square A)" });
+                return Err(Error::InvalidParameter {
+                    name: "adjacency row length",
+                    value: row.len() as f64,
+                    valid: "equal to the number of rows (square A)",
+                });
             }
             for (j, &w) in row.iter().enumerate() {
                 if !(w.is_finite() && w >= 0.0) {
@@ -40,14 +48,25 @@ impl Graph {
             }
         }
         if b.len() != n {
-            return Err(Error::InvalidParameter { name: "pinning gain vector length", value: b.len() as f64, valid: "equal to the number of followers" });
+            return Err(Error::InvalidParameter {
+                name: "pinning gain vector length",
+                value: b.len() as f64,
+                valid: "equal to the number of followers",
+            });
         }
         for &bi in b {
             if !(bi.is_finite() && bi >= 0.0) {
-                return Err(Error::InvalidParameter { name: "pinning gain b_i", value: bi, valid: ">= 0 and finite" });
+                return Err(Error::InvalidParameter {
+                    name: "pinning gain b_i",
+                    value: bi,
+                    valid: ">= 0 and finite",
+                });
             }
         }
-        let g = Self { a: DMatrix::from_fn(n, n, |i, j| a[i][j]), b: b.to_vec() };
+        let g = Self {
+            a: DMatrix::from_fn(n, n, |i, j| a[i][j]),
+            b: b.to_vec(),
+        };
         if !g.is_strongly_connected() {
             return Err(Error::NotStronglyConnected { n });
         }
@@ -60,7 +79,15 @@ impl Graph {
     /// The case study of Fig. 3: a chain 2 — 1 — 3 with a₁₂ = a₂₁ = 0.5, a₁₃ = a₃₁ = 1, and the
     /// leader pinning followers 1 and 3 (B = Diag{1, 0, 1}).
     pub fn case_study() -> Self {
-        Self::new(&[vec![0.0, 0.5, 1.0], vec![0.5, 0.0, 0.0], vec![1.0, 0.0, 0.0]], &[1.0, 0.0, 1.0]).expect("valid case study")
+        Self::new(
+            &[
+                vec![0.0, 0.5, 1.0],
+                vec![0.5, 0.0, 0.0],
+                vec![1.0, 0.0, 0.0],
+            ],
+            &[1.0, 0.0, 1.0],
+        )
+        .expect("valid case study")
     }
 
     /// Number of followers n.
@@ -85,7 +112,9 @@ impl Graph {
 
     /// In-degree matrix D = Diag{Σ_j a_ij}.
     pub fn in_degree(&self) -> DMatrix<f64> {
-        DMatrix::from_diagonal(&nalgebra::DVector::from_fn(self.len(), |i, _| self.a.row(i).sum()))
+        DMatrix::from_diagonal(&nalgebra::DVector::from_fn(self.len(), |i, _| {
+            self.a.row(i).sum()
+        }))
     }
 
     /// Laplacian L = D − A.
@@ -112,7 +141,11 @@ impl Graph {
             seen[0] = true;
             while let Some(i) = stack.pop() {
                 for j in 0..n {
-                    let w = if forward { self.a[(j, i)] } else { self.a[(i, j)] };
+                    let w = if forward {
+                        self.a[(j, i)]
+                    } else {
+                        self.a[(i, j)]
+                    };
                     if w > 0.0 && !seen[j] {
                         seen[j] = true;
                         stack.push(j);
@@ -135,18 +168,34 @@ mod tests {
         let d = g.in_degree();
         assert_eq!((d[(0, 0)], d[(1, 1)], d[(2, 2)]), (1.5, 0.5, 1.0));
         let l = g.laplacian();
-        let expected = DMatrix::from_row_slice(3, 3, &[1.5, -0.5, -1.0, -0.5, 0.5, 0.0, -1.0, 0.0, 1.0]);
+        let expected =
+            DMatrix::from_row_slice(3, 3, &[1.5, -0.5, -1.0, -0.5, 0.5, 0.0, -1.0, 0.0, 1.0]);
         assert_eq!(l, expected);
     }
 
     #[test]
     fn bad_graphs_are_typed_errors() {
-        assert!(matches!(Graph::new(&[vec![0.0, 1.0]], &[1.0]), Err(Error::InvalidParameter { .. })));
-        assert!(matches!(Graph::new(&[vec![0.0, -1.0], vec![1.0, 0.0]], &[1.0, 0.0]), Err(Error::InvalidWeight { i: 0, j: 1, .. })));
-        assert!(matches!(Graph::new(&[vec![1.0, 1.0], vec![1.0, 0.0]], &[1.0, 0.0]), Err(Error::InvalidWeight { i: 0, j: 0, .. })));
+        assert!(matches!(
+            Graph::new(&[vec![0.0, 1.0]], &[1.0]),
+            Err(Error::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            Graph::new(&[vec![0.0, -1.0], vec![1.0, 0.0]], &[1.0, 0.0]),
+            Err(Error::InvalidWeight { i: 0, j: 1, .. })
+        ));
+        assert!(matches!(
+            Graph::new(&[vec![1.0, 1.0], vec![1.0, 0.0]], &[1.0, 0.0]),
+            Err(Error::InvalidWeight { i: 0, j: 0, .. })
+        ));
         // 0 → 1 only: not strongly connected.
-        assert!(matches!(Graph::new(&[vec![0.0, 0.0], vec![1.0, 0.0]], &[1.0, 0.0]), Err(Error::NotStronglyConnected { .. })));
-        assert!(matches!(Graph::new(&[vec![0.0, 1.0], vec![1.0, 0.0]], &[0.0, 0.0]), Err(Error::SingularLPlusB)));
+        assert!(matches!(
+            Graph::new(&[vec![0.0, 0.0], vec![1.0, 0.0]], &[1.0, 0.0]),
+            Err(Error::NotStronglyConnected { .. })
+        ));
+        assert!(matches!(
+            Graph::new(&[vec![0.0, 1.0], vec![1.0, 0.0]], &[0.0, 0.0]),
+            Err(Error::SingularLPlusB)
+        ));
         assert!(Graph::new(&[vec![0.0, 1.0], vec![1.0, 0.0]], &[1.0, f64::NAN]).is_err());
     }
 }

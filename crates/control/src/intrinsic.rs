@@ -42,13 +42,20 @@ pub struct CaseStudyDynamics {
 
 impl Default for CaseStudyDynamics {
     fn default() -> Self {
-        Self { scale: 1e-4, altitude: 150.0 }
+        Self {
+            scale: 1e-4,
+            altitude: 150.0,
+        }
     }
 }
 
 impl Intrinsic for CaseStudyDynamics {
     fn f(&self, _t: f64, x: &Vec3, _v: &Vec3) -> Vec3 {
-        [self.scale, self.scale / (x[1] * x[1] + 1.0), self.scale * (x[2] - self.altitude)]
+        [
+            self.scale,
+            self.scale / (x[1] * x[1] + 1.0),
+            self.scale * (x[2] - self.altitude),
+        ]
     }
 
     /// Analytic: the Jacobian in x is scale·Diag{0, −2y/(y²+1)², 1}, whose largest entry in
@@ -62,16 +69,37 @@ impl Intrinsic for CaseStudyDynamics {
 /// quotient over `samples` random pairs in the box |x_c − centre_c| ≤ half_width (m), |v_c| ≤ vmax
 /// (m/s), plus pairs at distance 1e-3 m (local slopes). Sampling cannot prove an upper bound;
 /// use the analytic constants where available.
-pub fn estimate_lipschitz<R: Rng + ?Sized>(f: &dyn Intrinsic, centre: Vec3, half_width: f64, vmax: f64, samples: usize, rng: &mut R) -> (f64, f64) {
+pub fn estimate_lipschitz<R: Rng + ?Sized>(
+    f: &dyn Intrinsic,
+    centre: Vec3,
+    half_width: f64,
+    vmax: f64,
+    samples: usize,
+    rng: &mut R,
+) -> (f64, f64) {
     let mut draw = |c: f64, w: f64| c + w * (2.0 * rng.random::<f64>() - 1.0);
-    let norm = |a: &Vec3, b: &Vec3| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+    let norm = |a: &Vec3, b: &Vec3| {
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
     let (mut r1, mut r2) = (0.0f64, 0.0f64);
     for s in 0..samples {
         let x: Vec3 = std::array::from_fn(|c| draw(centre[c], half_width));
         let v: Vec3 = std::array::from_fn(|_| draw(0.0, vmax));
         let local = s % 2 == 0;
-        let x2: Vec3 = std::array::from_fn(|c| if local { x[c] + draw(0.0, 1e-3) } else { draw(centre[c], half_width) });
-        let v2: Vec3 = std::array::from_fn(|c| if local { v[c] + draw(0.0, 1e-3) } else { draw(0.0, vmax) });
+        let x2: Vec3 = std::array::from_fn(|c| {
+            if local {
+                x[c] + draw(0.0, 1e-3)
+            } else {
+                draw(centre[c], half_width)
+            }
+        });
+        let v2: Vec3 = std::array::from_fn(|c| {
+            if local {
+                v[c] + draw(0.0, 1e-3)
+            } else {
+                draw(0.0, vmax)
+            }
+        });
         let f0 = f.f(0.0, &x, &v);
         let dx = norm(&x, &x2);
         let dv = norm(&v, &v2);

@@ -16,7 +16,8 @@ fn to_faer(m: &nalgebra::DMatrix<f64>) -> Mat<f64> {
 }
 
 fn sym_eigs(m: &Mat<f64>) -> Result<Vec<f64>> {
-    m.self_adjoint_eigenvalues(Side::Lower).map_err(|_| Error::Numerical("self-adjoint eigenvalue decomposition did not converge"))
+    m.self_adjoint_eigenvalues(Side::Lower)
+        .map_err(|_| Error::Numerical("self-adjoint eigenvalue decomposition did not converge"))
 }
 
 /// Theorem 1's quantities.
@@ -50,18 +51,32 @@ pub fn theorem1(graph: &Graph, rho1: f64, rho2: f64) -> Result<Theorem1> {
     let q = lb.partial_piv_lu().solve(&ones);
     let q: Vec<f64> = (0..n).map(|i| q[(i, 0)]).collect();
     if let Some(&bad) = q.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-        return Err(Error::Numerical(if bad.is_finite() { "q = (L+B)^-1 1 has a non-positive entry" } else { "L + B is singular" }));
+        return Err(Error::Numerical(if bad.is_finite() {
+            "q = (L+B)^-1 1 has a non-positive entry"
+        } else {
+            "L + B is singular"
+        }));
     }
     let p: Vec<f64> = q.iter().map(|x| 1.0 / x).collect();
     let qm = Mat::<f64>::from_fn(n, n, |i, j| p[i] * lb[(i, j)] + lb[(j, i)] * p[j]);
     let eigs = sym_eigs(&qm)?;
     let lambda_min_q = eigs[0];
     if lambda_min_q <= 0.0 {
-        return Err(Error::Numerical("Q = P(L+B) + (L+B)^T P is not positive definite"));
+        return Err(Error::Numerical(
+            "Q = P(L+B) + (L+B)^T P is not positive definite",
+        ));
     }
     let lambda_max_p = p.iter().copied().fold(f64::MIN, f64::max);
     let d = (3.0 * rho1 + rho2).max(rho1 + 3.0 * rho2 + 2.0);
-    Ok(Theorem1 { rho: (rho1, rho2), d, q, lambda_max_p, lambda_min_q, c_min: d * lambda_max_p / lambda_min_q, c_min_r_positive: lambda_max_p / lambda_min_q })
+    Ok(Theorem1 {
+        rho: (rho1, rho2),
+        d,
+        q,
+        lambda_max_p,
+        lambda_min_q,
+        c_min: d * lambda_max_p / lambda_min_q,
+        c_min_r_positive: lambda_max_p / lambda_min_q,
+    })
 }
 
 /// Theorem 2's quantities for one impulse gain ℓ.
@@ -113,10 +128,18 @@ pub struct Theorem2Inputs {
 /// τ ≤ 0, ℓ outside [0, 1], a failed decomposition.
 pub fn theorem2(graph: &Graph, inp: &Theorem2Inputs) -> Result<Theorem2> {
     if !(inp.tau > 0.0 && inp.tau.is_finite()) {
-        return Err(Error::InvalidParameter { name: "impulse interval τ (s)", value: inp.tau, valid: "> 0 and finite" });
+        return Err(Error::InvalidParameter {
+            name: "impulse interval τ (s)",
+            value: inp.tau,
+            valid: "> 0 and finite",
+        });
     }
     if !(0.0..=1.0).contains(&inp.ell) {
-        return Err(Error::InvalidParameter { name: "impulse gain ℓ", value: inp.ell, valid: "in [0, 1]" });
+        return Err(Error::InvalidParameter {
+            name: "impulse gain ℓ",
+            value: inp.ell,
+            valid: "in [0, 1]",
+        });
     }
     let n = graph.len();
     let l = graph.laplacian();
@@ -138,7 +161,13 @@ pub fn theorem2(graph: &Graph, inp: &Theorem2Inputs) -> Result<Theorem2> {
     let (eta_p, eta_d) = (lp.max(1.0) + tail, ld.max(1.0) + tail);
     let beta_p = 1.0 - inp.ell;
     let beta_q = beta_p * beta_p;
-    let rho_max = |eta: f64, beta: f64| if beta > 0.0 { (-eta * inp.tau).exp() / beta } else { f64::INFINITY };
+    let rho_max = |eta: f64, beta: f64| {
+        if beta > 0.0 {
+            (-eta * inp.tau).exp() / beta
+        } else {
+            f64::INFINITY
+        }
+    };
     let fg = inp.f_leader + inp.g_ue;
     let radius_q = inp.r0 + (fg * inp.tau).max(inp.r0 * inp.tau + 0.5 * fg * inp.tau * inp.tau);
     Ok(Theorem2 {
@@ -161,11 +190,15 @@ mod tests {
 
     #[test]
     fn theorem1_against_nalgebra() {
-        // Independent computation with nalgebra (LU, symmetric eigen).
+        // Independent computation with nalgebra (LU, symmetric eigen); d = max{3ρ₁+ρ₂, ρ₁+3ρ₂+2} = 2.0001.
         let g = Graph::case_study();
         let t = theorem1(&g, 1e-4, 0.0).unwrap();
         let lb = g.laplacian_plus_pinning();
-        let q = lb.clone().lu().solve(&nalgebra::DVector::from_element(3, 1.0)).unwrap();
+        let q = lb
+            .clone()
+            .lu()
+            .solve(&nalgebra::DVector::from_element(3, 1.0))
+            .unwrap();
         let p = DMatrix::from_diagonal(&q.map(|x| 1.0 / x));
         let qm = &p * &lb + lb.transpose() * &p;
         let ev = qm.symmetric_eigen().eigenvalues;
@@ -175,13 +208,21 @@ mod tests {
             assert!((t.q[i] - q[i]).abs() < 1e-12);
         }
         assert!((t.lambda_min_q - lmin).abs() < 1e-12);
-        assert!((t.c_min - 2.0003 * pmax / lmin).abs() < 1e-12 * t.c_min);
+        assert!((t.c_min - 2.0001 * pmax / lmin).abs() < 1e-12 * t.c_min);
     }
 
     #[test]
     fn theorem2_limits() {
         let g = Graph::case_study();
-        let inp = Theorem2Inputs { c: 0.0, tau: 0.02, ell: 0.5, f_followers: 0.0, f_leader: 0.0, g_ue: 0.0, r0: 0.0 };
+        let inp = Theorem2Inputs {
+            c: 0.0,
+            tau: 0.02,
+            ell: 0.5,
+            f_followers: 0.0,
+            f_leader: 0.0,
+            g_ue: 0.0,
+            r0: 0.0,
+        };
         let t = theorem2(&g, &inp).unwrap();
         // c = 0: G + Gᵀ = [[0, I], [I, 0]] has λ_max = 1.
         assert!((t.lambda_sym_printed - 1.0).abs() < 1e-12 && (t.eta_printed - 1.0).abs() < 1e-12);

@@ -8,3 +8,5 @@ pub use dynamics;
 pub use geometry;
 pub use montecarlo;
 pub use stochgeo;
+
+pub mod scenarios;

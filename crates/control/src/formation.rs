@@ -1,0 +1,270 @@
+//! Formation control of a static UE (Section III): the leader–follower system
+//! `Eq: C1-general` with the pinning law `Eq: C1-pining control`, a gain schedule, a speed
+//! limit, an optional multiplicative-noise variant (`Eq: AWGN`).
+
+use crate::graph::Graph;
+use crate::intrinsic::{Intrinsic, Vec3};
+use crate::swarm::{AgentSample, GainSchedule, initial_state, limit_speed, output_times, pos, vel};
+use crate::{Error, Result};
+use dynamics::{Method, Problem, System, integrate};
+use geometry::{Point3, Tetrahedralization};
+use rand::{Rng, RngExt};
+use serde::{Deserialize, Serialize};
+
+/// How the leader is guided — the paper does not say. Default: a PD law to the point above
+/// the UE, u₀ = k_p(p* − x₀) − k_d v₀, under the same speed limit as the followers.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LeaderGuidance {
+    /// PD towards `target` (m) with gains k_p (1/s²), k_d (1/s).
+    Pd {
+        /// Target point (m).
+        target: Vec3,
+        /// Proportional gain (1/s²).
+        kp: f64,
+        /// Derivative gain (1/s).
+        kd: f64,
+    },
+    /// No guidance: v̇₀ = f(t, x₀, v₀) only (as in `Eq: C1-leader-b`).
+    Free,
+}
+
+/// A formation-control scenario.
+pub struct Formation {
+    /// Followers' graph with pinning gains.
+    pub graph: Graph,
+    /// Intrinsic dynamics f.
+    pub dynamics: Box<dyn Intrinsic>,
+    /// Formation offsets x*_i of the followers relative to the leader (m).
+    pub offsets: Vec<Vec3>,
+    /// Coupling gain c(t) (c_x = c_v = c).
+    pub gain: GainSchedule,
+    /// Speed limit (m/s).
+    pub vmax: f64,
+    /// Leader guidance.
+    pub leader: LeaderGuidance,
+    /// Noise intensity σ of the coupling-matrix noise E (`Eq: AWGN`), 1/s^{3/2}; 0 = none.
+    pub noise: f64,
+}
+
+impl std::fmt::Debug for Formation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Formation")
+            .field("offsets", &self.offsets)
+            .field("gain", &self.gain)
+            .field("vmax", &self.vmax)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Formation {
+    fn validate(&self) -> Result<()> {
+        if self.offsets.len() != self.graph.len() {
+            return Err(Error::InvalidParameter {
+                name: "number of formation offsets",
+                value: self.offsets.len() as f64,
+                valid: "one per follower",
+            });
+        }
+        if self.vmax.is_nan() || self.vmax <= 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "speed limit vmax (m/s)",
+                value: self.vmax,
+                valid: "> 0",
+            });
+        }
+        if !(self.noise >= 0.0 && self.noise.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "noise intensity σ",
+                value: self.noise,
+                valid: ">= 0 and finite",
+            });
+        }
+        self.gain.validate()
+    }
+
+    /// Position and velocity errors ξ of follower i (`Eq: C1-error-x`, `Eq: C1-error-v`).
+    fn errors(&self, x: &[f64], i: usize) -> (Vec3, Vec3) {
+        let (p0, v0, p, v) = (pos(x, 0), vel(x, 0), pos(x, i + 1), vel(x, i + 1));
+        let o = self.offsets[i];
+        (
+            std::array::from_fn(|c| p[c] - p0[c] - o[c]),
+            std::array::from_fn(|c| v[c] - v0[c]),
+        )
+    }
+}
+
+impl System for Formation {
+    fn dim(&self) -> usize {
+        6 * (self.graph.len() + 1)
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.rhs_on_segment(t, (t, t), x, dx);
+    }
+
+    fn rhs_on_segment(&self, t: f64, seg: (f64, f64), x: &[f64], dx: &mut [f64]) {
+        let c = self.gain.at(0.5 * (seg.0 + seg.1));
+        let n = self.graph.len();
+        let a = self.graph.adjacency();
+        let b = self.graph.pinning();
+        for agent in 0..=n {
+            let (p, v) = (pos(x, agent), vel(x, agent));
+            let mut acc = self.dynamics.f(t, &p, &v);
+            if agent == 0 {
+                if let LeaderGuidance::Pd { target, kp, kd } = self.leader {
+                    for k in 0..3 {
+                        acc[k] += kp * (target[k] - p[k]) - kd * v[k];
+                    }
+                }
+            } else {
+                let i = agent - 1;
+                let (exi, evi) = self.errors(x, i);
+                for j in 0..n {
+                    let w = a[(i, j)];
+                    if w > 0.0 {
+                        let (exj, evj) = self.errors(x, j);
+                        for k in 0..3 {
+                            // x_j − x*_j − x_i + x*_i = ξx_j − ξx_i (the leader's x₀ cancels).
+                            acc[k] += w * c * ((exj[k] - exi[k]) + (evj[k] - evi[k]));
+                        }
+                    }
+                }
+                for k in 0..3 {
+                    acc[k] -= c * b[i] * (exi[k] + evi[k]);
+                }
+            }
+            limit_speed(&v, &mut acc, self.vmax);
+            dx[6 * agent..6 * agent + 3].copy_from_slice(&v);
+            dx[6 * agent + 3..6 * agent + 6].copy_from_slice(&acc);
+        }
+    }
+
+    fn noise_dim(&self) -> usize {
+        if self.noise > 0.0 {
+            self.graph.len().pow(2)
+        } else {
+            0
+        }
+    }
+
+    /// `Eq: AWGN`: c(L + B) becomes c(L + B) − E with E a white-noise matrix of intensity σ, so
+    /// follower i's acceleration gains Σ_j σ·dW_ij·(ξx_j + ξv_j) (the same dW_ij on every axis,
+    /// E ⊗ I_m). The noise is multiplicative: it vanishes with the errors, which is why
+    /// `Eq: AWGN` can ask for E‖ξ‖² → 0.
+    fn diffusion(&self, _t: f64, x: &[f64], dw: &[f64], dx: &mut [f64]) {
+        let n = self.graph.len();
+        for i in 0..n {
+            for j in 0..n {
+                let (exj, evj) = self.errors(x, j);
+                let g = self.noise * dw[i * n + j];
+                for k in 0..3 {
+                    dx[6 * (i + 1) + 3 + k] += g * (exj[k] + evj[k]);
+                }
+            }
+        }
+    }
+}
+
+/// A simulated formation run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FormationRun {
+    /// Samples at the output times, every agent (leader first).
+    pub samples: Vec<AgentSample>,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+}
+
+impl Formation {
+    /// Integrates from the initial state `x0` (agents' positions and velocities, layout of
+    /// [`System`]) over [0, t_end] (s), recording every `dt_out` (s). With `noise > 0` the
+    /// method must be Euler–Maruyama and `rng` given.
+    ///
+    /// # Errors
+    /// Invalid scenario or integration failure.
+    pub fn simulate(
+        &self,
+        initial: &[(Vec3, Vec3)],
+        t_end: f64,
+        dt_out: f64,
+        method: &Method,
+        rng: Option<&mut dyn dynamics::RngLike>,
+    ) -> Result<FormationRun> {
+        self.validate()?;
+        let x0 = initial_state(initial, self.graph.len())?;
+        let outputs = output_times(t_end, dt_out)?;
+        let p = Problem {
+            t0: 0.0,
+            t_end,
+            x0,
+            impulses: vec![],
+            breakpoints: self.gain.breakpoints.clone(),
+            outputs,
+        };
+        let tr = integrate(self, method, &p, &mut |_, _| {}, rng)?;
+        let mut samples = Vec::with_capacity(tr.times.len() * (self.graph.len() + 1));
+        for (t, x) in tr.times.iter().zip(&tr.states) {
+            samples.push(AgentSample {
+                t: *t,
+                uav: 0,
+                x: pos(x, 0),
+                v: vel(x, 0),
+                ex: [0.0; 3],
+                ev: [0.0; 3],
+            });
+            for i in 0..self.graph.len() {
+                let (ex, ev) = self.errors(x, i);
+                samples.push(AgentSample {
+                    t: *t,
+                    uav: i + 1,
+                    x: pos(x, i + 1),
+                    v: vel(x, i + 1),
+                    ex,
+                    ev,
+                });
+            }
+        }
+        Ok(FormationRun {
+            samples,
+            evaluations: tr.evaluations,
+        })
+    }
+}
+
+/// Formation offsets from a tetrahedron of a 3D Poisson–Delaunay tetrahedralization of the
+/// caller's points: the leader takes vertex 0, follower i the offset p_i − p_0 (m). The cell is
+/// drawn uniformly among those whose circumradius is at most `max_circumradius` (m), so that
+/// a degenerate hull sliver is not chosen. Returns (cell vertices, offsets).
+///
+/// # Errors
+/// Geometry errors, or no cell within the radius.
+pub fn formation_from_tetrahedralization<R: Rng + ?Sized>(
+    points: &[Point3],
+    max_circumradius: f64,
+    rng: &mut R,
+) -> Result<([usize; 4], Vec<Vec3>)> {
+    let t = Tetrahedralization::new(points)?;
+    let ok: Vec<usize> = (0..t.tetrahedra().len())
+        .filter(|&c| {
+            let v = t.tetrahedra()[c].map(|i| points[i]);
+            geometry::simplex::tetrahedron_circumradius(&v[0], &v[1], &v[2], &v[3])
+                .is_some_and(|r| r <= max_circumradius)
+        })
+        .collect();
+    if ok.is_empty() {
+        return Err(Error::InvalidParameter {
+            name: "max circumradius (m)",
+            value: max_circumradius,
+            valid: "large enough that some cell qualifies",
+        });
+    }
+    let cell = t.tetrahedra()[ok[rng.random_range(0..ok.len())]];
+    let p0 = points[cell[0]];
+    let offsets = cell[1..]
+        .iter()
+        .map(|&i| {
+            let d = points[i] - p0;
+            [d.x, d.y, d.z]
+        })
+        .collect();
+    Ok((cell, offsets))
+}

@@ -1,0 +1,139 @@
+//! Shared pieces of the swarm simulators: state layout, speed limit, gain schedule, records.
+
+use crate::intrinsic::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// State layout: agent a ∈ 0..=n (0 = leader) occupies `x[6a..6a+3]` (position, m) and
+/// `x[6a+3..6a+6]` (velocity, m/s).
+pub(crate) fn pos(x: &[f64], a: usize) -> Vec3 {
+    [x[6 * a], x[6 * a + 1], x[6 * a + 2]]
+}
+pub(crate) fn vel(x: &[f64], a: usize) -> Vec3 {
+    [x[6 * a + 3], x[6 * a + 4], x[6 * a + 5]]
+}
+
+/// Output times 0, dt, 2dt, … ≤ t_end (s), plus t_end itself.
+pub(crate) fn output_times(t_end: f64, dt_out: f64) -> crate::Result<Vec<f64>> {
+    if !(dt_out.is_finite() && dt_out > 0.0 && t_end.is_finite() && t_end >= 0.0) {
+        return Err(crate::Error::InvalidParameter {
+            name: "output interval / horizon (s)",
+            value: dt_out,
+            valid: "dt > 0, t_end >= 0, both finite",
+        });
+    }
+    let n = (t_end / dt_out + 1e-9).floor() as usize;
+    let mut v: Vec<f64> = (0..=n).map(|k| (k as f64 * dt_out).min(t_end)).collect();
+    if v.last().is_some_and(|&t| t < t_end) {
+        v.push(t_end);
+    }
+    Ok(v)
+}
+
+/// Flattens (position, velocity) per agent, leader first, into the state layout.
+pub(crate) fn initial_state(initial: &[(Vec3, Vec3)], followers: usize) -> crate::Result<Vec<f64>> {
+    if initial.len() != followers + 1 {
+        return Err(crate::Error::InvalidParameter {
+            name: "number of initial states",
+            value: initial.len() as f64,
+            valid: "followers + 1 (leader first)",
+        });
+    }
+    Ok(initial
+        .iter()
+        .flat_map(|(p, v)| p.iter().chain(v.iter()).copied())
+        .collect())
+}
+
+/// Speed limit as a constraint on the acceleration: when |v| ≥ vmax the component of the
+/// commanded acceleration that would increase the speed is removed (the speed never exceeds
+/// vmax, and nothing changes below it).
+pub(crate) fn limit_speed(v: &Vec3, a: &mut Vec3, vmax: f64) {
+    let s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    if s2 >= vmax * vmax {
+        let va = v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
+        if va > 0.0 {
+            for c in 0..3 {
+                a[c] -= va / s2 * v[c];
+            }
+        }
+    }
+}
+
+/// A piecewise-constant gain c(t): `values[k]` on (b_{k−1}, b_k] with b = `breakpoints`.
+/// The paper's schedule: 0.002 for t ≤ 100 s, 0.02 for 100 < t ≤ 200 s, 0.1 after.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GainSchedule {
+    /// Increasing switching times (s).
+    pub breakpoints: Vec<f64>,
+    /// Gains, one more than breakpoints.
+    pub values: Vec<f64>,
+}
+
+impl GainSchedule {
+    /// A constant gain.
+    pub fn constant(c: f64) -> Self {
+        Self {
+            breakpoints: vec![],
+            values: vec![c],
+        }
+    }
+    /// The case study's schedule (Section III-C).
+    pub fn paper() -> Self {
+        Self {
+            breakpoints: vec![100.0, 200.0],
+            values: vec![0.002, 0.02, 0.1],
+        }
+    }
+    /// c on the segment containing t (use a segment midpoint to stay off the breakpoints).
+    pub fn at(&self, t: f64) -> f64 {
+        let k = self.breakpoints.iter().filter(|&&b| t > b).count();
+        self.values[k]
+    }
+    /// The smallest gain.
+    pub fn min(&self) -> f64 {
+        self.values.iter().copied().fold(f64::INFINITY, f64::min)
+    }
+    pub(crate) fn validate(&self) -> crate::Result<()> {
+        if self.values.len() != self.breakpoints.len() + 1
+            || self.values.iter().any(|c| !(c.is_finite() && *c >= 0.0))
+        {
+            return Err(crate::Error::InvalidParameter {
+                name: "gain schedule",
+                value: self.values.len() as f64,
+                valid: "one more gain than breakpoints, gains >= 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One recorded sample of one agent (agent 0 is the leader). Errors are relative to the
+/// reference of the scenario: the leader for formation control (`Eq: C1-error-x`), the UE for
+/// tracking (`Eq: C2-error-x`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AgentSample {
+    /// Time (s).
+    pub t: f64,
+    /// Agent index (0 = leader).
+    pub uav: usize,
+    /// Position (m).
+    pub x: Vec3,
+    /// Velocity (m/s).
+    pub v: Vec3,
+    /// Position error (m).
+    pub ex: Vec3,
+    /// Velocity error (m/s).
+    pub ev: Vec3,
+}
+
+/// The last time (s) at which any |velocity-error component| of any follower exceeded `tol`
+/// (m/s) in `samples`, i.e. the time after which they all stay below it; 0 if never.
+pub fn settling_time(samples: &[AgentSample], tol: f64, after: f64, include_leader: bool) -> f64 {
+    samples
+        .iter()
+        .filter(|s| {
+            s.t >= after && (include_leader || s.uav > 0) && s.ev.iter().any(|e| e.abs() > tol)
+        })
+        .map(|s| s.t)
+        .fold(after, f64::max)
+}
