@@ -239,7 +239,66 @@ impl Analysis {
     }
 }
 
+/// A quantity whose density the analysis provides (Fig. 7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Quantity {
+    /// Signal power S = T² (W, with unit transmit power).
+    Signal,
+    /// Interference power I (W).
+    Interference,
+    /// SIR (linear).
+    Sir,
+}
+
+impl Theorem3 {
+    /// Density of `q` at x under these Gamma laws.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] (SIR only).
+    pub fn density(&self, q: Quantity, x: f64) -> Result<f64> {
+        match q {
+            Quantity::Signal => Ok(self.signal_power_pdf(x)),
+            Quantity::Interference => Ok(self.interference.pdf(x)),
+            Quantity::Sir => self.sir_pdf(x),
+        }
+    }
+}
+
 impl Network {
+    /// Density of S, I or the SIR at x by the chosen analysis: `Eq: S-ccdf`, `Eq: I-apdf`,
+    /// `Eq: SIR1-apdf` for the Gamma variants; their mixture over u_k for `ConditionalGamma`.
+    ///
+    /// # Errors
+    /// The variant's errors; the exact route has no densities yet.
+    pub fn density(&self, analysis: Analysis, q: Quantity, x: f64) -> Result<f64> {
+        match analysis {
+            Analysis::Gamma {
+                signal,
+                interference,
+            } => self.theorem3(signal, interference)?.density(q, x),
+            Analysis::ConditionalGamma => self.expect_over_uk("conditional-Gamma density", |u| {
+                self.conditional_theorem3(u)
+                    .and_then(|t| t.density(q, x))
+                    .unwrap_or(f64::NAN)
+            }),
+            Analysis::Exact => Err(Error::InvalidParameter {
+                name: "analysis for densities",
+                value: f64::NAN,
+                valid: "a Gamma variant or conditional-gamma (exact densities: not implemented yet)",
+            }),
+        }
+    }
+
+    /// The most accurate analysis available for this network: `Exact` where implemented
+    /// (k = 1, integer m ≤ 20), otherwise `ConditionalGamma`.
+    pub fn best_analysis(&self) -> Analysis {
+        if self.check_exact_supported().is_ok() {
+            Analysis::Exact
+        } else {
+            Analysis::ConditionalGamma
+        }
+    }
+
     /// Theorem 3's Gamma parameters for the chosen Lemma 1 and Lemma 2 variants.
     ///
     /// # Errors
@@ -499,6 +558,25 @@ mod tests {
         let net = Network::builder().build().unwrap();
         net.theorem3(SignalFit::Corrected, InterferenceFit::Campbell)
             .unwrap()
+    }
+
+    #[test]
+    fn conditional_densities_integrate_to_one() {
+        let net = Network::builder().build().unwrap();
+        for q in [Quantity::Signal, Quantity::Interference, Quantity::Sir] {
+            let scale = match q {
+                Quantity::Signal => 3e-6,
+                Quantity::Interference => 1e-6,
+                Quantity::Sir => 3.0,
+            };
+            let total = Theorem3::integrate_log(
+                "t",
+                |x| net.density(Analysis::ConditionalGamma, q, x).unwrap(),
+                scale,
+            )
+            .unwrap();
+            assert!((total - 1.0).abs() < 1e-6, "{q:?}: {total}");
+        }
     }
 
     #[test]

@@ -24,7 +24,7 @@ mod network;
 pub mod numerics;
 pub mod sampling;
 
-pub use coverage::{Analysis, Theorem3};
+pub use coverage::{Analysis, Quantity, Theorem3};
 pub use error::{Error, Result};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
 pub use network::{HeightLaw, Nakagami, Network, NetworkBuilder, Region};
