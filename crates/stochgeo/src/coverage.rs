@@ -3,7 +3,7 @@
 
 use crate::lemmas::{GammaParams, InterferenceFit, SignalFit};
 use crate::network::Network;
-use crate::numerics::{gamma_q, integrate, integrate_to_infinity, ln_gamma, pcf_d_scaled};
+use crate::numerics::{gamma_q, integrate_to_infinity, ln_gamma, pcf_d_scaled};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -154,6 +154,138 @@ impl Theorem3 {
             1e-9,
             1e-12,
         )
+    }
+}
+
+/// The interference beyond r_1 = √(u_1/λπ) tabulated for its log-Laplace transform
+/// Ψ(s) = πλ·E_h∫_{w₀}^{W} [1 − (1 + s·p(w))^{−m}] dw, p(w) = Ω w^{−α/2}/m, w = r² + h², and its
+/// derivatives, for every s ≤ s_max at once: composite 12-point Gauss–Legendre in x = ln(w/w₀)
+/// (panels of width ½) up to the point where s_max·p < 1e-6, beyond which the integrand is
+/// replaced by its two-term expansion in s·p, integrated in closed form (relative error
+/// < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
+struct InterferenceTable {
+    /// (πλ·weight·dw, p) per node.
+    nodes: Vec<(f64, f64)>,
+    /// Per height node: (weight, w_c, W) of the analytic tail, if any.
+    tails: Vec<(f64, f64, f64)>,
+    m: f64,
+    omega: f64,
+    alpha: f64,
+    pil: f64,
+}
+
+impl InterferenceTable {
+    fn new(net: &Network, u_1: f64, s_max: f64) -> Result<Self> {
+        let f = net.fading();
+        let (m, omega, alpha) = (f.m, f.omega, net.alpha());
+        let pil = std::f64::consts::PI * net.lambda();
+        let r0sq = u_1 / net.lambda_pi();
+        let big = net.radius();
+        let gl = crate::numerics::GaussLegendre::new(12);
+        let mut nodes = Vec::new();
+        let mut tails = Vec::new();
+        for (h, wt) in net.heights().nodes() {
+            let w0 = r0sq + h * h;
+            if w0 <= 0.0 {
+                return Err(Error::Divergent {
+                    quantity: "interference Laplace transform",
+                    reason: "interferer at zero distance".into(),
+                });
+            }
+            let w_end = if big.is_finite() {
+                big * big + h * h
+            } else {
+                f64::INFINITY
+            };
+            // s_max·Ω·w^{−α/2}/m = 1e-6  ⇔  w = (1e6·s_max·Ω/m)^{2/α}.
+            let w_c = (1e6 * s_max * omega / m).powf(2.0 / alpha).max(w0);
+            let x_end = (w_c.min(w_end) / w0).ln();
+            let panels = (2.0 * x_end).ceil().max(1.0) as usize;
+            let width = x_end / panels as f64;
+            for k in 0..panels {
+                for (x, gw) in gl.on(k as f64 * width, (k + 1) as f64 * width) {
+                    let w = w0 * x.exp();
+                    nodes.push((pil * wt * gw * w, omega * w.powf(-alpha / 2.0) / m));
+                }
+            }
+            if w_c < w_end {
+                tails.push((wt, w_c, w_end));
+            }
+        }
+        Ok(Self {
+            nodes,
+            tails,
+            m,
+            omega,
+            alpha,
+            pil,
+        })
+    }
+
+    /// ∫_{a}^{b} w^{−e} dw for e > 1 (b may be ∞).
+    fn power_integral(e: f64, a: f64, b: f64) -> f64 {
+        let tail = |w: f64| {
+            if w.is_infinite() {
+                0.0
+            } else {
+                w.powf(1.0 - e)
+            }
+        };
+        (a.powf(1.0 - e) - tail(b)) / (e - 1.0)
+    }
+
+    /// Ψ^{(j)}(s) for j = 0..=jmax.
+    fn log_laplace(&self, s: f64, jmax: usize) -> Vec<f64> {
+        let m = self.m;
+        // The exact route has integer m (checked upstream): 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m
+        // without cancellation and without transcendental calls.
+        let mi = m as i32;
+        let mut out = vec![0.0; jmax + 1];
+        for &(jac, p) in &self.nodes {
+            let z = s * p;
+            let zp = 1.0 + z;
+            let mut geo = 0.0;
+            let mut pow = 1.0;
+            for _ in 0..mi {
+                geo += pow;
+                pow *= zp;
+            }
+            let base = 1.0 / pow;
+            out[0] += jac * z * geo * base;
+            let mut pj = 1.0;
+            let mut rising = 1.0;
+            let mut pw = base;
+            for (j, slot) in out.iter_mut().enumerate().skip(1) {
+                pj *= p;
+                rising *= m + (j - 1) as f64;
+                pw /= 1.0 + z;
+                let sign = if j % 2 == 0 { -1.0 } else { 1.0 };
+                *slot += jac * sign * rising * pj * pw;
+            }
+        }
+        // Tails: 1 − (1+ε)^{−m} ≈ mε − m(m+1)ε²/2 and (1+ε)^{−m−j} ≈ 1 − (m+j)ε, ε = s·p.
+        let a2 = self.alpha / 2.0;
+        for &(wt, wc, wend) in &self.tails {
+            let c = self.pil * wt;
+            let so = s * self.omega;
+            out[0] += c
+                * (so * Self::power_integral(a2, wc, wend)
+                    - (m + 1.0) / (2.0 * m) * so * so * Self::power_integral(self.alpha, wc, wend));
+            let q = self.omega / m;
+            let mut rising = 1.0;
+            for (j, slot) in out.iter_mut().enumerate().skip(1) {
+                rising *= m + (j - 1) as f64;
+                let sign = if j % 2 == 0 { -1.0 } else { 1.0 };
+                let jf = j as f64;
+                let lead = q.powi(j as i32) * Self::power_integral(jf * a2, wc, wend);
+                let next = (m + jf)
+                    * s
+                    * q.powi(j as i32 + 1)
+                    * Self::power_integral((jf + 1.0) * a2, wc, wend);
+                *slot += c * sign * rising * (lead - next);
+            }
+        }
+        out
     }
 }
 
@@ -357,9 +489,8 @@ impl Network {
         })
     }
 
-    /// Log-Laplace transform Ψ(s | u_1) of the interference beyond r_1 and its derivatives
-    /// Ψ^{(j)}(s), j = 0..=jmax, for real s ≥ 0:
-    /// Ψ(s) = πλ·E_h∫_{r_1²+h²}^{R²+h²} [1 − (1 + sΩw^{−α/2}/m)^{−m}] dw.
+    /// Reference (tests only): Ψ^{(j)}(s | u_1) by adaptive quadrature per height and order.
+    #[cfg(test)]
     fn log_laplace_derivatives(&self, s: f64, u_1: f64, jmax: usize) -> Result<Vec<f64>> {
         let f = self.fading();
         let (m, om) = (f.m, f.omega);
@@ -397,7 +528,14 @@ impl Network {
                     val * w
                 };
                 let v = if xmax.is_finite() {
-                    integrate("interference Laplace functional", g, 0.0, xmax, 1e-12, 0.0)?
+                    crate::numerics::integrate(
+                        "interference Laplace functional",
+                        g,
+                        0.0,
+                        xmax,
+                        1e-12,
+                        0.0,
+                    )?
                 } else {
                     integrate_to_infinity(
                         "interference Laplace functional",
@@ -446,17 +584,21 @@ impl Network {
         let nodes = self.heights().nodes();
         let err = std::cell::RefCell::new(None);
         let g = |u: f64| {
+            let kappas: Vec<f64> = nodes
+                .iter()
+                .map(|&(h, _)| f.m * gamma_th * ((u + lp * h * h) / lp).powf(a / 2.0) / f.omega)
+                .collect();
+            let s_max = kappas.iter().copied().fold(0.0, f64::max);
+            let table = match InterferenceTable::new(self, u, s_max) {
+                Ok(t) => t,
+                Err(e) => {
+                    *err.borrow_mut() = Some(e);
+                    return f64::NAN;
+                }
+            };
             let mut acc = 0.0;
-            for &(h, w) in &nodes {
-                let d2 = (u + lp * h * h) / lp;
-                let kappa = f.m * gamma_th * d2.powf(a / 2.0) / f.omega;
-                let psi = match self.log_laplace_derivatives(kappa, u, m - 1) {
-                    Ok(p) => p,
-                    Err(e) => {
-                        *err.borrow_mut() = Some(e);
-                        return f64::NAN;
-                    }
-                };
+            for (&(_, w), &kappa) in nodes.iter().zip(&kappas) {
+                let psi = table.log_laplace(kappa, m - 1);
                 // L^{(n)} = −Σ_{i<n} C(n−1, i) Ψ^{(i+1)} L^{(n−1−i)}.
                 let mut l = vec![(-psi[0]).exp()];
                 for n in 1..m {
@@ -617,6 +759,40 @@ mod tests {
             let p = net.coverage_probability(a, &th).unwrap();
             assert!(p.iter().all(|x| (0.0..=1.0).contains(x)), "{}", a.name());
             assert!(p.windows(2).all(|w| w[1] <= w[0]), "{}: {p:?}", a.name());
+        }
+    }
+
+    #[test]
+    fn tabulated_laplace_functional_matches_adaptive_reference() {
+        for net in [
+            Network::builder()
+                .comp_size(1)
+                .nakagami(3.0, 1.0)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .comp_size(1)
+                .nakagami(2.0, 1.5)
+                .alpha(2.4)
+                .region(crate::Region::Plane)
+                .build()
+                .unwrap(),
+        ] {
+            for &u in &[0.05, 1.0, 4.0] {
+                for &s in &[1e3, 1e6, 1e8] {
+                    let t = InterferenceTable::new(&net, u, s).unwrap();
+                    let a = t.log_laplace(s, 2);
+                    let b = net.log_laplace_derivatives(s, u, 2).unwrap();
+                    for j in 0..3 {
+                        assert!(
+                            ((a[j] - b[j]) / b[j]).abs() < 1e-9,
+                            "u={u} s={s} j={j}: {} vs {}",
+                            a[j],
+                            b[j]
+                        );
+                    }
+                }
+            }
         }
     }
 

@@ -1,0 +1,152 @@
+//! Shared context of the figure jobs: output folders, budgets, progress, CSV and metadata.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+pub type JobResult<T> = Result<T, Box<dyn std::error::Error + Send + Sync>>;
+
+/// What every job gets.
+#[derive(Clone, Debug)]
+pub struct Ctx {
+    pub out: PathBuf,
+    pub seed: u64,
+    pub full: bool,
+    pub drops: Option<u64>,
+}
+
+impl Ctx {
+    /// The job's folder, created.
+    pub fn dir(&self, fig: &str) -> JobResult<PathBuf> {
+        let d = self.out.join(fig);
+        std::fs::create_dir_all(&d)?;
+        Ok(d)
+    }
+
+    /// Drops for one Monte Carlo curve: `--drops` if given, else the quick or full budget.
+    pub fn drops(&self, quick: u64, full: u64) -> u64 {
+        self.drops.unwrap_or(if self.full { full } else { quick })
+    }
+}
+
+/// Progress on stderr: an indicatif bar on a terminal, plain lines every 10 % otherwise.
+pub struct Progress {
+    bar: Option<ProgressBar>,
+    name: String,
+    total: u64,
+    last_decile: AtomicU64,
+    start: Instant,
+}
+
+impl Progress {
+    /// A progress reporter for `total` units of work of job `fig`.
+    pub fn new(fig: &str, what: &str, total: u64) -> Self {
+        let name = format!("{fig}: {what}");
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = ProgressBar::new(total);
+            b.set_style(
+                ProgressStyle::with_template("{msg:28} [{bar:40}] {pos}/{len} {per_sec} eta {eta}")
+                    .expect("template")
+                    .progress_chars("=> "),
+            );
+            b.set_message(name.clone());
+            b
+        });
+        Self {
+            bar,
+            name,
+            total: total.max(1),
+            last_decile: AtomicU64::new(0),
+            start: Instant::now(),
+        }
+    }
+
+    /// Reports `done` units (monotone, callable from worker threads).
+    pub fn set(&self, done: u64) {
+        if let Some(b) = &self.bar {
+            b.set_position(done);
+            return;
+        }
+        let decile = done * 10 / self.total;
+        if self.last_decile.fetch_max(decile, Ordering::Relaxed) < decile {
+            eprintln!(
+                "{}: {}% ({done}/{}) after {:.1} s",
+                self.name,
+                decile * 10,
+                self.total,
+                self.start.elapsed().as_secs_f64()
+            );
+        }
+    }
+
+    /// Finishes the bar.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+        eprintln!(
+            "{}: done in {:.1} s",
+            self.name,
+            self.start.elapsed().as_secs_f64()
+        );
+    }
+}
+
+/// Writes a CSV with a header row.
+pub fn write_csv(
+    path: &Path,
+    header: &[&str],
+    rows: impl IntoIterator<Item = Vec<String>>,
+) -> JobResult<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(&r)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Formats a float for CSV: shortest round-trip representation (deterministic).
+pub fn f(x: f64) -> String {
+    format!("{x:e}")
+}
+
+/// The metadata every job writes.
+#[derive(Serialize)]
+pub struct Meta<'a, P: Serialize> {
+    pub fig: &'a str,
+    pub parameters: P,
+    pub seed: u64,
+    pub drops: u64,
+    pub analysis_variant: &'a str,
+    pub elapsed_s: f64,
+    pub crate_version: &'a str,
+}
+
+pub fn write_meta<P: Serialize>(dir: &Path, meta: &Meta<'_, P>) -> JobResult<()> {
+    let mut fh = std::fs::File::create(dir.join("meta.json"))?;
+    fh.write_all(serde_json::to_string_pretty(meta)?.as_bytes())?;
+    Ok(())
+}
+
+/// A job's contribution to REPORT.md.
+#[derive(Clone, Debug)]
+pub struct JobReport {
+    pub fig: &'static str,
+    pub title: String,
+    /// Markdown body (tables, numbers); images are referenced relative to the report.
+    pub body: String,
+}
+
+pub fn db_to_lin(db: f64) -> f64 {
+    10f64.powf(db / 10.0)
+}
+
+/// Thresholds −10, −8, …, 20 dB (16 points).
+pub fn thresholds_db() -> Vec<f64> {
+    (0..16).map(|i| -10.0 + 2.0 * f64::from(i)).collect()
+}

@@ -1,0 +1,57 @@
+//! One job per figure of the paper.
+
+mod control_figs;
+mod fig2;
+mod sir_figs;
+
+use crate::common::{Ctx, JobReport, JobResult};
+
+/// A figure job.
+pub struct Job {
+    pub name: &'static str,
+    pub what: &'static str,
+    pub run: fn(&Ctx) -> JobResult<JobReport>,
+}
+
+pub const JOBS: &[Job] = &[
+    Job {
+        name: "fig2",
+        what: "Poisson–Delaunay triangulation of UAV projections with UEs and their CoMP sets",
+        run: fig2::run,
+    },
+    Job {
+        name: "fig3",
+        what: "case-study communication graph",
+        run: control_figs::fig3,
+    },
+    Job {
+        name: "fig4",
+        what: "formation control: errors vs time, 3D trajectories",
+        run: control_figs::fig4,
+    },
+    Job {
+        name: "fig5",
+        what: "admissible sets Q0, Q with a tracking-error trajectory",
+        run: control_figs::fig5,
+    },
+    Job {
+        name: "fig6",
+        what: "swarm tracking: errors vs time, 3D trajectories",
+        run: control_figs::fig6,
+    },
+    Job {
+        name: "fig7",
+        what: "densities of S, I, SIR: analysis vs simulation",
+        run: sir_figs::fig7,
+    },
+    Job {
+        name: "fig8",
+        what: "coverage vs threshold; ergodic rate vs alpha",
+        run: sir_figs::fig8,
+    },
+    Job {
+        name: "fig9",
+        what: "proposed vs without CoMP and vs conventional CoMP",
+        run: sir_figs::fig9,
+    },
+];
