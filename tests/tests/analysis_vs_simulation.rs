@@ -111,3 +111,33 @@ fn coverage_falls_as_the_disk_grows_towards_the_plane() {
     eprintln!("P(SIR > 0 dB): R = 3 km {r3:.4}, R = 6 km {r6:.4}, plane {plane:.4}");
     assert!(r3 > r6 && r6 > plane);
 }
+
+#[test]
+fn exact_route_matches_simulation_for_the_proposed_scheme() {
+    // The approximation-free route for k = 4 against 200 000 drops, within 4σ everywhere.
+    let net = Network::builder().build().unwrap();
+    let th: Vec<f64> = (-10..=20).step_by(5).map(f64::from).collect();
+    let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
+    let t0 = std::time::Instant::now();
+    let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
+    eprintln!("exact curve in {:.2} s", t0.elapsed().as_secs_f64());
+    let drops = 200_000;
+    let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], th, drops, 21).unwrap();
+    let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+    for (c, e) in est.coverage().iter().zip(&exact) {
+        let n = drops as f64;
+        let sigma = (e.max(1.0 / n) * (1.0 - e) / n).sqrt();
+        eprintln!(
+            "{} dB: sim {:.5} exact {e:.5} ({:.1}σ)",
+            c.threshold_db,
+            c.p,
+            (c.p - e) / sigma
+        );
+        assert!(
+            (c.p - e).abs() < 4.0 * sigma,
+            "{} dB: sim {} vs exact {e}",
+            c.threshold_db,
+            c.p
+        );
+    }
+}

@@ -1,6 +1,7 @@
 //! Theorem 3 (`Thm: typical`): coverage probability (`Eq: CP`) and ergodic rate (`Eq: ADR`,
 //! `Eq: ADR1`) from Gamma laws of T and I, plus the conditional-Gamma and exact routes.
 
+use crate::exact::InterferenceTable;
 use crate::lemmas::{GammaParams, InterferenceFit, SignalFit};
 use crate::network::Network;
 use crate::numerics::{gamma_q, integrate_to_infinity, ln_gamma, pcf_d_scaled};
@@ -154,138 +155,6 @@ impl Theorem3 {
             1e-9,
             1e-12,
         )
-    }
-}
-
-/// The interference beyond r_1 = √(u_1/λπ) tabulated for its log-Laplace transform
-/// Ψ(s) = πλ·E_h∫_{w₀}^{W} [1 − (1 + s·p(w))^{−m}] dw, p(w) = Ω w^{−α/2}/m, w = r² + h², and its
-/// derivatives, for every s ≤ s_max at once: composite 12-point Gauss–Legendre in x = ln(w/w₀)
-/// (panels of width ½) up to the point where s_max·p < 1e-6, beyond which the integrand is
-/// replaced by its two-term expansion in s·p, integrated in closed form (relative error
-/// < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
-struct InterferenceTable {
-    /// (πλ·weight·dw, p) per node.
-    nodes: Vec<(f64, f64)>,
-    /// Per height node: (weight, w_c, W) of the analytic tail, if any.
-    tails: Vec<(f64, f64, f64)>,
-    m: f64,
-    omega: f64,
-    alpha: f64,
-    pil: f64,
-}
-
-impl InterferenceTable {
-    fn new(net: &Network, u_1: f64, s_max: f64) -> Result<Self> {
-        let f = net.fading();
-        let (m, omega, alpha) = (f.m, f.omega, net.alpha());
-        let pil = std::f64::consts::PI * net.lambda();
-        let r0sq = u_1 / net.lambda_pi();
-        let big = net.radius();
-        let gl = crate::numerics::GaussLegendre::new(12);
-        let mut nodes = Vec::new();
-        let mut tails = Vec::new();
-        for (h, wt) in net.heights().nodes() {
-            let w0 = r0sq + h * h;
-            if w0 <= 0.0 {
-                return Err(Error::Divergent {
-                    quantity: "interference Laplace transform",
-                    reason: "interferer at zero distance".into(),
-                });
-            }
-            let w_end = if big.is_finite() {
-                big * big + h * h
-            } else {
-                f64::INFINITY
-            };
-            // s_max·Ω·w^{−α/2}/m = 1e-6  ⇔  w = (1e6·s_max·Ω/m)^{2/α}.
-            let w_c = (1e6 * s_max * omega / m).powf(2.0 / alpha).max(w0);
-            let x_end = (w_c.min(w_end) / w0).ln();
-            let panels = (2.0 * x_end).ceil().max(1.0) as usize;
-            let width = x_end / panels as f64;
-            for k in 0..panels {
-                for (x, gw) in gl.on(k as f64 * width, (k + 1) as f64 * width) {
-                    let w = w0 * x.exp();
-                    nodes.push((pil * wt * gw * w, omega * w.powf(-alpha / 2.0) / m));
-                }
-            }
-            if w_c < w_end {
-                tails.push((wt, w_c, w_end));
-            }
-        }
-        Ok(Self {
-            nodes,
-            tails,
-            m,
-            omega,
-            alpha,
-            pil,
-        })
-    }
-
-    /// ∫_{a}^{b} w^{−e} dw for e > 1 (b may be ∞).
-    fn power_integral(e: f64, a: f64, b: f64) -> f64 {
-        let tail = |w: f64| {
-            if w.is_infinite() {
-                0.0
-            } else {
-                w.powf(1.0 - e)
-            }
-        };
-        (a.powf(1.0 - e) - tail(b)) / (e - 1.0)
-    }
-
-    /// Ψ^{(j)}(s) for j = 0..=jmax.
-    fn log_laplace(&self, s: f64, jmax: usize) -> Vec<f64> {
-        let m = self.m;
-        // The exact route has integer m (checked upstream): 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m
-        // without cancellation and without transcendental calls.
-        let mi = m as i32;
-        let mut out = vec![0.0; jmax + 1];
-        for &(jac, p) in &self.nodes {
-            let z = s * p;
-            let zp = 1.0 + z;
-            let mut geo = 0.0;
-            let mut pow = 1.0;
-            for _ in 0..mi {
-                geo += pow;
-                pow *= zp;
-            }
-            let base = 1.0 / pow;
-            out[0] += jac * z * geo * base;
-            let mut pj = 1.0;
-            let mut rising = 1.0;
-            let mut pw = base;
-            for (j, slot) in out.iter_mut().enumerate().skip(1) {
-                pj *= p;
-                rising *= m + (j - 1) as f64;
-                pw /= 1.0 + z;
-                let sign = if j % 2 == 0 { -1.0 } else { 1.0 };
-                *slot += jac * sign * rising * pj * pw;
-            }
-        }
-        // Tails: 1 − (1+ε)^{−m} ≈ mε − m(m+1)ε²/2 and (1+ε)^{−m−j} ≈ 1 − (m+j)ε, ε = s·p.
-        let a2 = self.alpha / 2.0;
-        for &(wt, wc, wend) in &self.tails {
-            let c = self.pil * wt;
-            let so = s * self.omega;
-            out[0] += c
-                * (so * Self::power_integral(a2, wc, wend)
-                    - (m + 1.0) / (2.0 * m) * so * so * Self::power_integral(self.alpha, wc, wend));
-            let q = self.omega / m;
-            let mut rising = 1.0;
-            for (j, slot) in out.iter_mut().enumerate().skip(1) {
-                rising *= m + (j - 1) as f64;
-                let sign = if j % 2 == 0 { -1.0 } else { 1.0 };
-                let jf = j as f64;
-                let lead = q.powi(j as i32) * Self::power_integral(jf * a2, wc, wend);
-                let next = (m + jf)
-                    * s
-                    * q.powi(j as i32 + 1)
-                    * Self::power_integral((jf + 1.0) * a2, wc, wend);
-                *slot += c * sign * rising * (lead - next);
-            }
-        }
-        out
     }
 }
 
@@ -443,7 +312,7 @@ impl Network {
     }
 
     /// Conditional Gamma laws of T and I given u_k = λπr_k² (exact conditional moments).
-    fn conditional_theorem3(&self, u_k: f64) -> Result<Theorem3> {
+    pub(crate) fn conditional_theorem3(&self, u_k: f64) -> Result<Theorem3> {
         let lp = self.lambda_pi();
         let a = self.alpha();
         let k = self.k() as f64;
@@ -552,15 +421,8 @@ impl Network {
         Ok(out)
     }
 
-    /// The exact route covers k = 1 with integer m ≤ 20 so far.
+    /// The exact routes need an integer m ≤ 20 (non-integer m: not implemented yet).
     fn check_exact_supported(&self) -> Result<()> {
-        if self.k() != 1 {
-            return Err(Error::InvalidParameter {
-                name: "CoMP set size k for the exact route",
-                value: self.k() as f64,
-                valid: "1 (k > 1: not implemented yet)",
-            });
-        }
         let m = self.fading().m;
         if m.fract() != 0.0 || m > 20.0 {
             return Err(Error::InvalidParameter {
@@ -575,7 +437,7 @@ impl Network {
     /// Exact coverage of the nearest-UAV link (k = 1) at a linear threshold γ:
     /// P = E_{r_1,h}[E_I Q(m, mγ I d^α/Ω)], and for integer m
     /// E_I[Q(m, κI)] = Σ_{j<m} (−κ)^j/j!·L^{(j)}(κ) with L = e^{−Ψ} differentiated exactly.
-    fn exact_coverage_k1(&self, gamma_th: f64) -> Result<f64> {
+    pub(crate) fn exact_coverage_k1(&self, gamma_th: f64) -> Result<f64> {
         self.check_exact_supported()?;
         let f = self.fading();
         let m = f.m as usize;
@@ -655,10 +517,14 @@ impl Network {
                     })
                 })
                 .collect(),
-            Analysis::Exact => thresholds
+            Analysis::Exact if self.k() == 1 => thresholds
                 .iter()
                 .map(|&g| self.exact_coverage_k1(g))
                 .collect(),
+            Analysis::Exact => {
+                self.check_exact_supported()?;
+                self.exact_coverage_curve(thresholds)
+            }
         }
     }
 
@@ -677,6 +543,18 @@ impl Network {
                     .and_then(|t| t.ergodic_rate())
                     .unwrap_or(f64::NAN)
             }),
+            Analysis::Exact if self.k() > 1 => {
+                // R = ∫₀^∞ P(SIR > e^t − 1) dt on a fixed composite Gauss–Legendre grid
+                // (t ≤ 14, i.e. SIR ≤ 61 dB), all thresholds in one pass of the exact route.
+                self.check_exact_supported()?;
+                let gl = crate::numerics::GaussLegendre::new(6);
+                let nodes: Vec<(f64, f64)> = (0..14)
+                    .flat_map(|p| gl.on(f64::from(p), f64::from(p + 1)).collect::<Vec<_>>())
+                    .collect();
+                let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
+                let p = self.exact_coverage_curve(&th)?;
+                Ok(nodes.iter().zip(p).map(|(&(_, w), p)| w * p).sum())
+            }
             Analysis::Exact => {
                 self.check_exact_supported()?;
                 integrate_to_infinity(
@@ -794,6 +672,24 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn general_exact_route_reproduces_the_k1_closed_route() {
+        // The grid/inversion route (built for k > 1) against the k = 1 route, which uses
+        // neither a grid nor a Laplace inversion.
+        let net = Network::builder().comp_size(1).build().unwrap();
+        let th = [0.1, 1.0, 3.0, 10.0];
+        let general = net.exact_coverage_curve(&th).unwrap();
+        let mut fails = Vec::new();
+        for (&g, p) in th.iter().zip(&general) {
+            let k1 = net.exact_coverage_k1(g).unwrap();
+            eprintln!("γ = {g}: grid {p} vs closed {k1} diff {:e}", p - k1);
+            if (p - k1).abs() >= 1e-5 {
+                fails.push(g);
+            }
+        }
+        assert!(fails.is_empty(), "{fails:?}");
     }
 
     #[test]

@@ -19,6 +19,7 @@
 mod coverage;
 mod distance;
 mod error;
+mod exact;
 mod lemmas;
 mod network;
 pub mod numerics;

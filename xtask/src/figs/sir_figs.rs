@@ -47,7 +47,8 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
     cfg.histograms = Some([(1e-8, 1e-4, bins), (1e-8, 1e-5, bins), (1e-2, 1e3, bins)]);
     let est = &simulate("fig7", "S, I, SIR densities", &cfg)?[0];
     let hist = est.histograms.as_ref().expect("requested");
-    let best = net.best_analysis();
+    // The exact route has no densities: the conditional-Gamma route is the most accurate one that does.
+    let best = Analysis::ConditionalGamma;
     let quantities = [
         (Quantity::Signal, "signal", "S (W)"),
         (Quantity::Interference, "interference", "I (W)"),

@@ -1,0 +1,371 @@
+//! The approximation-free routes: the interference's Laplace functional beyond the serving
+//! UAVs, tabulated; its numerical inversion; the law of the coherent signal amplitude by
+//! numerical convolution; the coverage probability of the k-UAV CoMP scheme.
+
+use crate::distance::unit_gamma_density;
+use crate::network::Network;
+use crate::numerics::{GaussLegendre, euler_inversion, ln_gamma};
+use crate::{Error, Result};
+use num_complex::Complex64;
+
+/// The interference beyond r_k = √(u_k/λπ) tabulated for its log-Laplace transform
+/// Ψ(s) = πλ·E_h∫_{w₀}^{W} [1 − (1 + s·p(w))^{−m}] dw, p(w) = Ω w^{−α/2}/m, w = r² + h², and its
+/// derivatives, for every |s| ≤ s_max at once: composite 12-point Gauss–Legendre in x = ln(w/w₀)
+/// (panels of width ≤ 1) up to the point where s_max·p < 1e-6, beyond which the integrand is
+/// replaced by its two-term expansion in s·p, integrated in closed form (relative error
+/// < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
+pub(crate) struct InterferenceTable {
+    /// (πλ·weight·dw, p) per node.
+    nodes: Vec<(f64, f64)>,
+    /// Per height node: (weight, w_c, W) of the analytic tail, if any.
+    tails: Vec<(f64, f64, f64)>,
+    m: f64,
+    omega: f64,
+    alpha: f64,
+    pil: f64,
+}
+
+impl InterferenceTable {
+    pub(crate) fn new(net: &Network, u_1: f64, s_max: f64) -> Result<Self> {
+        let f = net.fading();
+        let (m, omega, alpha) = (f.m, f.omega, net.alpha());
+        let pil = std::f64::consts::PI * net.lambda();
+        let r0sq = u_1 / net.lambda_pi();
+        let big = net.radius();
+        let gl = crate::numerics::GaussLegendre::new(12);
+        let mut nodes = Vec::new();
+        let mut tails = Vec::new();
+        for (h, wt) in net.heights().nodes() {
+            let w0 = r0sq + h * h;
+            if w0 <= 0.0 {
+                return Err(Error::Divergent {
+                    quantity: "interference Laplace transform",
+                    reason: "interferer at zero distance".into(),
+                });
+            }
+            let w_end = if big.is_finite() {
+                big * big + h * h
+            } else {
+                f64::INFINITY
+            };
+            // s_max·Ω·w^{−α/2}/m = 1e-6  ⇔  w = (1e6·s_max·Ω/m)^{2/α}.
+            let w_c = (1e6 * s_max * omega / m).powf(2.0 / alpha).max(w0);
+            let x_end = (w_c.min(w_end) / w0).ln();
+            let panels = x_end.ceil().max(1.0) as usize;
+            let width = x_end / panels as f64;
+            for k in 0..panels {
+                for (x, gw) in gl.on(k as f64 * width, (k + 1) as f64 * width) {
+                    let w = w0 * x.exp();
+                    nodes.push((pil * wt * gw * w, omega * w.powf(-alpha / 2.0) / m));
+                }
+            }
+            if w_c < w_end {
+                tails.push((wt, w_c, w_end));
+            }
+        }
+        Ok(Self {
+            nodes,
+            tails,
+            m,
+            omega,
+            alpha,
+            pil,
+        })
+    }
+
+    /// ∫_{a}^{b} w^{−e} dw for e > 1 (b may be ∞).
+    fn power_integral(e: f64, a: f64, b: f64) -> f64 {
+        let tail = |w: f64| {
+            if w.is_infinite() {
+                0.0
+            } else {
+                w.powf(1.0 - e)
+            }
+        };
+        (a.powf(1.0 - e) - tail(b)) / (e - 1.0)
+    }
+
+    /// Ψ^{(j)}(s) for j = 0..=jmax.
+    pub(crate) fn log_laplace(&self, s: f64, jmax: usize) -> Vec<f64> {
+        let m = self.m;
+        // The exact route has integer m (checked upstream): 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m
+        // without cancellation and without transcendental calls.
+        let mi = m as i32;
+        let mut out = vec![0.0; jmax + 1];
+        for &(jac, p) in &self.nodes {
+            let z = s * p;
+            let zp = 1.0 + z;
+            let mut geo = 0.0;
+            let mut pow = 1.0;
+            for _ in 0..mi {
+                geo += pow;
+                pow *= zp;
+            }
+            let base = 1.0 / pow;
+            out[0] += jac * z * geo * base;
+            let mut pj = 1.0;
+            let mut rising = 1.0;
+            let mut pw = base;
+            for (j, slot) in out.iter_mut().enumerate().skip(1) {
+                pj *= p;
+                rising *= m + (j - 1) as f64;
+                pw /= 1.0 + z;
+                let sign = if j % 2 == 0 { -1.0 } else { 1.0 };
+                *slot += jac * sign * rising * pj * pw;
+            }
+        }
+        // Tails: 1 − (1+ε)^{−m} ≈ mε − m(m+1)ε²/2 and (1+ε)^{−m−j} ≈ 1 − (m+j)ε, ε = s·p.
+        let a2 = self.alpha / 2.0;
+        for &(wt, wc, wend) in &self.tails {
+            let c = self.pil * wt;
+            let so = s * self.omega;
+            out[0] += c
+                * (so * Self::power_integral(a2, wc, wend)
+                    - (m + 1.0) / (2.0 * m) * so * so * Self::power_integral(self.alpha, wc, wend));
+            let q = self.omega / m;
+            let mut rising = 1.0;
+            for (j, slot) in out.iter_mut().enumerate().skip(1) {
+                rising *= m + (j - 1) as f64;
+                let sign = if j % 2 == 0 { -1.0 } else { 1.0 };
+                let jf = j as f64;
+                let lead = q.powi(j as i32) * Self::power_integral(jf * a2, wc, wend);
+                let next = (m + jf)
+                    * s
+                    * q.powi(j as i32 + 1)
+                    * Self::power_integral((jf + 1.0) * a2, wc, wend);
+                *slot += c * sign * rising * (lead - next);
+            }
+        }
+        out
+    }
+}
+
+impl InterferenceTable {
+    /// Ψ(s) for complex s (|s| ≤ s_max): the Laplace transform of I is e^{−Ψ(s)}.
+    pub(crate) fn log_laplace_complex(&self, s: Complex64) -> Complex64 {
+        let mi = self.m as i32;
+        let one = Complex64::new(1.0, 0.0);
+        let mut acc = Complex64::new(0.0, 0.0);
+        for &(jac, p) in &self.nodes {
+            let z = s * p;
+            let zp = one + z;
+            let mut geo = Complex64::new(0.0, 0.0);
+            let mut pow = one;
+            for _ in 0..mi {
+                geo += pow;
+                pow *= zp;
+            }
+            acc += z * geo / pow * jac;
+        }
+        let m = self.m;
+        for &(wt, wc, wend) in &self.tails {
+            let so = s * self.omega;
+            acc += (so * Self::power_integral(self.alpha / 2.0, wc, wend)
+                - so * so * ((m + 1.0) / (2.0 * m)) * Self::power_integral(self.alpha, wc, wend))
+                * (self.pil * wt);
+        }
+        acc
+    }
+}
+
+/// Grid sizes of the exact route (accuracy in the tests: ~1e-6 against the k = 1 closed
+/// route; see `Network::exact_coverage_curve`).
+const T_GRID: usize = 2048;
+const Y_GRID: usize = 96;
+const U_PANELS: usize = 12;
+const U_POINTS: usize = 6;
+
+/// Cubic Hermite interpolation (Catmull–Rom slopes) of samples `f` on the uniform grid `x`,
+/// clamped to the end values outside.
+fn interp(x0: f64, dx: f64, f: &[f64], x: f64) -> f64 {
+    let n = f.len();
+    let s = (x - x0) / dx;
+    if s <= 0.0 {
+        return f[0];
+    }
+    if s >= (n - 1) as f64 {
+        return f[n - 1];
+    }
+    let i = s.floor() as usize;
+    let t = s - i as f64;
+    let slope = |j: usize| {
+        let (a, b) = (j.saturating_sub(1), (j + 1).min(n - 1));
+        (f[b] - f[a]) / (b - a) as f64
+    };
+    let (p0, p1, m0, m1) = (f[i], f[i + 1], slope(i), slope(i + 1));
+    let (t2, t3) = (t * t, t * t * t);
+    (2.0 * t3 - 3.0 * t2 + 1.0) * p0
+        + (t3 - 2.0 * t2 + t) * m0
+        + (-2.0 * t3 + 3.0 * t2) * p1
+        + (t3 - t2) * m1
+}
+
+/// Trapezoid convolution of two densities on the same uniform grid (step dt).
+fn convolve(f: &[f64], g: &[f64], dt: f64) -> Vec<f64> {
+    let n = f.len();
+    (0..n)
+        .map(|i| {
+            let mut acc = 0.0;
+            for j in 0..=i {
+                let w = if j == 0 || j == i { 0.5 } else { 1.0 };
+                acc += w * f[j] * g[i - j];
+            }
+            acc * dt
+        })
+        .collect()
+}
+
+impl Network {
+    /// The exact coverage probability of the k-UAV CoMP scheme at each linear threshold.
+    ///
+    /// Method: condition on u_k = λπr_k² (composite Gauss–Legendre over the Gamma(k) law, 72
+    /// nodes on 12 cubically graded panels of [0, k + 12√k + 20], truncated at λπR² on a disk). Given u_k, the k − 1 inner
+    /// UAVs are i.i.d. with u uniform on [0, u_k], independent of the interferers beyond r_k, so
+    /// P(SIR > γ | u_k) = E_T[F_I(T²/γ | u_k)] where
+    /// * the density of T = Σ d_i^{−α/2}‖h_i‖ is built on a 2 048-point grid: each term's density
+    ///   is the exact Nakagami scale mixture (32 × 24 Gauss nodes over (u, h)), then k − 1
+    ///   trapezoid convolutions;
+    /// * F_I(y | u_k) is the Abate–Whitt Euler inversion of e^{−Ψ(s)}/s, Ψ the log-Laplace
+    ///   functional of the interference beyond r_k (tabulated, complex s), on a log grid of y
+    ///   (≥ 96 points, ≥ 6 per unit of ln y), interpolated by cubic Hermite splines.
+    ///
+    /// No Gamma fit and no independence assumption is involved. Accuracy: ~1e-6 absolute
+    /// (against the independent k = 1 route, which uses no grid and no inversion), dominated
+    /// by the grids.
+    ///
+    /// # Errors
+    /// Non-integer m (not implemented yet), zero heights with k > 1 (the inner UAVs' path gains
+    /// are unbounded), numerical failures.
+    pub(crate) fn exact_coverage_curve(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
+        let kf = self.k() as f64;
+        if self.k() > 1 && self.heights().range().0 == 0.0 {
+            return Err(Error::InvalidParameter {
+                name: "Hmin (m) for the exact route with k > 1",
+                value: 0.0,
+                valid: "> 0 (zero heights make the inner path gains unbounded)",
+            });
+        }
+        let u_top = (kf + 12.0 * kf.sqrt() + 20.0).min(self.mean_count());
+        let gl = GaussLegendre::new(U_POINTS);
+        let lg = ln_gamma(kf);
+        let mut total = vec![0.0; thresholds.len()];
+        // Panels graded as (i/P)³: at high thresholds P(SIR > γ | u_k) falls by orders of
+        // magnitude within u_k < 1, and uniform panels would miss it.
+        let edge = |i: usize| u_top * (i as f64 / U_PANELS as f64).powi(3);
+        for p in 0..U_PANELS {
+            let (a, b) = (edge(p), edge(p + 1));
+            for (u, w) in gl.on(a, b) {
+                let d = unit_gamma_density(kf, lg, u);
+                let c = self.exact_conditional_coverage(u, thresholds)?;
+                for (t, ci) in total.iter_mut().zip(c) {
+                    *t += w * d * ci;
+                }
+            }
+        }
+        Ok(total.into_iter().map(|x| x.clamp(0.0, 1.0)).collect())
+    }
+
+    fn exact_conditional_coverage(&self, u: f64, thresholds: &[f64]) -> Result<Vec<f64>> {
+        let lp = self.lambda_pi();
+        let a = self.alpha();
+        let k = self.k();
+        let f = self.fading();
+        let (m, omega) = (f.m, f.omega);
+        let nodes = self.heights().nodes();
+        let t3 = self.conditional_theorem3(u)?;
+        let (mean, sd) = (t3.signal.mean(), t3.signal.shape.sqrt() * t3.signal.scale);
+        let t_max = mean + 14.0 * sd;
+        let dt = t_max / (T_GRID - 1) as f64;
+        let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m) - m * omega.ln();
+        let fa = |x: f64| {
+            if x > 0.0 {
+                (ln_norm + (2.0 * m - 1.0) * x.ln() - m * x * x / omega).exp()
+            } else if m == 0.5 {
+                ln_norm.exp()
+            } else {
+                0.0
+            }
+        };
+        let c_of = |v: f64, h: f64| lp.powf(a / 4.0) * (v + lp * h * h).powf(-a / 4.0);
+        let density = |scales: &[(f64, f64)]| -> Vec<f64> {
+            (0..T_GRID)
+                .map(|j| {
+                    let t = j as f64 * dt;
+                    scales.iter().map(|&(c, w)| w * fa(t / c) / c).sum()
+                })
+                .collect()
+        };
+        let kth: Vec<(f64, f64)> = nodes.iter().map(|&(h, w)| (c_of(u, h), w)).collect();
+        let mut f_t = density(&kth);
+        if k > 1 {
+            let gl = GaussLegendre::new(32);
+            let inner: Vec<(f64, f64)> = gl
+                .on(0.0, u)
+                .flat_map(|(v, wv)| nodes.iter().map(move |&(h, wh)| (v, h, wv / u * wh)))
+                .map(|(v, h, w)| (c_of(v, h), w))
+                .collect();
+            let g_in = density(&inner);
+            for _ in 1..k {
+                f_t = convolve(&f_t, &g_in, dt);
+            }
+        }
+        // Trapezoid weights and the lower end of T's support (cumulative mass 1e-14).
+        let tw: Vec<f64> = (0..T_GRID)
+            .map(|j| {
+                if j == 0 || j == T_GRID - 1 {
+                    0.5 * dt
+                } else {
+                    dt
+                }
+            })
+            .collect();
+        let mut cum = 0.0;
+        let mut j_lo = 0;
+        for j in 0..T_GRID {
+            cum += tw[j] * f_t[j];
+            if cum > 1e-14 {
+                j_lo = j.saturating_sub(1);
+                break;
+            }
+        }
+        let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
+        if pos.is_empty() {
+            return Ok(vec![1.0; thresholds.len()]);
+        }
+        let (gmin, gmax) = pos.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &g| {
+            (lo.min(g), hi.max(g))
+        });
+        let t_lo = (j_lo as f64 * dt).max(dt);
+        let (y_lo, y_hi) = ((t_lo * t_lo / gmax).ln(), (t_max * t_max / gmin).ln());
+        // At least Y_GRID points, and ≥ 6 per unit of ln y.
+        let ny = ((y_hi - y_lo) * 6.0).ceil().max(Y_GRID as f64) as usize;
+        let dy = (y_hi - y_lo) / (ny - 1) as f64;
+        let s_max = (10.0 + std::f64::consts::PI * 27.0) / y_lo.exp();
+        let table = InterferenceTable::new(self, u, s_max)?;
+        let cdf: Vec<f64> = (0..ny)
+            .map(|i| {
+                let y = (y_lo + i as f64 * dy).exp();
+                euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y).clamp(0.0, 1.0)
+            })
+            .collect();
+        Ok(thresholds
+            .iter()
+            .map(|&g| {
+                if g <= 0.0 {
+                    return 1.0;
+                }
+                (j_lo..T_GRID)
+                    .map(|j| {
+                        let t = j as f64 * dt;
+                        let y = if t > 0.0 {
+                            (t * t / g).ln()
+                        } else {
+                            f64::NEG_INFINITY
+                        };
+                        tw[j] * f_t[j] * interp(y_lo, dy, &cdf, y).clamp(0.0, 1.0)
+                    })
+                    .sum::<f64>()
+            })
+            .collect())
+    }
+}
