@@ -149,12 +149,12 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
     let mut cov_rows = Vec::new();
     let mut cov_series = Vec::new();
     let mut body = String::from(
-        "![fig8](fig8/fig8.png)\n\nMax |coverage error| over −10…20 dB against the simulation, every analysis variant:\n\n| variant | α = 2.4 | α = 2.8 |\n|---|---|---|\n",
+        "![fig8](fig8/fig8.png)\n\nAgainst the simulation (λ = 16 /km²), every analysis variant: max |coverage error| over −10…20 dB, and the ergodic rate's relative error.\n\n| variant | coverage, α = 2.4 | coverage, α = 2.8 | rate, α = 2.4 | rate, α = 2.8 |\n|---|---|---|---|---|\n",
     );
-    let mut variant_err: Vec<(String, Vec<f64>)> = Analysis::all()
+    // (name, coverage errors per α, rate relative errors per α)
+    let mut variant_err: Vec<(String, Vec<f64>, Vec<f64>)> = Analysis::all()
         .iter()
-        .filter(|a| **a != Analysis::Exact)
-        .map(|a| (a.name(), Vec::new()))
+        .map(|a| (a.name(), Vec::new(), Vec::new()))
         .collect();
     let mut best_name = String::new();
     for (ai, alpha) in [2.4, 2.8].into_iter().enumerate() {
@@ -181,20 +181,23 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
                 f(anal[k]),
             ]);
         }
-        let curves: Vec<Vec<f64>> = variant_err
+        let sim_rate = est.rate().nats;
+        let curves: Vec<(Vec<f64>, f64)> = variant_err
             .par_iter()
-            .map(|(name, _)| {
-                coverage_curve(&net, Analysis::parse(name).expect("own name"), &th)
-                    .unwrap_or_else(|_| vec![f64::NAN; th.len()])
+            .map(|(name, _, _)| {
+                let a = Analysis::parse(name).expect("own name");
+                let c = coverage_curve(&net, a, &th).unwrap_or_else(|_| vec![f64::NAN; th.len()]);
+                (c, net.ergodic_rate(a).unwrap_or(f64::NAN))
             })
             .collect();
-        for ((_, errs), curve) in variant_err.iter_mut().zip(&curves) {
+        for ((_, errs, rates), (curve, rate)) in variant_err.iter_mut().zip(&curves) {
             errs.push(
                 cov.iter()
                     .zip(curve)
                     .map(|(c, a)| (c.p - a).abs())
                     .fold(0.0, f64::max),
             );
+            rates.push(((rate - sim_rate) / sim_rate).abs());
         }
         cov_series.push(Series {
             label: format!("Sim. α = {alpha}"),
@@ -209,8 +212,15 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
             color: ai,
         });
     }
-    for (name, e) in &variant_err {
-        let _ = writeln!(body, "| {name} | {:.4} | {:.4} |", e[0], e[1]);
+    for (name, e, r) in &variant_err {
+        let _ = writeln!(
+            body,
+            "| {name} | {:.4} | {:.4} | {:.2} % | {:.2} % |",
+            e[0],
+            e[1],
+            100.0 * r[0],
+            100.0 * r[1]
+        );
     }
     write_csv(
         &dir.join("coverage.csv"),
