@@ -141,3 +141,36 @@ fn exact_route_matches_simulation_for_the_proposed_scheme() {
         );
     }
 }
+
+#[test]
+fn exact_route_with_non_integer_fading_matches_simulation() {
+    // m = 1.5 (no closed form for the Laplace derivatives), k = 2, α = 3.2.
+    let net = Network::builder()
+        .nakagami(1.5, 1.0)
+        .comp_size(2)
+        .alpha(3.2)
+        .build()
+        .unwrap();
+    let th = vec![-5.0, 0.0, 5.0, 10.0];
+    let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
+    let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
+    let drops = 100_000;
+    let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 2 }], th, drops, 23).unwrap();
+    let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+    for (c, e) in est.coverage().iter().zip(&exact) {
+        let n = drops as f64;
+        let sigma = (e.max(1.0 / n) * (1.0 - e) / n).sqrt();
+        eprintln!(
+            "{} dB: sim {:.5} exact {e:.5} ({:.1}σ)",
+            c.threshold_db,
+            c.p,
+            (c.p - e) / sigma
+        );
+        assert!(
+            (c.p - e).abs() < 4.0 * sigma,
+            "{} dB: sim {} vs exact {e}",
+            c.threshold_db,
+            c.p
+        );
+    }
+}

@@ -171,8 +171,9 @@ pub enum Analysis {
     /// Condition on r_k (then T and I are independent), fit a Gamma law to each conditional law
     /// from its exact conditional moments, apply `Eq: CP`, and average over r_k.
     ConditionalGamma,
-    /// Approximation-free numerical evaluation (currently for k = 1: the Laplace functional of
-    /// the interference beyond r_1, exact derivatives for integer m).
+    /// Approximation-free numerical evaluation: for k = 1 with integer m the Laplace functional
+    /// of the interference beyond r_1 with exact derivatives; otherwise conditioning on r_k,
+    /// the law of T by convolution and F_I by Laplace inversion (see `exact.rs`).
     Exact,
 }
 
@@ -421,14 +422,22 @@ impl Network {
         Ok(out)
     }
 
-    /// The exact routes need an integer m ≤ 20 (non-integer m: not implemented yet).
-    fn check_exact_supported(&self) -> Result<()> {
+    /// The closed k = 1 route needs an integer m ≤ 20 (exact derivatives of the Laplace
+    /// transform); every other case goes through the general route.
+    fn closed_k1_applies(&self) -> bool {
         let m = self.fading().m;
-        if m.fract() != 0.0 || m > 20.0 {
+        self.k() == 1 && m.fract() == 0.0 && m <= 20.0
+    }
+
+    fn check_exact_supported(&self) -> Result<()> {
+        if self.closed_k1_applies() {
+            return Ok(());
+        }
+        if self.heights().range().0 == 0.0 {
             return Err(Error::InvalidParameter {
-                name: "Nakagami m for the exact route",
-                value: m,
-                valid: "an integer in 1..=20 (non-integer m: not implemented yet)",
+                name: "Hmin (m) for the exact route",
+                value: 0.0,
+                valid: "> 0 unless k = 1 with integer m (zero heights make the serving path gains unbounded)",
             });
         }
         Ok(())
@@ -496,8 +505,8 @@ impl Network {
     /// Coverage probability P(SIR > γ) at each linear threshold, by the chosen analysis.
     ///
     /// # Errors
-    /// The variant's errors; [`Error::InvalidParameter`] for the exact route with k > 1
-    /// (not implemented yet) or non-integer m.
+    /// The variant's errors; [`Error::InvalidParameter`] for the exact route with zero heights
+    /// (unless k = 1 with integer m).
     pub fn coverage_probability(&self, analysis: Analysis, thresholds: &[f64]) -> Result<Vec<f64>> {
         match analysis {
             Analysis::Gamma {
@@ -543,7 +552,7 @@ impl Network {
                     .and_then(|t| t.ergodic_rate())
                     .unwrap_or(f64::NAN)
             }),
-            Analysis::Exact if self.k() > 1 => {
+            Analysis::Exact if !self.closed_k1_applies() => {
                 // R = ∫₀^∞ P(SIR > e^t − 1) dt on a fixed composite Gauss–Legendre grid
                 // (t ≤ 14, i.e. SIR ≤ 61 dB), all thresholds in one pass of the exact route.
                 self.check_exact_supported()?;

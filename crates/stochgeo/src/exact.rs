@@ -143,19 +143,34 @@ impl InterferenceTable {
 impl InterferenceTable {
     /// Ψ(s) for complex s (|s| ≤ s_max): the Laplace transform of I is e^{−Ψ(s)}.
     pub(crate) fn log_laplace_complex(&self, s: Complex64) -> Complex64 {
-        let mi = self.m as i32;
         let one = Complex64::new(1.0, 0.0);
         let mut acc = Complex64::new(0.0, 0.0);
-        for &(jac, p) in &self.nodes {
-            let z = s * p;
-            let zp = one + z;
-            let mut geo = Complex64::new(0.0, 0.0);
-            let mut pow = one;
-            for _ in 0..mi {
-                geo += pow;
-                pow *= zp;
+        if self.m.fract() == 0.0 && self.m <= 20.0 {
+            // Integer m: 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m, no cancellation, no powf.
+            let mi = self.m as i32;
+            for &(jac, p) in &self.nodes {
+                let z = s * p;
+                let zp = one + z;
+                let mut geo = Complex64::new(0.0, 0.0);
+                let mut pow = one;
+                for _ in 0..mi {
+                    geo += pow;
+                    pow *= zp;
+                }
+                acc += z * geo / pow * jac;
             }
-            acc += z * geo / pow * jac;
+        } else {
+            // General m: −expm1(−m·ln(1+z)) on the principal branch (Re(1+z) > 0 here).
+            for &(jac, p) in &self.nodes {
+                let z = s * p;
+                let l = (one + z).ln() * -self.m;
+                // expm1 for complex l: e^l − 1, accurate for small |l| via the real expm1.
+                let e = Complex64::new(
+                    l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
+                    l.re.exp() * l.im.sin(),
+                );
+                acc -= e * jac;
+            }
         }
         let m = self.m;
         for &(wt, wc, wend) in &self.tails {
@@ -234,8 +249,7 @@ impl Network {
     /// by the grids.
     ///
     /// # Errors
-    /// Non-integer m (not implemented yet), zero heights with k > 1 (the inner UAVs' path gains
-    /// are unbounded), numerical failures.
+    /// Zero heights with k > 1 (the inner UAVs' path gains are unbounded), numerical failures.
     pub(crate) fn exact_coverage_curve(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
         let kf = self.k() as f64;
         if self.k() > 1 && self.heights().range().0 == 0.0 {
