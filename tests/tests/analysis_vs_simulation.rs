@@ -112,20 +112,18 @@ fn coverage_falls_as_the_disk_grows_towards_the_plane() {
     assert!(r3 > r6 && r6 > plane);
 }
 
-#[test]
-fn exact_route_matches_simulation_for_the_proposed_scheme() {
-    // The approximation-free route for k = 4 against 200 000 drops, within 4σ everywhere.
-    let net = Network::builder().build().unwrap();
-    let th: Vec<f64> = (-10..=20).step_by(5).map(f64::from).collect();
+/// The exact route against `drops` simulated drops of the proposed scheme, within 4σ at every
+/// threshold (σ from the exact value, floored at one count).
+fn assert_exact_matches_simulation(net: Network, th: Vec<f64>, drops: u64, seed: u64) {
     let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
     let t0 = std::time::Instant::now();
     let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
     eprintln!("exact curve in {:.2} s", t0.elapsed().as_secs_f64());
-    let drops = 200_000;
-    let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], th, drops, 21).unwrap();
+    let k = net.k();
+    let cfg = RunConfig::new(net, vec![Scheme::Proposed { k }], th, drops, seed).unwrap();
     let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+    let n = drops as f64;
     for (c, e) in est.coverage().iter().zip(&exact) {
-        let n = drops as f64;
         let sigma = (e.max(1.0 / n) * (1.0 - e) / n).sqrt();
         eprintln!(
             "{} dB: sim {:.5} exact {e:.5} ({:.1}σ)",
@@ -143,6 +141,13 @@ fn exact_route_matches_simulation_for_the_proposed_scheme() {
 }
 
 #[test]
+fn exact_route_matches_simulation_for_the_proposed_scheme() {
+    // k = 4, m = 2 (the paper's setting), 200 000 drops.
+    let th: Vec<f64> = (-10..=20).step_by(5).map(f64::from).collect();
+    assert_exact_matches_simulation(Network::builder().build().unwrap(), th, 200_000, 21);
+}
+
+#[test]
 fn exact_route_with_non_integer_fading_matches_simulation() {
     // m = 1.5 (no closed form for the Laplace derivatives), k = 2, α = 3.2.
     let net = Network::builder()
@@ -151,26 +156,5 @@ fn exact_route_with_non_integer_fading_matches_simulation() {
         .alpha(3.2)
         .build()
         .unwrap();
-    let th = vec![-5.0, 0.0, 5.0, 10.0];
-    let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
-    let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
-    let drops = 100_000;
-    let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 2 }], th, drops, 23).unwrap();
-    let est = &run(&cfg, &|_, _| {}).unwrap()[0];
-    for (c, e) in est.coverage().iter().zip(&exact) {
-        let n = drops as f64;
-        let sigma = (e.max(1.0 / n) * (1.0 - e) / n).sqrt();
-        eprintln!(
-            "{} dB: sim {:.5} exact {e:.5} ({:.1}σ)",
-            c.threshold_db,
-            c.p,
-            (c.p - e) / sigma
-        );
-        assert!(
-            (c.p - e).abs() < 4.0 * sigma,
-            "{} dB: sim {} vs exact {e}",
-            c.threshold_db,
-            c.p
-        );
-    }
+    assert_exact_matches_simulation(net, vec![-5.0, 0.0, 5.0, 10.0], 100_000, 23);
 }
