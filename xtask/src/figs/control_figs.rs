@@ -344,6 +344,17 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
             .collect::<Vec<_>>()
     };
     let rq = th.radius_q;
+    // Q0 = {x : B(x, r) ⊂ Q} with r the circumradius of the formation: a Q that keeps the whole
+    // formation around every x in Q0 has radius at least R0 + r.
+    let p = |o: [f64; 3]| uavcomp::geometry::Point3::new(o[0], o[1], o[2]);
+    let o = &study.offsets;
+    let r = uavcomp::geometry::simplex::tetrahedron_circumradius(
+        &p([0.0; 3]),
+        &p(o[0]),
+        &p(o[1]),
+        &p(o[2]),
+    )
+    .unwrap_or(f64::NAN);
     let panel = Panel {
         title: "Leader tracking error and the admissible sets".into(),
         x_label: "x error (m)".into(),
@@ -378,13 +389,14 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
         "fig5",
         ctx,
         t0,
-        serde_json::json!({"r0_m": r0, "radius_q_m": rq, "theorem2_inputs": inputs}),
+        serde_json::json!({"r0_m": r0, "radius_q_m": rq, "formation_circumradius_m": r, "theorem2_inputs": inputs}),
     )?;
     Ok(JobReport {
         fig: "fig5",
         title: "Admissible sets Q0 and Q".into(),
         body: format!(
-            "![fig5](fig5/fig5.png)\n\nWith R₀ = {r0} m (the leader's initial disk), `Eq: C2-thm2` gives R_Q = {rq:.3} m; the leader's position error never exceeds {max_norm:.3} m.\n"
+            "![fig5](fig5/fig5.png)\n\nWith R₀ = {r0} m (the leader's initial disk), `Eq: C2-thm2` gives R_Q = {rq:.3} m; the leader's position error never exceeds {max_norm:.3} m. The definition Q₀ = {{x : B(x, r) ⊂ Q}} with r the formation's circumradius ({r:.1} m) asks for a Q of radius ≥ R₀ + r = {:.1} m: `Eq: C2-thm2` bounds the tracking error only and does not include r.\n",
+            r0 + r
         ),
     })
 }
