@@ -2,9 +2,11 @@
 
 use geometry::{Containing, Point2, Triangulation2, simplex};
 use rand::{Rng, RngExt};
-use rand_distr::{Distribution, Gamma, Poisson};
+use rand_distr::{Distribution, Exp1, Gamma, Poisson};
 use serde::{Deserialize, Serialize};
 use stochgeo::{HeightLaw, Network};
+
+use crate::fastmath;
 
 /// How the CoMP set Φ0 of the typical user is chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -96,6 +98,9 @@ pub struct DropUav {
 pub struct Drop {
     /// The UAVs, nearest (horizontally) first.
     pub uavs: Vec<DropUav>,
+    /// Structure-of-arrays work space (d², serving and interference gains) for the batched
+    /// transcendental functions.
+    buffers: [Vec<f64>; 3],
 }
 
 /// Signal power S, interference I and SIR of one scheme on one drop.
@@ -126,6 +131,8 @@ pub(crate) struct Samplers {
     gamma: Gamma<f64>,
     scale: f64,
     alpha4: bool,
+    /// The instruction set the batched ln/exp run on (detected once).
+    arch: pulp::Arch,
 }
 
 impl Samplers {
@@ -149,22 +156,15 @@ impl Samplers {
             gamma: Gamma::new(f.m, 1.0).expect("m >= 0.5 validated"),
             scale: f.omega / f.m,
             alpha4: net.alpha() == 4.0,
+            arch: pulp::Arch::new(),
         })
     }
 
+    /// One power gain Gamma(m, Ω/m) (scalar route, for the k serving links).
     #[inline]
     fn power_gain<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
-        let g = match self.int_m {
-            Some(m) => {
-                let mut prod = 1.0;
-                for _ in 0..m {
-                    // (0, 1]: avoids ln 0.
-                    prod *= 1.0 - rng.random::<f64>();
-                }
-                -prod.ln()
-            }
-            None => self.gamma.sample(rng),
-        };
+        let r = self.raw_gain(rng);
+        let g = if self.int_m.is_some() { -r.ln() } else { r };
         g * self.scale
     }
 
@@ -186,46 +186,107 @@ impl Samplers {
         }
     }
 
+    /// Γ(m, 1) before its final transform: for integer m the product Π U of m uniforms on
+    /// (0, 1] (the gain is −ln of it, taken later in a batch), otherwise the Gamma sample.
     #[inline]
-    fn exp1<R: Rng + ?Sized>(rng: &mut R) -> f64 {
-        -(1.0 - rng.random::<f64>()).ln()
+    fn raw_gain<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        match self.int_m {
+            Some(m) => {
+                let mut prod = 1.0;
+                for _ in 0..m {
+                    // (0, 1]: avoids ln 0.
+                    prod *= 1.0 - rng.random::<f64>();
+                }
+                prod
+            }
+            None => self.gamma.sample(rng),
+        }
+    }
+
+    /// Turns a buffer of [`Self::raw_gain`]s into power gains Gamma(m, Ω/m), in place.
+    fn finish_gains(&self, g: &mut [f64]) {
+        if self.int_m.is_some() {
+            fastmath::ln_in_place(self.arch, g);
+            let c = -self.scale;
+            for x in g.iter_mut() {
+                *x *= c;
+            }
+        } else {
+            for x in g.iter_mut() {
+                *x *= self.scale;
+            }
+        }
+    }
+
+    /// Turns a buffer of squared 3D distances d² (m²) into path gains d^{−α}, in place.
+    fn finish_path_gains(&self, d2: &mut [f64]) {
+        if self.alpha4 {
+            for x in d2.iter_mut() {
+                *x = 1.0 / (*x * *x);
+            }
+        } else {
+            fastmath::ln_in_place(self.arch, d2);
+            fastmath::exp_scaled_in_place(self.arch, d2, -self.half_alpha);
+        }
     }
 
     /// The full drop, by the ordered construction u_n = Σ E_i (an exact PPP on the disk).
+    ///
+    /// The exponential spacings come from the ziggurat (no logarithm); path gains and fading
+    /// gains are finished over whole buffers by the vectorised [`crate::fastmath`].
     pub(crate) fn full_drop<R: Rng + ?Sized>(&self, rng: &mut R, drop: &mut Drop) {
         drop.uavs.clear();
+        let [d2, amp, int] = &mut drop.buffers;
+        d2.clear();
+        amp.clear();
+        int.clear();
+        let inv_lambda_pi = 1.0 / self.lambda_pi;
         let mut u = 0.0;
         loop {
-            u += Self::exp1(rng);
+            u += rng.sample::<f64, _>(Exp1);
             if u > self.u_max {
                 break;
             }
             let h = self.height(rng);
             let phi = std::f64::consts::TAU * rng.random::<f64>();
-            let amplitude = self.power_gain(rng).sqrt();
-            let interference_gain = self.power_gain(rng);
+            d2.push(u * inv_lambda_pi + h * h);
+            amp.push(self.raw_gain(rng));
+            int.push(self.raw_gain(rng));
             drop.uavs.push(DropUav {
                 u,
                 h,
                 phi,
-                path_gain: self.path_gain(u, h),
-                amplitude,
-                interference_gain,
+                path_gain: 0.0,
+                amplitude: 0.0,
+                interference_gain: 0.0,
             });
+        }
+        self.finish_path_gains(d2);
+        self.finish_gains(amp);
+        self.finish_gains(int);
+        for (((x, p), a), g) in drop.uavs.iter_mut().zip(&*d2).zip(&*amp).zip(&*int) {
+            x.path_gain = *p;
+            x.amplitude = a.sqrt();
+            x.interference_gain = *g;
         }
     }
 
     /// Fast path for `Proposed { k }`: k ordered distances, then a PPP on the annulus beyond.
     /// Returns `None` when the disk holds fewer than k UAVs.
+    ///
+    /// The interferers are drawn first (sequentially: the RNG stream fixes the order), then
+    /// their path gains and Gamma gains are computed over whole buffers with the branch-free
+    /// [`crate::fastmath`] so that the logarithms and exponentials vectorise.
     pub(crate) fn proposed_fast<R: Rng + ?Sized>(
         &self,
         rng: &mut R,
         k: usize,
+        buf: &mut FastBuffers,
     ) -> Option<DropSample> {
         let mut u = 0.0;
         let mut t = 0.0;
         for _ in 0..k {
-            u += Self::exp1(rng);
+            u += rng.sample::<f64, _>(Exp1);
             if u > self.u_max {
                 return None;
             }
@@ -233,18 +294,51 @@ impl Samplers {
             t += self.path_gain(u, h).sqrt() * self.power_gain(rng).sqrt();
         }
         let rest = self.u_max - u;
-        let n = Poisson::new(rest).map_or(0, |p| p.sample(rng) as u64);
-        let mut i = 0.0;
-        for _ in 0..n {
-            let v = u + rest * rng.random::<f64>();
-            let h = self.height(rng);
-            i += self.path_gain(v, h) * self.power_gain(rng);
+        let n = Poisson::new(rest).map_or(0, |p| p.sample(rng) as usize);
+        let FastBuffers { d2, gain } = buf;
+        d2.clear();
+        gain.clear();
+        let inv_lambda_pi = 1.0 / self.lambda_pi;
+        d2.resize(n, 0.0);
+        gain.resize(n, 0.0);
+        for (d2, g) in d2.iter_mut().zip(gain.iter_mut()) {
+            let (v, h) = match self.heights {
+                // Position and height from one 64-bit draw, 32 bits each: a grid of 2⁻³² of
+                // the annulus and of the height band (< 1e−6 m at R = 3 km) — far below any
+                // physical meaning, and one RNG word per interferer saved.
+                HeightLaw::Uniform { min, max } => {
+                    let w = rng.next_u64();
+                    (
+                        u + rest * unit_from_u32((w >> 32) as u32),
+                        min + (max - min) * unit_from_u32(w as u32),
+                    )
+                }
+                _ => (u + rest * rng.random::<f64>(), self.height(rng)),
+            };
+            *d2 = v * inv_lambda_pi + h * h;
+            *g = self.raw_gain(rng);
         }
+        self.finish_path_gains(d2);
+        self.finish_gains(gain);
+        let sum: f64 = d2.iter().zip(gain.iter()).map(|(p, g)| p * g).sum();
         Some(DropSample {
             signal: t * t,
-            interference: i,
+            interference: sum,
         })
     }
+}
+
+/// A uniform on (0, 1) from 32 random bits: the midpoints (j + ½)·2⁻³², never 0 or 1.
+#[inline]
+fn unit_from_u32(x: u32) -> f64 {
+    (f64::from(x) + 0.5) * (1.0 / 4_294_967_296.0)
+}
+
+/// Reusable buffers of the fast path (d² then path gains; Gamma gains).
+#[derive(Debug, Default)]
+pub(crate) struct FastBuffers {
+    d2: Vec<f64>,
+    gain: Vec<f64>,
 }
 
 fn select_smallest(keys: &[f64], n: usize, out: &mut Vec<usize>) {

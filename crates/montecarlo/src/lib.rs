@@ -23,6 +23,7 @@
 
 mod drop;
 mod estimate;
+mod fastmath;
 mod runner;
 
 pub use drop::{Drop, DropSample, Scheme, simulate_drop};

@@ -1,6 +1,6 @@
 //! The deterministic parallel runner.
 
-use crate::drop::{Drop, Samplers, Scratch, evaluate_all};
+use crate::drop::{Drop, FastBuffers, Samplers, Scratch, evaluate_all};
 use crate::{Error, Estimate, Histogram, Result, Scheme};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -123,9 +123,10 @@ pub fn run(cfg: &RunConfig, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<Vec<
             let mut est = empty();
             let mut drop = Drop::default();
             let mut scratch = Scratch::default();
+            let mut buf = FastBuffers::default();
             for _ in 0..n {
                 if let Some(k) = fast {
-                    est[0].add(s.proposed_fast(&mut rng, k));
+                    est[0].add(s.proposed_fast(&mut rng, k, &mut buf));
                 } else {
                     s.full_drop(&mut rng, &mut drop);
                     for (e, x) in est.iter_mut().zip(
