@@ -4,7 +4,10 @@
 use crate::exact::InterferenceTable;
 use crate::lemmas::{GammaParams, InterferenceFit, SignalFit};
 use crate::network::Network;
-use crate::numerics::{gamma_q, integrate_to_infinity, ln_gamma, pcf_d_scaled};
+use crate::numerics::{
+    LogGammaRule, gamma_q, integrate_real_line, integrate_to_infinity, ln_gamma, log_gamma_step,
+    pcf_d_scaled,
+};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -23,25 +26,61 @@ fn log_gamma_pdf(p: &GammaParams, x: f64) -> f64 {
 
 impl Theorem3 {
     /// Coverage probability P(SIR > γ) for a linear threshold γ, `Eq: CP`:
-    /// ∫₀^∞ f_I(x)·Q(ν, √(γx)/θ) dx, adaptive Gauss–Kronrod on x = θ′y (rtol 1e-11).
+    /// E[Q(ν, √(γθ′Y)/θ)] with Y = I/θ′ ~ Γ(ν′, 1).
+    ///
+    /// Method: the [`LogGammaRule`] trapezoid in ln y (≈ 20–40 incomplete-gamma evaluations,
+    /// a few µs), its step also capped by 1.4/√ν so that the cut-off of Q(ν, ·) — of width
+    /// 2/√ν in ln y — is resolved. Accuracy ~1e-12 absolute, tested against
+    /// [`Self::coverage_adaptive`]. For ν′ < 0.5 or ν < 0.5 it falls back to the adaptive route.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] (adaptive fallback only).
+    pub fn coverage(&self, gamma_th: f64) -> Result<f64> {
+        if gamma_th <= 0.0 {
+            return Ok(1.0);
+        }
+        let (s, i) = (self.signal, self.interference);
+        if s.shape < 0.5 || i.shape < 0.5 {
+            return self.coverage_adaptive(gamma_th);
+        }
+        let c = (gamma_th * i.scale).sqrt() / s.scale;
+        // The cut-off of Q(ν, c√y) in s = ln y is a Gamma(ν) density in s/2: its aliasing
+        // error at step h is that of the Gamma(ν) rule at step h/2.
+        let h_q = 2.0 * log_gamma_step(s.shape, 0.5, 1e-13);
+        let rule = LogGammaRule::new(i.shape, h_q.min(0.5), 1e-13);
+        let p: f64 = rule
+            .nodes
+            .iter()
+            .map(|&(y, w)| w * gamma_q(s.shape, c * y.sqrt()))
+            .sum();
+        Ok(p.clamp(0.0, 1.0))
+    }
+
+    /// `Eq: CP` by adaptive Gauss–Kronrod in s = ln(x/θ′) over the real line (rtol 1e-12):
+    /// the slow reference route. (In x itself the integrand is singular at 0 for ν′ < 1 or
+    /// ν < 2, where adaptive quadrature reported convergence to a wrong value: 1e-10 off at
+    /// ν = 0.5.)
     ///
     /// # Errors
     /// [`Error::Quadrature`].
-    pub fn coverage(&self, gamma_th: f64) -> Result<f64> {
+    pub fn coverage_adaptive(&self, gamma_th: f64) -> Result<f64> {
         if gamma_th <= 0.0 {
             return Ok(1.0);
         }
         let (s, i) = (self.signal, self.interference);
         let c = (gamma_th * i.scale).sqrt() / s.scale;
         let lg = ln_gamma(i.shape);
-        let f = |y: f64| {
-            if y <= 0.0 {
+        let f = |t: f64| {
+            let y = t.exp();
+            let d = (i.shape * t - y - lg).exp();
+            if d == 0.0 {
                 0.0
             } else {
-                ((i.shape - 1.0) * y.ln() - y - lg).exp() * gamma_q(s.shape, c * y.sqrt())
+                d * gamma_q(s.shape, c * y.sqrt())
             }
         };
-        integrate_to_infinity("Eq: CP", f, 0.0, i.shape.max(1.0), 1e-11, 1e-15)
+        let scale = 1.0 / i.shape.sqrt();
+        integrate_real_line("Eq: CP", f, i.shape.ln(), scale, 1e-12, 1e-16)
             .map(|p| p.clamp(0.0, 1.0))
     }
 
@@ -55,17 +94,16 @@ impl Theorem3 {
             return Ok(0.0);
         }
         let (s, i) = (self.signal, self.interference);
-        // f_S(v) = f_T(√v)/(2√v); x = θ′y.
-        let f = |y: f64| {
-            if y <= 0.0 {
-                return 0.0;
-            }
-            let x = i.scale * y;
-            let t = (z * x).sqrt();
-            (log_gamma_pdf(&i, x) + log_gamma_pdf(&s, t) + x.ln() - (2.0 * t).ln() + i.scale.ln())
-                .exp()
+        // f_S(v) = f_T(√v)/(2√v); x = θ′e^t (the log variable keeps the integrand regular
+        // at x = 0 for small shapes).
+        let f = |t: f64| {
+            let x = i.scale * t.exp();
+            let tt = (z * x).sqrt();
+            (log_gamma_pdf(&i, x) + log_gamma_pdf(&s, tt) + 2.0 * x.ln() - (2.0 * tt).ln()).exp()
         };
-        integrate_to_infinity("Eq: SIR1-apdf", f, 0.0, i.shape.max(1.0), 1e-11, 0.0)
+        // Peak of the I density in t; width 1/√ν′ (the S factor can only narrow it).
+        let center = i.shape.ln();
+        integrate_real_line("Eq: SIR1-apdf", f, center, 1.0 / i.shape.sqrt(), 1e-11, 0.0)
     }
 
     /// Density of S = T² at v (`Eq: S-ccdf`).
@@ -140,21 +178,60 @@ impl Theorem3 {
         2.0 * (ln_gamma(self.signal.shape + 2.0 * self.interference.shape)).exp()
     }
 
-    /// Ergodic rate (nats) by R = ∫₀^∞ P(SIR > e^t − 1) dt — the fastest route, equal to
-    /// `Eq: ADR` by integration by parts.
+    /// Ergodic rate E[ln(1 + SIR)] (nats) = E[ln(1 + θ²X²/(θ′Y))], X ~ Γ(ν, 1), Y ~ Γ(ν′, 1)
+    /// independent — the value of `Eq: ADR`.
+    ///
+    /// Method: the tensor product of two [`LogGammaRule`]s (trapezoid in ln x and ln y, steps
+    /// ≤ 0.35), with ln(1 + e^z) evaluated stably; the integrand is analytic in a strip of
+    /// half-width π/2 in ln x, so the error is ≈ e^{−π²/0.35} ≈ 1e-12 relative (tested against
+    /// `Eq: ADR` by nested adaptive quadrature and against `Eq: ADR1`). ≈ 600 terms, a few µs.
+    /// For ν or ν′ < 0.5 it falls back to R = ∫₀^∞ P(SIR > e^t − 1) dt, adaptive.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] (fallback only).
+    pub fn ergodic_rate(&self) -> Result<f64> {
+        let (s, i) = (self.signal, self.interference);
+        if s.shape < 0.5 || i.shape < 0.5 {
+            return self.ergodic_rate_by_coverage();
+        }
+        // ln(1 + e^z) has its poles at Im z = ±π, i.e. Im(ln x) = ±π/2 and Im(ln y) = ±π.
+        let rx = LogGammaRule::new(s.shape, 0.25, 1e-13);
+        let ry = LogGammaRule::new(i.shape, 0.4, 1e-13);
+        let shift = (s.scale * s.scale / i.scale).ln();
+        let ly: Vec<(f64, f64)> = ry.nodes.iter().map(|&(y, w)| (y.ln(), w)).collect();
+        let mut total = 0.0;
+        for &(x, wx) in &rx.nodes {
+            let a = 2.0 * x.ln() + shift;
+            let inner: f64 = ly.iter().map(|&(lny, wy)| wy * softplus(a - lny)).sum();
+            total += wx * inner;
+        }
+        Ok(total)
+    }
+
+    /// Ergodic rate (nats) by R = ∫₀^∞ P(SIR > e^t − 1) dt (integration by parts of `Eq: ADR`),
+    /// adaptive Gauss–Kronrod over the adaptive coverage: a slower independent route.
     ///
     /// # Errors
     /// [`Error::Quadrature`].
-    pub fn ergodic_rate(&self) -> Result<f64> {
+    pub fn ergodic_rate_by_coverage(&self) -> Result<f64> {
         let scale = self.sir_scale().ln_1p().max(0.1);
         integrate_to_infinity(
             "ergodic rate",
-            |t| self.coverage(t.exp_m1()).unwrap_or(f64::NAN),
+            |t| self.coverage_adaptive(t.exp_m1()).unwrap_or(f64::NAN),
             0.0,
             scale,
             1e-9,
             1e-12,
         )
+    }
+}
+
+/// ln(1 + e^z) without overflow or cancellation.
+fn softplus(z: f64) -> f64 {
+    if z > 0.0 {
+        z + (-z).exp().ln_1p()
+    } else {
+        z.exp().ln_1p()
     }
 }
 
@@ -617,8 +694,63 @@ mod tests {
             t.ergodic_rate().unwrap(),
         );
         assert!(((a - b) / a).abs() < 1e-6, "{a} vs {b}");
-        assert!(((a - c) / a).abs() < 1e-6, "{a} vs {c}");
+        assert!(((a - c) / a).abs() < 1e-8, "{a} vs {c}");
         assert!(t.adr1_missing_factor() > 1.0);
+    }
+
+    /// Gamma-parameter pairs spanning the variants' range (shapes 0.5…40, scales as in the
+    /// paper's network and far from it).
+    fn parameter_grid() -> Vec<Theorem3> {
+        let mut out = Vec::new();
+        for &nu in &[0.5, 1.0, 2.3, 6.06, 15.0, 40.0] {
+            for &nu_i in &[0.5, 1.0, 1.91, 4.6, 12.06, 40.0] {
+                for &(theta, theta_i) in &[(2.8e-4, 8.6e-8), (1.0, 1.0), (3.0e-4, 1.0e-5)] {
+                    out.push(Theorem3 {
+                        signal: GammaParams::checked("t", nu, theta).unwrap(),
+                        interference: GammaParams::checked("t", nu_i, theta_i).unwrap(),
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn fixed_rule_coverage_matches_adaptive_quadrature() {
+        let mut worst = 0.0f64;
+        for t in parameter_grid() {
+            // Thresholds around the SIR's own scale, from far below to far above.
+            let z0 = t.sir_scale();
+            for f in [1e-4, 0.01, 0.3, 1.0, 3.0, 30.0, 1e3] {
+                let g = z0 * f;
+                let (a, b) = (t.coverage(g).unwrap(), t.coverage_adaptive(g).unwrap());
+                worst = worst.max((a - b).abs());
+                assert!((a - b).abs() < 1e-10, "{t:?} γ = {g}: {a} vs {b}");
+            }
+        }
+        eprintln!("worst |fixed − adaptive| coverage: {worst:e}");
+    }
+
+    #[test]
+    fn fixed_rule_rate_matches_three_independent_routes() {
+        let mut worst = 0.0f64;
+        for t in parameter_grid() {
+            let a = t.ergodic_rate().unwrap();
+            let b = t.ergodic_rate_by_coverage().unwrap();
+            let d = t.ergodic_rate_double().unwrap();
+            let c = t.ergodic_rate_pcf().unwrap();
+            worst = worst.max(((a - d) / d).abs());
+            assert!(
+                ((a - b) / b).abs() < 1e-8,
+                "{t:?}: {a} vs {b} (coverage integral)"
+            );
+            assert!(((a - d) / d).abs() < 1e-8, "{t:?}: {a} vs {d} (Eq: ADR)");
+            // The adaptive Eq: ADR1 route degrades at extreme shapes (1.7e-6 at ν = 40,
+            // ν′ = 0.5, where the three routes above agree to 1e-9); 1e-9 elsewhere.
+            let tol = if t.signal.shape > 15.0 { 5e-6 } else { 1e-9 };
+            assert!(((a - c) / c).abs() < tol, "{t:?}: {a} vs {c} (Eq: ADR1)");
+        }
+        eprintln!("worst relative |fixed − Eq: ADR| rate: {worst:e}");
     }
 
     #[test]

@@ -180,6 +180,23 @@ pub fn integrate_to_infinity(
     integrate(what, g, 0.0, 1.0, rtol, atol)
 }
 
+/// ∫_{−∞}^{∞} f(s) ds as two [`integrate_to_infinity`] halves split at `center`.
+///
+/// # Errors
+/// As [`integrate`].
+pub fn integrate_real_line(
+    what: &'static str,
+    f: impl Fn(f64) -> f64,
+    center: f64,
+    scale: f64,
+    rtol: f64,
+    atol: f64,
+) -> Result<f64> {
+    let right = integrate_to_infinity(what, |t| f(center + t), 0.0, scale, rtol, atol)?;
+    let left = integrate_to_infinity(what, |t| f(center - t), 0.0, scale, rtol, atol)?;
+    Ok(left + right)
+}
+
 /// A fixed Gauss–Legendre rule on [−1, 1] (nodes from bilby's Newton iteration, exact for
 /// polynomials of degree 2n − 1).
 #[derive(Clone, Debug)]
@@ -211,6 +228,95 @@ impl GaussLegendre {
     /// ∫ₐᵇ f.
     pub fn integrate(&self, a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
         self.on(a, b).map(|(x, w)| w * f(x)).sum()
+    }
+}
+
+/// ln|Γ(x + iy)| for x > 0 by Stirling's series after shifting the argument by 8
+/// (relative accuracy ~1e-10: it only sizes quadrature steps).
+pub fn ln_abs_gamma_complex(x: f64, y: f64) -> f64 {
+    // ln Π_{j<8} |z + j| as one logarithm of a product (each factor < 1e8 for the steps used).
+    let mut prod = 1.0;
+    for j in 0..8 {
+        let xr = x + f64::from(j);
+        prod *= xr * xr + y * y;
+    }
+    let w = Complex64::new(x + 8.0, y);
+    let st = (w - 0.5) * w.ln() - w + 0.5 * std::f64::consts::TAU.ln() + 1.0 / (12.0 * w)
+        - 1.0 / (360.0 * w * w * w);
+    st.re - 0.5 * prod.ln()
+}
+
+/// The largest trapezoid step h ≤ `h_max` in s = ln y for which the aliasing error of the
+/// Gamma(`shape`, 1) density, 2|Γ(shape + 2πi/h)|/Γ(shape) (exact: the error of the rule is
+/// 2 Re Σ_{k≥1} Γ(shape + 2πik/h)/Γ(shape)), is below `tol`; found by bisection in ln h to
+/// 0.5 % (the lower end is returned, so the bound holds).
+pub fn log_gamma_step(shape: f64, h_max: f64, tol: f64) -> f64 {
+    let lg = ln_gamma(shape);
+    let ok = |h: f64| {
+        let t = std::f64::consts::TAU / h;
+        std::f64::consts::LN_2 + ln_abs_gamma_complex(shape, t) - lg < tol.ln()
+    };
+    if ok(h_max) {
+        return h_max;
+    }
+    let mut lo = 0.5 * h_max;
+    while !ok(lo) && lo > 1e-6 {
+        lo *= 0.5;
+    }
+    let mut hi = 2.0 * lo;
+    while hi / lo > 1.005 {
+        let mid = (lo * hi).sqrt();
+        if ok(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// A fixed rule for expectations over Y ~ Gamma(shape, 1): the trapezoid rule in s = ln y,
+/// E[g(Y)] ≈ Σ_j w_j g(y_j), y_j = e^{s_j}, w_j = h·y_j^{shape}e^{−y_j}/Γ(shape).
+///
+/// Why: in s the Gamma density is entire and decays exponentially on both sides, and
+/// functions such as Q(ν, c√y) or ln(1 + a/y), singular at y = 0 in y, are analytic in a strip
+/// around the real s-axis; the trapezoid rule then converges geometrically. The step comes
+/// from the exact aliasing error of the density ([`log_gamma_step`]); callers cap it further
+/// for their integrand's own strip. The nodes run from the density's peak at s = ln(shape)
+/// outward until a term falls below `tol` of the running total. Accuracy (tested against
+/// independent routes in `coverage.rs`): ~`tol` relative for the weights (Σ w_j = 1), ~1e-11
+/// for the integrals of Theorem 3. For shape < 0.5 the left tail is long: prefer other rules.
+#[derive(Clone, Debug)]
+pub struct LogGammaRule {
+    /// (y_j, w_j).
+    pub nodes: Vec<(f64, f64)>,
+    /// The step h in ln y.
+    pub step: f64,
+}
+
+impl LogGammaRule {
+    /// The rule for Gamma(`shape`, 1) with step at most `h_max` in ln y and tolerance `tol`.
+    pub fn new(shape: f64, h_max: f64, tol: f64) -> Self {
+        let h = log_gamma_step(shape, h_max, tol);
+        let s0 = shape.ln();
+        let lg = ln_gamma(shape);
+        let term = |s: f64| h * (shape * s - s.exp() - lg).exp();
+        let mut nodes = Vec::with_capacity(64);
+        let mut total = 0.0;
+        for dir in [1.0, -1.0] {
+            let mut j = if dir > 0.0 { 0.0 } else { 1.0 };
+            loop {
+                let sj = s0 + dir * j * h;
+                let w = term(sj);
+                total += w;
+                nodes.push((sj.exp(), w));
+                if w < 0.01 * tol * total || nodes.len() > 20_000 {
+                    break;
+                }
+                j += 1.0;
+            }
+        }
+        Self { nodes, step: h }
     }
 }
 
