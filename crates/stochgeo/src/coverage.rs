@@ -335,6 +335,9 @@ impl Theorem3 {
     /// # Errors
     /// [`Error::Quadrature`] (SIR only).
     pub fn density(&self, q: Quantity, x: f64) -> Result<f64> {
+        if x.is_infinite() {
+            return Ok(0.0);
+        }
         match q {
             Quantity::Signal => Ok(self.signal_power_pdf(x)),
             Quantity::Interference => Ok(self.interference.pdf(x)),
@@ -396,12 +399,17 @@ impl Network {
         let k = self.k() as f64;
         let f = self.fading();
         let eh = f.mean_amplitude();
-        // (1/U)∫₀^U (u + c)^{−s} du.
+        // (1/U)∫₀^U (u + c)^{−s} du, in the expm1/ln1p form: the difference of powers cancels
+        // catastrophically for U ≪ c (the fixed rules reach u_k ~ 1e-4).
         let avg_pow = |c: f64, s: f64| -> f64 {
+            if c == 0.0 {
+                return u_k.powf(-s) / (1.0 - s);
+            }
+            let l = (u_k / c).ln_1p();
             if (s - 1.0).abs() < 1e-12 {
-                ((u_k + c) / c).ln() / u_k
+                l / u_k
             } else {
-                ((u_k + c).powf(1.0 - s) - c.powf(1.0 - s)) / (u_k * (1.0 - s))
+                c.powf(1.0 - s) * ((1.0 - s) * l).exp_m1() / (u_k * (1.0 - s))
             }
         };
         let (mut c1_in, mut c2_in, mut c1_k, mut c2_k) = (0.0, 0.0, 0.0, 0.0);

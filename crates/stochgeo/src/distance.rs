@@ -7,7 +7,9 @@
 //! disk holds at least n UAVs (probability 1 − Q(n, λπR²); 1 − 1e-190 at the paper's values).
 
 use crate::network::Network;
-use crate::numerics::{gamma_p, integrate_to_infinity, ln_gamma, upper_gamma};
+use crate::numerics::{
+    Chebyshev, LogGammaRule, gamma_p, integrate_to_infinity, ln_gamma, upper_gamma,
+};
 use crate::{Error, Result};
 
 /// M_n(a, s) = E[(u + a)^{−s}] for u ~ Gamma(n, 1), a ≥ 0.
@@ -15,9 +17,21 @@ use crate::{Error, Result};
 /// Exact form (substituting w = u + a and expanding (w − a)^{n−1} binomially):
 /// M_n(a, s) = e^a/Γ(n) · Σ_{k=0}^{n−1} C(n−1, k)(−a)^{n−1−k} Γ(k+1−s, a),
 /// a finite sum of upper incomplete gamma functions of possibly negative order. The sum
-/// alternates; when its terms cancel by more than 1e-4 (large a), the integral is evaluated by
-/// adaptive quadrature instead, so the result is accurate to ~1e-12 relative either way.
+/// alternates; when its terms cancel by more than 1e-4 (large a), the expectation is taken
+/// with the [`LogGammaRule`] of Gamma(n) instead (the integrand is analytic in ln u for
+/// |Im ln u| < π; `rule`, when given, must be that rule — callers in loops build it once), so
+/// the result is accurate to ~1e-12 relative either way.
 pub(crate) fn gamma_shift_moment(n: usize, a: f64, s: f64) -> Result<f64> {
+    gamma_shift_moment_with(n, a, s, None)
+}
+
+/// [`gamma_shift_moment`] with a prebuilt rule for Gamma(n) (see there).
+pub(crate) fn gamma_shift_moment_with(
+    n: usize,
+    a: f64,
+    s: f64,
+    rule: Option<&LogGammaRule>,
+) -> Result<f64> {
     let nf = n as f64;
     if a == 0.0 {
         if nf > s {
@@ -46,8 +60,15 @@ pub(crate) fn gamma_shift_moment(n: usize, a: f64, s: f64) -> Result<f64> {
     if abs_sum <= 1e4 * sum.abs() && closed.is_finite() && closed > 0.0 {
         return Ok(closed);
     }
-    let f = |u: f64| ((nf - 1.0) * u.ln() - u - lgn - s * (u + a).ln()).exp();
-    integrate_to_infinity("E[(u+a)^-s], u ~ Gamma(n)", f, 0.0, nf, 1e-13, 0.0)
+    let own;
+    let rule = match rule {
+        Some(r) => r,
+        None => {
+            own = LogGammaRule::new(nf, 0.5, 1e-14);
+            &own
+        }
+    };
+    Ok(rule.nodes.iter().map(|&(u, w)| w * (u + a).powf(-s)).sum())
 }
 
 /// Density of Gamma(n, 1) at u ≥ 0 (the law of u_n = λπr_n²), with its value e⁰ = 1 at
@@ -166,7 +187,8 @@ impl Network {
     /// E[d_i^{−β} d_j^{−β}] for i ≠ j from the joint law of ordered PPP distances (they are
     /// dependent): with i < j, u_i ~ Gamma(i) and u_j = u_i + w, w ~ Gamma(j − i) independent,
     /// E = (λπ)^β ∫ f_{Γ(i)}(u)·E_h[(u + λπh²)^{−β/2}]·E_{h′}[M_{j−i}(u + λπh′², β/2)] du,
-    /// the inner expectation in closed form, the outer by adaptive quadrature (1e-11).
+    /// the inner expectation in closed form, the outer by the trapezoid rule in ln u
+    /// (`expect_over_gamma`; tested against 2D adaptive quadrature).
     /// For i = j it is the ordinary moment of order 2β.
     ///
     /// # Errors
@@ -185,23 +207,88 @@ impl Network {
                 reason: format!("the nearest-point factor r_{i}^-{beta} is not integrable"),
             });
         }
-        let lgi = ln_gamma(i as f64);
-        let f = |u: f64| {
-            let g: f64 = nodes
-                .iter()
-                .map(|&(h, w)| w * (u + lp * h * h).powf(-s))
-                .sum();
+        let n = j - i;
+        let inner_rule = LogGammaRule::new(n as f64, 0.5, 1e-14);
+        if self.heights().range().0 == 0.0 {
+            let f = |u: f64| {
+                let mut g = 0.0;
+                let mut big = 0.0;
+                for &(h, w) in &nodes {
+                    let a = u + lp * h * h;
+                    g += w * a.powf(-s);
+                    match gamma_shift_moment_with(n, a, s, Some(&inner_rule)) {
+                        Ok(v) => big += w * v,
+                        Err(_) => return f64::NAN,
+                    }
+                }
+                g * big
+            };
+            return Ok(lp.powf(beta) * self.expect_over_gamma(i, "E[d_i^-β d_j^-β]", f)?);
+        }
+        // Positive heights: M_n(a, s) is needed at (u-nodes × heights) arguments a; it is a
+        // smooth function of ln a (analytic for |Im ln a| < π), so a Chebyshev interpolant in
+        // ln a over the range the rule visits replaces ≈ 3 000 incomplete-gamma sums by ≈ 50.
+        let outer = LogGammaRule::new(i as f64, 0.5, 1e-13);
+        let (hmin, hmax) = self.heights().range();
+        let u_hi = outer.nodes.iter().fold(0.0f64, |m, n| m.max(n.0));
+        let (t_lo, t_hi) = ((lp * hmin * hmin).ln(), (u_hi + lp * hmax * hmax).ln());
+        let fit_f =
+            |t: f64| gamma_shift_moment_with(n, t.exp(), s, Some(&inner_rule)).unwrap_or(f64::NAN);
+        let m_n = Chebyshev::fit(
+            "M_n(a, s) interpolant",
+            fit_f,
+            t_lo,
+            t_hi.max(t_lo + 1e-9),
+            1e-13,
+        )?;
+        let mut acc = 0.0;
+        for &(u, wu) in &outer.nodes {
+            let mut g = 0.0;
             let mut big = 0.0;
             for &(h, w) in &nodes {
-                match gamma_shift_moment(j - i, u + lp * h * h, s) {
-                    Ok(v) => big += w * v,
-                    Err(_) => return f64::NAN,
-                }
+                let a = u + lp * h * h;
+                g += w * a.powf(-s);
+                big += w * m_n.eval(a.ln());
             }
-            unit_gamma_density(i as f64, lgi, u) * g * big
-        };
-        let v = integrate_to_infinity("E[d_i^-β d_j^-β]", f, 0.0, i as f64, 1e-11, 0.0)?;
-        Ok(lp.powf(beta) * v)
+            acc += wu * g * big;
+        }
+        if !acc.is_finite() {
+            return Err(Error::Quadrature {
+                what: "E[d_i^-β d_j^-β]",
+                value: acc,
+                error: f64::NAN,
+            });
+        }
+        Ok(lp.powf(beta) * acc)
+    }
+
+    /// E[g(u)] for u ~ Gamma(n, 1) (untruncated: the ordered distances of the plane): the
+    /// [`LogGammaRule`] (weights to 1e-13; g analytic in ln u for |Im ln u| < π when heights
+    /// are positive), or adaptive Gauss–Kronrod (rtol 1e-11) for zero heights, where g may
+    /// grow like a power of 1/u at 0 and the rule's left tail would be cut too early.
+    fn expect_over_gamma(
+        &self,
+        n: usize,
+        what: &'static str,
+        g: impl Fn(f64) -> f64,
+    ) -> Result<f64> {
+        let nf = n as f64;
+        if self.heights().range().0 == 0.0 {
+            let lg = ln_gamma(nf);
+            let f = |u: f64| unit_gamma_density(nf, lg, u) * g(u);
+            return integrate_to_infinity(what, f, 0.0, nf, 1e-11, 0.0);
+        }
+        let rule = LogGammaRule::new(nf, 0.5, 1e-13);
+        let v: f64 = rule.nodes.iter().map(|&(u, w)| w * g(u)).sum();
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(Error::Quadrature {
+                what,
+                value: v,
+                error: f64::NAN,
+            })
+        }
     }
 }
 

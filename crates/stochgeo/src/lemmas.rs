@@ -2,7 +2,7 @@
 //! interference I (Lemma 2, `Lem: I-pdf`), in each variant the analysis offers.
 
 use crate::network::Network;
-use crate::numerics::{integrate, integrate_to_infinity, ln_gamma};
+use crate::numerics::{LogGammaRule, integrate, integrate_to_infinity, ln_gamma};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -83,11 +83,71 @@ pub enum InterferenceFit {
 }
 
 impl Network {
-    /// E[g(u_k)] for u_k = λπr_k² ~ Gamma(k, 1), truncated at λπR² on a disk (adaptive
-    /// Gauss–Kronrod, rtol 1e-11). On a disk so large that the truncated mass is below 1e-30,
-    /// the semi-infinite map is used: a finite-interval rule on [0, λπR²] would miss the mass
-    /// concentrated near u ≈ k.
+    /// E[g(u_k)] for u_k = λπr_k² ~ Gamma(k, 1), truncated at λπR² on a disk.
+    ///
+    /// Method: the [`LogGammaRule`] trapezoid in ln u (weights to 1e-13): the conditional
+    /// quantities g(u) of this crate are analytic in ln u in the strip |Im ln u| < π (their
+    /// singularities sit at u = −λπh² ≤ 0), so the rule converges geometrically; ≈ 60 nodes
+    /// at k = 4. When the disk is small enough that the truncation at λπR² cuts into the law
+    /// (λπR² < k + 30√k + 80), the kink would spoil the trapezoid rule and adaptive
+    /// Gauss–Kronrod on [0, λπR²] is used instead (rtol 1e-11). Tested against
+    /// [`Self::expect_over_uk_adaptive`].
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] when g is not finite at a node (or the adaptive rule fails).
     pub(crate) fn expect_over_uk(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
+        self.expect_over_uk_n(what, |u| [g(u)]).map(|[v]| v)
+    }
+
+    /// [`Self::expect_over_uk`] of several functions at once (one evaluation of g per node).
+    pub(crate) fn expect_over_uk_n<const N: usize>(
+        &self,
+        what: &'static str,
+        g: impl Fn(f64) -> [f64; N],
+    ) -> Result<[f64; N]> {
+        let k = self.k() as f64;
+        let upper = self.mean_count();
+        // Zero heights: g grows like u^{1−α} (the variance) towards u = 0, and the weights'
+        // left tail, truncated at 1e-30, leaves a relative error (1e-30)^{(k+1−α)/k}; beyond
+        // 1e-12 fall back to adaptive quadrature.
+        let zero_h = self.heights().range().0 == 0.0;
+        let slow_tail = zero_h && (k + 1.0 - self.alpha()) / k < 0.4;
+        if slow_tail || (upper.is_finite() && upper < k + 30.0 * k.sqrt() + 80.0) {
+            let mut out = [0.0; N];
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = self.expect_over_uk_adaptive(what, |u| g(u)[c])?;
+            }
+            return Ok(out);
+        }
+        let tail = if zero_h { 1e-30 } else { 1e-13 };
+        let rule = LogGammaRule::with_tail(k, 0.5, 1e-13, tail);
+        let mut out = [0.0; N];
+        for &(u, w) in &rule.nodes {
+            if u > upper || w == 0.0 {
+                continue;
+            }
+            for (o, v) in out.iter_mut().zip(g(u)) {
+                *o += w * v;
+            }
+        }
+        if let Some(v) = out.iter().find(|v| !v.is_finite()) {
+            return Err(Error::Quadrature {
+                what,
+                value: *v,
+                error: f64::NAN,
+            });
+        }
+        Ok(out)
+    }
+
+    /// E[g(u_k)] by adaptive Gauss–Kronrod (rtol 1e-11): the reference route. On a disk so
+    /// large that the truncated mass is below 1e-30, the semi-infinite map is used: a
+    /// finite-interval rule on [0, λπR²] would miss the mass concentrated near u ≈ k.
+    pub(crate) fn expect_over_uk_adaptive(
+        &self,
+        what: &'static str,
+        g: impl Fn(f64) -> f64,
+    ) -> Result<f64> {
         let k = self.k() as f64;
         let lg = ln_gamma(k);
         let upper = self.mean_count();
@@ -195,17 +255,24 @@ impl Network {
     /// As [`Self::interference_mean_var_given`].
     pub fn excluded_interference_moments(&self) -> Result<(f64, f64)> {
         self.interference_mean_var_given(1.0)?; // surfaces divergence errors early
-        let stat = |which: usize| {
-            move |u: f64| {
-                let (m, v) = self
-                    .interference_mean_var_given(u)
-                    .unwrap_or((f64::NAN, f64::NAN));
-                [m, v, m * m][which]
-            }
-        };
-        let integ =
-            |which: usize| self.expect_over_uk("excluded interference moments", stat(which));
-        let (m1, v1, m2) = (integ(0)?, integ(1)?, integ(2)?);
+        // Zero heights: given u_k the variance grows like u_k^{1−α} as u_k → 0, and
+        // E[u_k^{1−α}] over Gamma(k) is finite only for k > α − 1.
+        let k = self.k() as f64;
+        if self.heights().range().0 == 0.0 && k <= self.alpha() - 1.0 {
+            return Err(Error::Divergent {
+                quantity: "variance of the interference beyond r_k with zero heights",
+                reason: format!(
+                    "E[r_k^(2-2α)] is infinite for k = {k} ≤ α − 1 = {}",
+                    self.alpha() - 1.0
+                ),
+            });
+        }
+        let [m1, v1, m2] = self.expect_over_uk_n("excluded interference moments", |u| {
+            let (m, v) = self
+                .interference_mean_var_given(u)
+                .unwrap_or((f64::NAN, f64::NAN));
+            [m, v, m * m]
+        })?;
         Ok((m1, v1 + m2 - m1 * m1))
     }
 
@@ -283,6 +350,50 @@ mod tests {
         let theta = (m * 1.0f64).sqrt() * g / s1 * bracket - (1.0 / g) * (1.0 / m).sqrt() * s1;
         let p = net.signal_gamma(SignalFit::Literal).unwrap();
         assert!(((p.shape - nu) / nu).abs() < 1e-12 && ((p.scale - theta) / theta).abs() < 1e-12);
+    }
+
+    #[test]
+    fn log_rule_expectation_over_uk_matches_adaptive_quadrature() {
+        // Every k, both fixed and spread heights, zero heights (singular at u = 0 in u), and a
+        // conditional coverage: the fixed rule against adaptive Gauss–Kronrod.
+        for k in [1, 2, 4, 7] {
+            for heights in [
+                crate::HeightLaw::default(),
+                crate::HeightLaw::Fixed(120.0),
+                crate::HeightLaw::Fixed(0.0),
+            ] {
+                let net = Network::builder()
+                    .comp_size(k)
+                    .heights(heights.clone())
+                    .build()
+                    .unwrap();
+                let fns: [&dyn Fn(f64) -> f64; 3] = [
+                    &|u| net.interference_mean_var_given(u).unwrap().0,
+                    &|u| net.interference_mean_var_given(u).unwrap().1,
+                    &|u| (-0.3 * u).exp() / (1.0 + u),
+                ];
+                for (c, f) in fns.iter().enumerate() {
+                    if k == 1 && heights == crate::HeightLaw::Fixed(0.0) {
+                        // E[u^{1−α}] = ∞: the fit reports it.
+                        assert!(matches!(
+                            net.excluded_interference_moments(),
+                            Err(Error::Divergent { .. })
+                        ));
+                        continue;
+                    }
+                    if k == 2 && heights == crate::HeightLaw::Fixed(0.0) {
+                        // u^{−0.8} at u = 0: both routes are the adaptive one here.
+                        continue;
+                    }
+                    let a = net.expect_over_uk("t", f).unwrap();
+                    let b = net.expect_over_uk_adaptive("t", f).unwrap();
+                    assert!(
+                        ((a - b) / b).abs() < 1e-10,
+                        "k = {k}, {heights:?}, function {c}: {a} vs {b}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -197,6 +197,99 @@ pub fn integrate_real_line(
     Ok(left + right)
 }
 
+/// A Chebyshev interpolant of a smooth function on [a, b], with its degree chosen so that the
+/// trailing coefficients fall below `rtol` of the largest (doubling from 16 up to 512).
+///
+/// Method: values at the n Chebyshev points of the first kind, coefficients by the direct
+/// cosine sum (O(n²), done once), evaluation by Clenshaw's recurrence. For a function analytic
+/// in a Bernstein ellipse of parameter ρ the error falls like ρ^{−n}; the tail test makes the
+/// accuracy self-checking (~`rtol` relative to the function's scale).
+#[derive(Clone, Debug)]
+pub struct Chebyshev {
+    a: f64,
+    b: f64,
+    coef: Vec<f64>,
+}
+
+impl Chebyshev {
+    /// Fits `f` on [a, b] to `rtol`.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] if 512 coefficients do not reach the tolerance or f is not finite.
+    pub fn fit(
+        what: &'static str,
+        f: impl Fn(f64) -> f64,
+        a: f64,
+        b: f64,
+        rtol: f64,
+    ) -> Result<Self> {
+        let mut n = 16;
+        loop {
+            let nf = n as f64;
+            let vals: Vec<f64> = (0..n)
+                .map(|k| {
+                    let x = (std::f64::consts::PI * (k as f64 + 0.5) / nf).cos();
+                    f(0.5 * (a + b) + 0.5 * (b - a) * x)
+                })
+                .collect();
+            if let Some(v) = vals.iter().find(|v| !v.is_finite()) {
+                return Err(Error::Quadrature {
+                    what,
+                    value: *v,
+                    error: f64::NAN,
+                });
+            }
+            let coef: Vec<f64> = (0..n)
+                .map(|j| {
+                    let sum: f64 = vals
+                        .iter()
+                        .enumerate()
+                        .map(|(k, v)| {
+                            v * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5) / nf).cos()
+                        })
+                        .sum();
+                    if j == 0 { sum / nf } else { 2.0 * sum / nf }
+                })
+                .collect();
+            let scale = coef.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            let tail = coef[n - 3..].iter().fold(0.0f64, |m, c| m.max(c.abs()));
+            if tail <= rtol * scale {
+                return Ok(Self { a, b, coef });
+            }
+            if n >= 512 {
+                return Err(Error::Quadrature {
+                    what,
+                    value: scale,
+                    error: tail,
+                });
+            }
+            n *= 2;
+        }
+    }
+
+    /// The interpolant at x ∈ [a, b] (Clenshaw).
+    pub fn eval(&self, x: f64) -> f64 {
+        let t = (2.0 * x - self.a - self.b) / (self.b - self.a);
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for &c in self.coef[1..].iter().rev() {
+            let b0 = 2.0 * t * b1 - b2 + c;
+            b2 = b1;
+            b1 = b0;
+        }
+        t * b1 - b2 + self.coef[0]
+    }
+
+    /// Number of coefficients.
+    pub fn len(&self) -> usize {
+        self.coef.len()
+    }
+
+    /// Never empty (at least 16 coefficients); for clippy's `len_without_is_empty`.
+    pub fn is_empty(&self) -> bool {
+        self.coef.is_empty()
+    }
+}
+
 /// A fixed Gauss–Legendre rule on [−1, 1] (nodes from bilby's Newton iteration, exact for
 /// polynomials of degree 2n − 1).
 #[derive(Clone, Debug)]
@@ -297,6 +390,13 @@ pub struct LogGammaRule {
 impl LogGammaRule {
     /// The rule for Gamma(`shape`, 1) with step at most `h_max` in ln y and tolerance `tol`.
     pub fn new(shape: f64, h_max: f64, tol: f64) -> Self {
+        Self::with_tail(shape, h_max, tol, tol)
+    }
+
+    /// As [`Self::new`], the nodes running on until a weight falls below `tail_tol` of the
+    /// total: for integrands that grow towards y = 0 (e.g. y^{−0.4}) the density's own
+    /// truncation point is too early.
+    pub fn with_tail(shape: f64, h_max: f64, tol: f64, tail_tol: f64) -> Self {
         let h = log_gamma_step(shape, h_max, tol);
         let s0 = shape.ln();
         let lg = ln_gamma(shape);
@@ -310,7 +410,7 @@ impl LogGammaRule {
                 let w = term(sj);
                 total += w;
                 nodes.push((sj.exp(), w));
-                if w < 0.01 * tol * total || nodes.len() > 20_000 {
+                if w < 0.01 * tail_tol * total || nodes.len() > 20_000 {
                     break;
                 }
                 j += 1.0;
