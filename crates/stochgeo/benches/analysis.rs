@@ -52,6 +52,21 @@ fn bench(c: &mut Criterion) {
                 .unwrap()
         });
     });
+    // The exact k = 4 route parallelises over its u_k nodes on the caller's rayon pool.
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        g.bench_function(format!("exact_k4_{threads}thread"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    net.coverage_probability(Analysis::Exact, black_box(&th))
+                        .unwrap()
+                })
+            });
+        });
+    }
     g.finish();
 }
 

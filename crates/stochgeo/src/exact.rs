@@ -7,16 +7,23 @@ use crate::network::Network;
 use crate::numerics::{GaussLegendre, euler_inversion, ln_gamma};
 use crate::{Error, Result};
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 /// The interference beyond r_k = √(u_k/λπ) tabulated for its log-Laplace transform
 /// Ψ(s) = πλ·E_h∫_{w₀}^{W} [1 − (1 + s·p(w))^{−m}] dw, p(w) = Ω w^{−α/2}/m, w = r² + h², and its
-/// derivatives, for every |s| ≤ s_max at once: composite 12-point Gauss–Legendre in x = ln(w/w₀)
-/// (panels of width ≤ 1) up to the point where s_max·p < 1e-6, beyond which the integrand is
-/// replaced by its two-term expansion in s·p, integrated in closed form (relative error
-/// < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
+/// derivatives, for every |s| ≤ s_max at once. The height average is folded into a step
+/// density ρ(w) (the share of height nodes whose range [w₀(h), W(h)] covers w), so one sweep
+/// in x = ln w serves every height: composite Gauss–Legendre between consecutive steps
+/// (panels of width ≤ 1, 4–12 points by width) up to the point where s_max·p < 1e-6, beyond
+/// which the integrand is replaced by its two-term expansion in s·p, integrated in closed form
+/// (relative error < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
 pub(crate) struct InterferenceTable {
-    /// (πλ·weight·dw, p) per node.
+    /// (πλ·weight·dw, p) per node; per height node a contiguous group with p decreasing.
     nodes: Vec<(f64, f64)>,
+    /// Node index ranges of the height groups.
+    groups: Vec<(usize, usize)>,
+    /// Suffix sums within each group of jac·p and jac·p² (for the small-|s·p| expansion).
+    suffix: Vec<(f64, f64)>,
     /// Per height node: (weight, w_c, W) of the analytic tail, if any.
     tails: Vec<(f64, f64, f64)>,
     m: f64,
@@ -32,8 +39,12 @@ impl InterferenceTable {
         let pil = std::f64::consts::PI * net.lambda();
         let r0sq = u_1 / net.lambda_pi();
         let big = net.radius();
-        let gl = crate::numerics::GaussLegendre::new(12);
-        let mut nodes = Vec::new();
+        // s_max·Ω·w^{−α/2}/m = 1e-6  ⇔  w = (1e6·s_max·Ω/m)^{2/α}.
+        let w_cut = (1e6 * s_max * omega / m).powf(2.0 / alpha);
+        // The heights enter only through where each height's range [w₀(h), W(h)] starts and
+        // ends: Ψ = πλ∫ g(w)·ρ(w) dw with ρ the step function Σ_h wt_h·1{w₀(h) ≤ w < W(h)}.
+        // One sweep in x = ln w over the sorted steps integrates g once for all heights.
+        let mut steps: Vec<(f64, f64)> = Vec::new();
         let mut tails = Vec::new();
         for (h, wt) in net.heights().nodes() {
             let w0 = r0sq + h * h;
@@ -48,23 +59,70 @@ impl InterferenceTable {
             } else {
                 f64::INFINITY
             };
-            // s_max·Ω·w^{−α/2}/m = 1e-6  ⇔  w = (1e6·s_max·Ω/m)^{2/α}.
-            let w_c = (1e6 * s_max * omega / m).powf(2.0 / alpha).max(w0);
-            let x_end = (w_c.min(w_end) / w0).ln();
-            let panels = x_end.ceil().max(1.0) as usize;
-            let width = x_end / panels as f64;
-            for k in 0..panels {
-                for (x, gw) in gl.on(k as f64 * width, (k + 1) as f64 * width) {
-                    let w = w0 * x.exp();
-                    nodes.push((pil * wt * gw * w, omega * w.powf(-alpha / 2.0) / m));
-                }
+            if w0 >= w_end {
+                continue;
             }
+            let w_c = w_cut.max(w0);
+            steps.push((w0.min(w_c), wt));
+            steps.push((w_end.min(w_c), -wt));
             if w_c < w_end {
                 tails.push((wt, w_c, w_end));
             }
         }
+        steps.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut nodes = Vec::new();
+        let mut rho = 0.0;
+        let mut rules: Vec<(usize, crate::numerics::GaussLegendre)> = Vec::new();
+        for i in 0..steps.len() {
+            rho += steps[i].1;
+            let Some(&(w_next, _)) = steps.get(i + 1) else {
+                break;
+            };
+            let (x_a, x_b) = (steps[i].0.ln(), w_next.ln());
+            // ρ returns to 0 (up to rounding) past the last range end.
+            if x_b <= x_a || rho <= 1e-12 {
+                continue;
+            }
+            // Panels of width ≤ 1 in x; short ones (between nearby steps) get fewer points.
+            let panels = (x_b - x_a).ceil().max(1.0) as usize;
+            let width = (x_b - x_a) / panels as f64;
+            let order = if width < 0.05 {
+                4
+            } else if width < 0.25 {
+                6
+            } else if width < 0.5 {
+                8
+            } else {
+                12
+            };
+            let gl = match rules.iter().position(|(o, _)| *o == order) {
+                Some(j) => &rules[j].1,
+                None => {
+                    rules.push((order, crate::numerics::GaussLegendre::new(order)));
+                    &rules[rules.len() - 1].1
+                }
+            };
+            for k in 0..panels {
+                let lo = x_a + k as f64 * width;
+                for (x, gw) in gl.on(lo, lo + width) {
+                    let w = x.exp();
+                    nodes.push((pil * rho * gw * w, omega * w.powf(-alpha / 2.0) / m));
+                }
+            }
+        }
+        let groups = vec![(0, nodes.len())];
+        let mut suffix = vec![(0.0, 0.0); nodes.len()];
+        let (mut s1, mut s2) = (0.0, 0.0);
+        for i in (0..nodes.len()).rev() {
+            let (jac, p) = nodes[i];
+            s1 += jac * p;
+            s2 += jac * p * p;
+            suffix[i] = (s1, s2);
+        }
         Ok(Self {
             nodes,
+            groups,
+            suffix,
             tails,
             m,
             omega,
@@ -142,37 +200,52 @@ impl InterferenceTable {
 
 impl InterferenceTable {
     /// Ψ(s) for complex s (|s| ≤ s_max): the Laplace transform of I is e^{−Ψ(s)}.
+    ///
+    /// Nodes with |s|·p < 1e-6 — most of them when |s| ≪ s_max — are summed through the
+    /// two-term expansion 1 − (1+z)^{−m} ≈ mz − m(m+1)z²/2 (relative error < 1e-12) from the
+    /// precomputed suffix sums of jac·p and jac·p², so the cost per s is the number of nodes
+    /// that matter for that s.
     pub(crate) fn log_laplace_complex(&self, s: Complex64) -> Complex64 {
         let one = Complex64::new(1.0, 0.0);
+        let m = self.m;
+        let cut = 1e-6 / s.norm();
         let mut acc = Complex64::new(0.0, 0.0);
-        if self.m.fract() == 0.0 && self.m <= 20.0 {
-            // Integer m: 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m, no cancellation, no powf.
-            let mi = self.m as i32;
-            for &(jac, p) in &self.nodes {
-                let z = s * p;
-                let zp = one + z;
-                let mut geo = Complex64::new(0.0, 0.0);
-                let mut pow = one;
-                for _ in 0..mi {
-                    geo += pow;
-                    pow *= zp;
+        let integer_m = self.m.fract() == 0.0 && self.m <= 20.0;
+        for &(a, b) in &self.groups {
+            let group = &self.nodes[a..b];
+            let n_explicit = group.partition_point(|&(_, p)| p >= cut);
+            if integer_m {
+                // Integer m: 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m, no cancellation, no powf.
+                let mi = self.m as i32;
+                for &(jac, p) in &group[..n_explicit] {
+                    let z = s * p;
+                    let zp = one + z;
+                    let mut geo = Complex64::new(0.0, 0.0);
+                    let mut pow = one;
+                    for _ in 0..mi {
+                        geo += pow;
+                        pow *= zp;
+                    }
+                    acc += z * geo / pow * jac;
                 }
-                acc += z * geo / pow * jac;
+            } else {
+                // General m: −expm1(−m·ln(1+z)) on the principal branch (Re(1+z) > 0 here).
+                for &(jac, p) in &group[..n_explicit] {
+                    let z = s * p;
+                    let l = (one + z).ln() * -self.m;
+                    // expm1 for complex l: e^l − 1, accurate for small |l| via the real expm1.
+                    let e = Complex64::new(
+                        l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
+                        l.re.exp() * l.im.sin(),
+                    );
+                    acc -= e * jac;
+                }
             }
-        } else {
-            // General m: −expm1(−m·ln(1+z)) on the principal branch (Re(1+z) > 0 here).
-            for &(jac, p) in &self.nodes {
-                let z = s * p;
-                let l = (one + z).ln() * -self.m;
-                // expm1 for complex l: e^l − 1, accurate for small |l| via the real expm1.
-                let e = Complex64::new(
-                    l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                    l.re.exp() * l.im.sin(),
-                );
-                acc -= e * jac;
+            if n_explicit < group.len() {
+                let (s1, s2) = self.suffix[a + n_explicit];
+                acc += s * (m * s1) - s * s * (0.5 * m * (m + 1.0) * s2);
             }
         }
-        let m = self.m;
         for &(wt, wc, wend) in &self.tails {
             let so = s * self.omega;
             acc += (so * Self::power_integral(self.alpha / 2.0, wc, wend)
@@ -215,17 +288,33 @@ fn interp(x0: f64, dx: f64, f: &[f64], x: f64) -> f64 {
         + (t3 - t2) * m1
 }
 
-/// Trapezoid convolution of two densities on the same uniform grid (step dt).
+/// Trapezoid convolution of two densities on the same uniform grid (step dt):
+/// c_i = dt·(Σ_{j≤i} f_j g_{i−j} − ½ f_0 g_i − ½ f_i g_0), the full sum by FFT (zero-padded
+/// to 2n, O(n log n); absolute rounding ~1e-16 of the peak, negatives clamped to 0).
 fn convolve(f: &[f64], g: &[f64], dt: f64) -> Vec<f64> {
+    use rustfft::FftPlanner;
     let n = f.len();
+    let len = (2 * n).next_power_of_two();
+    let mut planner = FftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(len);
+    let inv = planner.plan_fft_inverse(len);
+    let pad = |v: &[f64]| {
+        let mut out: Vec<Complex64> = v.iter().map(|&x| Complex64::new(x, 0.0)).collect();
+        out.resize(len, Complex64::new(0.0, 0.0));
+        out
+    };
+    let (mut a, mut b) = (pad(f), pad(g));
+    fwd.process(&mut a);
+    fwd.process(&mut b);
+    for (x, y) in a.iter_mut().zip(&b) {
+        *x *= y;
+    }
+    inv.process(&mut a);
+    let norm = 1.0 / len as f64;
     (0..n)
         .map(|i| {
-            let mut acc = 0.0;
-            for j in 0..=i {
-                let w = if j == 0 || j == i { 0.5 } else { 1.0 };
-                acc += w * f[j] * g[i - j];
-            }
-            acc * dt
+            let full = a[i].re * norm;
+            ((full - 0.5 * (f[0] * g[i] + f[i] * g[0])) * dt).max(0.0)
         })
         .collect()
 }
@@ -243,6 +332,9 @@ impl Network {
     /// * F_I(y | u_k) is the Abate–Whitt Euler inversion of e^{−Ψ(s)}/s, Ψ the log-Laplace
     ///   functional of the interference beyond r_k (tabulated, complex s), on a log grid of y
     ///   (≥ 96 points, ≥ 6 per unit of ln y), interpolated by cubic Hermite splines.
+    ///
+    /// The u_k nodes run in parallel on the caller's rayon pool (summed in node order: the
+    /// value does not depend on the thread count).
     ///
     /// No Gamma fit and no independence assumption is involved. Accuracy: ~1e-6 absolute
     /// (against the independent k = 1 route, which uses no grid and no inversion), dominated
@@ -266,14 +358,19 @@ impl Network {
         // Panels graded as (i/P)³: at high thresholds P(SIR > γ | u_k) falls by orders of
         // magnitude within u_k < 1, and uniform panels would miss it.
         let edge = |i: usize| u_top * (i as f64 / U_PANELS as f64).powi(3);
-        for p in 0..U_PANELS {
-            let (a, b) = (edge(p), edge(p + 1));
-            for (u, w) in gl.on(a, b) {
-                let d = unit_gamma_density(kf, lg, u);
-                let c = self.exact_conditional_coverage(u, thresholds)?;
-                for (t, ci) in total.iter_mut().zip(c) {
-                    *t += w * d * ci;
-                }
+        let u_nodes: Vec<(f64, f64)> = (0..U_PANELS)
+            .flat_map(|p| gl.on(edge(p), edge(p + 1)).collect::<Vec<_>>())
+            .collect();
+        // The u_k nodes are independent: rayon on the caller's pool, results summed in node
+        // order so that the value does not depend on the thread count.
+        let per_node: Vec<Result<Vec<f64>>> = u_nodes
+            .par_iter()
+            .map(|&(u, _)| self.exact_conditional_coverage(u, thresholds))
+            .collect();
+        for (&(u, w), c) in u_nodes.iter().zip(per_node) {
+            let d = unit_gamma_density(kf, lg, u);
+            for (t, ci) in total.iter_mut().zip(c?) {
+                *t += w * d * ci;
             }
         }
         Ok(total.into_iter().map(|x| x.clamp(0.0, 1.0)).collect())
@@ -291,23 +388,32 @@ impl Network {
         let t_max = mean + 14.0 * sd;
         let dt = t_max / (T_GRID - 1) as f64;
         let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m) - m * omega.ln();
-        let fa = |x: f64| {
-            if x > 0.0 {
-                (ln_norm + (2.0 * m - 1.0) * x.ln() - m * x * x / omega).exp()
-            } else if m == 0.5 {
-                ln_norm.exp()
-            } else {
-                0.0
-            }
-        };
         let c_of = |v: f64, h: f64| lp.powf(a / 4.0) * (v + lp * h * h).powf(-a / 4.0);
+        // fa(t_j/c)/c = C·(dt/c)^{2m−1}/c · j^{2m−1} · E^{j²}, E = e^{−m dt²/(Ω c²)}: the powers
+        // j^{2m−1} are shared by every scale and E^{j²} follows the recurrence
+        // E^{(j+1)²} = E^{j²}·E^{2j+1} (relative drift ~ j·1e-16), so a scale costs three
+        // multiplications per grid point instead of an exp and a log.
+        let pow_j: Vec<f64> = (0..T_GRID)
+            .map(|j| (j as f64).powf(2.0 * m - 1.0))
+            .collect();
         let density = |scales: &[(f64, f64)]| -> Vec<f64> {
-            (0..T_GRID)
-                .map(|j| {
-                    let t = j as f64 * dt;
-                    scales.iter().map(|&(c, w)| w * fa(t / c) / c).sum()
-                })
-                .collect()
+            let mut out = vec![0.0; T_GRID];
+            for &(c, w) in scales {
+                let x1 = dt / c;
+                let pre = w * (ln_norm + (2.0 * m - 1.0) * x1.ln()).exp() / c;
+                let e = (-m * x1 * x1 / omega).exp();
+                let e2 = e * e;
+                let (mut g, mut r) = (1.0, e);
+                for (o, pj) in out.iter_mut().zip(&pow_j) {
+                    *o += pre * pj * g;
+                    g *= r;
+                    r *= e2;
+                    if g < 1e-300 {
+                        break;
+                    }
+                }
+            }
+            out
         };
         let kth: Vec<(f64, f64)> = nodes.iter().map(|&(h, w)| (c_of(u, h), w)).collect();
         let mut f_t = density(&kth);
