@@ -341,24 +341,68 @@ pub(crate) struct FastBuffers {
     gain: Vec<f64>,
 }
 
-fn select_smallest(keys: &[f64], n: usize, out: &mut Vec<usize>) {
+/// The `n` smallest keys' indices in increasing (key, index) order. The n′ ≤ n smallest are
+/// then its first n′ entries, so every scheme ranking by the same key shares one selection.
+fn ranked_smallest(keys: &[f64], n: usize, out: &mut Vec<usize>) {
     out.clear();
     out.extend(0..keys.len());
+    let by_key = |a: &usize, b: &usize| keys[*a].total_cmp(&keys[*b]).then(a.cmp(b));
     if n < out.len() {
-        out.select_nth_unstable_by(n - 1, |&a, &b| keys[a].total_cmp(&keys[b]).then(a.cmp(&b)));
+        out.select_nth_unstable_by(n - 1, by_key);
         out.truncate(n);
+    }
+    out.sort_unstable_by(by_key);
+}
+
+/// Per-drop rankings shared by the schemes (empty when no scheme needs them).
+#[derive(Debug, Default)]
+pub(crate) struct Rankings {
+    /// By instantaneous received power d^{−α}‖h‖², largest first (`Conventional`).
+    power: Vec<usize>,
+    /// By 3D distance, nearest first (`Nearest3d`).
+    distance: Vec<usize>,
+}
+
+impl Rankings {
+    /// Ranks the drop's UAVs as far as the schemes need: one O(n) selection per key for all
+    /// of `Conventional { 1..=n }` (and of `Nearest3d`), instead of one per scheme.
+    fn prepare(&mut self, drop: &Drop, schemes: &[Scheme], lambda_pi: f64, keys: &mut Vec<f64>) {
+        let need = |f: fn(&Scheme) -> Option<usize>| schemes.iter().filter_map(f).max();
+        self.power.clear();
+        self.distance.clear();
+        if let Some(n) = need(|s| match s {
+            Scheme::Conventional { n } => Some(*n),
+            _ => None,
+        }) {
+            keys.clear();
+            keys.extend(
+                drop.uavs
+                    .iter()
+                    .map(|x| -(x.path_gain * x.amplitude * x.amplitude)),
+            );
+            ranked_smallest(keys, n, &mut self.power);
+        }
+        if let Some(n) = need(|s| match s {
+            Scheme::Nearest3d { n } => Some(*n),
+            _ => None,
+        }) {
+            keys.clear();
+            keys.extend(drop.uavs.iter().map(|x| x.u / lambda_pi + x.h * x.h));
+            ranked_smallest(keys, n, &mut self.distance);
+        }
     }
 }
 
 /// Evaluates `scheme` on a full drop. `None` if the drop holds too few UAVs for it (or, for the
-/// Delaunay scheme, if the user is outside the hull).
-pub(crate) fn evaluate(
+/// Delaunay scheme, if the user is outside the hull). `rankings` must have been prepared for a
+/// scheme list containing `scheme`.
+fn evaluate(
     drop: &Drop,
     scheme: Scheme,
     lambda_pi: f64,
     total_interference: f64,
+    rankings: &Rankings,
     scratch: &mut Vec<usize>,
-    keys: &mut Vec<f64>,
 ) -> Option<DropSample> {
     let n = scheme.size();
     if drop.uavs.len() < n || n == 0 {
@@ -375,22 +419,8 @@ pub(crate) fn evaluate(
             scratch.push(0);
             scratch
         }
-        Scheme::Conventional { n } => {
-            keys.clear();
-            keys.extend(
-                drop.uavs
-                    .iter()
-                    .map(|x| -(x.path_gain * x.amplitude * x.amplitude)),
-            );
-            select_smallest(keys, n, scratch);
-            scratch
-        }
-        Scheme::Nearest3d { n } => {
-            keys.clear();
-            keys.extend(drop.uavs.iter().map(|x| x.u / lambda_pi + x.h * x.h));
-            select_smallest(keys, n, scratch);
-            scratch
-        }
+        Scheme::Conventional { n } => &rankings.power[..n],
+        Scheme::Nearest3d { n } => &rankings.distance[..n],
         Scheme::DelaunayTriangle => {
             delaunay_set(drop, lambda_pi, scratch)?;
             scratch
@@ -466,6 +496,7 @@ pub fn simulate_drop<R: Rng + ?Sized>(
 pub(crate) struct Scratch {
     idx: Vec<usize>,
     keys: Vec<f64>,
+    rankings: Rankings,
     samples: Vec<Option<DropSample>>,
 }
 
@@ -480,6 +511,9 @@ pub(crate) fn evaluate_all<'a>(
         .iter()
         .map(|x| x.path_gain * x.interference_gain)
         .sum();
+    scratch
+        .rankings
+        .prepare(d, schemes, s.lambda_pi, &mut scratch.keys);
     scratch.samples.clear();
     for &sc in schemes {
         let x = evaluate(
@@ -487,10 +521,59 @@ pub(crate) fn evaluate_all<'a>(
             sc,
             s.lambda_pi,
             total,
+            &scratch.rankings,
             &mut scratch.idx,
-            &mut scratch.keys,
         );
         scratch.samples.push(x);
     }
     &scratch.samples
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand::rngs::ChaCha8Rng;
+
+    /// Independent check of the shared rankings: every ranked scheme against a full sort of the
+    /// drop by its key and a direct sum over the chosen set and its complement.
+    #[test]
+    fn shared_rankings_match_a_full_sort_per_scheme() {
+        let net = Network::builder().build().unwrap();
+        let s = Samplers::new(&net).unwrap();
+        let schemes: Vec<Scheme> = (1..=4)
+            .map(|n| Scheme::Conventional { n })
+            .chain((1..=4).map(|n| Scheme::Nearest3d { n }))
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut drop = Drop::default();
+        let mut scratch = Scratch::default();
+        for _ in 0..50 {
+            s.full_drop(&mut rng, &mut drop);
+            let got = evaluate_all(&s, &drop, &schemes, &mut scratch).to_vec();
+            for (sc, g) in schemes.iter().zip(&got) {
+                let key = |x: &DropUav| match sc {
+                    Scheme::Conventional { .. } => -(x.path_gain * x.amplitude * x.amplitude),
+                    _ => x.u / s.lambda_pi + x.h * x.h,
+                };
+                let mut order: Vec<usize> = (0..drop.uavs.len()).collect();
+                order.sort_by(|&a, &b| key(&drop.uavs[a]).total_cmp(&key(&drop.uavs[b])));
+                let chosen = &order[..sc.size()];
+                let t: f64 = chosen
+                    .iter()
+                    .map(|&i| drop.uavs[i].path_gain.sqrt() * drop.uavs[i].amplitude)
+                    .sum();
+                let i: f64 = order[sc.size()..]
+                    .iter()
+                    .map(|&i| drop.uavs[i].path_gain * drop.uavs[i].interference_gain)
+                    .sum();
+                let g = g.unwrap();
+                assert!(((g.signal - t * t) / (t * t)).abs() < 1e-12, "{sc:?}");
+                assert!(((g.interference - i) / i).abs() < 1e-9, "{sc:?}");
+                // And alone: the same bits as within the shared list.
+                let alone = evaluate_all(&s, &drop, &[*sc], &mut scratch)[0].unwrap();
+                assert_eq!(alone, g, "{sc:?}");
+            }
+        }
+    }
 }
