@@ -51,6 +51,29 @@ pub struct Panel {
     pub series: Vec<Series>,
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    /// Where the legend goes (pick the corner the data leave empty).
+    pub legend: Corner,
+}
+
+/// A corner of the plotting area.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Corner {
+    #[default]
+    UpperRight,
+    UpperLeft,
+    LowerLeft,
+    LowerRight,
+}
+
+impl Corner {
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            Self::UpperRight => SeriesLabelPosition::UpperRight,
+            Self::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Self::LowerLeft => SeriesLabelPosition::LowerLeft,
+            Self::LowerRight => SeriesLabelPosition::LowerRight,
+        }
+    }
 }
 
 pub fn color(i: usize) -> RGBColor {
@@ -121,8 +144,9 @@ macro_rules! draw_series_on {
                     let w = if s.style == Style::Line { 2 } else { 1 };
                     let anno = $chart.draw_series(LineSeries::new(pts, c.stroke_width(w)))?;
                     if !s.label.is_empty() {
+                        // The legend glyph has the series' own width (thin vs thick lines).
                         anno.label(s.label.clone()).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                            PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(w))
                         });
                     }
                 }
@@ -143,7 +167,7 @@ macro_rules! draw_series_on {
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
+            .position($p.legend.position())
             .draw()?;
     }};
 }

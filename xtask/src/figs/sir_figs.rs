@@ -344,6 +344,8 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
             x_label: "path-loss exponent α".into(),
             y_label: "ergodic rate (nats/s/Hz)".into(),
             series: rate_series,
+            // The rates rise with α: the upper-left corner is the empty one.
+            legend: plot::Corner::UpperLeft,
             ..Panel::default()
         },
     ];
