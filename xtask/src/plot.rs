@@ -61,8 +61,6 @@ pub enum Corner {
     #[default]
     UpperRight,
     UpperLeft,
-    LowerLeft,
-    LowerRight,
 }
 
 impl Corner {
@@ -70,8 +68,6 @@ impl Corner {
         match self {
             Self::UpperRight => SeriesLabelPosition::UpperRight,
             Self::UpperLeft => SeriesLabelPosition::UpperLeft,
-            Self::LowerLeft => SeriesLabelPosition::LowerLeft,
-            Self::LowerRight => SeriesLabelPosition::LowerRight,
         }
     }
 }
