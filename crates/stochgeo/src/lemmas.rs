@@ -367,10 +367,16 @@ mod tests {
                     .heights(heights.clone())
                     .build()
                     .unwrap();
-                let fns: [&dyn Fn(f64) -> f64; 3] = [
+                let conditional_coverage = |u: f64| {
+                    net.conditional_theorem3(u)
+                        .and_then(|t| t.coverage(1.0))
+                        .unwrap_or(f64::NAN)
+                };
+                let fns: [&dyn Fn(f64) -> f64; 4] = [
                     &|u| net.interference_mean_var_given(u).unwrap().0,
                     &|u| net.interference_mean_var_given(u).unwrap().1,
                     &|u| (-0.3 * u).exp() / (1.0 + u),
+                    &conditional_coverage,
                 ];
                 for (c, f) in fns.iter().enumerate() {
                     if k == 1 && heights == crate::HeightLaw::Fixed(0.0) {
@@ -379,6 +385,10 @@ mod tests {
                             net.excluded_interference_moments(),
                             Err(Error::Divergent { .. })
                         ));
+                        continue;
+                    }
+                    if c == 3 && k > 1 && heights == crate::HeightLaw::Fixed(0.0) {
+                        // Zero heights inside r_k: the conditional signal law diverges.
                         continue;
                     }
                     if k == 2 && heights == crate::HeightLaw::Fixed(0.0) {
