@@ -4,7 +4,6 @@ use crate::predicates::{incircle, orient2d};
 use crate::{Error, Point2, Result};
 use spade::handles::FixedFaceHandle;
 use spade::{DelaunayTriangulation, HasPosition, PositionInTriangulation, Triangulation};
-use std::collections::HashMap;
 
 #[derive(Clone, Copy, Debug)]
 struct Vertex {
@@ -115,7 +114,7 @@ impl Triangulation2 {
                 index: i,
             })
             .collect();
-        let inner = DelaunayTriangulation::<Vertex>::bulk_load_stable(vertices)
+        let inner = DelaunayTriangulation::<Vertex>::bulk_load(vertices)
             .map_err(|e| Error::Backend(format!("{e:?}")))?;
         if inner.num_inner_faces() == 0 {
             return Err(Error::Degenerate {
@@ -131,7 +130,21 @@ impl Triangulation2 {
             face_to_triangle[face.fix().index()] = triangles.len();
             triangles.push([a.data().index, b.data().index, c.data().index]);
         }
-        let neighbors = triangle_neighbors(&triangles);
+        // Neighbours straight from spade's DCEL: the edge opposite vertex i of a face is its
+        // (i + 1)-th edge (vertices()[i] = adjacent_edges()[i].from()); across it lies the twin's
+        // face.
+        let mut neighbors = vec![[None; 3]; triangles.len()];
+        for face in inner.inner_faces() {
+            let t = face_to_triangle[face.fix().index()];
+            let edges = face.adjacent_edges();
+            for i in 0..3 {
+                neighbors[t][i] = edges[(i + 1) % 3]
+                    .rev()
+                    .face()
+                    .as_inner()
+                    .map(|f| face_to_triangle[f.fix().index()]);
+            }
+        }
         Ok(Self {
             points: points.to_vec(),
             triangles,
@@ -230,25 +243,6 @@ impl Triangulation2 {
 }
 
 /// Neighbours across edges, from an edge → (triangle, opposite slot) map.
-fn triangle_neighbors(triangles: &[[usize; 3]]) -> Vec<[Option<usize>; 3]> {
-    let mut map: HashMap<(usize, usize), (usize, usize)> =
-        HashMap::with_capacity(triangles.len() * 3);
-    let mut nb = vec![[None; 3]; triangles.len()];
-    for (t, tri) in triangles.iter().enumerate() {
-        for i in 0..3 {
-            let (a, b) = (tri[(i + 1) % 3], tri[(i + 2) % 3]);
-            let key = (a.min(b), a.max(b));
-            if let Some((u, j)) = map.remove(&key) {
-                nb[t][i] = Some(u);
-                nb[u][j] = Some(t);
-            } else {
-                map.insert(key, (t, i));
-            }
-        }
-    }
-    nb
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

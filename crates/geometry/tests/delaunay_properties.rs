@@ -86,6 +86,25 @@ proptest! {
         for tri in t.triangles() { for &i in tri { used[i] = true; } }
         for &(d, _) in t.duplicates() { used[d] = true; }
         prop_assert!(used.iter().all(|&u| u));
+        // Neighbour relation: symmetric, across the edge opposite vertex i (shares exactly the
+        // two other vertices); the hull edges (None) bound the 8 × 8 square, perimeter 32.
+        let mut hull_length = 0.0;
+        for (ti, nb) in t.neighbors().iter().enumerate() {
+            let tri = t.triangles()[ti];
+            for (i, n) in nb.iter().enumerate() {
+                let (a, b) = (tri[(i + 1) % 3], tri[(i + 2) % 3]);
+                match *n {
+                    Some(n) => {
+                        prop_assert!(t.neighbors()[n].contains(&Some(ti)));
+                        let other = t.triangles()[n];
+                        prop_assert!(other.contains(&a) && other.contains(&b));
+                        prop_assert!(!other.contains(&tri[i]));
+                    }
+                    None => hull_length += (pts[a] - pts[b]).norm(),
+                }
+            }
+        }
+        prop_assert!((hull_length - 32.0).abs() <= 1e-9 * 32.0);
     }
 }
 
