@@ -128,9 +128,7 @@ impl Theorem3 {
             let v = g(z) * z;
             if v.is_finite() { v } else { 0.0 }
         };
-        let right = integrate_to_infinity(what, h, 0.0, 2.0, 1e-10, 1e-14)?;
-        let left = integrate_to_infinity(what, |t| h(-t), 0.0, 2.0, 1e-10, 1e-14)?;
-        Ok(left + right)
+        integrate_real_line(what, h, 0.0, 2.0, 1e-10, 1e-14)
     }
 
     /// Ergodic rate E[ln(1 + SIR)] (nats) as the double integral `Eq: ADR` (the reference
