@@ -324,8 +324,8 @@ impl GaussLegendre {
     }
 }
 
-/// ln|Γ(x + iy)| for x > 0 by Stirling's series after shifting the argument by 8
-/// (relative accuracy ~1e-10: it only sizes quadrature steps).
+/// ln|Γ(x + iy)| for x > 0 by Stirling's series (four terms) after shifting the argument by 8:
+/// absolute error < 1e-11 (tested against |Γ(1 + iy)|² = πy/sinh πy). It sizes quadrature steps.
 pub fn ln_abs_gamma_complex(x: f64, y: f64) -> f64 {
     // ln Π_{j<8} |z + j| as one logarithm of a product (each factor < 1e8 for the steps used).
     let mut prod = 1.0;
@@ -334,8 +334,9 @@ pub fn ln_abs_gamma_complex(x: f64, y: f64) -> f64 {
         prod *= xr * xr + y * y;
     }
     let w = Complex64::new(x + 8.0, y);
-    let st = (w - 0.5) * w.ln() - w + 0.5 * std::f64::consts::TAU.ln() + 1.0 / (12.0 * w)
-        - 1.0 / (360.0 * w * w * w);
+    let w2 = w * w;
+    let series = (1.0 / 12.0 - (1.0 / 360.0 - (1.0 / 1260.0 - 1.0 / (1680.0 * w2)) / w2) / w2) / w;
+    let st = (w - 0.5) * w.ln() - w + 0.5 * std::f64::consts::TAU.ln() + series;
     st.re - 0.5 * prod.ln()
 }
 
@@ -378,7 +379,9 @@ pub fn log_gamma_step(shape: f64, h_max: f64, tol: f64) -> f64 {
 /// for their integrand's own strip. The nodes run from the density's peak at s = ln(shape)
 /// outward until a term falls below `tol` of the running total. Accuracy (tested against
 /// independent routes in `coverage.rs`): ~`tol` relative for the weights (Σ w_j = 1), ~1e-11
-/// for the integrals of Theorem 3. For shape < 0.5 the left tail is long: prefer other rules.
+/// for the integrals of Theorem 3. An integrand that tilts the density by y^j raises the
+/// aliasing error by ≈ (2π/h)^j (tested on the moments). For shape < 0.5 the left tail is
+/// long: prefer other rules.
 #[derive(Clone, Debug)]
 pub struct LogGammaRule {
     /// (y_j, w_j).
@@ -643,5 +646,81 @@ mod tests {
                 gamma_p(2.5, t)
             );
         }
+    }
+
+    #[test]
+    fn complex_gamma_modulus_matches_reflection_identities() {
+        // |Γ(1 + iy)|² = πy/sinh(πy) and |Γ(½ + iy)|² = π/cosh(πy), exactly.
+        for y in [0.1, 1.0, 5.0, 20.0, 60.0] {
+            let pi = std::f64::consts::PI;
+            let a = ln_abs_gamma_complex(1.0, y);
+            let b = 0.5 * (pi * y / (pi * y).sinh()).ln();
+            assert!(
+                (a - b).abs() < 1e-11 * b.abs().max(1.0),
+                "y = {y}: {a} vs {b}"
+            );
+            let c = ln_abs_gamma_complex(0.5, y);
+            let d = 0.5 * (pi / (pi * y).cosh()).ln();
+            assert!(
+                (c - d).abs() < 1e-11 * d.abs().max(1.0),
+                "y = {y}: {c} vs {d}"
+            );
+        }
+        // On the real axis it is ln Γ.
+        assert!((ln_abs_gamma_complex(7.3, 0.0) - ln_gamma(7.3)).abs() < 1e-10);
+    }
+
+    #[test]
+    fn log_gamma_rule_reproduces_gamma_moments() {
+        // E[Y^j] = Γ(shape + j)/Γ(shape) and E[ln Y] = ψ(shape), for shapes across the range
+        // the analysis uses.
+        for shape in [0.5, 1.0, 2.3, 6.06, 12.06, 40.0, 200.0] {
+            let r = LogGammaRule::new(shape, 0.5, 1e-13);
+            for j in 0..=3 {
+                let e: f64 = r.nodes.iter().map(|&(y, w)| w * y.powi(j)).sum();
+                let exact = (ln_gamma(shape + f64::from(j)) - ln_gamma(shape)).exp();
+                // The rule is sized for the density (j = 0) at 1e-13. y^j turns it into the
+                // Gamma(shape + j) density, whose aliasing error is larger by ≈ (2π/h)^j.
+                let tol = 1e-12 * (std::f64::consts::TAU / r.step).powi(j);
+                assert!(
+                    ((e - exact) / exact).abs() < tol,
+                    "shape {shape}, j {j}: {e}"
+                );
+            }
+            let e_ln: f64 = r.nodes.iter().map(|&(y, w)| w * y.ln()).sum();
+            // ψ by recurrence up to x ≥ 20, then its asymptotic series (error < 1e-15).
+            let (mut x, mut psi) = (shape, 0.0);
+            while x < 20.0 {
+                psi -= 1.0 / x;
+                x += 1.0;
+            }
+            let x2 = x * x;
+            psi += x.ln() - 0.5 / x - 1.0 / (12.0 * x2) + 1.0 / (120.0 * x2 * x2)
+                - 1.0 / (252.0 * x2 * x2 * x2);
+            assert!(
+                (e_ln - psi).abs() < 1e-11,
+                "shape {shape}: {e_ln} vs ψ = {psi}"
+            );
+        }
+    }
+
+    #[test]
+    fn chebyshev_interpolant_is_accurate_and_checks_itself() {
+        // Runge's function needs many coefficients; the fit finds how many.
+        let f = |x: f64| 1.0 / (1.0 + 25.0 * x * x);
+        let c = Chebyshev::fit("t", f, -1.0, 1.0, 1e-13).unwrap();
+        assert!(c.len() >= 128);
+        for i in 0..=200 {
+            let x = -1.0 + 2.0 * f64::from(i) / 200.0;
+            assert!((c.eval(x) - f(x)).abs() < 1e-12, "x = {x}");
+        }
+        let e = Chebyshev::fit("t", f64::exp, 0.0, 3.0, 1e-14).unwrap();
+        assert!(e.len() <= 32);
+        assert!((e.eval(1.7) - 1.7f64.exp()).abs() < 1e-13 * 1.7f64.exp());
+        // A kink cannot be fitted to 1e-15 with 512 coefficients: a typed error, not garbage.
+        assert!(matches!(
+            Chebyshev::fit("kink", f64::abs, -1.0, 1.0, 1e-15),
+            Err(Error::Quadrature { .. })
+        ));
     }
 }
