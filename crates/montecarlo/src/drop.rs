@@ -296,9 +296,8 @@ impl Samplers {
         let rest = self.u_max - u;
         let n = Poisson::new(rest).map_or(0, |p| p.sample(rng) as usize);
         let FastBuffers { d2, gain } = buf;
-        d2.clear();
-        gain.clear();
         let inv_lambda_pi = 1.0 / self.lambda_pi;
+        // Every entry is overwritten below: resizing is all the buffers need.
         d2.resize(n, 0.0);
         gain.resize(n, 0.0);
         for (d2, g) in d2.iter_mut().zip(gain.iter_mut()) {
@@ -361,13 +360,16 @@ pub(crate) struct Rankings {
     power: Vec<usize>,
     /// By 3D distance, nearest first (`Nearest3d`).
     distance: Vec<usize>,
+    /// Work space for the keys being ranked.
+    keys: Vec<f64>,
 }
 
 impl Rankings {
     /// Ranks the drop's UAVs as far as the schemes need: one O(n) selection per key for all
     /// of `Conventional { 1..=n }` (and of `Nearest3d`), instead of one per scheme.
-    fn prepare(&mut self, drop: &Drop, schemes: &[Scheme], lambda_pi: f64, keys: &mut Vec<f64>) {
+    fn prepare(&mut self, drop: &Drop, schemes: &[Scheme], lambda_pi: f64) {
         let need = |f: fn(&Scheme) -> Option<usize>| schemes.iter().filter_map(f).max();
+        let keys = &mut self.keys;
         self.power.clear();
         self.distance.clear();
         if let Some(n) = need(|s| match s {
@@ -495,7 +497,6 @@ pub fn simulate_drop<R: Rng + ?Sized>(
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     idx: Vec<usize>,
-    keys: Vec<f64>,
     rankings: Rankings,
     samples: Vec<Option<DropSample>>,
 }
@@ -511,9 +512,7 @@ pub(crate) fn evaluate_all<'a>(
         .iter()
         .map(|x| x.path_gain * x.interference_gain)
         .sum();
-    scratch
-        .rankings
-        .prepare(d, schemes, s.lambda_pi, &mut scratch.keys);
+    scratch.rankings.prepare(d, schemes, s.lambda_pi);
     scratch.samples.clear();
     for &sc in schemes {
         let x = evaluate(
