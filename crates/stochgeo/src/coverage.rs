@@ -29,8 +29,8 @@ impl Theorem3 {
     /// E[Q(ν, √(γθ′Y)/θ)] with Y = I/θ′ ~ Γ(ν′, 1).
     ///
     /// Method: the [`LogGammaRule`] trapezoid in ln y (≈ 20–40 incomplete-gamma evaluations,
-    /// a few µs), its step also capped by 1.4/√ν so that the cut-off of Q(ν, ·) — of width
-    /// 2/√ν in ln y — is resolved. Accuracy ~1e-12 absolute, tested against
+    /// a few µs), its step also capped by the aliasing bound of the cut-off of Q(ν, ·) (a
+    /// Gamma(ν) density in ln y / 2) so that the cut-off is resolved. Accuracy ~1e-12 absolute, tested against
     /// [`Self::coverage_adaptive`]. For ν′ < 0.5 or ν < 0.5 it falls back to the adaptive route.
     ///
     /// # Errors
@@ -180,9 +180,10 @@ impl Theorem3 {
     /// independent — the value of `Eq: ADR`.
     ///
     /// Method: the tensor product of two [`LogGammaRule`]s (trapezoid in ln x and ln y, steps
-    /// ≤ 0.35), with ln(1 + e^z) evaluated stably; the integrand is analytic in a strip of
-    /// half-width π/2 in ln x, so the error is ≈ e^{−π²/0.35} ≈ 1e-12 relative (tested against
-    /// `Eq: ADR` by nested adaptive quadrature and against `Eq: ADR1`). ≈ 600 terms, a few µs.
+    /// ≤ 0.25 and ≤ 0.4), with ln(1 + e^z) evaluated stably; the integrand is analytic in a
+    /// strip of half-width π/2 in ln x (π in ln y), so the strip's error is ≈ e^{−π²/0.25}
+    /// (tested to 1.3e-9 against `Eq: ADR` by nested adaptive quadrature, the coverage
+    /// integral and `Eq: ADR1`). ≈ 1 000–2 000 terms, ≈ 15 µs.
     /// For ν or ν′ < 0.5 it falls back to R = ∫₀^∞ P(SIR > e^t − 1) dt, adaptive.
     ///
     /// # Errors

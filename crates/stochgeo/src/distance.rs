@@ -188,7 +188,7 @@ impl Network {
     /// dependent): with i < j, u_i ~ Gamma(i) and u_j = u_i + w, w ~ Gamma(j − i) independent,
     /// E = (λπ)^β ∫ f_{Γ(i)}(u)·E_h[(u + λπh²)^{−β/2}]·E_{h′}[M_{j−i}(u + λπh′², β/2)] du,
     /// the inner expectation in closed form, the outer by the trapezoid rule in ln u
-    /// (`expect_over_gamma`; tested against 2D adaptive quadrature).
+    /// ([`LogGammaRule`]; adaptive for zero heights; tested against 2D adaptive quadrature).
     /// For i = j it is the ordinary moment of order 2β.
     ///
     /// # Errors
@@ -209,7 +209,11 @@ impl Network {
         }
         let n = j - i;
         let inner_rule = LogGammaRule::new(n as f64, 0.5, 1e-14);
+        let what = "E[d_i^-β d_j^-β]";
         if self.heights().range().0 == 0.0 {
+            // Zero heights: g may grow like a power of 1/u at 0, and the log rule's left tail
+            // would be cut too early; adaptive Gauss–Kronrod (rtol 1e-11) instead.
+            let lgi = ln_gamma(i as f64);
             let f = |u: f64| {
                 let mut g = 0.0;
                 let mut big = 0.0;
@@ -221,13 +225,14 @@ impl Network {
                         Err(_) => return f64::NAN,
                     }
                 }
-                g * big
+                unit_gamma_density(i as f64, lgi, u) * g * big
             };
-            return Ok(lp.powf(beta) * self.expect_over_gamma(i, "E[d_i^-β d_j^-β]", f)?);
+            return Ok(lp.powf(beta) * integrate_to_infinity(what, f, 0.0, i as f64, 1e-11, 0.0)?);
         }
-        // Positive heights: M_n(a, s) is needed at (u-nodes × heights) arguments a; it is a
-        // smooth function of ln a (analytic for |Im ln a| < π), so a Chebyshev interpolant in
-        // ln a over the range the rule visits replaces ≈ 3 000 incomplete-gamma sums by ≈ 50.
+        // Positive heights: the log rule over u_i (g analytic in ln u for |Im ln u| < π).
+        // M_n(a, s) is needed at (u-nodes × heights) arguments a; it is a smooth function of
+        // ln a (analytic for |Im ln a| < π), so a Chebyshev interpolant in ln a over the range
+        // the rule visits replaces ≈ 3 000 incomplete-gamma sums by ≈ 50.
         let outer = LogGammaRule::new(i as f64, 0.5, 1e-13);
         let (hmin, hmax) = self.heights().range();
         let u_hi = outer.nodes.iter().fold(0.0f64, |m, n| m.max(n.0));
@@ -241,8 +246,7 @@ impl Network {
             t_hi.max(t_lo + 1e-9),
             1e-13,
         )?;
-        let mut acc = 0.0;
-        for &(u, wu) in &outer.nodes {
+        let v = outer.expect(what, |u| {
             let mut g = 0.0;
             let mut big = 0.0;
             for &(h, w) in &nodes {
@@ -250,45 +254,9 @@ impl Network {
                 g += w * a.powf(-s);
                 big += w * m_n.eval(a.ln());
             }
-            acc += wu * g * big;
-        }
-        if !acc.is_finite() {
-            return Err(Error::Quadrature {
-                what: "E[d_i^-β d_j^-β]",
-                value: acc,
-                error: f64::NAN,
-            });
-        }
-        Ok(lp.powf(beta) * acc)
-    }
-
-    /// E[g(u)] for u ~ Gamma(n, 1) (untruncated: the ordered distances of the plane): the
-    /// [`LogGammaRule`] (weights to 1e-13; g analytic in ln u for |Im ln u| < π when heights
-    /// are positive), or adaptive Gauss–Kronrod (rtol 1e-11) for zero heights, where g may
-    /// grow like a power of 1/u at 0 and the rule's left tail would be cut too early.
-    fn expect_over_gamma(
-        &self,
-        n: usize,
-        what: &'static str,
-        g: impl Fn(f64) -> f64,
-    ) -> Result<f64> {
-        let nf = n as f64;
-        if self.heights().range().0 == 0.0 {
-            let lg = ln_gamma(nf);
-            let f = |u: f64| unit_gamma_density(nf, lg, u) * g(u);
-            return integrate_to_infinity(what, f, 0.0, nf, 1e-11, 0.0);
-        }
-        let rule = LogGammaRule::new(nf, 0.5, 1e-13);
-        let v: f64 = rule.nodes.iter().map(|&(u, w)| w * g(u)).sum();
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(Error::Quadrature {
-                what,
-                value: v,
-                error: f64::NAN,
-            })
-        }
+            g * big
+        })?;
+        Ok(lp.powf(beta) * v)
     }
 }
 

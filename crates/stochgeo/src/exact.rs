@@ -18,11 +18,9 @@ use rayon::prelude::*;
 /// which the integrand is replaced by its two-term expansion in s·p, integrated in closed form
 /// (relative error < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
 pub(crate) struct InterferenceTable {
-    /// (πλ·weight·dw, p) per node; per height node a contiguous group with p decreasing.
+    /// (πλ·ρ·weight·dw, p) per node, in increasing w (so p decreasing).
     nodes: Vec<(f64, f64)>,
-    /// Node index ranges of the height groups.
-    groups: Vec<(usize, usize)>,
-    /// Suffix sums within each group of jac·p and jac·p² (for the small-|s·p| expansion).
+    /// Suffix sums of jac·p and jac·p² (for the small-|s·p| expansion).
     suffix: Vec<(f64, f64)>,
     /// Per height node: (weight, w_c, W) of the analytic tail, if any.
     tails: Vec<(f64, f64, f64)>,
@@ -110,7 +108,6 @@ impl InterferenceTable {
                 }
             }
         }
-        let groups = vec![(0, nodes.len())];
         let mut suffix = vec![(0.0, 0.0); nodes.len()];
         let (mut s1, mut s2) = (0.0, 0.0);
         for i in (0..nodes.len()).rev() {
@@ -121,7 +118,6 @@ impl InterferenceTable {
         }
         Ok(Self {
             nodes,
-            groups,
             suffix,
             tails,
             m,
@@ -211,40 +207,37 @@ impl InterferenceTable {
         let cut = 1e-6 / s.norm();
         let mut acc = Complex64::new(0.0, 0.0);
         let integer_m = self.m.fract() == 0.0 && self.m <= 20.0;
-        for &(a, b) in &self.groups {
-            let group = &self.nodes[a..b];
-            let n_explicit = group.partition_point(|&(_, p)| p >= cut);
-            if integer_m {
-                // Integer m: 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m, no cancellation, no powf.
-                let mi = self.m as i32;
-                for &(jac, p) in &group[..n_explicit] {
-                    let z = s * p;
-                    let zp = one + z;
-                    let mut geo = Complex64::new(0.0, 0.0);
-                    let mut pow = one;
-                    for _ in 0..mi {
-                        geo += pow;
-                        pow *= zp;
-                    }
-                    acc += z * geo / pow * jac;
+        let n_explicit = self.nodes.partition_point(|&(_, p)| p >= cut);
+        let explicit = &self.nodes[..n_explicit];
+        if integer_m {
+            // Integer m: 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m, no cancellation, no powf.
+            let mi = self.m as i32;
+            for &(jac, p) in explicit {
+                let z = s * p;
+                let zp = one + z;
+                let mut geo = Complex64::new(0.0, 0.0);
+                let mut pow = one;
+                for _ in 0..mi {
+                    geo += pow;
+                    pow *= zp;
                 }
-            } else {
-                // General m: −expm1(−m·ln(1+z)) on the principal branch (Re(1+z) > 0 here).
-                for &(jac, p) in &group[..n_explicit] {
-                    let z = s * p;
-                    let l = (one + z).ln() * -self.m;
-                    // expm1 for complex l: e^l − 1, accurate for small |l| via the real expm1.
-                    let e = Complex64::new(
-                        l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                        l.re.exp() * l.im.sin(),
-                    );
-                    acc -= e * jac;
-                }
+                acc += z * geo / pow * jac;
             }
-            if n_explicit < group.len() {
-                let (s1, s2) = self.suffix[a + n_explicit];
-                acc += s * (m * s1) - s * s * (0.5 * m * (m + 1.0) * s2);
+        } else {
+            // General m: −expm1(−m·ln(1+z)) on the principal branch (Re(1+z) > 0 here).
+            for &(jac, p) in explicit {
+                let z = s * p;
+                let l = (one + z).ln() * -self.m;
+                // expm1 for complex l: e^l − 1, accurate for small |l| via the real expm1.
+                let e = Complex64::new(
+                    l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
+                    l.re.exp() * l.im.sin(),
+                );
+                acc -= e * jac;
             }
+        }
+        if let Some(&(s1, s2)) = self.suffix.get(n_explicit) {
+            acc += s * (m * s1) - s * s * (0.5 * m * (m + 1.0) * s2);
         }
         for &(wt, wc, wend) in &self.tails {
             let so = s * self.omega;
@@ -288,10 +281,11 @@ fn interp(x0: f64, dx: f64, f: &[f64], x: f64) -> f64 {
         + (t3 - t2) * m1
 }
 
-/// Trapezoid convolution of two densities on the same uniform grid (step dt):
-/// c_i = dt·(Σ_{j≤i} f_j g_{i−j} − ½ f_0 g_i − ½ f_i g_0), the full sum by FFT (zero-padded
-/// to 2n, O(n log n); absolute rounding ~1e-16 of the peak, negatives clamped to 0).
-fn convolve(f: &[f64], g: &[f64], dt: f64) -> Vec<f64> {
+/// `times` successive trapezoid convolutions f ← f ∗ g of densities on the same uniform grid
+/// (step dt): c_i = dt·(Σ_{j≤i} f_j g_{i−j} − ½ f_0 g_i − ½ f_i g_0). Each full sum is done by
+/// FFT (zero-padded to 2n, O(n log n); absolute rounding ~1e-16 of the peak, negatives clamped
+/// to 0), with the plans and g's spectrum computed once for all steps.
+fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> Vec<f64> {
     use rustfft::FftPlanner;
     let n = f.len();
     let len = (2 * n).next_power_of_two();
@@ -303,20 +297,24 @@ fn convolve(f: &[f64], g: &[f64], dt: f64) -> Vec<f64> {
         out.resize(len, Complex64::new(0.0, 0.0));
         out
     };
-    let (mut a, mut b) = (pad(f), pad(g));
-    fwd.process(&mut a);
-    fwd.process(&mut b);
-    for (x, y) in a.iter_mut().zip(&b) {
-        *x *= y;
-    }
-    inv.process(&mut a);
+    let mut g_hat = pad(g);
+    fwd.process(&mut g_hat);
     let norm = 1.0 / len as f64;
-    (0..n)
-        .map(|i| {
-            let full = a[i].re * norm;
-            ((full - 0.5 * (f[0] * g[i] + f[i] * g[0])) * dt).max(0.0)
-        })
-        .collect()
+    for _ in 0..times {
+        let mut a = pad(&f);
+        fwd.process(&mut a);
+        for (x, y) in a.iter_mut().zip(&g_hat) {
+            *x *= y;
+        }
+        inv.process(&mut a);
+        f = (0..n)
+            .map(|i| {
+                let full = a[i].re * norm;
+                ((full - 0.5 * (f[0] * g[i] + f[i] * g[0])) * dt).max(0.0)
+            })
+            .collect();
+    }
+    f
 }
 
 impl Network {
@@ -425,9 +423,7 @@ impl Network {
                 .map(|(v, h, w)| (c_of(v, h), w))
                 .collect();
             let g_in = density(&inner);
-            for _ in 1..k {
-                f_t = convolve(&f_t, &g_in, dt);
-            }
+            f_t = convolve_repeatedly(f_t, &g_in, k - 1, dt);
         }
         // Trapezoid weights and the lower end of T's support (cumulative mass 1e-14).
         let tw: Vec<f64> = (0..T_GRID)

@@ -421,6 +421,23 @@ impl LogGammaRule {
         }
         Self { nodes, step: h }
     }
+
+    /// E[g(Y)] by the rule.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] named `what` when the sum is not finite (g failed at a node).
+    pub fn expect(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
+        let v: f64 = self.nodes.iter().map(|&(y, w)| w * g(y)).sum();
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(Error::Quadrature {
+                what,
+                value: v,
+                error: f64::NAN,
+            })
+        }
+    }
 }
 
 /// e^{z²/4}·D_{−ν}(z), ν > 0, z ≥ 0: the scaled parabolic cylinder function, via
