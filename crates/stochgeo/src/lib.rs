@@ -28,4 +28,6 @@ pub mod sampling;
 pub use coverage::{Analysis, Quantity, Theorem3};
 pub use error::{Error, Result};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
-pub use network::{HeightLaw, Nakagami, Network, NetworkBuilder, Region};
+pub use network::{
+    HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Nakagami, Network, NetworkBuilder, Region,
+};

@@ -367,4 +367,68 @@ impl Network {
     pub fn mean_count(&self) -> f64 {
         self.lambda_pi() * self.radius().powi(2)
     }
+    /// P(N ≤ n): the probability that the region holds at most `n` UAVs, N ~ Poisson(λπR²)
+    /// (dimensionless; 0 on the plane).
+    ///
+    /// The project's convention for such drops (`docs/model.md`, "Short and interference-free
+    /// drops"): a drop with fewer than k UAVs is an **outage** (not covered, rate 0) in the
+    /// analysis and the simulation alike; a drop with exactly k UAVs has no interferer, its SIR
+    /// is +∞ (covered at every threshold) and its rate ln(1 + SIR) is infinite. The ergodic rate
+    /// is therefore finite only on the plane; on a disk it is reported only where
+    /// `at_most_probability(k) ≤` [`MAX_INTERFERENCE_FREE_PROBABILITY`], as the mean over drops
+    /// with at least one interferer, and is a typed error otherwise.
+    ///
+    /// Method: log-sum-exp of the k + 1 Poisson terms e^{−μ}μ^j/j! (relative accuracy ~1e-15,
+    /// no overflow for any finite μ).
+    pub fn at_most_probability(&self, n: usize) -> f64 {
+        let mu = self.mean_count();
+        if !mu.is_finite() {
+            return 0.0;
+        }
+        let ln_mu = mu.ln();
+        let terms: Vec<f64> = (0..=n)
+            .map(|j| -mu + j as f64 * ln_mu - crate::numerics::ln_gamma(j as f64 + 1.0))
+            .collect();
+        let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let sum: f64 = terms.iter().map(|t| (t - top).exp()).sum();
+        (top + sum.ln()).exp().min(1.0)
+    }
+}
+
+/// The largest probability P(N ≤ k) of a drop without interferer for which an ergodic rate is
+/// reported (dimensionless). Such drops have SIR = +∞ and make the mean rate infinite; below this
+/// bound their contribution is dropped (the rate is the mean over drops with at least one
+/// interferer) and the difference is below every Monte Carlo interval the engine can reach
+/// (10⁸ drops give a relative CI of ~1e-4 ≫ 1e-6). Above it both the analysis and the
+/// simulation refuse with a typed error instead of printing a number.
+pub const MAX_INTERFERENCE_FREE_PROBABILITY: f64 = 1e-6;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// P(N ≤ n) for N ~ Poisson(μ) equals Q(n + 1, μ), the regularized upper incomplete gamma
+    /// (an independent route through statrs), over small and large means.
+    #[test]
+    fn at_most_probability_is_the_poisson_cdf() {
+        for (density_per_km2, radius) in
+            [(0.01, 3000.0), (0.1, 3000.0), (16.0, 3000.0), (1.0, 500.0)]
+        {
+            let net = Network::builder()
+                .density_per_km2(density_per_km2)
+                .disk(radius)
+                .build()
+                .unwrap();
+            for n in [0_usize, 1, 4, 8, 16] {
+                let got = net.at_most_probability(n);
+                let want = crate::numerics::gamma_q(n as f64 + 1.0, net.mean_count());
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.max(1e-300) + 1e-300,
+                    "λ = {density_per_km2}/km², n = {n}: {got} vs {want}"
+                );
+            }
+        }
+        let plane = Network::builder().region(Region::Plane).build().unwrap();
+        assert_eq!(plane.at_most_probability(4), 0.0);
+    }
 }
