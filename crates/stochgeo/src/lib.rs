@@ -30,4 +30,5 @@ pub use error::{Error, Result};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
 pub use network::{
     HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Nakagami, Network, NetworkBuilder, Region,
+    TabulatedHeights, limits,
 };

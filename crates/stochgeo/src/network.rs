@@ -1,14 +1,195 @@
 //! The network model: a marked PPP of UAV base stations (planar PPP of density λ, i.i.d.
 //! heights), path loss d^{−α}, Nakagami-m fading, CoMP set of the k nearest (horizontally).
+//!
+//! Every parameter is checked against a named lower and upper bound ([`limits`]) by
+//! [`NetworkBuilder::build`]; deserialisation goes through the same checks
+//! (`#[serde(try_from = …)]`), so no `Network` or [`HeightLaw`] exists that skipped them.
 
 use crate::error::check;
 use crate::numerics::GaussLegendre;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
+/// The valid ranges of the model's parameters (SI units). Each bound and its reason is listed in
+/// `docs/model.md` ("Network"); the error of a value outside names the parameter, the value and
+/// the range.
+pub mod limits {
+    /// Smallest density λ (per m²): 1e-6 per km², one UAV per 10⁶ km².
+    pub const DENSITY_MIN_PER_M2: f64 = 1e-12;
+    /// Largest density λ (per m²): 1e4 per km², UAVs about 10 m apart.
+    pub const DENSITY_MAX_PER_M2: f64 = 1e-2;
+    /// Largest path-loss exponent α (dimensionless); measured exponents lie in 2–6.
+    pub const ALPHA_MAX: f64 = 10.0;
+    /// Largest UAV height (m): 100 km, above high-altitude platforms (≈ 20 km).
+    pub const HEIGHT_MAX_M: f64 = 1e5;
+    /// Smallest disk radius R (m).
+    pub const RADIUS_MIN_M: f64 = 1.0;
+    /// Largest disk radius R (m): 1000 km; with λ ≤ 1e-2 per m² the mean count λπR² ≤ 3.2e10.
+    pub const RADIUS_MAX_M: f64 = 1e6;
+    /// Smallest Nakagami shape m (dimensionless): the Nakagami law's own lower limit.
+    pub const NAKAGAMI_M_MIN: f64 = 0.5;
+    /// Largest Nakagami shape m (dimensionless): m = 100 is a gain with 10 % spread, practically
+    /// no fading.
+    pub const NAKAGAMI_M_MAX: f64 = 100.0;
+    /// Smallest Nakagami spread Ω = E‖h‖² (dimensionless power gain).
+    pub const OMEGA_MIN: f64 = 1e-6;
+    /// Largest Nakagami spread Ω (dimensionless power gain).
+    pub const OMEGA_MAX: f64 = 1e6;
+    /// Largest CoMP set size k (UAVs): the analysis sums and convolves over k terms.
+    pub const K_MAX: usize = 1000;
+    /// Largest number of knots of a tabulated height law.
+    pub const TABULATED_KNOTS_MAX: usize = 10_000;
+}
+
+use limits::{
+    ALPHA_MAX, DENSITY_MAX_PER_M2, DENSITY_MIN_PER_M2, HEIGHT_MAX_M, K_MAX, NAKAGAMI_M_MAX,
+    NAKAGAMI_M_MIN, OMEGA_MAX, OMEGA_MIN, RADIUS_MAX_M, RADIUS_MIN_M, TABULATED_KNOTS_MAX,
+};
+
+/// `lo <= v <= hi` and finite.
+fn within(v: f64, lo: f64, hi: f64) -> bool {
+    (lo..=hi).contains(&v)
+}
+
+/// A validated piecewise-linear height density through `(height m, density)` knots.
+///
+/// Construct with [`TabulatedHeights::new`] (or [`HeightLaw::tabulated`]); the fields are
+/// private so that every value has passed the checks, and the normalising mass, the cumulative
+/// panel masses (for exact inverse-CDF sampling) are computed once there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TabulatedHeights {
+    heights: Vec<f64>,
+    density: Vec<f64>,
+    /// Trapezoid mass of the raw densities.
+    mass: f64,
+    /// `cumulative[i]` = raw mass of the panels before knot i (`cumulative[0] = 0`).
+    cumulative: Vec<f64>,
+}
+
+impl TabulatedHeights {
+    /// A piecewise-linear density through the knots `(heights[i] m, density[i])`, normalised
+    /// internally (any positive scale of `density`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the parameter, value and range: between 2 and
+    /// [`limits::TABULATED_KNOTS_MAX`] knots, equal lengths, heights strictly increasing in
+    /// [0, [`limits::HEIGHT_MAX_M`]] m, densities finite and ≥ 0 with a positive total mass.
+    pub fn new(heights: Vec<f64>, density: Vec<f64>) -> Result<Self> {
+        if !(2..=TABULATED_KNOTS_MAX).contains(&heights.len()) {
+            return Err(Error::InvalidParameter {
+                name: "tabulated height law: number of height knots",
+                value: heights.len() as f64,
+                valid: "between 2 and 10000",
+            });
+        }
+        if density.len() != heights.len() {
+            return Err(Error::InvalidParameter {
+                name: "tabulated height law: number of density values",
+                value: density.len() as f64,
+                valid: "equal to the number of height knots",
+            });
+        }
+        check(
+            "tabulated height (m)",
+            heights[0],
+            within(heights[0], 0.0, HEIGHT_MAX_M),
+            "in [0, 1e5] m and finite",
+        )?;
+        for w in heights.windows(2) {
+            check(
+                "tabulated height (m)",
+                w[1],
+                w[1] > w[0] && w[1] <= HEIGHT_MAX_M,
+                "strictly increasing, at most 1e5 m and finite",
+            )?;
+        }
+        for &d in &density {
+            check(
+                "tabulated height density",
+                d,
+                within(d, 0.0, f64::MAX / HEIGHT_MAX_M),
+                ">= 0 and finite (at most 1.8e303)",
+            )?;
+        }
+        let mut cumulative = Vec::with_capacity(heights.len());
+        let mut mass = 0.0;
+        cumulative.push(0.0);
+        for (h, d) in heights.windows(2).zip(density.windows(2)) {
+            mass += 0.5 * (h[1] - h[0]) * (d[0] + d[1]);
+            cumulative.push(mass);
+        }
+        check(
+            "tabulated height density: total mass",
+            mass,
+            mass > 0.0,
+            "> 0 and finite (some density value positive)",
+        )?;
+        Ok(Self {
+            heights,
+            density,
+            mass,
+            cumulative,
+        })
+    }
+
+    /// The knots' heights (m), strictly increasing.
+    pub fn heights(&self) -> &[f64] {
+        &self.heights
+    }
+
+    /// The density values at the knots as given (any positive scale; per m after division by
+    /// [`Self::mass`]).
+    pub fn density(&self) -> &[f64] {
+        &self.density
+    }
+
+    /// The trapezoid mass of the given density values (m × density unit): the normaliser.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// The normalised density f_H(h) (per m); 0 outside [Hmin, Hmax].
+    pub fn pdf(&self, h: f64) -> f64 {
+        let (lo, hi) = (self.heights[0], self.heights[self.heights.len() - 1]);
+        if !(lo..=hi).contains(&h) {
+            return 0.0;
+        }
+        // The panel [heights[i], heights[i + 1]] holding h (the last one for h = Hmax).
+        let i = (self.heights.partition_point(|&x| x <= h) - 1).min(self.heights.len() - 2);
+        let t = (h - self.heights[i]) / (self.heights[i + 1] - self.heights[i]);
+        (self.density[i] * (1.0 - t) + self.density[i + 1] * t) / self.mass
+    }
+
+    /// Exact inverse-CDF draw from two uniforms on [0, 1) (m): `u` picks the panel by its
+    /// mass, `v` the height inside it (the root of the panel's quadratic CDF, in the form without
+    /// cancellation). Bounded work: a binary search, no rejection loop.
+    pub(crate) fn quantile(&self, u: f64, v: f64) -> f64 {
+        let target = u * self.mass;
+        let panels = self.heights.len() - 1;
+        // First panel whose cumulative end exceeds the target; zero-mass panels are skipped.
+        let i = (self.cumulative.partition_point(|&c| c <= target)).clamp(1, panels) - 1;
+        let (h0, h1) = (self.heights[i], self.heights[i + 1]);
+        let (d0, d1) = (self.density[i], self.density[i + 1]);
+        // F(t) ∝ d0 t + (d1 − d0) t²/2 on t ∈ [0, 1]; F(t) = v F(1) ⇔
+        // t = v (d0 + d1) / (d0 + √(d0² + v (d1² − d0²))).
+        let den = d0 + (d0 * d0 + v * (d1 * d1 - d0 * d0)).max(0.0).sqrt();
+        let t = if den > 0.0 {
+            (v * (d0 + d1) / den).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        h0 + (h1 - h0) * t
+    }
+}
+
 /// The law of UAV heights f_H on [Hmin, Hmax] (metres). The paper never states f_H; the default
 /// is uniform on the 3GPP TR 23.754 band 50–300 m that it cites.
+///
+/// Deserialisation validates (the same checks as [`HeightLaw::validate`]); the serialised form
+/// is `{"Uniform": {"min": …, "max": …}}`, `{"Fixed": h}` or
+/// `{"Tabulated": {"heights": […], "density": […]}}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "HeightLawRaw", into = "HeightLawRaw")]
 pub enum HeightLaw {
     /// Uniform on [min, max] metres.
     Uniform {
@@ -19,13 +200,49 @@ pub enum HeightLaw {
     },
     /// Every UAV at the same height (m).
     Fixed(f64),
-    /// A piecewise-linear density through `(height m, density)` knots, normalised internally.
+    /// A piecewise-linear density through `(height m, density)` knots, normalised internally;
+    /// built by [`HeightLaw::tabulated`].
+    Tabulated(TabulatedHeights),
+}
+
+/// The serialised form of [`HeightLaw`], before validation.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+enum HeightLawRaw {
+    Uniform {
+        min: f64,
+        max: f64,
+    },
+    Fixed(f64),
     Tabulated {
-        /// Increasing heights (m), at least two.
         heights: Vec<f64>,
-        /// Non-negative density values at the knots (any positive scale).
         density: Vec<f64>,
     },
+}
+
+impl TryFrom<HeightLawRaw> for HeightLaw {
+    type Error = Error;
+    fn try_from(raw: HeightLawRaw) -> Result<Self> {
+        let law = match raw {
+            HeightLawRaw::Uniform { min, max } => Self::Uniform { min, max },
+            HeightLawRaw::Fixed(h) => Self::Fixed(h),
+            HeightLawRaw::Tabulated { heights, density } => Self::tabulated(heights, density)?,
+        };
+        law.validate()?;
+        Ok(law)
+    }
+}
+
+impl From<HeightLaw> for HeightLawRaw {
+    fn from(law: HeightLaw) -> Self {
+        match law {
+            HeightLaw::Uniform { min, max } => Self::Uniform { min, max },
+            HeightLaw::Fixed(h) => Self::Fixed(h),
+            HeightLaw::Tabulated(t) => Self::Tabulated {
+                heights: t.heights,
+                density: t.density,
+            },
+        }
+    }
 }
 
 impl Default for HeightLaw {
@@ -40,60 +257,44 @@ impl Default for HeightLaw {
 /// Quadrature nodes of a height law: `(h in m, probability weight)`, weights summing to 1.
 pub(crate) type HeightNodes = Vec<(f64, f64)>;
 
-/// Total mass of a piecewise-linear density through the knots (exact trapezoid rule).
-fn trapezoid_mass(heights: &[f64], density: &[f64]) -> f64 {
-    heights
-        .windows(2)
-        .zip(density.windows(2))
-        .map(|(h, d)| 0.5 * (h[1] - h[0]) * (d[0] + d[1]))
-        .sum()
-}
-
 impl HeightLaw {
-    /// Validates the law.
+    /// A tabulated (piecewise-linear) law through `(heights[i] m, density[i])`; see
+    /// [`TabulatedHeights::new`].
     ///
     /// # Errors
-    /// Negative or non-finite heights, Hmin > Hmax, bad tabulation.
+    /// As [`TabulatedHeights::new`].
+    pub fn tabulated(heights: Vec<f64>, density: Vec<f64>) -> Result<Self> {
+        TabulatedHeights::new(heights, density).map(Self::Tabulated)
+    }
+
+    /// Validates the law: heights in [0, [`limits::HEIGHT_MAX_M`]] m, Hmin ≤ Hmax (a tabulated
+    /// law was validated when it was built).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the height, its value and the range.
     pub fn validate(&self) -> Result<()> {
         match self {
             Self::Uniform { min, max } => {
-                check("Hmin (m)", *min, *min >= 0.0, ">= 0 and finite")?;
-                check("Hmax (m)", *max, *max >= *min, ">= Hmin and finite")
-            }
-            Self::Fixed(h) => check("fixed height (m)", *h, *h >= 0.0, ">= 0 and finite"),
-            Self::Tabulated { heights, density } => {
-                if heights.len() < 2 || heights.len() != density.len() {
-                    return Err(Error::InvalidParameter {
-                        name: "tabulated height law: number of knots",
-                        value: heights.len() as f64,
-                        valid: ">= 2, equal lengths of heights and density",
-                    });
-                }
                 check(
-                    "tabulated height (m)",
-                    heights[0],
-                    heights[0] >= 0.0,
-                    ">= 0 and finite",
+                    "Hmin (m)",
+                    *min,
+                    within(*min, 0.0, HEIGHT_MAX_M),
+                    "in [0, 1e5] m and finite",
                 )?;
-                for w in heights.windows(2) {
-                    check(
-                        "tabulated height (m)",
-                        w[1],
-                        w[1] > w[0],
-                        "strictly increasing and finite",
-                    )?;
-                }
-                for &d in density {
-                    check("tabulated height density", d, d >= 0.0, ">= 0 and finite")?;
-                }
-                let mass = trapezoid_mass(heights, density);
                 check(
-                    "tabulated height density: total mass",
-                    mass,
-                    mass > 0.0,
-                    "> 0",
+                    "Hmax (m)",
+                    *max,
+                    within(*max, *min, HEIGHT_MAX_M),
+                    "in [Hmin, 1e5] m and finite",
                 )
             }
+            Self::Fixed(h) => check(
+                "fixed height (m)",
+                *h,
+                within(*h, 0.0, HEIGHT_MAX_M),
+                "in [0, 1e5] m and finite",
+            ),
+            Self::Tabulated(_) => Ok(()),
         }
     }
 
@@ -102,7 +303,7 @@ impl HeightLaw {
         match self {
             Self::Uniform { min, max } => (*min, *max),
             Self::Fixed(h) => (*h, *h),
-            Self::Tabulated { heights, .. } => (heights[0], heights[heights.len() - 1]),
+            Self::Tabulated(t) => (t.heights[0], t.heights[t.heights.len() - 1]),
         }
     }
 
@@ -117,16 +318,7 @@ impl HeightLaw {
                 }
             }
             Self::Fixed(_) => 0.0,
-            Self::Tabulated { heights, density } => {
-                let mass = trapezoid_mass(heights, density);
-                match heights.windows(2).position(|w| (w[0]..=w[1]).contains(&h)) {
-                    Some(i) => {
-                        let t = (h - heights[i]) / (heights[i + 1] - heights[i]);
-                        (density[i] * (1.0 - t) + density[i + 1] * t) / mass
-                    }
-                    None => 0.0,
-                }
-            }
+            Self::Tabulated(t) => t.pdf(h),
         }
     }
 
@@ -142,11 +334,11 @@ impl HeightLaw {
                 .collect(),
             Self::Uniform { min, .. } => vec![(*min, 1.0)],
             Self::Fixed(h) => vec![(*h, 1.0)],
-            Self::Tabulated { heights, .. } => {
+            Self::Tabulated(t) => {
                 let mut v = Vec::new();
-                for w in heights.windows(2) {
+                for w in t.heights.windows(2) {
                     for (h, wt) in gl.on(w[0], w[1]) {
-                        v.push((h, wt * self.pdf(h)));
+                        v.push((h, wt * t.pdf(h)));
                     }
                 }
                 v
@@ -197,7 +389,11 @@ impl Nakagami {
 /// assert_eq!(net.region(), Region::Disk { radius: 3000.0 });
 /// assert!(Network::builder().nakagami(0.3, 1.0).build().is_err());
 /// ```
+///
+/// Deserialisation runs [`NetworkBuilder::build`] (`#[serde(try_from = …)]`): a file with
+/// m = 0.1 or λ = 1e308 is refused with the same message as the builder's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "NetworkRaw", into = "NetworkRaw")]
 pub struct Network {
     lambda: f64,
     alpha: f64,
@@ -205,6 +401,47 @@ pub struct Network {
     fading: Nakagami,
     k: usize,
     region: Region,
+}
+
+/// The serialised form of [`Network`] (same field names), before validation.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct NetworkRaw {
+    lambda: f64,
+    alpha: f64,
+    heights: HeightLaw,
+    fading: Nakagami,
+    k: usize,
+    region: Region,
+}
+
+impl TryFrom<NetworkRaw> for Network {
+    type Error = Error;
+    fn try_from(r: NetworkRaw) -> Result<Self> {
+        NetworkBuilder {
+            net: Network {
+                lambda: r.lambda,
+                alpha: r.alpha,
+                heights: r.heights,
+                fading: r.fading,
+                k: r.k,
+                region: r.region,
+            },
+        }
+        .build()
+    }
+}
+
+impl From<Network> for NetworkRaw {
+    fn from(n: Network) -> Self {
+        Self {
+            lambda: n.lambda,
+            alpha: n.alpha,
+            heights: n.heights,
+            fading: n.fading,
+            k: n.k,
+            region: n.region,
+        }
+    }
 }
 
 /// Builder for [`Network`]; defaults are the paper's Section VI: λ = 16 /km², α = 2.8,
@@ -215,31 +452,31 @@ pub struct NetworkBuilder {
 }
 
 impl NetworkBuilder {
-    /// Density λ of the planar PPP (per m²).
+    /// Density λ of the planar PPP (per m²), valid in [1e-12, 1e-2].
     pub fn density_per_m2(mut self, lambda: f64) -> Self {
         self.net.lambda = lambda;
         self
     }
-    /// Density λ in UAVs per km².
+    /// Density λ in UAVs per km², valid in [1e-6, 1e4].
     pub fn density_per_km2(self, lambda: f64) -> Self {
         self.density_per_m2(lambda * 1e-6)
     }
-    /// Path-loss exponent α.
+    /// Path-loss exponent α (dimensionless), valid in (0, 10] on a disk, (2, 10] on the plane.
     pub fn alpha(mut self, alpha: f64) -> Self {
         self.net.alpha = alpha;
         self
     }
-    /// Height law f_H.
+    /// Height law f_H (heights in m, valid in [0, 1e5]).
     pub fn heights(mut self, h: HeightLaw) -> Self {
         self.net.heights = h;
         self
     }
-    /// Nakagami shape m and spread Ω.
+    /// Nakagami shape m (valid in [0.5, 100]) and spread Ω (dimensionless power, [1e-6, 1e6]).
     pub fn nakagami(mut self, m: f64, omega: f64) -> Self {
         self.net.fading = Nakagami { m, omega };
         self
     }
-    /// CoMP set size k.
+    /// CoMP set size k (UAVs), valid in [1, 1000].
     pub fn comp_size(mut self, k: usize) -> Self {
         self.net.k = k;
         self
@@ -249,56 +486,63 @@ impl NetworkBuilder {
         self.net.region = r;
         self
     }
-    /// A disk region of radius R (m).
+    /// A disk region of radius R (m), valid in [1, 1e6].
     pub fn disk(self, radius: f64) -> Self {
         self.region(Region::Disk { radius })
     }
-    /// Validates and builds.
+    /// Validates and builds: every parameter within its bounds of [`limits`] (so λπR² ≤ 3.2e10
+    /// is finite, d^{−α} and Gamma(m) draws stay finite).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the parameter, its value and the valid range.
+    /// [`Error::InvalidParameter`] naming the parameter, its value and the valid range; the
+    /// first parameter out of range in the order λ, m, Ω, heights, k, R, α.
     pub fn build(self) -> Result<Network> {
         let n = self.net;
         check(
             "density λ (per m²)",
             n.lambda,
-            n.lambda > 0.0,
-            "> 0 and finite",
+            within(n.lambda, DENSITY_MIN_PER_M2, DENSITY_MAX_PER_M2),
+            "in [1e-12, 1e-2] per m² (1e-6 to 1e4 per km²)",
         )?;
         check(
             "Nakagami m",
             n.fading.m,
-            n.fading.m >= 0.5,
-            ">= 0.5 and finite",
+            within(n.fading.m, NAKAGAMI_M_MIN, NAKAGAMI_M_MAX),
+            "in [0.5, 100]",
         )?;
         check(
             "Nakagami spread Ω",
             n.fading.omega,
-            n.fading.omega > 0.0,
-            "> 0 and finite",
+            within(n.fading.omega, OMEGA_MIN, OMEGA_MAX),
+            "in [1e-6, 1e6]",
         )?;
         n.heights.validate()?;
-        if n.k == 0 {
+        if !(1..=K_MAX).contains(&n.k) {
             return Err(Error::InvalidParameter {
                 name: "CoMP set size k",
-                value: 0.0,
-                valid: ">= 1",
+                value: n.k as f64,
+                valid: "an integer in [1, 1000]",
             });
         }
         match n.region {
             Region::Plane => check(
                 "path-loss exponent α (infinite plane)",
                 n.alpha,
-                n.alpha > 2.0,
-                "> 2 on the infinite plane (interference diverges otherwise)",
+                n.alpha > 2.0 && n.alpha <= ALPHA_MAX,
+                "in (2, 10] on the infinite plane (interference diverges for α <= 2)",
             )?,
             Region::Disk { radius } => {
-                check("disk radius R (m)", radius, radius > 0.0, "> 0 and finite")?;
+                check(
+                    "disk radius R (m)",
+                    radius,
+                    within(radius, RADIUS_MIN_M, RADIUS_MAX_M),
+                    "in [1, 1e6] m",
+                )?;
                 check(
                     "path-loss exponent α",
                     n.alpha,
-                    n.alpha > 0.0,
-                    "> 0 and finite",
+                    n.alpha > 0.0 && n.alpha <= ALPHA_MAX,
+                    "in (0, 10] on a disk",
                 )?;
             }
         }
@@ -430,5 +674,139 @@ mod tests {
         }
         let plane = Network::builder().region(Region::Plane).build().unwrap();
         assert_eq!(plane.at_most_probability(4), 0.0);
+    }
+
+    fn invalid_name(r: Result<Network>) -> (&'static str, f64) {
+        match r {
+            Err(Error::InvalidParameter { name, value, .. }) => (name, value),
+            other => panic!("expected InvalidParameter, got {other:?}"),
+        }
+    }
+
+    /// Issue 11 item 4: every parameter has an upper bound, and the error blames the parameter
+    /// that is out of range (main accepted α = 1e308 and blamed the radius for λ = 1e308).
+    #[test]
+    fn out_of_range_parameters_are_refused_by_name() {
+        let b = Network::builder;
+        let cases: [(Result<Network>, &str, f64); 12] = [
+            (b().alpha(1e308).build(), "path-loss exponent α", 1e308),
+            (b().alpha(10.5).build(), "path-loss exponent α", 10.5),
+            (
+                b().region(Region::Plane).alpha(11.0).build(),
+                "path-loss exponent α (infinite plane)",
+                11.0,
+            ),
+            (
+                b().density_per_km2(1e308).build(),
+                "density λ (per m²)",
+                1e308 * 1e-6,
+            ),
+            (
+                b().density_per_km2(1e6).build(),
+                "density λ (per m²)",
+                1e6 * 1e-6,
+            ),
+            (
+                b().density_per_m2(1e-13).build(),
+                "density λ (per m²)",
+                1e-13,
+            ),
+            (b().nakagami(1e308, 1.0).build(), "Nakagami m", 1e308),
+            (b().nakagami(2.0, 1e7).build(), "Nakagami spread Ω", 1e7),
+            (
+                b().heights(HeightLaw::Uniform {
+                    min: 50.0,
+                    max: 1e300,
+                })
+                .build(),
+                "Hmax (m)",
+                1e300,
+            ),
+            (
+                b().heights(HeightLaw::Fixed(2e5)).build(),
+                "fixed height (m)",
+                2e5,
+            ),
+            (b().disk(1e300).build(), "disk radius R (m)", 1e300),
+            (b().comp_size(1001).build(), "CoMP set size k", 1001.0),
+        ];
+        for (r, want, value) in cases {
+            let (name, got) = invalid_name(r);
+            assert_eq!((name, got), (want, value));
+        }
+        // The message names parameter, value and range.
+        let msg = b().density_per_km2(1e308).build().unwrap_err().to_string();
+        assert!(
+            msg.contains("density λ")
+                && msg.contains("99999999999999990000")
+                && msg.contains("1e-2"),
+            "{msg}"
+        );
+        // The bounds themselves are valid: λπR² stays finite at the extreme corner.
+        let corner = b()
+            .density_per_m2(limits::DENSITY_MAX_PER_M2)
+            .disk(limits::RADIUS_MAX_M)
+            .alpha(limits::ALPHA_MAX)
+            .nakagami(limits::NAKAGAMI_M_MAX, limits::OMEGA_MAX)
+            .comp_size(limits::K_MAX)
+            .heights(HeightLaw::Fixed(limits::HEIGHT_MAX_M))
+            .build()
+            .unwrap();
+        assert!(corner.mean_count().is_finite() && corner.mean_count() < 3.2e10);
+    }
+
+    /// Issue 11 item 5: deserialisation goes through the builder's checks (main accepted a
+    /// JSON network with m = 0.1 and an empty tabulated height law), and round-trips.
+    #[test]
+    fn deserialisation_validates_and_round_trips() {
+        let net = Network::builder()
+            .heights(HeightLaw::tabulated(vec![50.0, 120.0, 300.0], vec![1.0, 3.0, 0.5]).unwrap())
+            .build()
+            .unwrap();
+        let json = serde_json::to_string(&net).unwrap();
+        let back: Network = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, net);
+        let bad_m = json.replace("\"m\":2.0", "\"m\":0.1");
+        assert_ne!(bad_m, json);
+        let err = serde_json::from_str::<Network>(&bad_m)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("Nakagami m") && err.contains("0.1"), "{err}");
+        let bad_k = json.replace("\"k\":4", "\"k\":0");
+        assert_ne!(bad_k, json);
+        assert!(serde_json::from_str::<Network>(&bad_k).is_err());
+        for law in [
+            r#"{"Tabulated":{"heights":[],"density":[]}}"#,
+            r#"{"Tabulated":{"heights":[50.0,100.0],"density":[1.0]}}"#,
+            r#"{"Tabulated":{"heights":[100.0,50.0],"density":[1.0,1.0]}}"#,
+            r#"{"Tabulated":{"heights":[50.0,100.0],"density":[0.0,0.0]}}"#,
+            r#"{"Uniform":{"min":300.0,"max":50.0}}"#,
+            r#"{"Uniform":{"min":-1.0,"max":50.0}}"#,
+            r#"{"Fixed":1e300}"#,
+        ] {
+            assert!(serde_json::from_str::<HeightLaw>(law).is_err(), "{law}");
+        }
+        let ok: HeightLaw =
+            serde_json::from_str(r#"{"Uniform":{"min":50.0,"max":300.0}}"#).unwrap();
+        assert_eq!(ok, HeightLaw::default());
+    }
+
+    /// The tabulated law's quantile inverts its CDF: one panel with density 1 → 3 on [0, 1] m
+    /// has F(t) = (t + t²)/2, so the quantile of v is (√(1 + 8v) − 1)/2 (closed form).
+    #[test]
+    fn tabulated_quantile_is_the_closed_form_inverse() {
+        let t = TabulatedHeights::new(vec![0.0, 1.0], vec![1.0, 3.0]).unwrap();
+        for v in [0.0_f64, 1e-9, 0.1, 0.37, 0.5, 0.9, 1.0 - 1e-12] {
+            let want = ((1.0 + 8.0 * v).sqrt() - 1.0) / 2.0;
+            assert!((t.quantile(0.3, v) - want).abs() < 1e-15, "v = {v}");
+        }
+        // A flat panel (d0 = d1) is uniform.
+        let flat = TabulatedHeights::new(vec![10.0, 20.0], vec![2.0, 2.0]).unwrap();
+        assert!((flat.quantile(0.5, 0.25) - 12.5).abs() < 1e-12);
+        // pdf integrates to 1 over the quadrature nodes.
+        let law = HeightLaw::Tabulated(t);
+        let total: f64 = law.nodes().iter().map(|n| n.1).sum();
+        assert!((total - 1.0).abs() < 1e-14);
+        assert!((law.pdf(0.5) - 1.0).abs() < 1e-15);
     }
 }

@@ -28,21 +28,16 @@ impl Uav {
 }
 
 impl HeightLaw {
-    /// Draws one height (m). Uniform: inverse CDF; tabulated: rejection from the uniform
-    /// envelope (exact).
+    /// Draws one height (m). Uniform: inverse CDF; tabulated: exact inverse CDF of the
+    /// piecewise-linear density (the panel masses were accumulated once at construction; two
+    /// uniforms a draw, no rejection loop).
     pub fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         match self {
             Self::Uniform { min, max } => min + (max - min) * rng.random::<f64>(),
             Self::Fixed(h) => *h,
-            Self::Tabulated { heights, .. } => {
-                let (lo, hi) = (heights[0], heights[heights.len() - 1]);
-                let top = heights.iter().map(|&h| self.pdf(h)).fold(0.0, f64::max);
-                loop {
-                    let h = lo + (hi - lo) * rng.random::<f64>();
-                    if rng.random::<f64>() * top <= self.pdf(h) {
-                        return h;
-                    }
-                }
+            Self::Tabulated(t) => {
+                let u = rng.random::<f64>();
+                t.quantile(u, rng.random::<f64>())
             }
         }
     }
@@ -136,5 +131,28 @@ mod tests {
         assert!(sample_disk(&plane, &mut rng).is_err());
         let b = sample_ppp3_box(1e-3, [0.0; 3], [10.0, 10.0, 10.0], &mut rng).unwrap();
         assert!(b.iter().all(|p| p.iter().all(|c| (0.0..10.0).contains(c))));
+    }
+
+    /// Tabulated draws: a triangle on [50, 150] m (peak at 100) followed by a zero-mass panel
+    /// to 300 m: mean 100 m, variance 50²/6 m², no draw beyond 150 m.
+    #[test]
+    fn tabulated_draws_follow_the_density() {
+        let law = HeightLaw::tabulated(vec![50.0, 100.0, 150.0, 300.0], vec![0.0, 2.0, 0.0, 0.0])
+            .unwrap();
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(11);
+        let n = 20_000;
+        let draws: Vec<f64> = (0..n).map(|_| law.sample(&mut rng)).collect();
+        assert!(draws.iter().all(|h| (50.0..=150.0).contains(h)));
+        // Symmetric triangle of half-width a = 50: variance a²/6.
+        let sd = (50.0f64 * 50.0 / 6.0).sqrt();
+        let mean = draws.iter().sum::<f64>() / f64::from(n);
+        assert!(
+            (mean - 100.0).abs() < 4.0 * sd / f64::from(n).sqrt(),
+            "mean {mean}"
+        );
+        // P(H <= 75) = 1/8 for the triangle (closed form), binomial 4σ.
+        let p = draws.iter().filter(|&&h| h <= 75.0).count() as f64 / f64::from(n);
+        let se = (0.125f64 * 0.875 / f64::from(n)).sqrt();
+        assert!((p - 0.125).abs() < 4.0 * se, "P(H <= 75) = {p}");
     }
 }
