@@ -1,6 +1,6 @@
 //! 2D Delaunay triangulation of UAV projections, built on `spade`.
 
-use crate::predicates::{incircle, orient2d};
+use crate::predicates::{Kernel, Scaling, incircle, orient2d, scale_by_power_of_two};
 use crate::{Error, Point2, Result};
 use spade::handles::FixedFaceHandle;
 use spade::{DelaunayTriangulation, HasPosition, PositionInTriangulation, Triangulation};
@@ -40,7 +40,13 @@ pub struct Triangulation2 {
     duplicates: Vec<(usize, usize)>,
     inner: DelaunayTriangulation<Vertex>,
     face_to_triangle: Vec<usize>,
+    /// The exact power-of-two rescaling spade sees (largest |coordinate| in [½, 1)).
+    scaling: Scaling,
 }
+
+/// Smallest non-zero |coordinate| spade accepts (`spade::MIN_ALLOWED_VALUE` = 2^−142); its
+/// predicates are exact on [2^−142, 2^201].
+const SPADE_MIN: f64 = 1.793_662_034_335_766e-43;
 
 impl std::fmt::Debug for Triangulation2 {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -84,9 +90,14 @@ fn bits2(p: &Point2) -> (u64, u64) {
 impl Triangulation2 {
     /// Triangulates `points` (metres).
     ///
+    /// The set is first rescaled by a power of two (exact) so that its largest |coordinate|
+    /// lies in [½, 1); every predicate is then exact and the triangulation is that of the input
+    /// at any scale of the double range.
+    ///
     /// # Errors
     /// [`Error::NotFinite`] for a NaN/infinite coordinate, [`Error::TooFewPoints`] for fewer than
-    /// 3 distinct points, [`Error::Degenerate`] if all points are collinear.
+    /// 3 distinct points, [`Error::Degenerate`] if all points are collinear,
+    /// [`Error::CoordinateRange`] for a non-zero |coordinate| below 2^−142 times the largest.
     pub fn new(points: &[Point2]) -> Result<Self> {
         for (i, p) in points.iter().enumerate() {
             for v in [p.x, p.y] {
@@ -107,10 +118,15 @@ impl Triangulation2 {
                 got: keep.len(),
             });
         }
+        let scaling = Scaling::of(points.iter().flat_map(|p| [p.x, p.y]));
+        check_spade_range(points, scaling)?;
         let vertices: Vec<Vertex> = keep
             .iter()
             .map(|&i| Vertex {
-                position: spade::Point2::new(points[i].x, points[i].y),
+                position: spade::Point2::new(
+                    scaling.apply(points[i].x),
+                    scaling.apply(points[i].y),
+                ),
                 index: i,
             })
             .collect();
@@ -152,6 +168,7 @@ impl Triangulation2 {
             duplicates,
             inner,
             face_to_triangle,
+            scaling,
         })
     }
 
@@ -195,12 +212,30 @@ impl Triangulation2 {
     }
 
     /// The triangle containing `q` (the user's cell in the paper's Fig. 2), decided with exact
-    /// predicates. A non-finite `q` is outside.
+    /// predicates at any scale. A non-finite `q` is outside.
     pub fn containing(&self, q: Point2) -> Containing {
         if !(q.x.is_finite() && q.y.is_finite()) {
             return Containing::OutsideConvexHull;
         }
-        let pos = self.inner.locate(spade::Point2::new(q.x, q.y));
+        let s = self.scaling;
+        let (x, y) = (s.apply(q.x), s.apply(q.y));
+        // Every rescaled vertex has |coordinate| < 1: a query at 1 or beyond is outside.
+        if x.abs() >= 1.0 || y.abs() >= 1.0 {
+            return Containing::OutsideConvexHull;
+        }
+        let exact = |v: f64, orig: f64| {
+            scale_by_power_of_two(v, -s.shift) == orig && (v == 0.0 || v.abs() >= SPADE_MIN)
+        };
+        if exact(x, q.x) && exact(y, q.y) {
+            self.locate_scaled(spade::Point2::new(x, y))
+        } else {
+            self.containing_exact(&q)
+        }
+    }
+
+    /// spade's exact walk on the rescaled triangulation, ties to the smallest triangle index.
+    fn locate_scaled(&self, q: spade::Point2<f64>) -> Containing {
+        let pos = self.inner.locate(q);
         let tri_of = |f: Option<FixedFaceHandle<spade::handles::InnerTag>>| {
             f.map(|f| self.face_to_triangle[f.index()])
         };
@@ -232,14 +267,56 @@ impl Triangulation2 {
         }
     }
 
-    /// Exact check of the empty-circumcircle property of triangle `t` against point `p`:
-    /// `true` iff `p` is strictly inside the circumcircle.
-    pub fn strictly_in_circumcircle(&self, t: usize, p: &Point2) -> bool {
-        let [a, b, c] = self.triangles[t];
-        let (a, b, c) = (&self.points[a], &self.points[b], &self.points[c]);
-        let s = orient2d(a, b, c).signum();
-        incircle(a, b, c, p) * s > 0.0
+    /// The smallest-index triangle whose closure holds `q`, by big-integer predicates on the
+    /// original coordinates (for queries whose bits do not survive the rescaling; O(n)).
+    fn containing_exact(&self, q: &Point2) -> Containing {
+        self.triangles
+            .iter()
+            .position(|t| {
+                (0..3).all(|i| {
+                    let (a, b) = (&self.points[t[i]], &self.points[t[(i + 1) % 3]]);
+                    crate::exact::orient2d(a, b, q) >= 0.0
+                })
+            })
+            .map_or(Containing::OutsideConvexHull, Containing::Triangle)
     }
+
+    /// Exact check of the empty-circumcircle property of triangle `t` against point `p` (m, any
+    /// finite coordinates): `true` iff `p` is strictly inside the circumcircle.
+    pub fn strictly_in_circumcircle(&self, t: usize, p: &Point2) -> bool {
+        let [a, b, c] = self.triangles[t].map(|i| &self.points[i]);
+        let s = self.scaling;
+        if let (Some(x), Some(y)) = (s.query(p.x), s.query(p.y)) {
+            let w = [a, b, c].map(|v| Point2::new(s.apply(v.x), s.apply(v.y)));
+            let sign = orient2d(&w[0], &w[1], &w[2]).signum();
+            incircle(&w[0], &w[1], &w[2], &Point2::new(x, y)) * sign > 0.0
+        } else {
+            let k = Kernel::Exact;
+            k.incircle(a, b, c, p) * k.orient2d(a, b, c) > 0.0
+        }
+    }
+}
+
+/// Every non-zero rescaled coordinate must be at least spade's minimum 2^−142.
+fn check_spade_range(points: &[Point2], s: Scaling) -> Result<()> {
+    let largest = points
+        .iter()
+        .flat_map(|p| [p.x.abs(), p.y.abs()])
+        .fold(0.0, f64::max);
+    for (index, p) in points.iter().enumerate() {
+        for value in [p.x, p.y] {
+            let v = s.apply(value);
+            if value != 0.0 && v.abs() < SPADE_MIN {
+                return Err(Error::CoordinateRange {
+                    index,
+                    value,
+                    largest,
+                    ratio: value.abs() / largest,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Neighbours across edges, from an edge → (triangle, opposite slot) map.

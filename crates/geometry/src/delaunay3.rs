@@ -2,7 +2,11 @@
 //!
 //! Design (no pure-Rust crate does this well, so it is ours):
 //! * **Exact predicates** (`robust`: Shewchuk's adaptive orient3d/insphere) decide every
-//!   topological question, so round-off never corrupts the mesh.
+//!   topological question, so round-off never corrupts the mesh. They run on a copy rescaled
+//!   by a power of two (exact) into the unit box, where they cannot under- or overflow; input
+//!   whose bits span more than 180 binary orders falls back to big-integer predicates on the
+//!   original coordinates. The result is the exact Delaunay tetrahedralization of the input at
+//!   any scale of the double range (2^−1074 … 2^1023), never a wrong `Ok`.
 //! * **Symbolic perturbation** (Devillers–Teillaud, as in CGAL) breaks every in-sphere tie, so
 //!   cospherical input (a cubic lattice) yields a valid Delaunay tetrahedralization with no flat
 //!   cells, and the result is a deterministic function of the input.
@@ -16,7 +20,7 @@
 //! is an [`Error`].
 
 use crate::delaunay2::dedup_indices;
-use crate::predicates::{in_sphere_perturbed, orient3d};
+use crate::predicates::{Kernel, Scaling, in_sphere_perturbed, scale_by_power_of_two};
 use crate::simplex::tetrahedron_volume;
 use crate::{Error, Point3, Result};
 
@@ -30,10 +34,14 @@ pub struct Tetrahedralization {
     neighbors: Vec<[Option<usize>; 4]>,
     hull_faces: Vec<[usize; 3]>,
     duplicates: Vec<(usize, usize)>,
+    scaling: Scaling,
 }
 
 struct Builder<'a> {
+    /// The points the predicates see: exactly rescaled copies (`Kernel::Float`) or the
+    /// originals (`Kernel::Exact`).
     pts: &'a [Point3],
+    kernel: Kernel,
     verts: Vec<[u32; 4]>,
     nbrs: Vec<[u32; 4]>,
     alive: Vec<bool>,
@@ -93,14 +101,15 @@ impl<'a> Builder<'a> {
             // plane of the circumsphere of the finite cell behind the face, so the coplanar case
             // is decided by that cell's (perturbed) in-sphere test: exact, and consistent with it.
             let q: [&Point3; 4] = std::array::from_fn(|k| if k == j { p } else { self.pt(v[k]) });
-            let o = orient3d(q[0], q[1], q[2], q[3]);
+            let o = self.kernel.orient3d(q[0], q[1], q[2], q[3]);
             if o != 0.0 {
                 return o > 0.0;
             }
             let inner = self.verts[self.nbrs[t as usize][j] as usize];
-            in_sphere_perturbed(inner.map(|x| self.pt(x)), p)
+            in_sphere_perturbed(self.kernel, inner.map(|x| self.pt(x)), p)
         } else {
             in_sphere_perturbed(
+                self.kernel,
                 [self.pt(v[0]), self.pt(v[1]), self.pt(v[2]), self.pt(v[3])],
                 p,
             )
@@ -133,7 +142,7 @@ impl<'a> Builder<'a> {
                 let i = (start + k) % 4;
                 let q: [&Point3; 4] =
                     std::array::from_fn(|m| if m == i { p } else { self.pt(v[m]) });
-                if orient3d(q[0], q[1], q[2], q[3]) < 0.0 {
+                if self.kernel.orient3d(q[0], q[1], q[2], q[3]) < 0.0 {
                     next = Some(self.nbrs[t as usize][i]);
                     break;
                 }
@@ -220,21 +229,45 @@ impl<'a> Builder<'a> {
     }
 }
 
-fn collinear(a: &Point3, b: &Point3, c: &Point3) -> bool {
+fn collinear(kernel: Kernel, a: &Point3, b: &Point3, c: &Point3) -> bool {
     use crate::Point2;
-    use crate::predicates::orient2d;
     let xy = |p: &Point3| Point2::new(p.x, p.y);
     let yz = |p: &Point3| Point2::new(p.y, p.z);
     let zx = |p: &Point3| Point2::new(p.z, p.x);
-    orient2d(&xy(a), &xy(b), &xy(c)) == 0.0
-        && orient2d(&yz(a), &yz(b), &yz(c)) == 0.0
-        && orient2d(&zx(a), &zx(b), &zx(c)) == 0.0
+    kernel.orient2d(&xy(a), &xy(b), &xy(c)) == 0.0
+        && kernel.orient2d(&yz(a), &yz(b), &yz(c)) == 0.0
+        && kernel.orient2d(&zx(a), &zx(b), &zx(c)) == 0.0
+}
+
+fn scaled3(s: Scaling, p: &Point3) -> Point3 {
+    Point3::new(s.apply(p.x), s.apply(p.y), s.apply(p.z))
+}
+
+/// The indices `keep` in Morton (Z) order of their (rescaled, |coordinate| < 1) positions.
+fn morton_order(scaled: &[Point3], keep: &[usize]) -> Vec<u32> {
+    let mut lo = scaled[keep[0]];
+    let mut hi = lo;
+    for &i in keep {
+        let p = &scaled[i];
+        lo = Point3::new(lo.x.min(p.x), lo.y.min(p.y), lo.z.min(p.z));
+        hi = Point3::new(hi.x.max(p.x), hi.y.max(p.y), hi.z.max(p.z));
+    }
+    let s = |a: f64, b: f64| if b > a { 2_097_151.0 / (b - a) } else { 0.0 };
+    let scale = [s(lo.x, hi.x), s(lo.y, hi.y), s(lo.z, hi.z)];
+    let mut order: Vec<(u64, u32)> = keep
+        .iter()
+        .map(|&i| (morton_key(&scaled[i], &lo, scale), i as u32))
+        .collect();
+    order.sort_unstable();
+    order.into_iter().map(|(_, i)| i).collect()
 }
 
 impl Tetrahedralization {
-    /// Tetrahedralizes `points` (metres).
+    /// Tetrahedralizes `points` (metres, any finite coordinates).
     ///
-    /// Expected O(n log n) (the sort) plus O(n) insertion work on random input.
+    /// Expected O(n log n) (the sort) plus O(n) insertion work on random input; about a
+    /// thousand times more when the big-integer fallback is needed (bits spanning more than 180
+    /// binary orders of magnitude, e.g. 1 m beside 1e-60 m).
     ///
     /// # Errors
     /// [`Error::NotFinite`] for a NaN/infinite coordinate, [`Error::TooFewPoints`] for fewer
@@ -281,28 +314,24 @@ impl Tetrahedralization {
                 got: keep.len(),
             });
         }
-        // Morton order of the distinct points.
-        let mut lo = points[keep[0]];
-        let mut hi = lo;
-        for &i in &keep {
-            let p = &points[i];
-            lo = Point3::new(lo.x.min(p.x), lo.y.min(p.y), lo.z.min(p.z));
-            hi = Point3::new(hi.x.max(p.x), hi.y.max(p.y), hi.z.max(p.z));
-        }
-        let s = |a: f64, b: f64| if b > a { 2_097_151.0 / (b - a) } else { 0.0 };
-        let scale = [s(lo.x, hi.x), s(lo.y, hi.y), s(lo.z, hi.z)];
-        let mut order: Vec<(u64, u32)> = keep
-            .iter()
-            .map(|&i| (morton_key(&points[i], &lo, scale), i as u32))
-            .collect();
-        order.sort_unstable();
-        let order: Vec<u32> = order.into_iter().map(|(_, i)| i).collect();
+        // Rescale by a power of two (exact) into the unit box where the floating-point
+        // predicates are exact; if the input's bits span too many binary orders for that, the
+        // big-integer predicates decide on the original coordinates (see `Scaling`).
+        let scaling = Scaling::of(points.iter().flat_map(|p| [p.x, p.y, p.z]));
+        let kernel = Kernel::for_scaling(scaling);
+        let scaled: Vec<Point3> = points.iter().map(|p| scaled3(scaling, p)).collect();
+        let work: &[Point3] = match kernel {
+            Kernel::Float => &scaled,
+            Kernel::Exact => points,
+        };
+        let order = morton_order(&scaled, &keep);
 
         // First non-degenerate simplex along the order.
-        let p = |i: u32| &points[i as usize];
+        let p = |i: u32| &work[i as usize];
         let i0 = order[0];
         let i1 = order[1];
-        let Some(k2) = (2..order.len()).find(|&k| !collinear(p(i0), p(i1), p(order[k]))) else {
+        let Some(k2) = (2..order.len()).find(|&k| !collinear(kernel, p(i0), p(i1), p(order[k])))
+        else {
             return Err(Error::Degenerate {
                 dimension: 3,
                 shape: "collinear",
@@ -310,8 +339,8 @@ impl Tetrahedralization {
             });
         };
         let i2 = order[k2];
-        let Some(k3) =
-            (k2 + 1..order.len()).find(|&k| orient3d(p(i0), p(i1), p(i2), p(order[k])) != 0.0)
+        let Some(k3) = (k2 + 1..order.len())
+            .find(|&k| kernel.orient3d(p(i0), p(i1), p(i2), p(order[k])) != 0.0)
         else {
             return Err(Error::Degenerate {
                 dimension: 3,
@@ -320,14 +349,15 @@ impl Tetrahedralization {
             });
         };
         let i3 = order[k3];
-        let first = if orient3d(p(i0), p(i1), p(i2), p(i3)) > 0.0 {
+        let first = if kernel.orient3d(p(i0), p(i1), p(i2), p(i3)) > 0.0 {
             [i0, i1, i2, i3]
         } else {
             [i1, i0, i2, i3]
         };
 
         let mut b = Builder {
-            pts: points,
+            pts: work,
+            kernel,
             verts: Vec::with_capacity(8 * keep.len()),
             nbrs: Vec::with_capacity(8 * keep.len()),
             alive: Vec::with_capacity(8 * keep.len()),
@@ -433,6 +463,7 @@ impl Tetrahedralization {
             neighbors,
             hull_faces,
             duplicates,
+            scaling,
         })
     }
 
@@ -468,18 +499,20 @@ impl Tetrahedralization {
     }
 
     /// Total volume of the cells (m³): the volume of the convex hull.
+    ///
+    /// Summed over the exactly rescaled cells (|coordinate| < 1) and scaled back by 2^{−3s}, so
+    /// it is accurate (relative ~1e-15 per cell) at any scale whose volume is a normal double;
+    /// beyond the double range it is +∞ (overflow) or 0 (underflow), never NaN.
     pub fn volume(&self) -> f64 {
-        self.tets
+        let v: f64 = self
+            .tets
             .iter()
             .map(|t| {
-                tetrahedron_volume(
-                    &self.points[t[0]],
-                    &self.points[t[1]],
-                    &self.points[t[2]],
-                    &self.points[t[3]],
-                )
+                let p = t.map(|i| scaled3(self.scaling, &self.points[i]));
+                tetrahedron_volume(&p[0], &p[1], &p[2], &p[3])
             })
-            .sum()
+            .sum();
+        scale_by_power_of_two(v, -3 * self.scaling.shift)
     }
 
     /// Undirected edges `(i, j)`, `i < j`, sorted.
@@ -497,10 +530,18 @@ impl Tetrahedralization {
         e
     }
 
-    /// Exact check: is point `q` strictly inside the circumsphere of cell `t`?
+    /// Exact check: is point `q` (m, any finite coordinates) strictly inside the circumsphere
+    /// of cell `t`? Floating-point predicates on the rescaled coordinates where they are exact,
+    /// big-integer ones otherwise.
     pub fn strictly_in_circumsphere(&self, t: usize, q: &Point3) -> bool {
         let v = self.tets[t].map(|i| &self.points[i]);
-        crate::predicates::insphere(v[0], v[1], v[2], v[3], q) > 0.0
+        let s = self.scaling;
+        if let (Some(x), Some(y), Some(z)) = (s.query(q.x), s.query(q.y), s.query(q.z)) {
+            let w = v.map(|p| scaled3(s, p));
+            crate::predicates::insphere(&w[0], &w[1], &w[2], &w[3], &Point3::new(x, y, z)) > 0.0
+        } else {
+            crate::exact::insphere(v[0], v[1], v[2], v[3], q) > 0.0
+        }
     }
 }
 
@@ -528,7 +569,7 @@ mod tests {
             Point3::new(0.0, 1.0, 0.0),
             Point3::new(0.0, 0.0, 1.0),
         );
-        assert!(orient3d(&o, &x, &y, &z) > 0.0);
+        assert!(crate::predicates::orient3d(&o, &x, &y, &z) > 0.0);
         assert!(crate::predicates::insphere(&o, &x, &y, &z, &Point3::new(0.2, 0.2, 0.2)) > 0.0);
         assert!(crate::predicates::insphere(&o, &x, &y, &z, &Point3::new(2.0, 2.0, 2.0)) < 0.0);
     }
@@ -540,7 +581,7 @@ mod tests {
         assert!((t.volume() - 64.0).abs() < 1e-9);
         for c in t.tetrahedra() {
             let v = c.map(|i| &pts[i]);
-            assert!(orient3d(v[0], v[1], v[2], v[3]) > 0.0);
+            assert!(crate::predicates::orient3d(v[0], v[1], v[2], v[3]) > 0.0);
         }
         for (ti, _) in t.tetrahedra().iter().enumerate() {
             for q in &pts {

@@ -50,6 +50,21 @@ pub enum Error {
         /// Distinct points supplied.
         count: usize,
     },
+    /// A non-zero coordinate is too small relative to the largest one for the 2D backend
+    /// (`spade` takes |x| ≥ 2^−142 once the largest |coordinate| is rescaled into [½, 1)).
+    #[error(
+        "point #{index} has coordinate {value}, {ratio:e} times the largest |coordinate| {largest}: the 2D triangulation needs every non-zero |coordinate| >= 2^-142 (about 1.8e-43) times the largest (the set is rescaled by a power of two, so any overall scale is fine)"
+    )]
+    CoordinateRange {
+        /// Index of the offending point.
+        index: usize,
+        /// The offending coordinate (m).
+        value: f64,
+        /// The largest |coordinate| of the input (m).
+        largest: f64,
+        /// |value| / largest.
+        ratio: f64,
+    },
     /// Error reported by the 2D triangulation backend (`spade`).
     #[error("2D triangulation backend failed: {0}")]
     Backend(String),

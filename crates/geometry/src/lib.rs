@@ -23,6 +23,7 @@
 mod delaunay2;
 mod delaunay3;
 mod error;
+mod exact;
 mod predicates;
 pub mod select;
 pub mod simplex;
