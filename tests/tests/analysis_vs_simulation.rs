@@ -41,7 +41,12 @@ fn no_comp_rayleigh_matches_andrews_baccelli_ganti() {
     // The disk's edge is negligible: the exact route on this disk vs the plane's closed form.
     let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
     let exact_disk = net.coverage_probability(Analysis::Exact, &lin).unwrap();
-    for (c, (&g, &e)) in est.coverage().iter().zip(lin.iter().zip(&exact_disk)) {
+    for (c, (&g, &e)) in est
+        .coverage()
+        .unwrap()
+        .iter()
+        .zip(lin.iter().zip(&exact_disk))
+    {
         let sigma = (abg(g) * (1.0 - abg(g)) / drops as f64).sqrt();
         assert!(
             (e - abg(g)).abs() < 0.25 * sigma,
@@ -67,8 +72,8 @@ fn moments_check(net: &Network, with_companion: bool) {
     }
     let cfg = RunConfig::new(net.clone(), schemes, vec![0.0], 60_000, 5).unwrap();
     let est = &run(&cfg, &|_, _| {}).unwrap()[0];
-    let (ms, ses) = est.signal_mean();
-    let (mi, sei) = est.interference_mean();
+    let (ms, ses) = est.signal_mean().unwrap();
+    let (mi, sei) = est.interference_mean().unwrap();
     let (_, second) = net.signal_moments(SignalFit::ExactMoments).unwrap();
     let (mean_i, _) = net.excluded_interference_moments().unwrap();
     assert!(
@@ -123,7 +128,7 @@ fn assert_exact_matches_simulation(net: Network, th: Vec<f64>, drops: u64, seed:
     let cfg = RunConfig::new(net, vec![Scheme::Proposed { k }], th, drops, seed).unwrap();
     let est = &run(&cfg, &|_, _| {}).unwrap()[0];
     let n = drops as f64;
-    for (c, e) in est.coverage().iter().zip(&exact) {
+    for (c, e) in est.coverage().unwrap().iter().zip(&exact) {
         let sigma = (e.max(1.0 / n) * (1.0 - e) / n).sqrt();
         eprintln!(
             "{} dB: sim {:.5} exact {e:.5} ({:.1}σ)",

@@ -103,8 +103,9 @@ struct SimPoint {
 struct SimOut {
     scheme: String,
     coverage: Vec<SimPoint>,
-    ergodic_rate_nats: f64,
-    ci95: f64,
+    /// `None` (null) where the engine gives no rate (see `montecarlo::Estimate::rate`).
+    ergodic_rate_nats: Option<f64>,
+    ci95: Option<f64>,
     drops: u64,
     short_drops: u64,
     elapsed_s: f64,
@@ -231,12 +232,17 @@ pub fn eval(a: &EvalArgs) {
         None
     };
     let r = e.rate();
+    if let Err(err) = &r {
+        eprintln!("note: simulation: {err}");
+    }
+    let r = r.ok();
     let out = Out {
         analysis,
         simulation: SimOut {
             scheme: scheme.name(),
             coverage: e
                 .coverage()
+                .unwrap_or_else(|e| fail(&e.to_string()))
                 .into_iter()
                 .map(|c| SimPoint {
                     threshold_db: c.threshold_db,
@@ -244,10 +250,10 @@ pub fn eval(a: &EvalArgs) {
                     ci95: c.ci95,
                 })
                 .collect(),
-            ergodic_rate_nats: r.nats,
-            ci95: r.ci95,
-            drops: e.n,
-            short_drops: e.short_drops,
+            ergodic_rate_nats: r.map(|r| r.nats),
+            ci95: r.map(|r| r.ci95),
+            drops: e.drops(),
+            short_drops: e.short_drops(),
             elapsed_s: elapsed,
             drops_per_s: drops as f64 / elapsed,
         },
@@ -279,9 +285,11 @@ pub fn eval(a: &EvalArgs) {
         );
     }
     println!(
-        "ergodic rate: simulation {:.4} ± {:.4} nats, analysis {}",
-        out.simulation.ergodic_rate_nats,
-        out.simulation.ci95,
+        "ergodic rate: simulation {}, analysis {}",
+        match (out.simulation.ergodic_rate_nats, out.simulation.ci95) {
+            (Some(r), Some(c)) => format!("{r:.4} ± {c:.4} nats"),
+            _ => "—".into(),
+        },
         out.analysis
             .as_ref()
             .map_or("—".into(), |x| format!("{:.4} nats", x.ergodic_rate_nats))

@@ -8,6 +8,15 @@ use stochgeo::{HeightLaw, Network};
 
 use crate::fastmath;
 
+/// Largest mean UAV count per drop λπR² the engine accepts (dimensionless). A drop holds
+/// ≈ λπR² UAVs, 40 bytes each in the full drop: 10⁶ is ≈ 40 MB per worker and ≈ 10 ms a drop,
+/// 2 200× the paper's 452 — beyond that a run would exhaust memory or time long before it
+/// converged.
+pub const MAX_MEAN_UAVS: f64 = 1e6;
+
+/// Largest CoMP set size of a scheme (a bound on per-drop work; the paper uses ≤ 4).
+pub const MAX_COMP_SIZE: usize = 1024;
+
 /// How the CoMP set Φ0 of the typical user is chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Scheme {
@@ -57,7 +66,7 @@ impl Scheme {
         }
     }
 
-    /// Parses [`Self::name`].
+    /// Parses [`Self::name`] (`None` for anything else; [`str::parse`] gives a typed error).
     pub fn parse(s: &str) -> Option<Self> {
         let num = |p: &str| {
             s.strip_prefix(p)
@@ -76,9 +85,24 @@ impl Scheme {
     }
 }
 
+impl std::fmt::Display for Scheme {
+    /// The stable name of [`Scheme::name`].
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+impl std::str::FromStr for Scheme {
+    type Err = crate::Error;
+    /// Parses the names of [`Scheme::name`].
+    fn from_str(s: &str) -> crate::Result<Self> {
+        Self::parse(s).ok_or_else(|| crate::Error::UnknownScheme(s.to_string()))
+    }
+}
+
 /// One UAV of a drop, in the unit-rate coordinates of the analysis.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DropUav {
+pub(crate) struct Uav {
     /// u = λπr² (dimensionless), increasing along the drop.
     pub u: f64,
     /// Height (m).
@@ -93,11 +117,12 @@ pub struct DropUav {
     pub interference_gain: f64,
 }
 
-/// A full drop: every UAV in the disk, sorted by horizontal distance.
+/// A full drop (one realisation of the marked PPP): every UAV in the disk, sorted by
+/// horizontal distance.
 #[derive(Clone, Debug, Default)]
-pub struct Drop {
+pub(crate) struct Realisation {
     /// The UAVs, nearest (horizontally) first.
-    pub uavs: Vec<DropUav>,
+    pub(crate) uavs: Vec<Uav>,
     /// Structure-of-arrays work space (d², serving and interference gains) for the batched
     /// transcendental functions.
     buffers: [Vec<f64>; 3],
@@ -113,9 +138,14 @@ pub struct DropSample {
 }
 
 impl DropSample {
-    /// S / I (∞ when there is no interferer).
+    /// S / I (dimensionless); +∞ exactly when there is no interferer (I = 0), so such a drop
+    /// is covered at every finite threshold.
     pub fn sir(&self) -> f64 {
-        self.signal / self.interference
+        if self.interference == 0.0 {
+            f64::INFINITY
+        } else {
+            self.signal / self.interference
+        }
     }
 }
 
@@ -146,6 +176,18 @@ impl Samplers {
                 valid: "finite: simulate on a disk",
             });
         }
+        if u_max.is_nan() || u_max > MAX_MEAN_UAVS {
+            return Err(crate::Error::InvalidParameter {
+                name: "mean UAV count per drop λπR²",
+                value: u_max,
+                valid: "<= 1e6 (MAX_MEAN_UAVS): lower the density or the radius",
+            });
+        }
+        let gamma = Gamma::new(f.m, 1.0).map_err(|_| crate::Error::InvalidParameter {
+            name: "Nakagami m",
+            value: f.m,
+            valid: "finite and > 0",
+        })?;
         let int_m = (f.m.fract() == 0.0 && f.m <= 8.0).then_some(f.m as u32);
         Ok(Self {
             lambda_pi: net.lambda_pi(),
@@ -153,7 +195,7 @@ impl Samplers {
             u_max,
             heights: net.heights().clone(),
             int_m,
-            gamma: Gamma::new(f.m, 1.0).expect("m >= 0.5 validated"),
+            gamma,
             scale: f.omega / f.m,
             alpha4: net.alpha() == 4.0,
             arch: pulp::Arch::new(),
@@ -234,7 +276,7 @@ impl Samplers {
     ///
     /// The exponential spacings come from the ziggurat (no logarithm); path gains and fading
     /// gains are finished over whole buffers by the vectorised [`crate::fastmath`].
-    pub(crate) fn full_drop<R: Rng + ?Sized>(&self, rng: &mut R, drop: &mut Drop) {
+    pub(crate) fn full_drop<R: Rng + ?Sized>(&self, rng: &mut R, drop: &mut Realisation) {
         drop.uavs.clear();
         let [d2, amp, int] = &mut drop.buffers;
         d2.clear();
@@ -252,7 +294,7 @@ impl Samplers {
             d2.push(u * inv_lambda_pi + h * h);
             amp.push(self.raw_gain(rng));
             int.push(self.raw_gain(rng));
-            drop.uavs.push(DropUav {
+            drop.uavs.push(Uav {
                 u,
                 h,
                 phi,
@@ -319,7 +361,11 @@ impl Samplers {
         }
         self.finish_path_gains(d2);
         self.finish_gains(gain);
-        let sum: f64 = d2.iter().zip(gain.iter()).map(|(p, g)| p * g).sum();
+        // Folded from +0: an empty `sum()` of f64 is −0.0, whose SIR would be −∞.
+        let sum = d2
+            .iter()
+            .zip(gain.iter())
+            .fold(0.0, |acc, (p, g)| acc + p * g);
         Some(DropSample {
             signal: t * t,
             interference: sum,
@@ -367,7 +413,7 @@ pub(crate) struct Rankings {
 impl Rankings {
     /// Ranks the drop's UAVs as far as the schemes need: one O(n) selection per key for all
     /// of `Conventional { 1..=n }` (and of `Nearest3d`), instead of one per scheme.
-    fn prepare(&mut self, drop: &Drop, schemes: &[Scheme], lambda_pi: f64) {
+    fn prepare(&mut self, drop: &Realisation, schemes: &[Scheme], lambda_pi: f64) {
         let need = |f: fn(&Scheme) -> Option<usize>| schemes.iter().filter_map(f).max();
         let keys = &mut self.keys;
         self.power.clear();
@@ -399,12 +445,13 @@ impl Rankings {
 /// Delaunay scheme, if the user is outside the hull). `rankings` must have been prepared for a
 /// scheme list containing `scheme`.
 fn evaluate(
-    drop: &Drop,
+    drop: &Realisation,
     scheme: Scheme,
     lambda_pi: f64,
     total_interference: f64,
     rankings: &Rankings,
     scratch: &mut Vec<usize>,
+    sorted: &mut Vec<usize>,
 ) -> Option<DropSample> {
     let n = scheme.size();
     if drop.uavs.len() < n || n == 0 {
@@ -435,18 +482,53 @@ fn evaluate(
         t += x.path_gain.sqrt() * x.amplitude;
         own += x.path_gain * x.interference_gain;
     }
-    // I = Σ_all − Σ_{Φ0}: the serving UAVs' interference gains are never used, so this is the
-    // sum over the complement (to rounding; serving terms are a modest share of the total).
     Some(DropSample {
         signal: t * t,
-        interference: (total_interference - own).max(0.0),
+        interference: interference_beyond(drop, set, total_interference, own, sorted),
     })
+}
+
+/// Cancellation bound of I = Σ_all − Σ_{Φ0}: below this share of the total the difference is
+/// recomputed as a direct sum (2⁻²⁰: the subtraction's relative error is then < 2⁻³²).
+const CANCELLATION_SHARE: f64 = 1.0 / 1_048_576.0;
+
+/// I = Σ_{∉Φ0} d^{−α}|g|² (W). Exactly +0 when Φ0 holds every UAV (SIR = +∞); otherwise
+/// Σ_all − Σ_{Φ0} (the serving UAVs' interference gains are never used, so this is the sum over
+/// the complement to rounding), recomputed directly over the complement when the subtraction
+/// cancels (so that I > 0 whenever an interferer exists).
+fn interference_beyond(
+    drop: &Realisation,
+    set: &[usize],
+    total: f64,
+    own: f64,
+    sorted: &mut Vec<usize>,
+) -> f64 {
+    if set.len() >= drop.uavs.len() {
+        return 0.0;
+    }
+    let diff = total - own;
+    if diff > total * CANCELLATION_SHARE {
+        return diff;
+    }
+    sorted.clear();
+    sorted.extend_from_slice(set);
+    sorted.sort_unstable();
+    let mut next = sorted.iter().copied().peekable();
+    let mut sum = 0.0;
+    for (i, x) in drop.uavs.iter().enumerate() {
+        if next.peek() == Some(&i) {
+            next.next();
+        } else {
+            sum += x.path_gain * x.interference_gain;
+        }
+    }
+    sum
 }
 
 /// The Delaunay triangle containing the origin, from the points inside a growing radius,
 /// accepted only when its circumcircle lies inside that radius (so the points outside cannot
 /// violate its empty-circle property: it is a triangle of the full triangulation).
-fn delaunay_set(drop: &Drop, lambda_pi: f64, out: &mut Vec<usize>) -> Option<()> {
+fn delaunay_set(drop: &Realisation, lambda_pi: f64, out: &mut Vec<usize>) -> Option<()> {
     let mut m = 32.min(drop.uavs.len());
     loop {
         let pts: Vec<Point2> = drop.uavs[..m]
@@ -488,7 +570,7 @@ pub fn simulate_drop<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> crate::Result<Vec<Option<DropSample>>> {
     let s = Samplers::new(net)?;
-    let mut d = Drop::default();
+    let mut d = Realisation::default();
     s.full_drop(rng, &mut d);
     Ok(evaluate_all(&s, &d, schemes, &mut Scratch::default()).to_vec())
 }
@@ -497,21 +579,21 @@ pub fn simulate_drop<R: Rng + ?Sized>(
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     idx: Vec<usize>,
+    sorted: Vec<usize>,
     rankings: Rankings,
     samples: Vec<Option<DropSample>>,
 }
 
 pub(crate) fn evaluate_all<'a>(
     s: &Samplers,
-    d: &Drop,
+    d: &Realisation,
     schemes: &[Scheme],
     scratch: &'a mut Scratch,
 ) -> &'a [Option<DropSample>] {
-    let total: f64 = d
+    let total = d
         .uavs
         .iter()
-        .map(|x| x.path_gain * x.interference_gain)
-        .sum();
+        .fold(0.0, |acc, x| acc + x.path_gain * x.interference_gain);
     scratch.rankings.prepare(d, schemes, s.lambda_pi);
     scratch.samples.clear();
     for &sc in schemes {
@@ -522,6 +604,7 @@ pub(crate) fn evaluate_all<'a>(
             total,
             &scratch.rankings,
             &mut scratch.idx,
+            &mut scratch.sorted,
         );
         scratch.samples.push(x);
     }
@@ -545,13 +628,13 @@ mod tests {
             .chain((1..=4).map(|n| Scheme::Nearest3d { n }))
             .collect();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut drop = Drop::default();
+        let mut drop = Realisation::default();
         let mut scratch = Scratch::default();
         for _ in 0..50 {
             s.full_drop(&mut rng, &mut drop);
             let got = evaluate_all(&s, &drop, &schemes, &mut scratch).to_vec();
             for (sc, g) in schemes.iter().zip(&got) {
-                let key = |x: &DropUav| match sc {
+                let key = |x: &Uav| match sc {
                     Scheme::Conventional { .. } => -(x.path_gain * x.amplitude * x.amplitude),
                     _ => x.u / s.lambda_pi + x.h * x.h,
                 };

@@ -1,15 +1,17 @@
 //! Monte Carlo engine for the SIR of UAV CoMP schemes (Section VI of the paper).
 //!
 //! * [`Scheme`]: which UAVs form the CoMP set Φ0 of the typical user at the origin;
-//! * [`Drop`] / [`simulate_drop`]: one realisation of the marked PPP on the disk with per-UAV
-//!   serving and interference fading, and the (S, I, SIR) of each scheme on it — several schemes
-//!   on the same drop (common random numbers);
+//! * [`simulate_drop`]: one realisation of the marked PPP on the disk with per-UAV serving and
+//!   interference fading, and the (S, I, SIR) of each scheme on it ([`DropSample`]) — several
+//!   schemes on the same drop (common random numbers);
 //! * a fast path for the proposed scheme alone that generates the k nearest distances directly
 //!   and the interferers beyond them as a PPP on the annulus (same law, no sorting);
 //! * [`Estimate`]: coverage with Wilson 95 % intervals, ergodic rate with a 95 % interval,
-//!   log-binned densities of S, I and SIR — all mergeable;
-//! * [`run`]: rayon over fixed-size chunks, one ChaCha8 stream per chunk from (seed, chunk):
-//!   byte-identical results for any thread count. The thread pool is the caller's.
+//!   log-binned densities of S, I and SIR, the short-drop (outage) fraction — merged exactly
+//!   (integer counts, exact float sums), serialisable for shards;
+//! * [`run`] / [`run_chunks`]: rayon over fixed-size chunks ([`CHUNK`]), one ChaCha8 stream per
+//!   chunk from (seed, chunk): byte-identical results for any thread count and any partition
+//!   of the chunks into shards. The thread pool is the caller's.
 //!
 //! ```
 //! use uavcomp_montecarlo::{run, RunConfig, Scheme};
@@ -17,18 +19,22 @@
 //! let net = Network::builder().build().unwrap();
 //! let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], vec![-5.0, 0.0, 5.0], 2_000, 1).unwrap();
 //! let out = run(&cfg, &|_, _| {}).unwrap();
-//! let p0 = out[0].coverage()[1];
+//! let p0 = out[0].coverage().unwrap()[1];
 //! assert!(p0.p > 0.0 && p0.p < 1.0 && p0.ci95 < 0.05);
 //! ```
 
 mod drop;
 mod estimate;
+mod exact;
 mod fastmath;
 mod runner;
 
-pub use drop::{Drop, DropSample, Scheme, simulate_drop};
-pub use estimate::{CoverageEstimate, Estimate, Histogram, RateEstimate};
-pub use runner::{CHUNK, RunConfig, run};
+pub use drop::{DropSample, MAX_COMP_SIZE, MAX_MEAN_UAVS, Scheme, simulate_drop};
+pub use estimate::{
+    CoverageEstimate, Estimate, Histogram, MAX_HISTOGRAM_BINS, MAX_THRESHOLD_DB, MAX_THRESHOLDS,
+    RateEstimate,
+};
+pub use runner::{CHUNK, MAX_DROPS, MAX_SCHEMES, RunConfig, n_chunks, run, run_chunks};
 
 /// Errors of the Monte Carlo engine.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -42,6 +48,39 @@ pub enum Error {
         value: f64,
         /// Valid range in words.
         valid: &'static str,
+    },
+    /// A scheme name that [`Scheme::name`] does not produce.
+    #[error(
+        "unknown scheme '{0}': use proposed, proposed<k>, without, conventional<n>, \
+         nearest3d<n> or delaunay (k, n >= 1)"
+    )]
+    UnknownScheme(String),
+    /// Estimates that cannot be merged.
+    #[error("cannot merge estimates: their {what} differ")]
+    Incompatible {
+        /// What differs (schemes, thresholds, networks, histograms).
+        what: String,
+    },
+    /// An estimate that cannot be given (no drops, undefined rate, overflow).
+    #[error("no {quantity} estimate: {reason}")]
+    NoEstimate {
+        /// The quantity asked for.
+        quantity: &'static str,
+        /// Why there is none.
+        reason: String,
+    },
+    /// Serialised estimate data that violates an invariant.
+    #[error("invalid estimate data: {0}")]
+    InvalidEstimate(String),
+    /// A chunk range outside the run.
+    #[error("invalid chunk range {start}..{end}: must lie within 0..{n_chunks} (n_chunks)")]
+    ChunkRange {
+        /// First chunk asked for.
+        start: u64,
+        /// One past the last chunk asked for.
+        end: u64,
+        /// Chunks of the run.
+        n_chunks: u64,
     },
     /// Error from the network model.
     #[error(transparent)]

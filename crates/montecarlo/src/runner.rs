@@ -1,38 +1,49 @@
-//! The deterministic parallel runner.
+//! The deterministic parallel runner: fixed-size chunks, one RNG stream per chunk, exact merges.
 
-use crate::drop::{Drop, FastBuffers, Samplers, Scratch, evaluate_all};
-use crate::{Error, Estimate, Histogram, Result, Scheme};
+use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU64, Ordering};
 use stochgeo::Network;
 
-/// Drops per chunk: each chunk has its own RNG stream (seed, chunk index).
+use crate::drop::{FastBuffers, MAX_COMP_SIZE, Realisation, Samplers, Scratch, evaluate_all};
+use crate::estimate::validate_thresholds;
+use crate::{Error, Estimate, Histogram, Result, Scheme};
+
+/// Drops per chunk: chunk c holds drops c·CHUNK … (c+1)·CHUNK − 1 and draws them from stream c
+/// of the seed's ChaCha8 generator.
 pub const CHUNK: u64 = 4096;
 
-/// What to simulate.
+/// Most drops of one run (2⁵³: every count stays exact as a double).
+pub const MAX_DROPS: u64 = 1 << 53;
+
+/// Most schemes evaluated on common drops in one run.
+pub const MAX_SCHEMES: usize = 64;
+
+/// What to simulate: a validated configuration (construct with [`RunConfig::new`], add
+/// densities with [`RunConfig::with_histograms`]).
 #[derive(Clone, Debug)]
 pub struct RunConfig {
-    /// The network (must be on a disk).
-    pub network: Network,
-    /// Schemes, evaluated on common drops.
-    pub schemes: Vec<Scheme>,
-    /// Coverage thresholds (dB).
-    pub thresholds_db: Vec<f64>,
-    /// Number of drops.
-    pub drops: u64,
-    /// Seed.
-    pub seed: u64,
-    /// Log-binned densities of S, I, SIR: (lo, hi, bins) for each.
-    pub histograms: Option<[(f64, f64, usize); 3]>,
+    network: Network,
+    schemes: Vec<Scheme>,
+    thresholds_db: Vec<f64>,
+    drops: u64,
+    seed: u64,
+    histograms: Option<[(f64, f64, usize); 3]>,
 }
 
 impl RunConfig {
-    /// A configuration without densities.
+    /// A configuration without densities: `drops` drops of `network` (on a disk) for each of
+    /// `schemes` on common drops, coverage at `thresholds_db` (dB), streams from `seed`.
     ///
     /// # Errors
-    /// No scheme, zero drops, non-finite thresholds, a network on the plane.
+    /// [`Error::InvalidParameter`] naming the value and its valid range for: no scheme or more
+    /// than [`MAX_SCHEMES`], a CoMP set size outside 1..=[`MAX_COMP_SIZE`], drops outside
+    /// 1..=[`MAX_DROPS`], more than [`crate::MAX_THRESHOLDS`] thresholds or one outside
+    /// ±[`crate::MAX_THRESHOLD_DB`] dB, a network on the plane, or a mean UAV count λπR² above
+    /// [`crate::MAX_MEAN_UAVS`].
     pub fn new(
         network: Network,
         schemes: Vec<Scheme>,
@@ -40,33 +51,27 @@ impl RunConfig {
         drops: u64,
         seed: u64,
     ) -> Result<Self> {
-        if schemes.is_empty() {
+        if schemes.is_empty() || schemes.len() > MAX_SCHEMES {
             return Err(Error::InvalidParameter {
                 name: "number of schemes",
-                value: 0.0,
-                valid: ">= 1",
+                value: schemes.len() as f64,
+                valid: "1..=64 (MAX_SCHEMES)",
             });
         }
-        if drops == 0 {
+        if drops == 0 || drops > MAX_DROPS {
             return Err(Error::InvalidParameter {
                 name: "drops",
-                value: 0.0,
-                valid: ">= 1",
+                value: drops as f64,
+                valid: "1..=2^53 (MAX_DROPS)",
             });
         }
-        if let Some(t) = thresholds_db.iter().find(|t| !t.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "threshold (dB)",
-                value: *t,
-                valid: "finite",
-            });
-        }
+        validate_thresholds(&thresholds_db)?;
         for s in &schemes {
-            if s.size() == 0 {
+            if s.size() == 0 || s.size() > MAX_COMP_SIZE {
                 return Err(Error::InvalidParameter {
                     name: "CoMP set size",
-                    value: 0.0,
-                    valid: ">= 1",
+                    value: s.size() as f64,
+                    valid: "1..=1024 (MAX_COMP_SIZE)",
                 });
             }
         }
@@ -80,6 +85,82 @@ impl RunConfig {
             histograms: None,
         })
     }
+
+    /// The same configuration with log-binned densities of S (W), I (W) and SIR: (lo, hi, bins)
+    /// for each, as in [`Histogram::log_spaced`].
+    ///
+    /// # Errors
+    /// The bounds or bin counts of [`Histogram::log_spaced`].
+    pub fn with_histograms(mut self, bins: [(f64, f64, usize); 3]) -> Result<Self> {
+        for (lo, hi, n) in bins {
+            Histogram::log_spaced(lo, hi, n)?;
+        }
+        self.histograms = Some(bins);
+        Ok(self)
+    }
+
+    /// The network simulated.
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+
+    /// The schemes, evaluated on common drops (one [`Estimate`] each, in this order).
+    pub fn schemes(&self) -> &[Scheme] {
+        &self.schemes
+    }
+
+    /// Coverage thresholds (dB).
+    pub fn thresholds_db(&self) -> &[f64] {
+        &self.thresholds_db
+    }
+
+    /// Number of drops.
+    pub fn drops(&self) -> u64 {
+        self.drops
+    }
+
+    /// The seed of the chunk streams.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Density bins (lo, hi, bins) of S, I and SIR, if requested.
+    pub fn histograms(&self) -> Option<[(f64, f64, usize); 3]> {
+        self.histograms
+    }
+
+    /// Empty estimates, one per scheme.
+    fn empty(&self) -> Result<Vec<Estimate>> {
+        self.schemes
+            .iter()
+            .map(|&sc| {
+                let h = match self.histograms {
+                    Some([a, b, c]) => Some([
+                        Histogram::log_spaced(a.0, a.1, a.2)?,
+                        Histogram::log_spaced(b.0, b.1, b.2)?,
+                        Histogram::log_spaced(c.0, c.1, c.2)?,
+                    ]),
+                    None => None,
+                };
+                Estimate::new(
+                    sc,
+                    &self.thresholds_db,
+                    self.network.at_most_probability(sc.size()),
+                    h,
+                )
+            })
+            .collect()
+    }
+
+    /// Drops in chunk `c` (< [`n_chunks`]).
+    fn chunk_drops(&self, c: u64) -> u64 {
+        CHUNK.min(self.drops - c * CHUNK)
+    }
+}
+
+/// The chunks of a run, ⌈drops / [`CHUNK`]⌉: the unit of sharding.
+pub fn n_chunks(cfg: &RunConfig) -> u64 {
+    cfg.drops.div_ceil(CHUNK)
 }
 
 fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
@@ -88,66 +169,118 @@ fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
     r
 }
 
-/// Runs the simulation on the current rayon pool. `progress(done, total)` is called after each
-/// chunk (from worker threads). Results are byte-identical for any pool size: chunk c always
-/// uses stream c of the seed, and chunk results are merged in chunk order.
+/// Which drop path a run takes: the fast one when the only scheme is the proposed one (or no
+/// CoMP), the full ordered drop otherwise.
+#[derive(Clone, Copy)]
+enum Path {
+    Fast { k: usize },
+    Full,
+}
+
+impl Path {
+    fn of(schemes: &[Scheme]) -> Self {
+        match schemes {
+            [Scheme::Proposed { k }] => Self::Fast { k: *k },
+            [Scheme::WithoutComp] => Self::Fast { k: 1 },
+            _ => Self::Full,
+        }
+    }
+}
+
+/// Per-worker buffers, reused over the chunks a worker folds.
+#[derive(Default)]
+struct Work {
+    drop: Realisation,
+    scratch: Scratch,
+    fast: FastBuffers,
+}
+
+/// Adds chunk `c`'s drops to `est`.
+fn simulate_chunk(
+    cfg: &RunConfig,
+    s: &Samplers,
+    path: Path,
+    c: u64,
+    est: &mut [Estimate],
+    w: &mut Work,
+) {
+    let mut rng = chunk_rng(cfg.seed, c);
+    for _ in 0..cfg.chunk_drops(c) {
+        match path {
+            Path::Fast { k } => est[0].add(s.proposed_fast(&mut rng, k, &mut w.fast)),
+            Path::Full => {
+                s.full_drop(&mut rng, &mut w.drop);
+                let samples = evaluate_all(s, &w.drop, &cfg.schemes, &mut w.scratch);
+                for (e, x) in est.iter_mut().zip(samples) {
+                    e.add(*x);
+                }
+            }
+        }
+    }
+}
+
+fn merge_into(a: &mut [Estimate], b: &[Estimate]) -> Result<()> {
+    for (x, y) in a.iter_mut().zip(b) {
+        x.merge(y)?;
+    }
+    Ok(())
+}
+
+/// Runs the chunks `chunks` (a sub-range of 0..[`n_chunks`]) on the current rayon pool and
+/// returns one [`Estimate`] per scheme over their drops. Chunk c always draws from stream c of
+/// the seed, and estimates merge exactly, so the estimates of any partition of 0..n_chunks,
+/// merged with [`Estimate::merge`] in any order, are identical to [`run`]'s — for any pool
+/// size. Memory is independent of the number of chunks (workers fold chunks as they finish).
+/// `progress(done, total)` counts drops of this call, from worker threads, after each chunk.
+/// An empty range gives empty estimates (0 drops), the identity of the merge.
+///
+/// # Errors
+/// [`Error::ChunkRange`] if the range is not within 0..n_chunks.
+pub fn run_chunks(
+    cfg: &RunConfig,
+    chunks: Range<u64>,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Vec<Estimate>> {
+    let n = n_chunks(cfg);
+    if chunks.start > chunks.end || chunks.end > n {
+        return Err(Error::ChunkRange {
+            start: chunks.start,
+            end: chunks.end,
+            n_chunks: n,
+        });
+    }
+    let s = Samplers::new(&cfg.network)?;
+    let path = Path::of(&cfg.schemes);
+    let empty = cfg.empty()?;
+    let first = chunks.start * CHUNK;
+    let total = (chunks.end * CHUNK).min(cfg.drops) - first.min(cfg.drops);
+    let done = AtomicU64::new(0);
+    chunks
+        .into_par_iter()
+        .fold(
+            || (empty.clone(), Work::default()),
+            |(mut est, mut work), c| {
+                simulate_chunk(cfg, &s, path, c, &mut est, &mut work);
+                let d = cfg.chunk_drops(c);
+                progress(done.fetch_add(d, Ordering::Relaxed) + d, total);
+                (est, work)
+            },
+        )
+        .map(|(est, _)| Ok(est))
+        .try_reduce(
+            || empty.clone(),
+            |mut a, b| {
+                merge_into(&mut a, &b)?;
+                Ok(a)
+            },
+        )
+}
+
+/// Runs the whole simulation on the current rayon pool: [`run_chunks`] over 0..[`n_chunks`].
+/// Results are byte-identical for any pool size. The thread pool is the caller's.
 ///
 /// # Errors
 /// Invalid configuration.
 pub fn run(cfg: &RunConfig, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<Vec<Estimate>> {
-    let s = Samplers::new(&cfg.network)?;
-    let chunks = cfg.drops.div_ceil(CHUNK);
-    let done = AtomicU64::new(0);
-    let empty = || {
-        cfg.schemes
-            .iter()
-            .map(|_| {
-                Estimate::new(
-                    &cfg.thresholds_db,
-                    cfg.histograms
-                        .map(|h| h.map(|(lo, hi, b)| Histogram::log_spaced(lo, hi, b))),
-                )
-            })
-            .collect::<Vec<_>>()
-    };
-    let fast = match cfg.schemes.as_slice() {
-        [Scheme::Proposed { k }] => Some(*k),
-        [Scheme::WithoutComp] => Some(1),
-        _ => None,
-    };
-    let per_chunk: Vec<Vec<Estimate>> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            let mut rng = chunk_rng(cfg.seed, c);
-            let n = CHUNK.min(cfg.drops - c * CHUNK);
-            let mut est = empty();
-            let mut drop = Drop::default();
-            let mut scratch = Scratch::default();
-            let mut buf = FastBuffers::default();
-            for _ in 0..n {
-                if let Some(k) = fast {
-                    est[0].add(s.proposed_fast(&mut rng, k, &mut buf));
-                } else {
-                    s.full_drop(&mut rng, &mut drop);
-                    for (e, x) in est.iter_mut().zip(
-                        evaluate_all(&s, &drop, &cfg.schemes, &mut scratch)
-                            .iter()
-                            .copied(),
-                    ) {
-                        e.add(x);
-                    }
-                }
-            }
-            let d = done.fetch_add(n, Ordering::Relaxed) + n;
-            progress(d, cfg.drops);
-            est
-        })
-        .collect();
-    let mut total = empty();
-    for chunk in &per_chunk {
-        for (t, e) in total.iter_mut().zip(chunk) {
-            t.merge(e);
-        }
-    }
-    Ok(total)
+    run_chunks(cfg, 0..n_chunks(cfg), progress)
 }

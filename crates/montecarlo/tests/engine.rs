@@ -24,15 +24,16 @@ fn byte_identical_for_1_2_8_threads() {
             Scheme::DelaunayTriangle,
         ],
     ] {
-        let mut cfg = RunConfig::new(
+        let cfg = RunConfig::new(
             net.clone(),
             schemes,
             vec![-5.0, 0.0, 5.0],
             3 * 4096 + 17,
             42,
         )
+        .unwrap()
+        .with_histograms([(1e-12, 1e-4, 20), (1e-12, 1e-4, 20), (1e-3, 1e3, 20)])
         .unwrap();
-        cfg.histograms = Some([(1e-12, 1e-4, 20), (1e-12, 1e-4, 20), (1e-3, 1e3, 20)]);
         let a = run_with_threads(&cfg, 1);
         assert_eq!(a, run_with_threads(&cfg, 2));
         assert_eq!(a, run_with_threads(&cfg, 8));
@@ -53,11 +54,11 @@ fn coverage_decreases_and_comp_beats_no_comp_on_common_drops() {
     let cfg = RunConfig::new(net, schemes, th, 20_000, 7).unwrap();
     let out = run(&cfg, &|_, _| {}).unwrap();
     for e in &out {
-        assert_eq!(e.n + e.short_drops, 20_000);
-        let c = e.coverage();
+        assert_eq!(e.drops(), 20_000);
+        let c = e.coverage().unwrap();
         assert!(c.windows(2).all(|w| w[1].p <= w[0].p));
     }
-    let (prop, without) = (out[0].coverage(), out[1].coverage());
+    let (prop, without) = (out[0].coverage().unwrap(), out[1].coverage().unwrap());
     for (p, w) in prop.iter().zip(&without) {
         // Strictly better wherever the no-CoMP scheme still covers anyone.
         assert!(
@@ -69,7 +70,7 @@ fn coverage_decreases_and_comp_beats_no_comp_on_common_drops() {
         );
     }
     // Conventional n = 4 picks the four strongest links: it can only beat the proposed scheme.
-    for (c, p) in out[2].coverage().iter().zip(&prop) {
+    for (c, p) in out[2].coverage().unwrap().iter().zip(&prop) {
         assert!(c.p >= p.p);
     }
 }

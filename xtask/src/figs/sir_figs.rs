@@ -20,7 +20,7 @@ fn network(alpha: f64, lambda: f64) -> JobResult<Network> {
 }
 
 fn simulate(fig: &str, what: &str, cfg: &RunConfig) -> JobResult<Vec<Estimate>> {
-    let p = Progress::new(fig, what, cfg.drops);
+    let p = Progress::new(fig, what, cfg.drops());
     let out = run(cfg, &|d, _| p.set(d))?;
     p.finish();
     Ok(out)
@@ -36,17 +36,17 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
     let dir = ctx.dir("fig7")?;
     let net = network(2.8, 16.0)?;
     let drops = ctx.drops(100_000, 1_000_000);
-    let mut cfg = RunConfig::new(
+    let bins = 36;
+    let cfg = RunConfig::new(
         net.clone(),
         vec![Scheme::Proposed { k: 4 }],
         vec![0.0],
         drops,
         ctx.seed,
-    )?;
-    let bins = 36;
-    cfg.histograms = Some([(1e-8, 1e-4, bins), (1e-8, 1e-5, bins), (1e-2, 1e3, bins)]);
+    )?
+    .with_histograms([(1e-8, 1e-4, bins), (1e-8, 1e-5, bins), (1e-2, 1e3, bins)])?;
     let est = &simulate("fig7", "S, I, SIR densities", &cfg)?[0];
-    let hist = est.histograms.as_ref().expect("requested");
+    let hist = est.histograms().expect("requested");
     // The exact route has no densities: the conditional-Gamma route is the most accurate one that does.
     let best = Analysis::ConditionalGamma;
     let quantities = [
@@ -61,7 +61,7 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
     );
     let p = Progress::new("fig7", "analysis densities", 3 * bins as u64);
     for (qi, (q, name, label)) in quantities.iter().enumerate() {
-        let sim = hist[qi].density(est.n);
+        let sim = hist[qi].density();
         let mut anal = Vec::new();
         let mut paper = Vec::new();
         for (k, &(x, _)) in sim.iter().enumerate() {
@@ -72,7 +72,9 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
         let l1 = |a: &[f64]| -> f64 {
             sim.iter()
                 .enumerate()
-                .map(|(k, &(_, s))| (s - a[k]).abs() * (hist[qi].edges[k + 1] - hist[qi].edges[k]))
+                .map(|(k, &(_, s))| {
+                    (s - a[k]).abs() * (hist[qi].edges()[k + 1] - hist[qi].edges()[k])
+                })
                 .sum()
         };
         let _ = writeln!(body, "| {name} | {:.3} | {:.3} |", l1(&anal), l1(&paper));
@@ -170,7 +172,7 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
         let best = net.best_analysis();
         best_name = best.name();
         let anal = coverage_curve(&net, best, &th)?;
-        let cov = est.coverage();
+        let cov = est.coverage()?;
         for (k, c) in cov.iter().enumerate() {
             cov_rows.push(vec![
                 f(alpha),
@@ -181,7 +183,7 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
                 f(anal[k]),
             ]);
         }
-        let sim_rate = est.rate().nats;
+        let sim_rate = est.rate()?.nats;
         let curves: Vec<(Vec<f64>, f64)> = variant_err
             .par_iter()
             .map(|(name, _, _)| {
@@ -265,7 +267,7 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
             rate_drops,
             ctx.seed + 100 + (li * 100 + k) as u64,
         )?;
-        sims.push(simulate("fig8", &format!("rate α = {alpha:.1}, λ = {lam}"), &cfg)?[0].rate());
+        sims.push(simulate("fig8", &format!("rate α = {alpha:.1}, λ = {lam}"), &cfg)?[0].rate()?);
     }
     let p = Progress::new("fig8", "rate analysis", grid.len() as u64);
     let done = std::sync::atomic::AtomicU64::new(0);
@@ -402,7 +404,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
         )?;
         let est = simulate("fig9", &format!("schemes α = {alpha}"), &cfg)?;
         for (s, e) in schemes.iter().zip(&est) {
-            let cov = e.coverage();
+            let cov = e.coverage()?;
             for c in &cov {
                 rows.push(vec![
                     s.name(),
@@ -453,8 +455,8 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
             }
         }
         if alpha == 3.0 {
-            let p0 = est[0].coverage();
-            let c4 = est[5].coverage();
+            let p0 = est[0].coverage()?;
+            let c4 = est[5].coverage()?;
             let d = p0
                 .iter()
                 .zip(&c4)
