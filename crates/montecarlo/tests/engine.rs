@@ -107,3 +107,122 @@ fn scheme_names_round_trip_and_bad_config_is_an_error() {
         .unwrap();
     assert!(RunConfig::new(plane, vec![Scheme::WithoutComp], vec![0.0], 10, 1).is_err());
 }
+
+/// λ = 0.1 /km² on the 3 km disk: μ = λπR² ≈ 2.83 UAVs a drop, so P(N = 0) ≈ 0.059 (short for
+/// every scheme) and P(N = 1) ≈ 0.167 (no interferer for the scheme without CoMP).
+fn sparse() -> Network {
+    Network::builder().density_per_km2(0.1).build().unwrap()
+}
+
+/// |a − b| within 4σ of binomial proportions (σ from the pooled p, floored at one count).
+fn within_4_sigma(a: f64, na: u64, b: f64, nb: u64, what: &str) {
+    let p = (a * na as f64 + b * nb as f64) / (na + nb) as f64;
+    let p = p.clamp(1.0 / (na + nb) as f64, 1.0 - 1.0 / (na + nb) as f64);
+    let sigma = (p * (1.0 - p) * (1.0 / na as f64 + 1.0 / nb as f64)).sqrt();
+    assert!((a - b).abs() < 4.0 * sigma, "{what}: {a} vs {b} (σ = {sigma:.2e})");
+}
+
+#[test]
+fn sparse_network_fast_path_agrees_with_the_full_drop_and_the_poisson_law() {
+    // Fails on the old engine: the fast path's empty interference sum was −0.0 (SIR = −∞, not
+    // covered) and short drops were left out of the coverage denominator.
+    let net = sparse();
+    let th = vec![-10.0, 0.0, 5.0, 200.0];
+    let drops = 40_000;
+    let fast = &run(
+        &RunConfig::new(net.clone(), vec![Scheme::WithoutComp], th.clone(), drops, 3).unwrap(),
+        &|_, _| {},
+    )
+    .unwrap()[0];
+    // A second scheme forces the full ordered drop for the same law.
+    let full = &run(
+        &RunConfig::new(
+            net.clone(),
+            vec![Scheme::WithoutComp, Scheme::Nearest3d { n: 1 }],
+            th.clone(),
+            drops,
+            4,
+        )
+        .unwrap(),
+        &|_, _| {},
+    )
+    .unwrap()[0];
+    for e in [fast, full] {
+        assert_eq!(e.drops(), drops);
+        // Short drops: N = 0, P = e^{−μ}.
+        let (short, _) = e.short_fraction().unwrap();
+        within_4_sigma(short, drops, net.at_most_probability(0), u64::MAX / 2, "P(N = 0)");
+        // No interferer: N = 1; such drops are covered even at 200 dB, and only they.
+        let p_one = net.at_most_probability(1) - net.at_most_probability(0);
+        let free = e.interference_free_drops() as f64 / drops as f64;
+        within_4_sigma(free, drops, p_one, u64::MAX / 2, "P(N = 1)");
+        let cov = e.coverage().unwrap();
+        assert_eq!(e.covered()[3], e.interference_free_drops());
+        assert!(cov.windows(2).all(|w| w[1].p <= w[0].p));
+        assert!(cov.iter().all(|c| c.p.is_finite() && c.ci95.is_finite()));
+        // P(N <= 1) ≈ 0.23 > 1e-6: no rate, a typed error instead of +inf or NaN.
+        let err = e.rate().unwrap_err().to_string();
+        assert!(err.contains("P(N <= 1)"), "{err}");
+    }
+    for (a, b) in fast.coverage().unwrap().iter().zip(full.coverage().unwrap()) {
+        within_4_sigma(a.p, drops, b.p, drops, &format!("{} dB", a.threshold_db));
+    }
+}
+
+#[test]
+fn all_short_drops_give_errors_or_finite_numbers_never_nan() {
+    // λ = 0.001 /km²: μ ≈ 0.028, nearly every drop holds fewer than 4 UAVs.
+    let net = Network::builder().density_per_km2(0.001).build().unwrap();
+    for schemes in [
+        vec![Scheme::Proposed { k: 4 }],
+        vec![Scheme::Proposed { k: 4 }, Scheme::DelaunayTriangle],
+    ] {
+        let cfg = RunConfig::new(net.clone(), schemes, vec![0.0], 5_000, 1).unwrap();
+        for e in run(&cfg, &|_, _| {}).unwrap() {
+            let c = e.coverage().unwrap()[0];
+            assert!(c.p.is_finite() && c.ci95.is_finite() && c.p <= 1e-3, "{c:?}");
+            assert!(e.short_drops() >= 4_990);
+            assert!(e.rate().is_err());
+            if e.served_drops() < 2 {
+                assert!(e.signal_mean().is_err() && e.interference_mean().is_err());
+            }
+        }
+    }
+}
+
+#[test]
+fn bounds_are_typed_errors_naming_the_limit() {
+    let net = Network::builder().build().unwrap();
+    let new = |net: Network, th: Vec<f64>, drops: u64| {
+        RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], th, drops, 1)
+    };
+    // λπR² = 1e6 · … : R = 1e7 m at 16 /km² is ≈ 5e9 UAVs a drop.
+    let huge = net.to_builder().disk(1e7).build().unwrap();
+    let msg = new(huge, vec![0.0], 10).unwrap_err().to_string();
+    assert!(msg.contains("MAX_MEAN_UAVS") && msg.contains("1e6"), "{msg}");
+    for t in [f64::NAN, f64::INFINITY, 200.5, -1e9] {
+        let msg = new(net.clone(), vec![t], 10).unwrap_err().to_string();
+        assert!(msg.contains("threshold") && msg.contains("200"), "{msg}");
+    }
+    assert!(new(net.clone(), vec![-200.0, 200.0], 10).is_ok());
+    assert!(new(net.clone(), vec![0.0; 10_001], 10).is_err());
+    assert!(new(net.clone(), vec![0.0], 0).is_err());
+    assert!(new(net.clone(), vec![0.0], (1 << 53) + 1).is_err());
+    let cfg = new(net.clone(), vec![0.0], 10).unwrap();
+    for bins in [
+        [(0.0, 1.0, 10), (1e-3, 1.0, 10), (1e-3, 1.0, 10)],
+        [(1e-3, 1.0, 10), (1.0, 1.0, 10), (1e-3, 1.0, 10)],
+        [(1e-3, 1.0, 10), (1e-3, 1.0, 10), (1e-3, 1.0, 0)],
+        [(1e-3, f64::NAN, 10), (1e-3, 1.0, 10), (1e-3, 1.0, 10)],
+    ] {
+        assert!(cfg.clone().with_histograms(bins).is_err(), "{bins:?}");
+    }
+    let big_k = RunConfig::new(net, vec![Scheme::Proposed { k: 1025 }], vec![0.0], 10, 1);
+    assert!(big_k.unwrap_err().to_string().contains("MAX_COMP_SIZE"));
+    assert_eq!(
+        "nearest3d2".parse::<Scheme>().unwrap(),
+        Scheme::Nearest3d { n: 2 }
+    );
+    assert!("nearest3d0".parse::<Scheme>().is_err());
+    assert_eq!(Scheme::Conventional { n: 3 }.to_string(), "conventional3");
+}
