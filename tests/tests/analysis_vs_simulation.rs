@@ -163,3 +163,32 @@ fn exact_route_with_non_integer_fading_matches_simulation() {
         .unwrap();
     assert_exact_matches_simulation(net, vec![-5.0, 0.0, 5.0, 10.0], 100_000, 23);
 }
+
+#[test]
+fn sparse_network_without_comp_matches_the_exact_route_with_outages_and_empty_drops() {
+    // λ = 0.1 /km² on the 3 km disk: P(N = 0) ≈ 0.06 (outage) and P(N = 1) ≈ 0.17 (no
+    // interferer: covered at every threshold). The old engine's fast path counted the latter as
+    // not covered (I = −0.0) and left the former out; both sides now follow docs/model.md.
+    let net = Network::builder()
+        .density_per_km2(0.1)
+        .comp_size(1)
+        .build()
+        .unwrap();
+    let th = vec![-10.0, 0.0, 5.0, 20.0];
+    let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
+    let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
+    let drops = 40_000;
+    let cfg = RunConfig::new(net, vec![Scheme::WithoutComp], th, drops, 31).unwrap();
+    let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+    let n = drops as f64;
+    for (c, e) in est.coverage().unwrap().iter().zip(&exact) {
+        let sigma = (e * (1.0 - e) / n).sqrt().max(1.0 / n);
+        assert!(
+            (c.p - e).abs() < 4.0 * sigma,
+            "{} dB: sim {} vs exact {e} ({:.1}σ)",
+            c.threshold_db,
+            c.p,
+            (c.p - e) / sigma
+        );
+    }
+}

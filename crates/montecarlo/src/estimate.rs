@@ -368,6 +368,13 @@ impl Estimate {
         histograms: Option<[Histogram; 3]>,
     ) -> Result<Self> {
         validate_thresholds(thresholds_db)?;
+        if scheme.size() == 0 || scheme.size() > crate::MAX_COMP_SIZE {
+            return Err(Error::InvalidParameter {
+                name: "CoMP set size",
+                value: scheme.size() as f64,
+                valid: "1..=1024 (MAX_COMP_SIZE)",
+            });
+        }
         if !(0.0..=1.0).contains(&interference_free_probability) {
             return Err(Error::InvalidParameter {
                 name: "interference-free probability P(N <= set size)",

@@ -119,7 +119,10 @@ fn within_4_sigma(a: f64, na: u64, b: f64, nb: u64, what: &str) {
     let p = (a * na as f64 + b * nb as f64) / (na + nb) as f64;
     let p = p.clamp(1.0 / (na + nb) as f64, 1.0 - 1.0 / (na + nb) as f64);
     let sigma = (p * (1.0 - p) * (1.0 / na as f64 + 1.0 / nb as f64)).sqrt();
-    assert!((a - b).abs() < 4.0 * sigma, "{what}: {a} vs {b} (σ = {sigma:.2e})");
+    assert!(
+        (a - b).abs() < 4.0 * sigma,
+        "{what}: {a} vs {b} (σ = {sigma:.2e})"
+    );
 }
 
 #[test]
@@ -151,7 +154,13 @@ fn sparse_network_fast_path_agrees_with_the_full_drop_and_the_poisson_law() {
         assert_eq!(e.drops(), drops);
         // Short drops: N = 0, P = e^{−μ}.
         let (short, _) = e.short_fraction().unwrap();
-        within_4_sigma(short, drops, net.at_most_probability(0), u64::MAX / 2, "P(N = 0)");
+        within_4_sigma(
+            short,
+            drops,
+            net.at_most_probability(0),
+            u64::MAX / 2,
+            "P(N = 0)",
+        );
         // No interferer: N = 1; such drops are covered even at 200 dB, and only they.
         let p_one = net.at_most_probability(1) - net.at_most_probability(0);
         let free = e.interference_free_drops() as f64 / drops as f64;
@@ -164,7 +173,12 @@ fn sparse_network_fast_path_agrees_with_the_full_drop_and_the_poisson_law() {
         let err = e.rate().unwrap_err().to_string();
         assert!(err.contains("P(N <= 1)"), "{err}");
     }
-    for (a, b) in fast.coverage().unwrap().iter().zip(full.coverage().unwrap()) {
+    for (a, b) in fast
+        .coverage()
+        .unwrap()
+        .iter()
+        .zip(full.coverage().unwrap())
+    {
         within_4_sigma(a.p, drops, b.p, drops, &format!("{} dB", a.threshold_db));
     }
 }
@@ -180,7 +194,10 @@ fn all_short_drops_give_errors_or_finite_numbers_never_nan() {
         let cfg = RunConfig::new(net.clone(), schemes, vec![0.0], 5_000, 1).unwrap();
         for e in run(&cfg, &|_, _| {}).unwrap() {
             let c = e.coverage().unwrap()[0];
-            assert!(c.p.is_finite() && c.ci95.is_finite() && c.p <= 1e-3, "{c:?}");
+            assert!(
+                c.p.is_finite() && c.ci95.is_finite() && c.p <= 1e-3,
+                "{c:?}"
+            );
             assert!(e.short_drops() >= 4_990);
             assert!(e.rate().is_err());
             if e.served_drops() < 2 {
@@ -199,7 +216,10 @@ fn bounds_are_typed_errors_naming_the_limit() {
     // λπR² = 1e6 · … : R = 1e7 m at 16 /km² is ≈ 5e9 UAVs a drop.
     let huge = net.to_builder().disk(1e7).build().unwrap();
     let msg = new(huge, vec![0.0], 10).unwrap_err().to_string();
-    assert!(msg.contains("MAX_MEAN_UAVS") && msg.contains("1e6"), "{msg}");
+    assert!(
+        msg.contains("MAX_MEAN_UAVS") && msg.contains("1e6"),
+        "{msg}"
+    );
     for t in [f64::NAN, f64::INFINITY, 200.5, -1e9] {
         let msg = new(net.clone(), vec![t], 10).unwrap_err().to_string();
         assert!(msg.contains("threshold") && msg.contains("200"), "{msg}");

@@ -80,7 +80,9 @@ fn any_partition_and_merge_order_gives_the_bits_of_the_whole_run() {
     }
     assert_eq!(json(&e), whole);
     // Out of range.
-    for r in [0..n + 1, 5..4] {
+    #[allow(clippy::reversed_empty_ranges)]
+    let ranges = [0..n + 1, 5..4];
+    for r in ranges {
         let msg = run_chunks(&cfg, r, &|_, _| {}).unwrap_err().to_string();
         assert!(msg.contains("0..5"), "{msg}");
     }
@@ -144,19 +146,41 @@ fn deserialisation_checks_every_invariant() {
         f(&mut w);
         serde_json::from_value::<Estimate>(w)
     };
-    let bad: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>)> = vec![
-        ("count length", Box::new(|w| w["covered"] = serde_json::json!([1]))),
-        ("more covered than drops", Box::new(|w| w["covered"][0] = 501.into())),
-        ("coverage rising with γ", Box::new(|w| {
-            w["covered"][0] = 10.into();
-            w["covered"][1] = 20.into();
-        })),
+    type Tamper = Box<dyn Fn(&mut serde_json::Value)>;
+    let bad: Vec<(&str, Tamper)> = vec![
+        (
+            "count length",
+            Box::new(|w| w["covered"] = serde_json::json!([1])),
+        ),
+        (
+            "more covered than drops",
+            Box::new(|w| w["covered"][0] = 501.into()),
+        ),
+        (
+            "coverage rising with γ",
+            Box::new(|w| {
+                w["covered"][0] = 10.into();
+                w["covered"][1] = 20.into();
+            }),
+        ),
         ("short > drops", Box::new(|w| w["short_drops"] = 501.into())),
-        ("threshold", Box::new(|w| w["thresholds_db"][1] = 1e9.into())),
-        ("probability", Box::new(|w| w["interference_free_probability"] = 2.0.into())),
+        (
+            "threshold",
+            Box::new(|w| w["thresholds_db"][1] = 1e9.into()),
+        ),
+        (
+            "probability",
+            Box::new(|w| w["interference_free_probability"] = 2.0.into()),
+        ),
         ("sum", Box::new(|w| w["sums"]["rate"] = "xyz".into())),
-        ("histogram total", Box::new(|w| w["histograms"][0]["counts"][0] = 10_000.into())),
-        ("histogram edges", Box::new(|w| w["histograms"][1]["edges"][2] = (-1.0).into())),
+        (
+            "histogram total",
+            Box::new(|w| w["histograms"][0]["counts"][0] = 10_000.into()),
+        ),
+        (
+            "histogram edges",
+            Box::new(|w| w["histograms"][1]["edges"][2] = (-1.0).into()),
+        ),
         ("unknown field", Box::new(|w| w["extra"] = 1.into())),
     ];
     for (what, f) in &bad {
