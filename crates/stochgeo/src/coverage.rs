@@ -4,10 +4,7 @@
 use crate::exact::InterferenceTable;
 use crate::lemmas::{GammaParams, InterferenceFit, SignalFit};
 use crate::network::Network;
-use crate::numerics::{
-    LogGammaRule, gamma_q, integrate_real_line, integrate_to_infinity, ln_gamma, log_gamma_step,
-    pcf_d_scaled,
-};
+use crate::numerics::{LogGammaRule, gamma_q, integrate_real_line, ln_gamma, log_gamma_step};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -29,59 +26,26 @@ impl Theorem3 {
     /// E[Q(ν, √(γθ′Y)/θ)] with Y = I/θ′ ~ Γ(ν′, 1).
     ///
     /// Method: the [`LogGammaRule`] trapezoid in ln y (≈ 20–40 incomplete-gamma evaluations,
-    /// a few µs), its step also capped by the aliasing bound of the cut-off of Q(ν, ·) (a
-    /// Gamma(ν) density in ln y / 2) so that the cut-off is resolved. Accuracy ~1e-12 absolute, tested against
-    /// [`Self::coverage_adaptive`]. For ν′ < 0.5 or ν < 0.5 it falls back to the adaptive route.
+    /// a few µs, for shapes ≥ 0.5; ∝ 1/ν′ nodes below), its step also capped by the aliasing
+    /// bound of the cut-off of Q(ν, ·) (a Gamma(ν) density in ln y / 2) so that the cut-off is
+    /// resolved. Accuracy ~1e-12 absolute, tested against the adaptive
+    /// [`crate::reference::coverage_adaptive`] for shapes 0.05…40. γ ≤ 0 gives 1.
     ///
     /// # Errors
-    /// [`Error::Quadrature`] (adaptive fallback only).
+    /// [`Error::Quadrature`] when the rule exceeds its node budget (ν′ ≲ 0.005) or a value
+    /// is not finite.
     pub fn coverage(&self, gamma_th: f64) -> Result<f64> {
         if gamma_th <= 0.0 {
             return Ok(1.0);
         }
         let (s, i) = (self.signal, self.interference);
-        if s.shape < 0.5 || i.shape < 0.5 {
-            return self.coverage_adaptive(gamma_th);
-        }
         let c = (gamma_th * i.scale).sqrt() / s.scale;
         // The cut-off of Q(ν, c√y) in s = ln y is a Gamma(ν) density in s/2: its aliasing
         // error at step h is that of the Gamma(ν) rule at step h/2.
         let h_q = 2.0 * log_gamma_step(s.shape, 0.5, 1e-13);
         let rule = LogGammaRule::new(i.shape, h_q.min(0.5), 1e-13);
-        let p: f64 = rule
-            .nodes
-            .iter()
-            .map(|&(y, w)| w * gamma_q(s.shape, c * y.sqrt()))
-            .sum();
+        let p = rule.expect("Eq: CP", |y| Ok(gamma_q(s.shape, c * y.sqrt())))?;
         Ok(p.clamp(0.0, 1.0))
-    }
-
-    /// `Eq: CP` by adaptive Gauss–Kronrod in s = ln(x/θ′) over the real line (rtol 1e-12):
-    /// the slow reference route. (In x itself the integrand is singular at 0 for ν′ < 1 or
-    /// ν < 2, where adaptive quadrature reported convergence to a wrong value: 1e-10 off at
-    /// ν = 0.5.)
-    ///
-    /// # Errors
-    /// [`Error::Quadrature`].
-    pub fn coverage_adaptive(&self, gamma_th: f64) -> Result<f64> {
-        if gamma_th <= 0.0 {
-            return Ok(1.0);
-        }
-        let (s, i) = (self.signal, self.interference);
-        let c = (gamma_th * i.scale).sqrt() / s.scale;
-        let lg = ln_gamma(i.shape);
-        let f = |t: f64| {
-            let y = t.exp();
-            let d = (i.shape * t - y - lg).exp();
-            if d == 0.0 {
-                0.0
-            } else {
-                d * gamma_q(s.shape, c * y.sqrt())
-            }
-        };
-        let scale = 1.0 / i.shape.sqrt();
-        integrate_real_line("Eq: CP", f, i.shape.ln(), scale, 1e-12, 1e-16)
-            .map(|p| p.clamp(0.0, 1.0))
     }
 
     /// Density of the SIR at z, `Eq: SIR1-apdf`: ∫ x·f_S(zx)·f_I(x) dx with f_S the density
@@ -98,7 +62,12 @@ impl Theorem3 {
         // at x = 0 for small shapes).
         let f = |t: f64| {
             let x = i.scale * t.exp();
+            // The integrand's limits at x → 0 and x → ∞ are 0 (both Gamma densities decay
+            // there): points beyond the double range are those limits, not failures.
             let tt = (z * x).sqrt();
+            if x == 0.0 || x.is_infinite() || tt == 0.0 || tt.is_infinite() {
+                return 0.0;
+            }
             (log_gamma_pdf(&i, x) + log_gamma_pdf(&s, tt) + 2.0 * x.ln() - (2.0 * tt).ln()).exp()
         };
         // Peak of the I density in t; width 1/√ν′ (the S factor can only narrow it).
@@ -116,62 +85,31 @@ impl Theorem3 {
     }
 
     /// A typical SIR scale E[T²]/E[I] used to place the quadrature.
-    fn sir_scale(&self) -> f64 {
+    pub(crate) fn sir_scale(&self) -> f64 {
         let (s, i) = (self.signal, self.interference);
         (s.shape * (s.shape + 1.0) * s.scale * s.scale / i.mean()).max(1e-6)
     }
 
-    /// ∫₀^∞ g(z) dz for a function concentrated around `scale`, via z = scale·e^t.
-    fn integrate_log(what: &'static str, g: impl Fn(f64) -> f64, scale: f64) -> Result<f64> {
+    /// ∫₀^∞ g(z) dz for a function concentrated around `scale`, via z = scale·e^t (adaptive,
+    /// rtol 1e-10; the first error of g is returned, a non-finite value is an error).
+    pub(crate) fn integrate_log(
+        what: &'static str,
+        g: impl Fn(f64) -> Result<f64>,
+        scale: f64,
+    ) -> Result<f64> {
         let h = |t: f64| {
             let z = scale * t.exp();
-            let v = g(z) * z;
-            if v.is_finite() { v } else { 0.0 }
-        };
-        integrate_real_line(what, h, 0.0, 2.0, 1e-10, 1e-14)
-    }
-
-    /// Ergodic rate E[ln(1 + SIR)] (nats) as the double integral `Eq: ADR` (the reference
-    /// evaluation: nested adaptive quadrature).
-    ///
-    /// # Errors
-    /// [`Error::Quadrature`].
-    pub fn ergodic_rate_double(&self) -> Result<f64> {
-        Self::integrate_log(
-            "Eq: ADR",
-            |z| z.ln_1p() * self.sir_pdf(z).unwrap_or(f64::NAN),
-            self.sir_scale(),
-        )
-    }
-
-    /// Ergodic rate (nats) through the parabolic cylinder function, `Eq: ADR1` **with the
-    /// factor 2Γ(ν + 2ν′) that the printed formula misses** (see docs/errata.md):
-    /// R = 2Γ(p)(2/θ′)^{−p/2}/(2θ^ν θ′^{ν′}Γ(ν)Γ(ν′))·∫ z^{(ν−2)/2} ln(1+z) e^{w²/4}D_{−p}(w) dz,
-    /// p = ν + 2ν′, w = √(θ′z/(2θ²)).
-    ///
-    /// # Errors
-    /// [`Error::Quadrature`].
-    pub fn ergodic_rate_pcf(&self) -> Result<f64> {
-        let (s, i) = (self.signal, self.interference);
-        let p = s.shape + 2.0 * i.shape;
-        let ln_c = (2.0f64).ln() + ln_gamma(p)
-            - 0.5 * p * (2.0 / i.scale).ln()
-            - (2.0f64.ln()
-                + s.shape * s.scale.ln()
-                + i.shape * i.scale.ln()
-                + ln_gamma(s.shape)
-                + ln_gamma(i.shape));
-        let g = |z: f64| {
-            let w = (i.scale * z / (2.0 * s.scale * s.scale)).sqrt();
-            match pcf_d_scaled(p, w) {
-                Ok(d) => (ln_c + 0.5 * (s.shape - 2.0) * z.ln() + d.ln()).exp() * z.ln_1p(),
-                Err(_) => f64::NAN,
+            if z == 0.0 || z.is_infinite() {
+                return Ok(0.0);
             }
+            let v = g(z)?;
+            Ok(if v == 0.0 { 0.0 } else { v * z })
         };
-        Self::integrate_log("Eq: ADR1", g, self.sir_scale())
+        crate::numerics::try_integrate_real_line(what, h, 0.0, 2.0, 1e-10, 1e-14)
     }
 
-    /// The factor 2Γ(ν + 2ν′) by which the printed `Eq: ADR1` falls short.
+    /// The factor 2Γ(ν + 2ν′) by which the printed `Eq: ADR1` falls short (see
+    /// [`crate::reference::ergodic_rate_pcf`]).
     pub fn adr1_missing_factor(&self) -> f64 {
         2.0 * (ln_gamma(self.signal.shape + 2.0 * self.interference.shape)).exp()
     }
@@ -183,19 +121,25 @@ impl Theorem3 {
     /// ≤ 0.25 and ≤ 0.4), with ln(1 + e^z) evaluated stably; the integrand is analytic in a
     /// strip of half-width π/2 in ln x (π in ln y), so the strip's error is ≈ e^{−π²/0.25}
     /// (tested to 1.3e-9 against `Eq: ADR` by nested adaptive quadrature, the coverage
-    /// integral and `Eq: ADR1`). ≈ 1 000–2 000 terms, ≈ 15 µs.
-    /// For ν or ν′ < 0.5 it falls back to R = ∫₀^∞ P(SIR > e^t − 1) dt, adaptive.
+    /// integral and `Eq: ADR1` in [`crate::reference`]). ≈ 1 000–2 000 terms, ≈ 15 µs at
+    /// shapes ≥ 0.5; the node count grows like 1/shape below, bounded by [`MAX_RATE_TERMS`].
     ///
     /// # Errors
-    /// [`Error::Quadrature`] (fallback only).
+    /// [`Error::Quadrature`] when a rule is incomplete or the tensor product would exceed
+    /// [`MAX_RATE_TERMS`] (shapes ≲ 0.02).
     pub fn ergodic_rate(&self) -> Result<f64> {
         let (s, i) = (self.signal, self.interference);
-        if s.shape < 0.5 || i.shape < 0.5 {
-            return self.ergodic_rate_by_coverage();
-        }
         // ln(1 + e^z) has its poles at Im z = ±π, i.e. Im(ln x) = ±π/2 and Im(ln y) = ±π.
         let rx = LogGammaRule::new(s.shape, 0.25, 1e-13);
         let ry = LogGammaRule::new(i.shape, 0.4, 1e-13);
+        let terms = rx.nodes.len() * ry.nodes.len();
+        if !rx.is_complete() || !ry.is_complete() || terms > MAX_RATE_TERMS {
+            return Err(Error::Quadrature {
+                what: "Eq: ADR (tensor log rule over the budget)",
+                value: terms as f64,
+                error: f64::NAN,
+            });
+        }
         let shift = (s.scale * s.scale / i.scale).ln();
         let ly: Vec<(f64, f64)> = ry.nodes.iter().map(|&(y, w)| (y.ln(), w)).collect();
         let mut total = 0.0;
@@ -204,26 +148,21 @@ impl Theorem3 {
             let inner: f64 = ly.iter().map(|&(lny, wy)| wy * softplus(a - lny)).sum();
             total += wx * inner;
         }
-        Ok(total)
-    }
-
-    /// Ergodic rate (nats) by R = ∫₀^∞ P(SIR > e^t − 1) dt (integration by parts of `Eq: ADR`),
-    /// adaptive Gauss–Kronrod over the adaptive coverage: a slower independent route.
-    ///
-    /// # Errors
-    /// [`Error::Quadrature`].
-    pub fn ergodic_rate_by_coverage(&self) -> Result<f64> {
-        let scale = self.sir_scale().ln_1p().max(0.1);
-        integrate_to_infinity(
-            "ergodic rate",
-            |t| self.coverage_adaptive(t.exp_m1()).unwrap_or(f64::NAN),
-            0.0,
-            scale,
-            1e-9,
-            1e-12,
-        )
+        if total.is_finite() {
+            Ok(total)
+        } else {
+            Err(Error::Quadrature {
+                what: "Eq: ADR",
+                value: total,
+                error: f64::NAN,
+            })
+        }
     }
 }
+
+/// The largest tensor product of log rules [`Theorem3::ergodic_rate`] evaluates (ln(1 + e^z)
+/// terms): 4·10⁶ ≈ 40 ms, so a conditional-Gamma rate (≈ 60 of them) stays within seconds.
+pub const MAX_RATE_TERMS: usize = 4_000_000;
 
 /// ln(1 + e^z) without overflow or cancellation.
 fn softplus(z: f64) -> f64 {
@@ -346,38 +285,23 @@ impl Theorem3 {
 }
 
 impl Network {
-    /// Density of S, I or the SIR at x by the chosen analysis: `Eq: S-ccdf`, `Eq: I-apdf`,
-    /// `Eq: SIR1-apdf` for the Gamma variants; their mixture over u_k for `ConditionalGamma`.
+    /// Density of S, I or the SIR at x (W⁻¹, W⁻¹, 1) by the chosen analysis: `Eq: S-ccdf`,
+    /// `Eq: I-apdf`, `Eq: SIR1-apdf` for the Gamma variants; their mixture over u_k for
+    /// `ConditionalGamma`. A thin wrapper over [`crate::Evaluator::density`] (which prepares
+    /// the route once for many points: prefer it in loops).
     ///
     /// # Errors
-    /// The variant's errors; the exact route has no densities yet.
+    /// As [`Network::evaluator`] and [`crate::Evaluator::density`] (the exact route has no
+    /// densities: [`Error::Unsupported`]).
     pub fn density(&self, analysis: Analysis, q: Quantity, x: f64) -> Result<f64> {
-        match analysis {
-            Analysis::Gamma {
-                signal,
-                interference,
-            } => self.theorem3(signal, interference)?.density(q, x),
-            Analysis::ConditionalGamma => self.expect_over_uk("conditional-Gamma density", |u| {
-                self.conditional_theorem3(u)
-                    .and_then(|t| t.density(q, x))
-                    .unwrap_or(f64::NAN)
-            }),
-            Analysis::Exact => Err(Error::InvalidParameter {
-                name: "analysis for densities",
-                value: f64::NAN,
-                valid: "a Gamma variant or conditional-gamma (exact densities: not implemented yet)",
-            }),
-        }
+        Ok(self.evaluator(analysis)?.density(q, &[x])?[0])
     }
 
-    /// The most accurate analysis available for this network: `Exact` where implemented
-    /// (k = 1, integer m ≤ 20), otherwise `ConditionalGamma`.
+    /// The most accurate analysis that can be built for this network (see
+    /// [`Network::best_evaluator`]); `Exact` if none can (its evaluator then explains why).
     pub fn best_analysis(&self) -> Analysis {
-        if self.check_exact_supported().is_ok() {
-            Analysis::Exact
-        } else {
-            Analysis::ConditionalGamma
-        }
+        self.best_evaluator()
+            .map_or(Analysis::Exact, |e| e.analysis())
     }
 
     /// Theorem 3's Gamma parameters for the chosen Lemma 1 and Lemma 2 variants.
@@ -470,6 +394,9 @@ impl Network {
                 let rising: f64 = (0..j).map(|i| m + i as f64).product();
                 let g = |x: f64| {
                     let w = w0 * x.exp();
+                    if w.is_infinite() {
+                        return 0.0;
+                    }
                     let p = om * w.powf(-a / 2.0) / m;
                     let val = if j == 0 {
                         -(-m * (s * p).ln_1p()).exp_m1()
@@ -491,7 +418,7 @@ impl Network {
                         0.0,
                     )?
                 } else {
-                    integrate_to_infinity(
+                    crate::numerics::integrate_to_infinity(
                         "interference Laplace functional",
                         g,
                         0.0,
@@ -506,51 +433,25 @@ impl Network {
         Ok(out)
     }
 
-    /// The closed k = 1 route needs an integer m ≤ 20 (exact derivatives of the Laplace
-    /// transform); every other case goes through the general route.
-    fn closed_k1_applies(&self) -> bool {
-        let m = self.fading().m;
-        self.k() == 1 && m.fract() == 0.0 && m <= 20.0
-    }
-
-    fn check_exact_supported(&self) -> Result<()> {
-        if self.closed_k1_applies() {
-            return Ok(());
-        }
-        if self.heights().range().0 == 0.0 {
-            return Err(Error::InvalidParameter {
-                name: "Hmin (m) for the exact route",
-                value: 0.0,
-                valid: "> 0 unless k = 1 with integer m (zero heights make the serving path gains unbounded)",
-            });
-        }
-        Ok(())
-    }
-
-    /// Exact coverage of the nearest-UAV link (k = 1) at a linear threshold γ:
-    /// P = E_{r_1,h}[E_I Q(m, mγ I d^α/Ω)], and for integer m
-    /// E_I[Q(m, κI)] = Σ_{j<m} (−κ)^j/j!·L^{(j)}(κ) with L = e^{−Ψ} differentiated exactly.
-    pub(crate) fn exact_coverage_k1(&self, gamma_th: f64) -> Result<f64> {
-        self.check_exact_supported()?;
+    /// Exact coverage of the nearest-UAV link (k = 1) with integer Nakagami m at a linear
+    /// threshold γ: P = E_{r_1,h}[E_I Q(m, mγ I d^α/Ω)], and for integer m
+    /// E_I[Q(m, κI)] = Σ_{j<m} (−κ)^j/j!·L^{(j)}(κ) with L = e^{−Ψ} differentiated exactly
+    /// (Ψ from [`InterferenceTable`]). The caller (the evaluator's constructor) guarantees
+    /// k = 1 and 1 ≤ m ≤ [`crate::evaluator::MAX_CLOSED_K1_M`].
+    pub(crate) fn exact_coverage_k1(&self, m: u32, gamma_th: f64) -> Result<f64> {
         let f = self.fading();
-        let m = f.m as usize;
+        let m = m as usize;
+        let mf = m as f64;
         let lp = self.lambda_pi();
         let a = self.alpha();
         let nodes = self.heights().nodes();
-        let err = std::cell::RefCell::new(None);
         let g = |u: f64| {
             let kappas: Vec<f64> = nodes
                 .iter()
-                .map(|&(h, _)| f.m * gamma_th * ((u + lp * h * h) / lp).powf(a / 2.0) / f.omega)
+                .map(|&(h, _)| mf * gamma_th * ((u + lp * h * h) / lp).powf(a / 2.0) / f.omega)
                 .collect();
             let s_max = kappas.iter().copied().fold(0.0, f64::max);
-            let table = match InterferenceTable::new(self, u, s_max) {
-                Ok(t) => t,
-                Err(e) => {
-                    *err.borrow_mut() = Some(e);
-                    return f64::NAN;
-                }
-            };
+            let table = InterferenceTable::new(self, u, s_max)?;
             let mut acc = 0.0;
             for (&(_, w), &kappa) in nodes.iter().zip(&kappas) {
                 let psi = table.log_laplace(kappa, m - 1);
@@ -577,89 +478,28 @@ impl Network {
                 }
                 acc += w * term;
             }
-            acc
+            Ok(acc)
         };
-        let v = self.expect_over_uk("exact coverage (k = 1)", g);
-        if let Some(e) = err.into_inner() {
-            return Err(e);
-        }
-        v
+        self.expect_over_uk("exact coverage (k = 1)", g)
+            .map(|p| p.clamp(0.0, 1.0))
     }
 
-    /// Coverage probability P(SIR > γ) at each linear threshold, by the chosen analysis.
+    /// Coverage probability P(SIR > γ) at each linear threshold, by the chosen analysis: a thin
+    /// wrapper over [`Network::evaluator`] and [`crate::Evaluator::coverage`].
     ///
     /// # Errors
-    /// The variant's errors; [`Error::InvalidParameter`] for the exact route with zero heights
-    /// (unless k = 1 with integer m).
+    /// As those two.
     pub fn coverage_probability(&self, analysis: Analysis, thresholds: &[f64]) -> Result<Vec<f64>> {
-        match analysis {
-            Analysis::Gamma {
-                signal,
-                interference,
-            } => {
-                let t = self.theorem3(signal, interference)?;
-                thresholds.iter().map(|&g| t.coverage(g)).collect()
-            }
-            Analysis::ConditionalGamma => thresholds
-                .iter()
-                .map(|&g| {
-                    self.expect_over_uk("conditional-Gamma coverage", |u| {
-                        self.conditional_theorem3(u)
-                            .and_then(|t| t.coverage(g))
-                            .unwrap_or(f64::NAN)
-                    })
-                })
-                .collect(),
-            Analysis::Exact if self.k() == 1 => thresholds
-                .iter()
-                .map(|&g| self.exact_coverage_k1(g))
-                .collect(),
-            Analysis::Exact => {
-                self.check_exact_supported()?;
-                self.exact_coverage_curve(thresholds)
-            }
-        }
+        self.evaluator(analysis)?.coverage(thresholds)
     }
 
-    /// Ergodic rate E[ln(1 + SIR)] in nats by the chosen analysis.
+    /// Ergodic rate E[ln(1 + SIR)] in nats by the chosen analysis: a thin wrapper over
+    /// [`Network::evaluator`] and [`crate::Evaluator::ergodic_rate`].
     ///
     /// # Errors
-    /// As [`Self::coverage_probability`].
+    /// As those two.
     pub fn ergodic_rate(&self, analysis: Analysis) -> Result<f64> {
-        match analysis {
-            Analysis::Gamma {
-                signal,
-                interference,
-            } => self.theorem3(signal, interference)?.ergodic_rate(),
-            Analysis::ConditionalGamma => self.expect_over_uk("conditional-Gamma rate", |u| {
-                self.conditional_theorem3(u)
-                    .and_then(|t| t.ergodic_rate())
-                    .unwrap_or(f64::NAN)
-            }),
-            Analysis::Exact if !self.closed_k1_applies() => {
-                // R = ∫₀^∞ P(SIR > e^t − 1) dt on a fixed composite Gauss–Legendre grid
-                // (t ≤ 14, i.e. SIR ≤ 61 dB), all thresholds in one pass of the exact route.
-                self.check_exact_supported()?;
-                let gl = crate::numerics::GaussLegendre::new(6);
-                let nodes: Vec<(f64, f64)> = (0..14)
-                    .flat_map(|p| gl.on(f64::from(p), f64::from(p + 1)).collect::<Vec<_>>())
-                    .collect();
-                let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
-                let p = self.exact_coverage_curve(&th)?;
-                Ok(nodes.iter().zip(p).map(|(&(_, w), p)| w * p).sum())
-            }
-            Analysis::Exact => {
-                self.check_exact_supported()?;
-                integrate_to_infinity(
-                    "exact rate",
-                    |t| self.exact_coverage_k1(t.exp_m1()).unwrap_or(f64::NAN),
-                    0.0,
-                    1.0,
-                    1e-8,
-                    1e-12,
-                )
-            }
-        }
+        self.evaluator(analysis)?.ergodic_rate()
     }
 }
 
@@ -684,7 +524,7 @@ mod tests {
             };
             let total = Theorem3::integrate_log(
                 "t",
-                |x| net.density(Analysis::ConditionalGamma, q, x).unwrap(),
+                |x| net.density(Analysis::ConditionalGamma, q, x),
                 scale,
             )
             .unwrap();
@@ -696,8 +536,8 @@ mod tests {
     fn adr_routes_agree_and_adr1_misses_a_factor() {
         let t = t3();
         let (a, b, c) = (
-            t.ergodic_rate_double().unwrap(),
-            t.ergodic_rate_pcf().unwrap(),
+            crate::reference::ergodic_rate_double(&t).unwrap(),
+            crate::reference::ergodic_rate_pcf(&t).unwrap(),
             t.ergodic_rate().unwrap(),
         );
         assert!(((a - b) / a).abs() < 1e-6, "{a} vs {b}");
@@ -730,7 +570,7 @@ mod tests {
             let z0 = t.sir_scale();
             for f in [1e-4, 0.01, 0.3, 1.0, 3.0, 30.0, 1e3] {
                 let g = z0 * f;
-                let (a, b) = (t.coverage(g).unwrap(), t.coverage_adaptive(g).unwrap());
+                let (a, b) = (t.coverage(g).unwrap(), crate::reference::coverage_adaptive(&t, g).unwrap());
                 worst = worst.max((a - b).abs());
                 assert!((a - b).abs() < 1e-10, "{t:?} γ = {g}: {a} vs {b}");
             }
@@ -743,9 +583,9 @@ mod tests {
         let mut worst = 0.0f64;
         for t in parameter_grid() {
             let a = t.ergodic_rate().unwrap();
-            let b = t.ergodic_rate_by_coverage().unwrap();
-            let d = t.ergodic_rate_double().unwrap();
-            let c = t.ergodic_rate_pcf().unwrap();
+            let b = crate::reference::ergodic_rate_by_coverage(&t).unwrap();
+            let d = crate::reference::ergodic_rate_double(&t).unwrap();
+            let c = crate::reference::ergodic_rate_pcf(&t).unwrap();
             worst = worst.max(((a - d) / d).abs());
             assert!(
                 ((a - b) / b).abs() < 1e-8,
@@ -763,11 +603,11 @@ mod tests {
     #[test]
     fn sir_pdf_integrates_to_one_and_matches_coverage() {
         let t = t3();
-        let total = Theorem3::integrate_log("t", |z| t.sir_pdf(z).unwrap(), t.sir_scale()).unwrap();
+        let total = Theorem3::integrate_log("t", |z| t.sir_pdf(z), t.sir_scale()).unwrap();
         assert!((total - 1.0).abs() < 1e-8);
         let g = 2.0;
         let tail =
-            integrate_to_infinity("t", |z| t.sir_pdf(z).unwrap(), g, 5.0, 1e-11, 0.0).unwrap();
+            crate::numerics::integrate_to_infinity("t", |z| t.sir_pdf(z).unwrap(), g, 5.0, 1e-11, 0.0).unwrap();
         assert!((tail - t.coverage(g).unwrap()).abs() < 1e-8);
     }
 
@@ -831,7 +671,7 @@ mod tests {
         let general = net.exact_coverage_curve(&th).unwrap();
         let mut fails = Vec::new();
         for (&g, p) in th.iter().zip(&general) {
-            let k1 = net.exact_coverage_k1(g).unwrap();
+            let k1 = net.exact_coverage_k1(2, g).unwrap();
             eprintln!("γ = {g}: grid {p} vs closed {k1} diff {:e}", p - k1);
             if (p - k1).abs() >= 1e-5 {
                 fails.push(g);

@@ -254,7 +254,7 @@ impl Network {
                 g += w * a.powf(-s);
                 big += w * m_n.eval(a.ln());
             }
-            g * big
+            Ok(g * big)
         })?;
         Ok(lp.powf(beta) * v)
     }

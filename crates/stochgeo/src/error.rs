@@ -35,6 +35,15 @@ pub enum Error {
         /// The value obtained.
         value: f64,
     },
+    /// An analysis route cannot evaluate this network (or this quantity) to its stated
+    /// accuracy; decided once, when the [`crate::Evaluator`] is built.
+    #[error("{route} cannot evaluate this network: {reason}")]
+    Unsupported {
+        /// The route, e.g. "exact" or "gamma-literal-literal".
+        route: &'static str,
+        /// Why, in words, with the offending parameter and the supported range.
+        reason: String,
+    },
     /// A numerical integration failed to meet its tolerance.
     #[error("quadrature for {what} did not converge (estimate {value}, error {error})")]
     Quadrature {

@@ -4,7 +4,7 @@
 
 use crate::distance::unit_gamma_density;
 use crate::network::Network;
-use crate::numerics::{GaussLegendre, euler_inversion, ln_gamma};
+use crate::numerics::{GaussLegendre, euler_inversion, euler_max_abs_s, gamma_p, ln_gamma};
 use crate::{Error, Result};
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -127,8 +127,11 @@ impl InterferenceTable {
         })
     }
 
-    /// ∫_{a}^{b} w^{−e} dw for e > 1 (b may be ∞).
+    /// ∫_{a}^{b} w^{−e} dw for e > 0 (b may be ∞ only for e > 1), ln(b/a) at e = 1.
     fn power_integral(e: f64, a: f64, b: f64) -> f64 {
+        if (e - 1.0).abs() < 1e-12 {
+            return (b / a).ln();
+        }
         let tail = |w: f64| {
             if w.is_infinite() {
                 0.0
@@ -317,19 +320,143 @@ fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> Vec
     f
 }
 
+/// The largest T grid the exact route refines to (from [`T_GRID`], doubling) when the grid
+/// does not resolve the amplitude densities to [`RESOLUTION_TOLERANCE`].
+const MAX_T_GRID: usize = 16_384;
+
+/// The largest |grid mass − exact mass| of the single-UAV amplitude mixtures on the T grid
+/// (both known: the exact mass below t_max is Σ w·P(m, m t_max²/(Ωc²))): the trapezoid
+/// rule's O(dt²) error, of the order of the route's stated accuracy (~1e-6).
+const RESOLUTION_TOLERANCE: f64 = 1e-6;
+
+/// The largest half-width of the interval in which the coverage contribution of the T mass
+/// beyond the grid lies ([lost·F_I(t_max²/γ), lost]); the midpoint is used. Of the order of
+/// the route's accuracy: the "lost" mass also holds the grid's ~1e-6 trapezoid error.
+const TRUNCATION_TOLERANCE: f64 = 1e-6;
+
+/// Relative level below the peak at which an amplitude density is no longer added to the
+/// grid (its remaining mass is below 1e-25 × 2 048 of the peak's: negligible).
+const DENSITY_FLOOR: f64 = 1e-25;
+
+/// Shared per-curve tables of the T grid: ln j and ((j+1)/j)^{2m−1}.
+struct GridTables {
+    n: usize,
+    ln_j: Vec<f64>,
+    up: Vec<f64>,
+}
+
+impl GridTables {
+    fn new(n: usize, m: f64) -> Self {
+        let e = 2.0 * m - 1.0;
+        let ln_j = (0..n).map(|j| (j as f64).ln()).collect();
+        let up = (0..n)
+            .map(|j| {
+                if j == 0 {
+                    0.0
+                } else {
+                    (e * (1.0 / j as f64).ln_1p()).exp()
+                }
+            })
+            .collect();
+        Self { n, ln_j, up }
+    }
+}
+
+/// Adds the mixture Σ w·f_c(t_j) of Nakagami amplitude densities c·‖h‖ to `out` on the grid
+/// t_j = j·dt, f_c(t) = f(t/c)/c, f(x) = 2m^m/(Γ(m)Ω^m)·x^{2m−1}e^{−mx²/Ω}, and returns the
+/// exact mass of the mixture below t_max = (n − 1)·dt.
+///
+/// Method: each density is evaluated in logarithms at its peak j* ≈ c√(Ω(2m−1)/(2m))/dt and
+/// continued outward by the exact ratio f(t_{j+1})/f(t_j) = ((j+1)/j)^{2m−1}·e^{−β(2j+1)},
+/// β = m(dt/c)²/Ω (shared tables, two multiplications a point, relative drift ~ j·1e-16),
+/// until it falls below [`DENSITY_FLOOR`] of the peak. Nothing over- or underflows for any
+/// m ≤ 50 and any scale (the former j^{2m−1} powers overflowed at m = 50).
+fn add_nakagami_mixture(
+    out: &mut [f64],
+    tabs: &GridTables,
+    m: f64,
+    omega: f64,
+    dt: f64,
+    scales: &[(f64, f64)],
+) -> f64 {
+    let n = tabs.n;
+    let e = 2.0 * m - 1.0;
+    let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m) - m * omega.ln();
+    let t_max = (n - 1) as f64 * dt;
+    let mut exact_mass = 0.0;
+    for &(c, w) in scales {
+        if w == 0.0 {
+            continue;
+        }
+        exact_mass += w * gamma_p(m, m * (t_max / c).powi(2) / omega);
+        let x1 = dt / c;
+        let beta = m * x1 * x1 / omega;
+        let ln_pre = w.ln() + ln_norm + e * x1.ln() - c.ln();
+        let ln_term = |j: usize| ln_pre + e * tabs.ln_j[j] - beta * (j * j) as f64;
+        if e == 0.0 {
+            out[0] += ln_pre.exp();
+        }
+        let j_star = ((e / (2.0 * beta)).sqrt().round() as usize).clamp(1, n - 1);
+        let peak = ln_term(j_star).exp();
+        if peak == 0.0 {
+            continue;
+        }
+        let floor = (peak * DENSITY_FLOOR).max(1e-300);
+        // Upward from the peak.
+        let (mut t, mut ej) = (peak, (-beta * (2 * j_star + 1) as f64).exp());
+        let e2 = (-2.0 * beta).exp();
+        for j in j_star..n {
+            out[j] += t;
+            t *= tabs.up[j] * ej;
+            ej *= e2;
+            if t < floor {
+                break;
+            }
+        }
+        // Downward: f(t_{j}) = f(t_{j+1}) / (((j+1)/j)^{2m−1}·e^{−β(2j+1)}).
+        let (mut t, mut ej) = (peak, (-beta * (2 * j_star - 1) as f64).exp());
+        let inv_e2 = (2.0 * beta).exp();
+        for j in (1..j_star).rev() {
+            t /= tabs.up[j] * ej;
+            ej *= inv_e2;
+            out[j] += t;
+            if t < floor {
+                break;
+            }
+        }
+    }
+    exact_mass
+}
+
+/// Trapezoid mass of grid values with step dt.
+fn trapezoid_mass(f: &[f64], dt: f64) -> f64 {
+    let n = f.len();
+    dt * (f.iter().sum::<f64>() - 0.5 * (f[0] + f[n - 1]))
+}
+
 impl Network {
-    /// The exact coverage probability of the k-UAV CoMP scheme at each linear threshold.
+    /// The exact coverage probability of the k-UAV CoMP scheme at each linear threshold
+    /// (thresholds ≤ 0 give 1; any positive value is accepted here, the evaluator limits
+    /// what users pass).
     ///
     /// Method: condition on u_k = λπr_k² (composite Gauss–Legendre over the Gamma(k) law, 72
-    /// nodes on 12 cubically graded panels of [0, k + 12√k + 20], truncated at λπR² on a disk). Given u_k, the k − 1 inner
-    /// UAVs are i.i.d. with u uniform on [0, u_k], independent of the interferers beyond r_k, so
+    /// nodes on 12 cubically graded panels of [0, k + 12√k + 20], truncated at λπR² on a disk:
+    /// the short-drop convention). Given u_k, the k − 1 inner UAVs are i.i.d. with u uniform on
+    /// [0, u_k], independent of the interferers beyond r_k, so
     /// P(SIR > γ | u_k) = E_T[F_I(T²/γ | u_k)] where
-    /// * the density of T = Σ d_i^{−α/2}‖h_i‖ is built on a 2 048-point grid: each term's density
-    ///   is the exact Nakagami scale mixture (32 × 24 Gauss nodes over (u, h)), then k − 1
-    ///   trapezoid convolutions;
+    /// * the density of T = Σ d_i^{−α/2}‖h_i‖ is built on a grid of ≥ 2 048 points over
+    ///   [0, t_max]: each term's density is the exact Nakagami scale mixture (32 × 24 Gauss
+    ///   nodes over (u, h)), built in logarithms, then k − 1 trapezoid convolutions by FFT.
+    ///   The grid doubles (to 16 384) until the single-UAV mixtures' grid mass matches their
+    ///   exact mass to 1e-9, else a typed error;
+    /// * t_max = min(mean + 14 sd of T, √(γ_max·y_q)) with y_q a point where
+    ///   1 − F_I(y_q) ≤ 2e-8: beyond it every threshold is (almost) covered, so heavy-tailed T
+    ///   (heights near 0) never stretches the grid; the mass of T beyond t_max contributes
+    ///   lost·(1 + F_I(t_max²/γ))/2, its error bound ≤ 1e-7 is checked;
     /// * F_I(y | u_k) is the Abate–Whitt Euler inversion of e^{−Ψ(s)}/s, Ψ the log-Laplace
-    ///   functional of the interference beyond r_k (tabulated, complex s), on a log grid of y
-    ///   (≥ 96 points, ≥ 6 per unit of ln y), interpolated by cubic Hermite splines.
+    ///   functional of the interference beyond r_k (tabulated, complex s, up to
+    ///   [`euler_max_abs_s`] of the smallest y), on a log grid of y (≥ 96 points, ≥ 6 per
+    ///   unit of ln y), interpolated by cubic Hermite splines.
     ///
     /// The u_k nodes run in parallel on the caller's rayon pool (summed in node order: the
     /// value does not depend on the thread count).
@@ -339,16 +466,10 @@ impl Network {
     /// by the grids.
     ///
     /// # Errors
-    /// Zero heights with k > 1 (the inner UAVs' path gains are unbounded), numerical failures.
+    /// [`Error::Quadrature`] when the grid cannot resolve the densities or the truncation
+    /// bound fails; the interference table's errors.
     pub(crate) fn exact_coverage_curve(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
         let kf = self.k() as f64;
-        if self.k() > 1 && self.heights().range().0 == 0.0 {
-            return Err(Error::InvalidParameter {
-                name: "Hmin (m) for the exact route with k > 1",
-                value: 0.0,
-                valid: "> 0 (zero heights make the inner path gains unbounded)",
-            });
-        }
         let u_top = (kf + 12.0 * kf.sqrt() + 20.0).min(self.mean_count());
         let gl = GaussLegendre::new(U_POINTS);
         let lg = ln_gamma(kf);
@@ -359,11 +480,12 @@ impl Network {
         let u_nodes: Vec<(f64, f64)> = (0..U_PANELS)
             .flat_map(|p| gl.on(edge(p), edge(p + 1)).collect::<Vec<_>>())
             .collect();
+        let tabs = GridTables::new(T_GRID, self.fading().m);
         // The u_k nodes are independent: rayon on the caller's pool, results summed in node
         // order so that the value does not depend on the thread count.
         let per_node: Vec<Result<Vec<f64>>> = u_nodes
             .par_iter()
-            .map(|&(u, _)| self.exact_conditional_coverage(u, thresholds))
+            .map(|&(u, _)| self.exact_conditional_coverage(u, thresholds, &tabs))
             .collect();
         for (&(u, w), c) in u_nodes.iter().zip(per_node) {
             let d = unit_gamma_density(kf, lg, u);
@@ -374,76 +496,55 @@ impl Network {
         Ok(total.into_iter().map(|x| x.clamp(0.0, 1.0)).collect())
     }
 
-    fn exact_conditional_coverage(&self, u: f64, thresholds: &[f64]) -> Result<Vec<f64>> {
-        let lp = self.lambda_pi();
-        let a = self.alpha();
-        let k = self.k();
+    /// Mean and variance of T | u_k for the quadrature nodes the grid uses (the discretised
+    /// law, finite even where the exact variance is not, e.g. at zero heights).
+    fn grid_signal_moments(
+        &self,
+        kth: &[(f64, f64)],
+        inner: &[(f64, f64)],
+    ) -> (f64, f64) {
         let f = self.fading();
-        let (m, omega) = (f.m, f.omega);
-        let nodes = self.heights().nodes();
-        let t3 = self.conditional_theorem3(u)?;
-        let (mean, sd) = (t3.signal.mean(), t3.signal.shape.sqrt() * t3.signal.scale);
-        let t_max = mean + 14.0 * sd;
-        let dt = t_max / (T_GRID - 1) as f64;
-        let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m) - m * omega.ln();
-        let c_of = |v: f64, h: f64| lp.powf(a / 4.0) * (v + lp * h * h).powf(-a / 4.0);
-        // fa(t_j/c)/c = C·(dt/c)^{2m−1}/c · j^{2m−1} · E^{j²}, E = e^{−m dt²/(Ω c²)}: the powers
-        // j^{2m−1} are shared by every scale and E^{j²} follows the recurrence
-        // E^{(j+1)²} = E^{j²}·E^{2j+1} (relative drift ~ j·1e-16), so a scale costs three
-        // multiplications per grid point instead of an exp and a log.
-        let pow_j: Vec<f64> = (0..T_GRID)
-            .map(|j| (j as f64).powf(2.0 * m - 1.0))
-            .collect();
-        let density = |scales: &[(f64, f64)]| -> Vec<f64> {
-            let mut out = vec![0.0; T_GRID];
-            for &(c, w) in scales {
-                let x1 = dt / c;
-                let pre = w * (ln_norm + (2.0 * m - 1.0) * x1.ln()).exp() / c;
-                let e = (-m * x1 * x1 / omega).exp();
-                let e2 = e * e;
-                let (mut g, mut r) = (1.0, e);
-                for (o, pj) in out.iter_mut().zip(&pow_j) {
-                    *o += pre * pj * g;
-                    g *= r;
-                    r *= e2;
-                    if g < 1e-300 {
-                        break;
-                    }
-                }
-            }
-            out
+        let eh = f.mean_amplitude();
+        let moments = |sc: &[(f64, f64)]| {
+            let c1: f64 = sc.iter().map(|&(c, w)| w * c).sum();
+            let c2: f64 = sc.iter().map(|&(c, w)| w * c * c).sum();
+            (eh * c1, f.omega * c2 - (eh * c1).powi(2))
         };
-        let kth: Vec<(f64, f64)> = nodes.iter().map(|&(h, w)| (c_of(u, h), w)).collect();
-        let mut f_t = density(&kth);
-        if k > 1 {
-            let gl = GaussLegendre::new(32);
-            let inner: Vec<(f64, f64)> = gl
-                .on(0.0, u)
-                .flat_map(|(v, wv)| nodes.iter().map(move |&(h, wh)| (v, h, wv / u * wh)))
-                .map(|(v, h, w)| (c_of(v, h), w))
-                .collect();
-            let g_in = density(&inner);
-            f_t = convolve_repeatedly(f_t, &g_in, k - 1, dt);
+        let (mk, vk) = moments(kth);
+        let km1 = (self.k() - 1) as f64;
+        if inner.is_empty() {
+            return (mk, vk);
         }
-        // Trapezoid weights and the lower end of T's support (cumulative mass 1e-14).
-        let tw: Vec<f64> = (0..T_GRID)
-            .map(|j| {
-                if j == 0 || j == T_GRID - 1 {
-                    0.5 * dt
-                } else {
-                    dt
-                }
-            })
-            .collect();
-        let mut cum = 0.0;
-        let mut j_lo = 0;
-        for j in 0..T_GRID {
-            cum += tw[j] * f_t[j];
-            if cum > 1e-14 {
-                j_lo = j.saturating_sub(1);
-                break;
+        let (mi, vi) = moments(inner);
+        (mk + km1 * mi, vk + km1 * vi)
+    }
+
+    /// A point y with 1 − F_I(y | u) ≤ 2e-8 (by inversion, from mean + 10 sd outward), or ∞.
+    fn interference_upper_point(&self, u: f64) -> Result<f64> {
+        let (mean, var) = self.interference_mean_var_given(u)?;
+        if mean <= 0.0 {
+            return Ok(f64::INFINITY);
+        }
+        let sd = var.sqrt();
+        let y0 = mean + 10.0 * sd;
+        let table = InterferenceTable::new(self, u, euler_max_abs_s(y0))?;
+        let mut y = y0;
+        for _ in 0..6 {
+            let cdf = euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y);
+            if 1.0 - cdf <= 2e-8 {
+                return Ok(y);
             }
+            y = mean + 2.0 * (y - mean);
         }
+        Ok(f64::INFINITY)
+    }
+
+    fn exact_conditional_coverage(
+        &self,
+        u: f64,
+        thresholds: &[f64],
+        tabs: &GridTables,
+    ) -> Result<Vec<f64>> {
         let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
         if pos.is_empty() {
             return Ok(vec![1.0; thresholds.len()]);
@@ -451,37 +552,150 @@ impl Network {
         let (gmin, gmax) = pos.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &g| {
             (lo.min(g), hi.max(g))
         });
+        let lp = self.lambda_pi();
+        let a = self.alpha();
+        let nodes = self.heights().nodes();
+        let c_of = |v: f64, h: f64| lp.powf(a / 4.0) * (v + lp * h * h).powf(-a / 4.0);
+        let kth: Vec<(f64, f64)> = nodes.iter().map(|&(h, w)| (c_of(u, h), w)).collect();
+        let inner: Vec<(f64, f64)> = if self.k() > 1 {
+            GaussLegendre::new(32)
+                .on(0.0, u)
+                .flat_map(|(v, wv)| nodes.iter().map(move |&(h, wh)| (v, h, wv / u * wh)))
+                .map(|(v, h, w)| (c_of(v, h), w))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let (mean, var) = self.grid_signal_moments(&kth, &inner);
+        let t_mom = mean + 14.0 * var.max(0.0).sqrt();
+        let t_cover = (gmax * self.interference_upper_point(u)?).sqrt();
+        let mut t_max = t_mom.min(t_cover);
+        let mut n = T_GRID;
+        // At most three refinements of the grid and four widenings of t_max.
+        let (mut refined, mut widened) = (0, 0);
+        loop {
+            match self.conditional_on_grid(u, thresholds, (gmin, gmax), t_max, n, tabs, &kth, &inner)? {
+                GridOutcome::Done(v) => return Ok(v),
+                GridOutcome::Refine if n < MAX_T_GRID && refined < 3 => {
+                    n *= 2;
+                    refined += 1;
+                }
+                GridOutcome::Widen if t_max < t_cover && widened < 4 => {
+                    t_max = (2.0 * t_max).min(t_cover);
+                    widened += 1;
+                }
+                outcome => {
+                    return Err(Error::Quadrature {
+                        what: match outcome {
+                            GridOutcome::Refine => "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points",
+                            _ => "exact coverage: the signal mass beyond the T grid is not resolved",
+                        },
+                        value: t_max,
+                        error: f64::NAN,
+                    });
+                }
+            }
+        }
+    }
+
+    /// One attempt of [`Self::exact_conditional_coverage`] on a grid of `n` points over
+    /// [0, t_max].
+    fn conditional_on_grid(
+        &self,
+        u: f64,
+        thresholds: &[f64],
+        (gmin, gmax): (f64, f64),
+        t_max: f64,
+        n: usize,
+        tabs: &GridTables,
+        kth: &[(f64, f64)],
+        inner: &[(f64, f64)],
+    ) -> Result<GridOutcome> {
+        let f = self.fading();
+        let (m, omega) = (f.m, f.omega);
+        let own;
+        let tabs = if tabs.n == n {
+            tabs
+        } else {
+            own = GridTables::new(n, m);
+            &own
+        };
+        let dt = t_max / (n - 1) as f64;
+        let mut f_t = vec![0.0; n];
+        let exact_k = add_nakagami_mixture(&mut f_t, tabs, m, omega, dt, kth);
+        if (trapezoid_mass(&f_t, dt) - exact_k).abs() > RESOLUTION_TOLERANCE {
+            return Ok(GridOutcome::Refine);
+        }
+        if !inner.is_empty() {
+            let mut g_in = vec![0.0; n];
+            let exact_in = add_nakagami_mixture(&mut g_in, tabs, m, omega, dt, inner);
+            if (trapezoid_mass(&g_in, dt) - exact_in).abs() > RESOLUTION_TOLERANCE {
+                return Ok(GridOutcome::Refine);
+            }
+            f_t = convolve_repeatedly(f_t, &g_in, self.k() - 1, dt);
+        }
+        // Trapezoid weights and the lower end of T's support (cumulative mass 1e-14).
+        let tw: Vec<f64> = (0..n)
+            .map(|j| if j == 0 || j == n - 1 { 0.5 * dt } else { dt })
+            .collect();
+        let mut cum = 0.0;
+        let mut j_lo = 0;
+        for j in 0..n {
+            cum += tw[j] * f_t[j];
+            if cum > 1e-14 {
+                j_lo = j.saturating_sub(1);
+                break;
+            }
+        }
+        let lost = (1.0 - trapezoid_mass(&f_t, dt)).max(0.0);
         let t_lo = (j_lo as f64 * dt).max(dt);
         let (y_lo, y_hi) = ((t_lo * t_lo / gmax).ln(), (t_max * t_max / gmin).ln());
         // At least Y_GRID points, and ≥ 6 per unit of ln y.
         let ny = ((y_hi - y_lo) * 6.0).ceil().max(Y_GRID as f64) as usize;
         let dy = (y_hi - y_lo) / (ny - 1) as f64;
-        let s_max = (10.0 + std::f64::consts::PI * 27.0) / y_lo.exp();
-        let table = InterferenceTable::new(self, u, s_max)?;
+        let table = InterferenceTable::new(self, u, euler_max_abs_s(y_lo.exp()))?;
         let cdf: Vec<f64> = (0..ny)
             .map(|i| {
                 let y = (y_lo + i as f64 * dy).exp();
                 euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y).clamp(0.0, 1.0)
             })
             .collect();
-        Ok(thresholds
-            .iter()
-            .map(|&g| {
-                if g <= 0.0 {
-                    return 1.0;
-                }
-                (j_lo..T_GRID)
-                    .map(|j| {
-                        let t = j as f64 * dt;
-                        let y = if t > 0.0 {
-                            (t * t / g).ln()
-                        } else {
-                            f64::NEG_INFINITY
-                        };
-                        tw[j] * f_t[j] * interp(y_lo, dy, &cdf, y).clamp(0.0, 1.0)
-                    })
-                    .sum::<f64>()
-            })
-            .collect())
+        let mut out = Vec::with_capacity(thresholds.len());
+        for &g in thresholds {
+            if g <= 0.0 {
+                out.push(1.0);
+                continue;
+            }
+            let f_end = interp(y_lo, dy, &cdf, (t_max * t_max / g).ln()).clamp(0.0, 1.0);
+            if 0.5 * lost * (1.0 - f_end) > TRUNCATION_TOLERANCE {
+                return Ok(GridOutcome::Widen);
+            }
+            let body: f64 = (j_lo..n)
+                .map(|j| {
+                    let t = j as f64 * dt;
+                    let y = if t > 0.0 { (t * t / g).ln() } else { f64::NEG_INFINITY };
+                    tw[j] * f_t[j] * interp(y_lo, dy, &cdf, y).clamp(0.0, 1.0)
+                })
+                .sum();
+            let v = body + 0.5 * lost * (1.0 + f_end);
+            if !v.is_finite() {
+                return Err(Error::Quadrature {
+                    what: "exact conditional coverage",
+                    value: v,
+                    error: f64::NAN,
+                });
+            }
+            out.push(v);
+        }
+        Ok(GridOutcome::Done(out))
     }
+}
+
+/// What one grid attempt of the exact route found.
+enum GridOutcome {
+    Done(Vec<f64>),
+    /// The amplitude densities are not resolved: refine the grid.
+    Refine,
+    /// The mass beyond t_max matters at some threshold: widen the grid.
+    Widen,
 }

@@ -2,7 +2,7 @@
 //! interference I (Lemma 2, `Lem: I-pdf`), in each variant the analysis offers.
 
 use crate::network::Network;
-use crate::numerics::{LogGammaRule, integrate, integrate_to_infinity, ln_gamma};
+use crate::numerics::{LogGammaRule, ln_gamma, try_integrate, try_integrate_to_infinity};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -83,28 +83,48 @@ pub enum InterferenceFit {
 }
 
 impl Network {
-    /// E[g(u_k)] for u_k = λπr_k² ~ Gamma(k, 1), truncated at λπR² on a disk.
+    /// E[g(u_k)] for u_k = λπr_k² ~ Gamma(k, 1), truncated at λπR² on a disk (the short-drop
+    /// convention: u_k > λπR² ⇔ fewer than k UAVs, an outage that contributes 0).
     ///
     /// Method: the [`LogGammaRule`] trapezoid in ln u (weights to 1e-13): the conditional
     /// quantities g(u) of this crate are analytic in ln u in the strip |Im ln u| < π (their
     /// singularities sit at u = −λπh² ≤ 0), so the rule converges geometrically; ≈ 60 nodes
     /// at k = 4. When the disk is small enough that the truncation at λπR² cuts into the law
     /// (λπR² < k + 30√k + 80), the kink would spoil the trapezoid rule and adaptive
-    /// Gauss–Kronrod on [0, λπR²] is used instead (rtol 1e-11). Tested against
+    /// Gauss–Kronrod on [0, λπR²] is used instead (rtol 1e-11, bounded budget). Tested against
     /// [`Self::expect_over_uk_adaptive`].
     ///
     /// # Errors
-    /// [`Error::Quadrature`] when g is not finite at a node (or the adaptive rule fails).
-    pub(crate) fn expect_over_uk(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
-        self.expect_over_uk_n(what, |u| [g(u)]).map(|[v]| v)
+    /// The first error of g; [`Error::Quadrature`] when a value is not finite (or the adaptive
+    /// rule fails).
+    pub(crate) fn expect_over_uk(
+        &self,
+        what: &'static str,
+        g: impl Fn(f64) -> Result<f64>,
+    ) -> Result<f64> {
+        self.expect_over_uk_vec(what, 1, |u| g(u).map(|v| vec![v]))
+            .map(|v| v[0])
     }
 
     /// [`Self::expect_over_uk`] of several functions at once (one evaluation of g per node).
     pub(crate) fn expect_over_uk_n<const N: usize>(
         &self,
         what: &'static str,
-        g: impl Fn(f64) -> [f64; N],
+        g: impl Fn(f64) -> Result<[f64; N]>,
     ) -> Result<[f64; N]> {
+        let v = self.expect_over_uk_vec(what, N, |u| g(u).map(|a| a.to_vec()))?;
+        let mut out = [0.0; N];
+        out.copy_from_slice(&v);
+        Ok(out)
+    }
+
+    /// [`Self::expect_over_uk`] of `n` functions returned together as a vector of length `n`.
+    pub(crate) fn expect_over_uk_vec(
+        &self,
+        what: &'static str,
+        n: usize,
+        g: impl Fn(f64) -> Result<Vec<f64>>,
+    ) -> Result<Vec<f64>> {
         let k = self.k() as f64;
         let upper = self.mean_count();
         // Zero heights: g grows like u^{1−α} (the variance) towards u = 0, and the weights'
@@ -113,20 +133,20 @@ impl Network {
         let zero_h = self.heights().range().0 == 0.0;
         let slow_tail = zero_h && (k + 1.0 - self.alpha()) / k < 0.4;
         if slow_tail || (upper.is_finite() && upper < k + 30.0 * k.sqrt() + 80.0) {
-            let mut out = [0.0; N];
+            let mut out = vec![0.0; n];
             for (c, o) in out.iter_mut().enumerate() {
-                *o = self.expect_over_uk_adaptive(what, |u| g(u)[c])?;
+                *o = self.expect_over_uk_adaptive(what, |u| g(u).map(|v| v[c]))?;
             }
             return Ok(out);
         }
         let tail = if zero_h { 1e-30 } else { 1e-13 };
         let rule = LogGammaRule::with_tail(k, 0.5, 1e-13, tail);
-        let mut out = [0.0; N];
+        let mut out = vec![0.0; n];
         for &(u, w) in &rule.nodes {
             if u > upper || w == 0.0 {
                 continue;
             }
-            for (o, v) in out.iter_mut().zip(g(u)) {
+            for (o, v) in out.iter_mut().zip(g(u)?) {
                 *o += w * v;
             }
         }
@@ -143,25 +163,28 @@ impl Network {
     /// E[g(u_k)] by adaptive Gauss–Kronrod (rtol 1e-11): the reference route. On a disk so
     /// large that the truncated mass is below 1e-30, the semi-infinite map is used: a
     /// finite-interval rule on [0, λπR²] would miss the mass concentrated near u ≈ k.
+    ///
+    /// # Errors
+    /// The first error of g, or [`Error::Quadrature`].
     pub(crate) fn expect_over_uk_adaptive(
         &self,
         what: &'static str,
-        g: impl Fn(f64) -> f64,
+        g: impl Fn(f64) -> Result<f64>,
     ) -> Result<f64> {
         let k = self.k() as f64;
         let lg = ln_gamma(k);
         let upper = self.mean_count();
         let f = |u: f64| {
             if u > upper {
-                return 0.0;
+                return Ok(0.0);
             }
             let d = crate::distance::unit_gamma_density(k, lg, u);
-            if d == 0.0 { 0.0 } else { d * g(u) }
+            if d == 0.0 { Ok(0.0) } else { Ok(d * g(u)?) }
         };
         if upper.is_finite() && upper < k + 30.0 * k.sqrt() + 80.0 {
-            integrate(what, f, 0.0, upper, 1e-11, 1e-300)
+            try_integrate(what, f, 0.0, upper, 1e-11, 1e-300)
         } else {
-            integrate_to_infinity(what, f, 0.0, k, 1e-11, 1e-300)
+            try_integrate_to_infinity(what, f, 0.0, k, 1e-11, 1e-300)
         }
     }
 
@@ -185,6 +208,15 @@ impl Network {
             return Err(Error::Divergent {
                 quantity: "interference moment",
                 reason: format!("∫ r^(1-{beta}) dr to ∞ with exponent ≤ 2"),
+            });
+        }
+        let continuous = !matches!(self.heights(), crate::HeightLaw::Fixed(_));
+        if r0 == 0.0 && beta >= 2.0 && continuous && self.heights().range().0 == 0.0 {
+            return Err(Error::Unsupported {
+                route: "interference moment from r = 0",
+                reason: format!(
+                    "Hmin = 0 with a continuous height law: ∫ r(r²+h²)^(-{beta}/2) dr grows like h^(2-{beta}) as h → 0, which the height quadrature cannot resolve (use Hmin > 0)"
+                ),
             });
         }
         let mut acc = 0.0;
@@ -268,10 +300,8 @@ impl Network {
             });
         }
         let [m1, v1, m2] = self.expect_over_uk_n("excluded interference moments", |u| {
-            let (m, v) = self
-                .interference_mean_var_given(u)
-                .unwrap_or((f64::NAN, f64::NAN));
-            [m, v, m * m]
+            let (m, v) = self.interference_mean_var_given(u)?;
+            Ok([m, v, m * m])
         })?;
         Ok((m1, v1 + m2 - m1 * m1))
     }
@@ -367,15 +397,12 @@ mod tests {
                     .heights(heights.clone())
                     .build()
                     .unwrap();
-                let conditional_coverage = |u: f64| {
-                    net.conditional_theorem3(u)
-                        .and_then(|t| t.coverage(1.0))
-                        .unwrap_or(f64::NAN)
-                };
-                let fns: [&dyn Fn(f64) -> f64; 4] = [
-                    &|u| net.interference_mean_var_given(u).unwrap().0,
-                    &|u| net.interference_mean_var_given(u).unwrap().1,
-                    &|u| (-0.3 * u).exp() / (1.0 + u),
+                let conditional_coverage =
+                    |u: f64| net.conditional_theorem3(u).and_then(|t| t.coverage(1.0));
+                let fns: [&dyn Fn(f64) -> Result<f64>; 4] = [
+                    &|u| net.interference_mean_var_given(u).map(|v| v.0),
+                    &|u| net.interference_mean_var_given(u).map(|v| v.1),
+                    &|u| Ok((-0.3 * u).exp() / (1.0 + u)),
                     &conditional_coverage,
                 ];
                 for (c, f) in fns.iter().enumerate() {

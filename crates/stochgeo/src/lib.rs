@@ -6,6 +6,9 @@
 //! * distance laws and moments ([`Network::moment`], [`Network::cross_moment`]);
 //! * Lemma 1 / Lemma 2 Gamma approximations in every variant ([`SignalFit`],
 //!   [`InterferenceFit`]), Theorem 3 ([`Theorem3`]) and the [`Analysis`] routes;
+//! * [`Evaluator`] ([`Network::evaluator`]): one prepared route, the only place that decides
+//!   whether a route can evaluate a network; [`reference`]: the slow independent routes that
+//!   the tests use as oracles;
 //! * [`numerics`]: incomplete gamma of any order, parabolic cylinder D, quadrature, Laplace
 //!   inversion.
 //!
@@ -19,14 +22,19 @@
 mod coverage;
 mod distance;
 mod error;
+mod evaluator;
 mod exact;
 mod lemmas;
 mod network;
 pub mod numerics;
+pub mod reference;
 pub mod sampling;
 
-pub use coverage::{Analysis, Quantity, Theorem3};
+pub use coverage::{Analysis, MAX_RATE_TERMS, Quantity, Theorem3};
 pub use error::{Error, Result};
+pub use evaluator::{
+    Evaluator, MAX_CLOSED_K1_M, MAX_EXACT_K, MAX_EXACT_M, MAX_THRESHOLD, MIN_THRESHOLD,
+};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
 pub use network::{
     HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Nakagami, Network, NetworkBuilder, Region,

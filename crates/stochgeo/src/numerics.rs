@@ -3,7 +3,8 @@
 //! * [`upper_gamma`] Γ(s, x) for **any real s** (statrs stops at s > 0): Lentz continued fraction
 //!   for x ≥ 1; for x < 1, Γ(s, 1) plus the term-wise integrated series of ∫ₓ¹ t^{s−1}e^{−t} dt
 //!   (stable near non-positive integers, where it passes through E₁). ~1e-14 relative.
-//! * [`gamma_q`], [`gamma_p`]: regularized incomplete gamma for s > 0 (statrs).
+//! * [`gamma_q`], [`gamma_p`]: regularized incomplete gamma for 0 < s ≤ 1e8 (series and
+//!   continued fraction in logarithms; NaN outside the domain, never a panic).
 //! * [`pcf_d_scaled`]: e^{z²/4}·D_{−ν}(z) for ν > 0, z ≥ 0 from the integral representation
 //!   D_{−ν}(z) = e^{−z²/4}/Γ(ν)·∫₀^∞ t^{ν−1}e^{−zt−t²/2} dt (Gradshteyn 9.241.2), adaptive
 //!   Gauss–Kronrod; ~1e-12 relative.
@@ -15,47 +16,63 @@ use crate::{Error, Result};
 use num_complex::Complex64;
 use statrs::function::gamma as sg;
 
-/// Γ(s) for real s (statrs; reflection for s < 0.5).
+/// Γ(s) for real s (statrs, reflection for s < 0.5; ~1e-15 relative). Above s = 150 it is
+/// e^{ln Γ(s)} (~1e-13 relative, +∞ beyond s ≈ 171.6 where Γ leaves the double range).
+/// NaN for NaN; ±∞ at the poles s = 0, −1, −2, … as statrs gives.
 pub fn gamma(s: f64) -> f64 {
+    if s.is_nan() {
+        return f64::NAN;
+    }
+    if s > 150.0 {
+        return ln_gamma(s).exp();
+    }
     sg::gamma(s)
 }
 
-/// ln Γ(s) for s > 0 (statrs).
+/// ln Γ(s) for s > 0 (statrs, ~1e-15 relative away from s = 1, 2); NaN for s ≤ 0 or NaN
+/// (outside the documented domain), +∞ for s = +∞.
 pub fn ln_gamma(s: f64) -> f64 {
+    if s.is_nan() || s <= 0.0 {
+        return f64::NAN;
+    }
     sg::ln_gamma(s)
 }
 
-/// Regularized upper incomplete gamma Q(s, x) = Γ(s, x)/Γ(s) for s > 0, x ≥ 0 (statrs).
-pub fn gamma_q(s: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        1.0
-    } else if x.is_infinite() {
-        0.0
-    } else {
-        sg::gamma_ur(s, x)
+/// The largest shape s for which [`gamma_p`] and [`gamma_q`] are evaluated: the series and the
+/// continued fraction need ≈ 8√s terms, and this bounds their work at [`INCOMPLETE_GAMMA_TERMS`].
+pub const MAX_INCOMPLETE_GAMMA_SHAPE: f64 = 1e8;
+
+/// The term budget of the incomplete-gamma series and continued fraction (≈ 8√s terms are
+/// needed for 1e-16 at shape s, so 100 000 covers [`MAX_INCOMPLETE_GAMMA_SHAPE`]).
+const INCOMPLETE_GAMMA_TERMS: u32 = 100_000;
+
+/// P(s, x) by its power series for x < s + 1: x^s e^{−x}/Γ(s+1)·Σ_n x^n/((s+1)…(s+n)),
+/// the prefactor in logarithms. Returns None when the term budget runs out.
+fn gamma_p_series(s: f64, x: f64) -> Option<f64> {
+    let ln_pre = s * x.ln() - x - ln_gamma(s + 1.0);
+    let mut term = 1.0;
+    let mut sum = 1.0;
+    for n in 1..=INCOMPLETE_GAMMA_TERMS {
+        term *= x / (s + f64::from(n));
+        sum += term;
+        if term < 1e-17 * sum {
+            return Some((ln_pre + sum.ln()).exp());
+        }
     }
+    None
 }
 
-/// Regularized lower incomplete gamma P(s, x) = 1 − Q(s, x) for s > 0, x ≥ 0 (statrs).
-pub fn gamma_p(s: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        0.0
-    } else if x.is_infinite() {
-        1.0
-    } else {
-        sg::gamma_lr(s, x)
-    }
-}
-
-/// Γ(s, x) by the continued fraction (modified Lentz), valid for x > 0 and all real s; used
-/// for x ≥ 1 where it converges in a few dozen terms.
-fn upper_gamma_cf(s: f64, x: f64) -> f64 {
+/// ln Γ(s, x) by the continued fraction (modified Lentz) for x > 0 and any real s: the value
+/// is e^{s ln x − x}·h with h the fraction, returned as a logarithm so that neither factor
+/// over- or underflows. Converges in a few dozen terms for x ≥ max(1, s + 1). None when the
+/// budget runs out.
+fn ln_upper_gamma_cf(s: f64, x: f64) -> Option<f64> {
     const TINY: f64 = 1e-300;
     let mut b = x + 1.0 - s;
     let mut c = 1.0 / TINY;
     let mut d = 1.0 / b;
     let mut h = d;
-    for i in 1..2000 {
+    for i in 1..=INCOMPLETE_GAMMA_TERMS {
         let an = -f64::from(i) * (f64::from(i) - s);
         b += 2.0;
         d = an * d + b;
@@ -70,23 +87,104 @@ fn upper_gamma_cf(s: f64, x: f64) -> f64 {
         let del = d * c;
         h *= del;
         if (del - 1.0).abs() < 1e-16 {
-            break;
+            return Some(s * x.ln() - x + h.ln());
         }
     }
-    (s * x.ln() - x).exp() * h
+    None
 }
 
-/// The non-regularized upper incomplete gamma Γ(s, x) = ∫ₓ^∞ t^{s−1}e^{−t} dt, any real s,
-/// x > 0 (x = 0 allowed for s > 0). Accuracy ~1e-14 relative (see module docs).
+/// An upper bound of ln Γ(s, x) for x ≥ s + 1, x > 0: Γ(s, x) ≤ x^{s−1}e^{−x}·x/(x − s + 1)
+/// (the continued fraction's first convergent bounds it from above for x > s − 1).
+fn ln_upper_gamma_bound(s: f64, x: f64) -> f64 {
+    (s - 1.0) * x.ln() - x + (x / (x - s + 1.0)).ln()
+}
+
+/// (P, Q) for a valid (s, x), or NaN for both outside the domain.
+fn gamma_pq(s: f64, x: f64) -> (f64, f64) {
+    if !(s > 0.0 && s <= MAX_INCOMPLETE_GAMMA_SHAPE) || x.is_nan() || x < 0.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    if x == 0.0 {
+        return (0.0, 1.0);
+    }
+    if x.is_infinite() {
+        return (1.0, 0.0);
+    }
+    if x < s + 1.0 {
+        match gamma_p_series(s, x) {
+            // For s < 1 the mass sits near 0 and Q can be tiny here (Q(1e-9, 0.5) = 5.6e-10):
+            // 1 − P would cancel, so Q comes from Γ(s, x)/Γ(s) directly.
+            Some(p) if s < 1.0 && p > 0.5 => {
+                let q = upper_gamma(s, x) / gamma(s);
+                (1.0 - q, q)
+            }
+            Some(p) => (p, 1.0 - p),
+            None => (f64::NAN, f64::NAN),
+        }
+    } else if ln_upper_gamma_bound(s, x) - ln_gamma(s) < -750.0 {
+        // Q < e^{-750}: zero in double precision (and the fraction need not run).
+        (1.0, 0.0)
+    } else {
+        match ln_upper_gamma_cf(s, x) {
+            Some(lq) => {
+                let q = (lq - ln_gamma(s)).exp();
+                (1.0 - q, q)
+            }
+            None => (f64::NAN, f64::NAN),
+        }
+    }
+}
+
+/// Regularized upper incomplete gamma Q(s, x) = Γ(s, x)/Γ(s) for 0 < s ≤
+/// [`MAX_INCOMPLETE_GAMMA_SHAPE`] and x ≥ 0 (x = +∞ gives 0).
+///
+/// Method (ours, not statrs, which panics for s ≤ 0 and loses 7e-6 relative at s = 1e-9):
+/// P's power series for x < s + 1 and Q = 1 − P there (Q ≥ 0.13 for s ≥ 1; for s < 1, where Q
+/// may be tiny, Q = Γ(s, x)/Γ(s) from [`upper_gamma`]), the continued fraction for Q with its
+/// prefactor in logarithms otherwise (no under- or overflow before
+/// the final exponential). ~1e-14 relative for moderate s, ~|ln Q|·1e-16 in general. Returns
+/// NaN (documented) for s ≤ 0, s > [`MAX_INCOMPLETE_GAMMA_SHAPE`], non-finite s, x < 0 or NaN.
+pub fn gamma_q(s: f64, x: f64) -> f64 {
+    gamma_pq(s, x).1
+}
+
+/// Regularized lower incomplete gamma P(s, x) = 1 − Q(s, x), same domain, method and accuracy as
+/// [`gamma_q`] (the smaller of P and Q is computed directly, the other as its complement).
+pub fn gamma_p(s: f64, x: f64) -> f64 {
+    gamma_pq(s, x).0
+}
+
+/// The non-regularized upper incomplete gamma Γ(s, x) = ∫ₓ^∞ t^{s−1}e^{−t} dt for any finite
+/// real s and x > 0; x = 0 gives Γ(s) for s > 0 and +∞ for s ≤ 0 (the integral diverges);
+/// x = +∞ gives 0. NaN (documented) for x < 0, NaN or non-finite s.
+///
+/// Method: for x ≥ max(1, s + 1) the continued fraction in logarithms (so Γ(50, 1000) =
+/// 5.3e-288 and Γ(170, 1000) = 6.1e72 come out right: no Γ(s)·Q(s, x) product that under- or
+/// overflows); for s ≥ 1 below that, e^{ln Γ(s) + ln Q(s, x)}; for s < 1 and x < 1, Γ(s, 1)
+/// plus the term-wise integrated series of ∫ₓ¹ t^{s−1}e^{−t} dt (stable near non-positive
+/// integers, where it passes through E₁). ~1e-14 relative (tested against quadrature and
+/// mpmath); +∞ only where the value exceeds the double range.
 pub fn upper_gamma(s: f64, x: f64) -> f64 {
-    if x <= 0.0 {
+    if !s.is_finite() || x.is_nan() || x < 0.0 {
+        return f64::NAN;
+    }
+    if x.is_infinite() {
+        return 0.0;
+    }
+    if x == 0.0 {
         return if s > 0.0 { gamma(s) } else { f64::INFINITY };
     }
+    if x >= 1.0 && x >= s + 1.0 {
+        if ln_upper_gamma_bound(s, x) < -750.0 {
+            return 0.0;
+        }
+        return ln_upper_gamma_cf(s, x).map_or(f64::NAN, f64::exp);
+    }
     if s >= 1.0 {
-        return gamma(s) * gamma_q(s, x);
+        return (ln_gamma(s) + gamma_q(s, x).ln()).exp();
     }
     if x >= 1.0 {
-        return upper_gamma_cf(s, x);
+        return ln_upper_gamma_cf(s, x).map_or(f64::NAN, f64::exp);
     }
     // Γ(s, x) = Γ(s, 1) + Σ_k (−1)^k/k! ∫ₓ¹ t^{s+k−1} dt, with ∫ₓ¹ t^{c−1} dt = −expm1(c ln x)/c.
     let lx = x.ln();
@@ -109,7 +207,7 @@ pub fn upper_gamma(s: f64, x: f64) -> f64 {
             break;
         }
     }
-    upper_gamma_cf(s, 1.0) + sum
+    ln_upper_gamma_cf(s, 1.0).map_or(f64::NAN, f64::exp) + sum
 }
 
 /// Exponential integral E₁(x) = Γ(0, x), x > 0.
@@ -117,11 +215,18 @@ pub fn exp_integral_e1(x: f64) -> f64 {
     upper_gamma(0.0, x)
 }
 
+/// The evaluation budget of every adaptive integration ([`integrate`] and the helpers built
+/// on it): 200 000 integrand calls (≈ 9 500 G10K21 panels). The fast routes of the
+/// [`crate::Evaluator`] use fixed rules and never nest adaptive ones; only the
+/// [`crate::reference`] routes (the tests' oracles) do.
+pub const MAX_QUADRATURE_EVALS: usize = 200_000;
+
 /// Adaptive Gauss–Kronrod (G10K21) on a finite interval to relative tolerance `rtol` (and an
-/// absolute floor `atol`).
+/// absolute floor `atol`), at most [`MAX_QUADRATURE_EVALS`] integrand calls.
 ///
 /// # Errors
-/// [`Error::Quadrature`] if the tolerance is not met within the evaluation budget.
+/// [`Error::Quadrature`] if the tolerance is not met within the budget or the integrand is not
+/// finite somewhere (a NaN or ±∞ value is never replaced by 0).
 pub fn integrate(
     what: &'static str,
     f: impl Fn(f64) -> f64,
@@ -137,7 +242,7 @@ pub fn integrate(
         .with_pair(bilby::GKPair::G10K21)
         .with_rel_tol(rtol)
         .with_abs_tol(atol)
-        .with_max_evals(200_000)
+        .with_max_evals(MAX_QUADRATURE_EVALS)
         .integrate(a, b, f)
         .map_err(|_| Error::Quadrature {
             what,
@@ -157,7 +262,51 @@ pub fn integrate(
     }
 }
 
+/// Runs `body` with an integrand wrapper that records the first error of a fallible integrand
+/// `f` (and feeds NaN to the rule from then on); that first error wins over the rule's own.
+fn keep_first_error<T>(
+    f: impl Fn(f64) -> Result<f64>,
+    body: impl FnOnce(&dyn Fn(f64) -> f64) -> Result<T>,
+) -> Result<T> {
+    let first = std::cell::RefCell::new(None);
+    let g = |x: f64| {
+        if first.borrow().is_some() {
+            return f64::NAN;
+        }
+        match f(x) {
+            Ok(v) => v,
+            Err(e) => {
+                *first.borrow_mut() = Some(e);
+                f64::NAN
+            }
+        }
+    };
+    let out = body(&g);
+    match first.into_inner() {
+        Some(e) => Err(e),
+        None => out,
+    }
+}
+
+/// [`integrate`] of an integrand that can fail: the first error of `f` is returned as is.
+///
+/// # Errors
+/// The first error of `f`, else as [`integrate`].
+pub fn try_integrate(
+    what: &'static str,
+    f: impl Fn(f64) -> Result<f64>,
+    a: f64,
+    b: f64,
+    rtol: f64,
+    atol: f64,
+) -> Result<f64> {
+    keep_first_error(f, |g| integrate(what, g, a, b, rtol, atol))
+}
+
 /// ∫ₐ^∞ f(x) dx by the map x = a + L·t/(1−t) onto [0, 1), `scale` = L the length scale of f.
+/// Where the map sends t beyond the double range (x = ∞) the integrand is taken as 0 (f must
+/// decay faster than 1/x², as every integrand of this crate does), and so is a term where f
+/// is exactly 0 (no 0·∞ from the Jacobian); any other non-finite value is an error.
 ///
 /// # Errors
 /// As [`integrate`].
@@ -174,10 +323,29 @@ pub fn integrate_to_infinity(
             return 0.0;
         }
         let u = 1.0 - t;
-        let v = f(a + scale * t / u) * scale / (u * u);
-        if v.is_finite() { v } else { 0.0 }
+        let x = a + scale * t / u;
+        if x.is_infinite() {
+            return 0.0;
+        }
+        let fx = f(x);
+        if fx == 0.0 { 0.0 } else { fx * scale / (u * u) }
     };
     integrate(what, g, 0.0, 1.0, rtol, atol)
+}
+
+/// [`integrate_to_infinity`] of an integrand that can fail (the first error is returned).
+///
+/// # Errors
+/// The first error of `f`, else as [`integrate`].
+pub fn try_integrate_to_infinity(
+    what: &'static str,
+    f: impl Fn(f64) -> Result<f64>,
+    a: f64,
+    scale: f64,
+    rtol: f64,
+    atol: f64,
+) -> Result<f64> {
+    keep_first_error(f, |g| integrate_to_infinity(what, g, a, scale, rtol, atol))
 }
 
 /// ∫_{−∞}^{∞} f(s) ds as two [`integrate_to_infinity`] halves split at `center`.
@@ -195,6 +363,23 @@ pub fn integrate_real_line(
     let right = integrate_to_infinity(what, |t| f(center + t), 0.0, scale, rtol, atol)?;
     let left = integrate_to_infinity(what, |t| f(center - t), 0.0, scale, rtol, atol)?;
     Ok(left + right)
+}
+
+/// [`integrate_real_line`] of an integrand that can fail (the first error is returned).
+///
+/// # Errors
+/// The first error of `f`, else as [`integrate`].
+pub fn try_integrate_real_line(
+    what: &'static str,
+    f: impl Fn(f64) -> Result<f64>,
+    center: f64,
+    scale: f64,
+    rtol: f64,
+    atol: f64,
+) -> Result<f64> {
+    keep_first_error(f, |g| {
+        integrate_real_line(what, g, center, scale, rtol, atol)
+    })
 }
 
 /// A Chebyshev interpolant of a smooth function on [a, b], with its degree chosen so that the
@@ -388,7 +573,12 @@ pub struct LogGammaRule {
     pub nodes: Vec<(f64, f64)>,
     /// The step h in ln y.
     pub step: f64,
+    complete: bool,
 }
+
+/// The node budget of a [`LogGammaRule`] (both tails together): a shape-ν density needs about
+/// ln(1/tol)/(ν·h) nodes on its left tail, so 20 000 covers ν ≥ 0.005 at h = 0.25, tol = 1e-13.
+pub const MAX_LOG_RULE_NODES: usize = 20_000;
 
 impl LogGammaRule {
     /// The rule for Gamma(`shape`, 1) with step at most `h_max` in ln y and tolerance `tol`.
@@ -406,6 +596,7 @@ impl LogGammaRule {
         let term = |s: f64| h * (shape * s - s.exp() - lg).exp();
         let mut nodes = Vec::with_capacity(64);
         let mut total = 0.0;
+        let mut complete = true;
         for dir in [1.0, -1.0] {
             let mut j = if dir > 0.0 { 0.0 } else { 1.0 };
             loop {
@@ -413,21 +604,47 @@ impl LogGammaRule {
                 let w = term(sj);
                 total += w;
                 nodes.push((sj.exp(), w));
-                if w < 0.01 * tail_tol * total || nodes.len() > 20_000 {
+                if w < 0.01 * tail_tol * total {
+                    break;
+                }
+                if nodes.len() >= MAX_LOG_RULE_NODES {
+                    complete = false;
                     break;
                 }
                 j += 1.0;
             }
         }
-        Self { nodes, step: h }
+        Self {
+            nodes,
+            step: h,
+            complete,
+        }
     }
 
-    /// E[g(Y)] by the rule.
+    /// Whether the nodes reached the tail tolerance within [`MAX_LOG_RULE_NODES`] (shapes
+    /// below ≈ 0.005 do not: their left tail is too long). [`Self::expect`] refuses an
+    /// incomplete rule; callers that use `nodes` directly must check it.
+    pub fn is_complete(&self) -> bool {
+        self.complete
+    }
+
+    /// E[g(Y)] by the rule, for a g that can fail.
     ///
     /// # Errors
-    /// [`Error::Quadrature`] named `what` when the sum is not finite (g failed at a node).
-    pub fn expect(&self, what: &'static str, g: impl Fn(f64) -> f64) -> Result<f64> {
-        let v: f64 = self.nodes.iter().map(|&(y, w)| w * g(y)).sum();
+    /// The first error of g (in node order); [`Error::Quadrature`] named `what` when the rule
+    /// is incomplete (see [`Self::is_complete`]) or the sum is not finite.
+    pub fn expect(&self, what: &'static str, g: impl Fn(f64) -> Result<f64>) -> Result<f64> {
+        if !self.complete {
+            return Err(Error::Quadrature {
+                what,
+                value: f64::NAN,
+                error: f64::NAN,
+            });
+        }
+        let mut v = 0.0;
+        for &(y, w) in &self.nodes {
+            v += w * g(y)?;
+        }
         if v.is_finite() {
             Ok(v)
         } else {
@@ -440,8 +657,10 @@ impl LogGammaRule {
     }
 }
 
-/// e^{z²/4}·D_{−ν}(z), ν > 0, z ≥ 0: the scaled parabolic cylinder function, via
-/// (1/Γ(ν))∫₀^∞ t^{ν−1}e^{−zt−t²/2} dt (Gradshteyn 9.241.2). Unscaled D_p for other orders
+/// e^{z²/4}·D_{−ν}(z), ν > 0, z ≥ 0 finite: the scaled parabolic cylinder function, via
+/// (1/Γ(ν))∫₀^∞ t^{ν−1}e^{−zt−t²/2} dt (Gradshteyn 9.241.2), adaptive Gauss–Kronrod; for
+/// ν < 1 the singular part ∫₀¹ t^{ν−1} dt = 1/ν is taken exactly (so ν → 0 gives 1).
+/// ~1e-12 relative (tested against mpmath down to ν = 1e-6). Unscaled D_p for other orders
 /// follows from the recurrence D_{p+1}(z) = z·D_p(z) − p·D_{p−1}(z).
 ///
 /// # Errors
@@ -449,6 +668,35 @@ impl LogGammaRule {
 pub fn pcf_d_scaled(nu: f64, z: f64) -> Result<f64> {
     crate::error::check("order ν of D_{−ν}", nu, nu > 0.0, "> 0")?;
     crate::error::check("argument z of D_{−ν}(z)", z, z >= 0.0, ">= 0 and finite")?;
+    if nu < 1.0 {
+        // t^{ν−1} is nearly 1/t for small ν and defeats adaptive quadrature at t = 0; split
+        // off its exact part: ∫₀¹ t^{ν−1} dt = 1/ν, so
+        // Γ(ν)·value = ∫₀¹ t^{ν−1}·expm1(−zt − t²/2) dt + 1/ν + ∫₁^∞ t^{ν−1}e^{−zt−t²/2} dt,
+        // the first integrand ~ −z t^ν (or −t^{ν+1}/2) at 0, bounded.
+        let near = integrate(
+            "parabolic cylinder D (t < 1)",
+            |t: f64| {
+                if t <= 0.0 {
+                    0.0
+                } else {
+                    ((nu - 1.0) * t.ln()).exp() * (-z * t - 0.5 * t * t).exp_m1()
+                }
+            },
+            0.0,
+            1.0,
+            1e-14,
+            1e-16,
+        )?;
+        let far = integrate_to_infinity(
+            "parabolic cylinder D (t > 1)",
+            |t: f64| ((nu - 1.0) * t.ln() - z * t - 0.5 * t * t).exp(),
+            1.0,
+            1.0 / (1.0 + z),
+            1e-14,
+            1e-300,
+        )?;
+        return Ok((near + far) / gamma(nu) + 1.0 / gamma(nu + 1.0));
+    }
     // Integrand peak: (ν−1)/t = z + t.
     let lg = ln_gamma(nu);
     let tpk = if nu > 1.0 {
@@ -504,16 +752,31 @@ pub fn pcf_d(p: f64, z: f64) -> Result<f64> {
     Ok(d0)
 }
 
+/// The Euler inversion's damping parameter A (discretisation error ≈ e^{−A}).
+pub const EULER_A: f64 = 20.0;
+
+/// The number of transform terms beyond the first that the Euler inversion sums (n + m).
+pub const EULER_TERMS: usize = 26;
+
+/// The largest |s| at which [`euler_inversion`] evaluates the transform for f(t):
+/// s_k = (A + 2kπi)/(2t), k ≤ [`EULER_TERMS`], so |s| ≤ (A/2 + π·EULER_TERMS)/t; one more π is
+/// added as a margin. (The exact route sizes its Laplace table with this.)
+pub fn euler_max_abs_s(t: f64) -> f64 {
+    (EULER_A / 2.0 + std::f64::consts::PI * (EULER_TERMS as f64 + 1.0)) / t
+}
+
 /// Abate–Whitt Euler algorithm: f(t) from its Laplace transform f̂(s), t > 0.
 ///
 /// f(t) ≈ e^{A/2}/t · [½Re f̂(A/2t) + Σ_{k≥1} (−1)^k Re f̂((A + 2kπi)/2t)] with the alternating
-/// series accelerated by binomial (Euler) averaging of partial sums n..n+m. With A = 20,
-/// n = 15, m = 11 the discretisation error is ≈ e^{−A} ≈ 2e-9 times sup|f| and round-off
-/// ≈ e^{A/2}·ε ≈ 5e-12: use it for bounded f (a CDF: f̂(s) = L(s)/s); ~1e-8 absolute.
+/// series accelerated by binomial (Euler) averaging of partial sums n..n+m. With A = 20
+/// ([`EULER_A`]), n = 15, m = 11 ([`EULER_TERMS`] = n + m) the discretisation error is
+/// ≈ e^{−A} ≈ 2e-9 times sup|f| and round-off ≈ e^{A/2}·ε ≈ 5e-12: use it for bounded f
+/// (a CDF: f̂(s) = L(s)/s); ~1e-8 absolute. The transform is evaluated only at
+/// |s| ≤ [`euler_max_abs_s`]`(t)`, which callers that tabulate f̂ must cover.
 pub fn euler_inversion(fhat: impl Fn(Complex64) -> Complex64, t: f64) -> f64 {
-    const A: f64 = 20.0;
+    const A: f64 = EULER_A;
     const N: usize = 15;
-    const M: usize = 11;
+    const M: usize = EULER_TERMS - N;
     let x = A / (2.0 * t);
     let h = std::f64::consts::PI / t;
     let mut partial = [0.0f64; N + M + 1];
@@ -645,6 +908,102 @@ mod tests {
         assert!((pcf_d(1.0, z).unwrap() - z * (-z * z / 4.0).exp()).abs() < 1e-13);
         assert!((pcf_d(2.0, z).unwrap() - (z * z - 1.0) * (-z * z / 4.0).exp()).abs() < 1e-13);
         assert!(pcf_d_scaled(-1.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn small_order_parabolic_cylinder_matches_mpmath() {
+        // e^{z²/4}·D_{−ν}(z), mpmath 1.3 `exp(z**2/4)*pcfd(-nu, z)` at 30 digits.
+        for &(nu, z, want) in &[
+            (0.001, 1.0, 0.999_733_117_768_937_317_4),
+            (0.001, 0.0, 1.000_634_766_301_716_603_6),
+            (0.02, 0.5, 1.002_108_845_106_505_710_7),
+            (0.5, 0.0, 1.216_280_214_257_520_283_1),
+            (0.03, 2.0, 0.976_504_966_289_894_115_8),
+            (1e-6, 3.0, 0.999_998_852_829_203_423_4),
+        ] {
+            let got = pcf_d_scaled(nu, z).unwrap();
+            assert!(((got - want) / want).abs() < 1e-12, "ν = {nu}, z = {z}: {got} vs {want}");
+        }
+        // pcf_d inherits it for p in (−0.03, 0) and just below an integer.
+        for &(p, z, want) in &[
+            (-0.01, 1.0, 0.776_711_459_943_350_104_9),
+            (0.99, 1.0, 0.781_789_824_859_360_240_5),
+            (1.995, 0.7, -0.444_260_778_425_840_741_5),
+        ] {
+            let got = pcf_d(p, z).unwrap();
+            assert!(((got - want) / want).abs() < 1e-11, "p = {p}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn incomplete_gamma_edges_match_mpmath_and_never_panic() {
+        // mpmath 1.3 gammainc at 30 digits.
+        let cases = [
+            (1e-9, 0.5, 5.597_735_950_695_406_4e-10),
+            (1e-9, 3.0, 1.304_838_111_894_277_5e-11),
+        ];
+        for &(s, x, q) in &cases {
+            assert!(((gamma_q(s, x) - q) / q).abs() < 1e-12, "Q({s}, {x}) = {}", gamma_q(s, x));
+            assert!((gamma_p(s, x) - (1.0 - q)).abs() < 1e-15);
+        }
+        let p = gamma_p(300.0, 250.0);
+        assert!(((p - 0.001_162_393_631_054_618_3) / p).abs() < 1e-12, "{p}");
+        let p = gamma_p(2.5, 1e-3);
+        assert!(((p - 9.508_534_598_607_949_8e-9) / p).abs() < 1e-13, "{p}");
+        // Values that leave the range of Γ(s)·Q(s, x) but not of Γ(s, x).
+        for &(s, x, want) in &[
+            (170.0, 1000.0, 6.106_763_595_778_072_3e72),
+            (50.0, 1000.0, 5.337_207_681_941_719_6e-288),
+            (170.0, 100.0, 4.269_068_008_483_379_6e304),
+        ] {
+            let got = upper_gamma(s, x);
+            assert!(((got - want) / want).abs() < 1e-12, "Γ({s}, {x}) = {got}");
+        }
+        assert!(upper_gamma(300.0, 250.0).is_infinite()); // 1.0e612: beyond the double range
+        // Outside the domain: NaN as documented, never a panic or a silent finite value.
+        for (s, x) in [
+            (0.0, 1.0),
+            (-1.0, 1.0),
+            (f64::INFINITY, 1.0),
+            (f64::NAN, 1.0),
+            (1.0, -1.0),
+            (1.0, f64::NAN),
+        ] {
+            assert!(gamma_q(s, x).is_nan() && gamma_p(s, x).is_nan(), "({s}, {x})");
+        }
+        assert!(upper_gamma(0.5, -3.0).is_nan());
+        assert!(upper_gamma(f64::INFINITY, 1.0).is_nan());
+        assert_eq!(upper_gamma(2.0, f64::INFINITY), 0.0);
+        assert!(ln_gamma(0.0).is_nan() && ln_gamma(-2.5).is_nan());
+        assert!((gamma(170.0) / 4.269_068_009_004_705e304 - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fallible_quadrature_keeps_the_first_error() {
+        let e = try_integrate(
+            "t",
+            |x| {
+                if x > 0.5 {
+                    Err(Error::Divergent {
+                        quantity: "first",
+                        reason: String::new(),
+                    })
+                } else {
+                    Ok(x)
+                }
+            },
+            0.0,
+            1.0,
+            1e-10,
+            0.0,
+        );
+        assert!(matches!(e, Err(Error::Divergent { quantity: "first", .. })), "{e:?}");
+        // A non-finite integrand value is an error, not a silent 0.
+        assert!(integrate_to_infinity("t", |x| if x > 2.0 { f64::NAN } else { 1.0 }, 0.0, 1.0, 1e-8, 0.0).is_err());
+        let r = LogGammaRule::new(2.0, 0.5, 1e-13);
+        assert!(r.is_complete());
+        assert!(r.expect("t", |y| if y > 3.0 { Err(Error::Divergent { quantity: "g", reason: String::new() }) } else { Ok(1.0) }).is_err());
+        assert!(!LogGammaRule::new(1e-4, 0.25, 1e-13).is_complete());
     }
 
     #[test]

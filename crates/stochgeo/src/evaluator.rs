@@ -1,0 +1,532 @@
+//! One prepared evaluator per analysis route: the single place that decides "can this route
+//! evaluate this network?".
+//!
+//! [`Network::evaluator`] checks every capability once and either fails with a typed error
+//! ([`Error::Unsupported`], [`Error::Divergent`], …) or returns an [`Evaluator`] holding the
+//! route's prepared state (the Gamma parameters of Theorem 3, the integer m of the closed k = 1
+//! form, …). Its methods then only validate their own arguments (thresholds, density points)
+//! and compute; a capability that depends on the quantity (the ergodic rate needs
+//! P(N ≤ k) ≤ [`MAX_INTERFERENCE_FREE_PROBABILITY`]; the exact route has no densities) is also
+//! decided in the constructor and stored.
+
+use crate::coverage::{Analysis, Quantity, Theorem3};
+use crate::lemmas::{InterferenceFit, SignalFit};
+use crate::network::{HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Network};
+use crate::numerics::GaussLegendre;
+use crate::{Error, Result};
+
+/// The smallest SIR threshold (linear) the evaluators accept: 1e-5 = −50 dB.
+pub const MIN_THRESHOLD: f64 = 1e-5;
+
+/// The largest SIR threshold (linear) the evaluators accept: 1e6 = +60 dB.
+pub const MAX_THRESHOLD: f64 = 1e6;
+
+/// The largest CoMP set size k of the exact route (the range its accuracy is tested on).
+pub const MAX_EXACT_K: usize = 16;
+
+/// The largest Nakagami m of the exact route (tested up to here; the amplitude densities are
+/// built in logarithms, so nothing overflows, but the grid's resolution check is what decides).
+pub const MAX_EXACT_M: f64 = 50.0;
+
+/// The largest integer m for which the closed k = 1 form (exact derivatives of the Laplace
+/// transform, an alternating sum of m terms) is used; above it the alternating sum loses more
+/// than 1e-7 to cancellation and the general route takes over.
+pub const MAX_CLOSED_K1_M: u32 = 8;
+
+/// Where the continuous height law's lower end counts as "at zero" for the moment-based routes
+/// (Gamma, conditional Gamma): Hmin < 1e-3·Hmax. Their height integrands grow like h^(2−α)
+/// towards h = 0, which 24 Gauss–Legendre nodes cannot resolve.
+const MOMENT_ROUTE_MIN_HEIGHT_RATIO: f64 = 1e-3;
+
+/// The tail tolerance of the exact ergodic rate: P(SIR > e^t − 1) must fall below this at the
+/// end of the t-range integrated (so the neglected tail ∫ P dt is of the same order).
+const RATE_TAIL_TOLERANCE: f64 = 1e-9;
+
+/// The prepared state of one route.
+#[derive(Clone, Debug)]
+enum Route {
+    Gamma(Theorem3),
+    ConditionalGamma,
+    /// k = 1, integer m ≤ [`MAX_CLOSED_K1_M`].
+    ExactClosedK1 {
+        m: u32,
+    },
+    ExactGeneral,
+}
+
+/// A prepared analysis route for one network: coverage, ergodic rate and densities.
+///
+/// ```
+/// use uavcomp_stochgeo::{Analysis, Network};
+/// let net = Network::builder().build().unwrap();
+/// let ev = net.evaluator(Analysis::ConditionalGamma).unwrap();
+/// let p = ev.coverage(&[0.1, 1.0, 10.0]).unwrap();
+/// assert!(p[0] > p[1] && p[1] > p[2]);
+/// // Thresholds outside −50…+60 dB are a typed error, not a panic.
+/// assert!(ev.coverage(&[f64::INFINITY]).is_err());
+/// ```
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    net: Network,
+    analysis: Analysis,
+    route: Route,
+    /// Why the ergodic rate cannot be reported, if it cannot.
+    rate_unsupported: Option<Error>,
+    /// Why densities cannot be evaluated, if they cannot.
+    density_unsupported: Option<Error>,
+}
+
+fn unsupported(route: &'static str, reason: String) -> Error {
+    Error::Unsupported { route, reason }
+}
+
+/// The analysis name as a static string (for error messages).
+fn route_name(a: Analysis) -> &'static str {
+    match a {
+        Analysis::Gamma { .. } => "a Gamma variant of Theorem 3",
+        Analysis::ConditionalGamma => "conditional-gamma",
+        Analysis::Exact => "exact",
+    }
+}
+
+impl Network {
+    /// Prepares the route `analysis` for this network, checking once everything the route
+    /// needs.
+    ///
+    /// * Gamma variants: builds Theorem 3's parameters (Lemma 1, Lemma 2); refused for a
+    ///   continuous height law with Hmin < 1e-3·Hmax.
+    /// * `ConditionalGamma`: the same height condition for k > 1; the conditional laws at
+    ///   u_k = k are built once as a probe.
+    /// * `Exact`: k ≤ [`MAX_EXACT_K`], m ≤ [`MAX_EXACT_M`]; any Hmin ≥ 0. The closed k = 1 form
+    ///   for integer m ≤ [`MAX_CLOSED_K1_M`] (an integer, never a truncating cast), the general
+    ///   grid/inversion route otherwise.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] naming the route, the parameter and the supported range;
+    /// [`Error::Divergent`] / [`Error::InvalidGammaFit`] from the Gamma parameters.
+    pub fn evaluator(&self, analysis: Analysis) -> Result<Evaluator> {
+        let name = route_name(analysis);
+        let (hmin, hmax) = self.heights().range();
+        let continuous = !matches!(self.heights(), HeightLaw::Fixed(_));
+        let low_heights = continuous && hmin < MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax;
+        let low_reason = || {
+            format!(
+                "Hmin = {hmin} m is below 1e-3·Hmax = {} m: the height integrands grow like h^(2-α) towards h = 0 and the height quadrature cannot resolve them (use Hmin >= 1e-3·Hmax, a fixed height, or the exact route)",
+                MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax
+            )
+        };
+        let route = match analysis {
+            Analysis::Gamma {
+                signal,
+                interference,
+            } => {
+                if low_heights {
+                    return Err(unsupported(name, low_reason()));
+                }
+                Route::Gamma(self.theorem3(signal, interference)?)
+            }
+            Analysis::ConditionalGamma => {
+                if low_heights && self.k() > 1 {
+                    return Err(unsupported(name, low_reason()));
+                }
+                self.conditional_theorem3((self.k() as f64).min(0.5 * self.mean_count()))?;
+                Route::ConditionalGamma
+            }
+            Analysis::Exact => {
+                let m = self.fading().m;
+                if self.k() > MAX_EXACT_K {
+                    return Err(unsupported(
+                        name,
+                        format!(
+                            "CoMP set size k = {} is above {MAX_EXACT_K}, the range the route is tested on",
+                            self.k()
+                        ),
+                    ));
+                }
+                if m > MAX_EXACT_M {
+                    return Err(unsupported(
+                        name,
+                        format!(
+                            "Nakagami m = {m} is above {MAX_EXACT_M}, the range the route is tested on"
+                        ),
+                    ));
+                }
+                match closed_k1_order(self.k(), m) {
+                    Some(m) => Route::ExactClosedK1 { m },
+                    None => Route::ExactGeneral,
+                }
+            }
+        };
+        let p_free = self.at_most_probability(self.k());
+        let rate_unsupported = (p_free > MAX_INTERFERENCE_FREE_PROBABILITY).then(|| {
+            Error::Divergent {
+                quantity: "ergodic rate (interference-limited)",
+                reason: format!(
+                    "P(N <= k) = {p_free:e} > {MAX_INTERFERENCE_FREE_PROBABILITY:e}: drops with no interferer have SIR = +inf (enlarge the region or raise the density; see docs/model.md, 'Short and interference-free drops')"
+                ),
+            }
+        });
+        let density_unsupported = matches!(analysis, Analysis::Exact).then(|| {
+            unsupported(
+                name,
+                "densities (Fig. 7) are not implemented for the exact route; use conditional-gamma".into(),
+            )
+        });
+        Ok(Evaluator {
+            net: self.clone(),
+            analysis,
+            route,
+            rate_unsupported,
+            density_unsupported,
+        })
+    }
+
+    /// The most accurate evaluator that can be built for this network: `Exact`, else
+    /// `ConditionalGamma`, else Theorem 3 with exact moments and the interferers beyond r_k.
+    ///
+    /// # Errors
+    /// The exact route's error when none can be built.
+    pub fn best_evaluator(&self) -> Result<Evaluator> {
+        let exact = self.evaluator(Analysis::Exact);
+        if exact.is_ok() {
+            return exact;
+        }
+        for a in [
+            Analysis::ConditionalGamma,
+            Analysis::Gamma {
+                signal: SignalFit::ExactMoments,
+                interference: InterferenceFit::Excluded,
+            },
+        ] {
+            if let Ok(e) = self.evaluator(a) {
+                return Ok(e);
+            }
+        }
+        exact
+    }
+}
+
+/// The closed k = 1 form applies: k = 1 and m an integer in 1..=[`MAX_CLOSED_K1_M`].
+fn closed_k1_order(k: usize, m: f64) -> Option<u32> {
+    if k != 1 || m.fract() != 0.0 || !(1.0..=f64::from(MAX_CLOSED_K1_M)).contains(&m) {
+        return None;
+    }
+    // m is an integer in 1..=8 here: the conversion is exact.
+    (1..=MAX_CLOSED_K1_M).find(|&i| f64::from(i) == m)
+}
+
+/// Checks every threshold is a linear SIR in [`MIN_THRESHOLD`, `MAX_THRESHOLD`].
+fn check_thresholds(thresholds: &[f64]) -> Result<()> {
+    for &g in thresholds {
+        if !(MIN_THRESHOLD..=MAX_THRESHOLD).contains(&g) {
+            return Err(Error::InvalidParameter {
+                name: "SIR threshold γ (linear)",
+                value: g,
+                valid: "in [1e-5, 1e6], i.e. -50 to +60 dB",
+            });
+        }
+    }
+    Ok(())
+}
+
+impl Evaluator {
+    /// The route this evaluator runs.
+    pub fn analysis(&self) -> Analysis {
+        self.analysis
+    }
+
+    /// The network it evaluates.
+    pub fn network(&self) -> &Network {
+        &self.net
+    }
+
+    /// Coverage probability P(SIR > γ) (dimensionless) at each linear threshold γ, `Eq: CP`
+    /// for the Gamma variants, its conditional form averaged over u_k for `ConditionalGamma`,
+    /// the approximation-free value for `Exact` (accuracy ~1e-6 absolute; see docs/model.md).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a threshold outside [1e-5, 1e6] (−50…+60 dB) or NaN;
+    /// [`Error::Quadrature`] where a numerical step cannot reach its stated accuracy.
+    pub fn coverage(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
+        check_thresholds(thresholds)?;
+        self.coverage_unchecked(thresholds)
+    }
+
+    /// [`Self::coverage`] for any positive thresholds (the rate integrates beyond 60 dB).
+    fn coverage_unchecked(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
+        let net = &self.net;
+        match &self.route {
+            Route::Gamma(t) => thresholds.iter().map(|&g| t.coverage(g)).collect(),
+            Route::ConditionalGamma => net.expect_over_uk_vec(
+                "conditional-Gamma coverage",
+                thresholds.len(),
+                |u| {
+                    let t = net.conditional_theorem3(u)?;
+                    thresholds.iter().map(|&g| t.coverage(g)).collect()
+                },
+            ),
+            Route::ExactClosedK1 { m } => thresholds
+                .iter()
+                .map(|&g| net.exact_coverage_k1(*m, g))
+                .collect(),
+            Route::ExactGeneral => net.exact_coverage_curve(thresholds),
+        }
+    }
+
+    /// Ergodic rate E[ln(1 + SIR)] (nats): `Eq: ADR` for the Gamma variants, averaged over u_k
+    /// for `ConditionalGamma`; for `Exact`, R = ∫₀^∞ P(SIR > e^t − 1) dt on composite
+    /// Gauss–Legendre panels (6 points per unit of t) up to t = 14 (61 dB), extended to t = 50
+    /// when P(SIR > e^14 − 1) > 1e-9, with a typed error if the coverage is still above 1e-9
+    /// there.
+    ///
+    /// # Errors
+    /// [`Error::Divergent`] when P(N ≤ k) > [`MAX_INTERFERENCE_FREE_PROBABILITY`] (drops without
+    /// interferer make the rate infinite); the route's numerical errors.
+    pub fn ergodic_rate(&self) -> Result<f64> {
+        if let Some(e) = &self.rate_unsupported {
+            return Err(e.clone());
+        }
+        let net = &self.net;
+        let rate = match &self.route {
+            Route::Gamma(t) => t.ergodic_rate()?,
+            Route::ConditionalGamma => net.expect_over_uk("conditional-Gamma rate", |u| {
+                net.conditional_theorem3(u)?.ergodic_rate()
+            })?,
+            Route::ExactClosedK1 { .. } | Route::ExactGeneral => self.exact_rate()?,
+        };
+        if rate.is_finite() && rate >= 0.0 {
+            Ok(rate)
+        } else {
+            Err(Error::Quadrature {
+                what: "ergodic rate",
+                value: rate,
+                error: f64::NAN,
+            })
+        }
+    }
+
+    /// ∫ P(SIR > e^t − 1) dt over [t0, t1] on unit panels of 6-point Gauss–Legendre, and the
+    /// coverage at t1 (from one extra threshold).
+    fn rate_panels(&self, t0: u32, t1: u32) -> Result<(f64, f64)> {
+        let gl = GaussLegendre::new(6);
+        let nodes: Vec<(f64, f64)> = (t0..t1)
+            .flat_map(|p| {
+                gl.on(f64::from(p), f64::from(p + 1))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let mut th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
+        th.push(f64::from(t1).exp_m1());
+        let p = self.coverage_unchecked(&th)?;
+        let integral = nodes.iter().zip(&p).map(|(&(_, w), p)| w * p).sum();
+        Ok((integral, p[nodes.len()]))
+    }
+
+    fn exact_rate(&self) -> Result<f64> {
+        let (mut rate, mut end) = self.rate_panels(0, 14)?;
+        if end > RATE_TAIL_TOLERANCE {
+            let (more, end2) = self.rate_panels(14, 50)?;
+            rate += more;
+            end = end2;
+        }
+        if end > RATE_TAIL_TOLERANCE {
+            return Err(Error::Quadrature {
+                what: "exact ergodic rate: P(SIR > e^50) is above 1e-9, the tail is not resolved",
+                value: end,
+                error: f64::NAN,
+            });
+        }
+        Ok(rate)
+    }
+
+    /// Density of S (per W), I (per W) or the SIR (dimensionless) at each x ≥ 0: `Eq: S-ccdf`,
+    /// `Eq: I-apdf`, `Eq: SIR1-apdf` for the Gamma variants; their mixture over u_k for
+    /// `ConditionalGamma`. x = +∞ gives 0.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] for the exact route; [`Error::InvalidParameter`] for x < 0 or
+    /// NaN; [`Error::Quadrature`] (SIR).
+    pub fn density(&self, q: Quantity, x: &[f64]) -> Result<Vec<f64>> {
+        if let Some(e) = &self.density_unsupported {
+            return Err(e.clone());
+        }
+        for &v in x {
+            if v.is_nan() || v < 0.0 {
+                return Err(Error::InvalidParameter {
+                    name: "density argument x (W for S and I, linear for the SIR)",
+                    value: v,
+                    valid: ">= 0",
+                });
+            }
+        }
+        let net = &self.net;
+        match &self.route {
+            Route::Gamma(t) => x.iter().map(|&v| t.density(q, v)).collect(),
+            Route::ConditionalGamma => {
+                net.expect_over_uk_vec("conditional-Gamma density", x.len(), |u| {
+                    let t = net.conditional_theorem3(u)?;
+                    x.iter().map(|&v| t.density(q, v)).collect()
+                })
+            }
+            Route::ExactClosedK1 { .. } | Route::ExactGeneral => Err(unsupported(
+                "exact",
+                "densities are not implemented for the exact route".into(),
+            )),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Region;
+
+    fn db(x: f64) -> f64 {
+        10f64.powf(x / 10.0)
+    }
+
+    #[test]
+    fn thresholds_outside_the_range_are_typed_errors_not_panics() {
+        let net = Network::builder().comp_size(2).build().unwrap();
+        for a in [Analysis::Exact, Analysis::ConditionalGamma, Analysis::PAPER] {
+            let ev = net.evaluator(a).unwrap();
+            for g in [db(3100.0), f64::INFINITY, f64::NAN, -1.0, 0.0, db(-51.0), db(61.0)] {
+                assert!(
+                    matches!(ev.coverage(&[1.0, g]), Err(Error::InvalidParameter { .. })),
+                    "{} at {g}",
+                    a.name()
+                );
+            }
+            // The edges themselves are accepted and give probabilities.
+            let p = ev.coverage(&[MIN_THRESHOLD, MAX_THRESHOLD]).unwrap();
+            assert!(p.iter().all(|p| (0.0..=1.0).contains(p)), "{p:?}");
+        }
+    }
+
+    #[test]
+    fn non_integer_m_at_k1_takes_the_general_route() {
+        // The closed form needs an integer m; m = 1.5 used to be truncated to 1.
+        let at = |m: f64| {
+            Network::builder()
+                .comp_size(1)
+                .nakagami(m, 1.0)
+                .build()
+                .unwrap()
+        };
+        let ev = at(1.5).evaluator(Analysis::Exact).unwrap();
+        assert!(matches!(ev.route, Route::ExactGeneral));
+        assert!(matches!(
+            at(2.0).evaluator(Analysis::Exact).unwrap().route,
+            Route::ExactClosedK1 { m: 2 }
+        ));
+        let th = [db(-5.0), 1.0, db(5.0)];
+        let p15 = ev.coverage(&th).unwrap();
+        let p1 = at(1.0).coverage_probability(Analysis::Exact, &th).unwrap();
+        for (a, b) in p15.iter().zip(&p1) {
+            assert!((a - b).abs() > 1e-3, "m = 1.5 gives the m = 1 curve: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn closed_k1_form_agrees_with_the_general_route_up_to_its_limit() {
+        // The two k = 1 routes share only the interference table: the closed form uses exact
+        // Laplace derivatives, the general one a T grid and Euler inversion.
+        for m in [1u32, 3, MAX_CLOSED_K1_M] {
+            let net = Network::builder()
+                .comp_size(1)
+                .nakagami(f64::from(m), 1.0)
+                .build()
+                .unwrap();
+            let th = [0.1, 1.0, 10.0];
+            let general = net.exact_coverage_curve(&th).unwrap();
+            for (&g, p) in th.iter().zip(&general) {
+                let closed = net.exact_coverage_k1(m, g).unwrap();
+                assert!((p - closed).abs() < 1e-5, "m = {m}, γ = {g}: {p} vs {closed}");
+            }
+        }
+    }
+
+    #[test]
+    fn large_m_gives_finite_values() {
+        for m in [20.0, 50.0] {
+            let net = Network::builder().nakagami(m, 1.0).build().unwrap();
+            let ev = net.evaluator(Analysis::Exact).unwrap();
+            let p = ev.coverage(&[db(-10.0), 1.0, db(10.0)]).unwrap();
+            assert!(p[0] > 0.99 && p[0] >= p[1] && p[1] >= p[2], "m = {m}: {p:?}");
+            let r = ev.ergodic_rate().unwrap();
+            assert!(r.is_finite() && r > 0.5, "m = {m}: rate {r}");
+        }
+        let over = Network::builder().nakagami(60.0, 1.0).build().unwrap();
+        assert!(matches!(
+            over.evaluator(Analysis::Exact),
+            Err(Error::Unsupported { .. })
+        ));
+    }
+
+    #[test]
+    fn tiny_and_zero_heights_give_values_or_typed_errors_quickly() {
+        let t0 = std::time::Instant::now();
+        let fixed_tiny = Network::builder()
+            .heights(HeightLaw::Fixed(1e-9))
+            .build()
+            .unwrap();
+        let p = fixed_tiny
+            .coverage_probability(Analysis::Exact, &[db(-5.0), 1.0, db(10.0)])
+            .unwrap();
+        assert!(p[0] > 0.9, "{p:?}");
+        let zero = Network::builder()
+            .heights(HeightLaw::Uniform {
+                min: 0.0,
+                max: 300.0,
+            })
+            .build()
+            .unwrap();
+        assert_eq!(zero.best_analysis(), Analysis::Exact);
+        let p = zero.coverage_probability(Analysis::Exact, &[1.0]).unwrap();
+        assert!((0.0..=1.0).contains(&p[0]));
+        for a in [Analysis::ConditionalGamma, Analysis::PAPER] {
+            assert!(
+                matches!(zero.evaluator(a), Err(Error::Unsupported { .. })),
+                "{}",
+                a.name()
+            );
+            let tiny = zero
+                .to_builder()
+                .heights(HeightLaw::Uniform {
+                    min: 1e-9,
+                    max: 300.0,
+                })
+                .build()
+                .unwrap();
+            assert!(matches!(tiny.evaluator(a), Err(Error::Unsupported { .. })));
+        }
+        assert!(t0.elapsed().as_secs_f64() < 60.0, "{:?}", t0.elapsed());
+    }
+
+    #[test]
+    fn rate_follows_the_short_drop_convention() {
+        // μ = λπR² ≈ 2.8: P(N ≤ 4) ≈ 0.85, the rate is infinite in the model.
+        let small = Network::builder().disk(300.0).density_per_km2(10.0).build().unwrap();
+        let ev = small.evaluator(Analysis::Exact).unwrap();
+        assert!(matches!(ev.ergodic_rate(), Err(Error::Divergent { .. })));
+        // The coverage is still defined (short drops are outages).
+        let p = ev.coverage(&[1.0]).unwrap()[0];
+        assert!(p < 1.0 - small.at_most_probability(3) + 1e-9);
+        let plane = Network::builder().region(Region::Plane).build().unwrap();
+        assert!(plane.evaluator(Analysis::ConditionalGamma).unwrap().ergodic_rate().is_ok());
+    }
+
+    #[test]
+    fn exact_route_has_no_densities_and_says_so() {
+        let net = Network::builder().build().unwrap();
+        let ev = net.evaluator(Analysis::Exact).unwrap();
+        assert!(matches!(
+            ev.density(Quantity::Sir, &[1.0]),
+            Err(Error::Unsupported { .. })
+        ));
+        let cg = net.evaluator(Analysis::ConditionalGamma).unwrap();
+        assert!(cg.density(Quantity::Sir, &[-1.0]).is_err());
+        let d = cg.density(Quantity::Sir, &[0.5, 2.0]).unwrap();
+        assert!(d.iter().all(|v| v.is_finite() && *v > 0.0));
+    }
+}
