@@ -31,10 +31,8 @@ pub fn random_network(rng: &mut impl Rng) -> Network {
             max: 200.0,
         },
         3 => HeightLaw::Fixed(20.0 + 180.0 * rng.random::<f64>()),
-        _ => HeightLaw::Tabulated {
-            heights: vec![30.0, 100.0, 250.0],
-            density: vec![0.0, 1.0, 0.2],
-        },
+        _ => HeightLaw::tabulated(vec![30.0, 100.0, 250.0], vec![0.0, 1.0, 0.2])
+            .expect("a valid tabulated law"),
     };
     let mu = 40.0 * 10f64.powf(rng.random::<f64>());
     let radius = (mu / (lambda_km2 * 1e-6 * std::f64::consts::PI)).sqrt();
@@ -114,6 +112,7 @@ pub fn compare(
     let n = drops as f64;
     let points = est[0]
         .coverage()
+        .map_err(|e| e.to_string())?
         .iter()
         .zip(&analysis)
         .map(|(c, &a)| {

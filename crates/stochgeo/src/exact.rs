@@ -498,11 +498,7 @@ impl Network {
 
     /// Mean and variance of T | u_k for the quadrature nodes the grid uses (the discretised
     /// law, finite even where the exact variance is not, e.g. at zero heights).
-    fn grid_signal_moments(
-        &self,
-        kth: &[(f64, f64)],
-        inner: &[(f64, f64)],
-    ) -> (f64, f64) {
+    fn grid_signal_moments(&self, kth: &[(f64, f64)], inner: &[(f64, f64)]) -> (f64, f64) {
         let f = self.fading();
         let eh = f.mean_amplitude();
         let moments = |sc: &[(f64, f64)]| {
@@ -574,7 +570,16 @@ impl Network {
         // At most three refinements of the grid and four widenings of t_max.
         let (mut refined, mut widened) = (0, 0);
         loop {
-            match self.conditional_on_grid(u, thresholds, (gmin, gmax), t_max, n, tabs, &kth, &inner)? {
+            match self.conditional_on_grid(
+                u,
+                thresholds,
+                (gmin, gmax),
+                t_max,
+                n,
+                tabs,
+                &kth,
+                &inner,
+            )? {
                 GridOutcome::Done(v) => return Ok(v),
                 GridOutcome::Refine if n < MAX_T_GRID && refined < 3 => {
                     n *= 2;
@@ -587,8 +592,12 @@ impl Network {
                 outcome => {
                     return Err(Error::Quadrature {
                         what: match outcome {
-                            GridOutcome::Refine => "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points",
-                            _ => "exact coverage: the signal mass beyond the T grid is not resolved",
+                            GridOutcome::Refine => {
+                                "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points"
+                            }
+                            _ => {
+                                "exact coverage: the signal mass beyond the T grid is not resolved"
+                            }
                         },
                         value: t_max,
                         error: f64::NAN,
@@ -673,7 +682,11 @@ impl Network {
             let body: f64 = (j_lo..n)
                 .map(|j| {
                     let t = j as f64 * dt;
-                    let y = if t > 0.0 { (t * t / g).ln() } else { f64::NEG_INFINITY };
+                    let y = if t > 0.0 {
+                        (t * t / g).ln()
+                    } else {
+                        f64::NEG_INFINITY
+                    };
                     tw[j] * f_t[j] * interp(y_lo, dy, &cdf, y).clamp(0.0, 1.0)
                 })
                 .sum();
