@@ -2,7 +2,8 @@
 //!
 //! * `cargo xtask repro [--fig figN]… [--quick|--full] [--drops N] [--seed S] [--out DIR] [--jobs K]`
 //!   reproduces the paper's figures (CSV + JSON metadata + PNG/SVG) and writes DIR/REPORT.md;
-//! * `cargo xtask eval …` evaluates one scenario, analysis beside simulation.
+//! * `cargo xtask eval …` evaluates one scenario, analysis beside simulation (`uavcomp eval`);
+//! * `cargo xtask slurm up|down` starts and stops a one-node Slurm cluster on this machine.
 
 // A binary has no public API: `pub` here only crosses modules.
 #![allow(unreachable_pub, missing_docs)]
@@ -11,6 +12,7 @@ mod common;
 mod eval;
 mod figs;
 mod plot;
+mod slurm;
 
 use clap::{Parser, Subcommand};
 use common::{Ctx, JobReport};
@@ -35,6 +37,8 @@ enum Cmd {
     Repro(ReproArgs),
     /// Evaluate one scenario: analysis beside simulation.
     Eval(Box<eval::EvalArgs>),
+    /// Start (`up`) or stop (`down`) a one-node Slurm cluster on this machine (root).
+    Slurm(slurm::SlurmArgs),
 }
 
 #[derive(clap::Args)]
@@ -181,5 +185,6 @@ fn main() {
     match cli.cmd {
         Cmd::Repro(a) => repro(&a),
         Cmd::Eval(a) => eval::eval(&a),
+        Cmd::Slurm(a) => slurm::slurm(&a),
     }
 }

@@ -1,0 +1,178 @@
+//! `uavcomp`: evaluate a scenario, run (sharded, resumable) parameter studies, merge them, and
+//! submit them to Slurm. Exit code 0 on success, 2 on bad input, 1 on environment failures.
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use uavcomp_cli::eval::{EvalArgs, eval_and_print};
+use uavcomp_cli::slurm::{SlurmOptions, submit, write_scripts};
+use uavcomp_cli::study::{RunOptions, Shard, Study, merge, part_files, run_study};
+use uavcomp_cli::{Error, Result};
+
+#[derive(Parser)]
+#[command(
+    name = "uavcomp",
+    version,
+    about = "UAV CoMP networks: scenarios, studies, Slurm"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Evaluate one scenario: analysis beside simulation.
+    Eval(Box<EvalArgs>),
+    /// Run a study file (all of it, one shard, or as a Slurm job array).
+    Study(StudyArgs),
+    /// Merge part files (or folders of them) into the study's final files.
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args)]
+#[allow(clippy::struct_excessive_bools)] // independent command-line switches
+struct StudyArgs {
+    /// The study file (TOML; see docs/studies.md).
+    plan: PathBuf,
+    /// Output folder (owned by this study; parts in DIR/parts).
+    #[arg(long)]
+    out: PathBuf,
+    /// Compute only shard i of K (0-based), e.g. `--shard 3/8`; no merge.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Threads (1 ..= 1024) [default: the machine's CPUs]; the CPUs per task with --slurm.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+    /// Write a Slurm job array (DIR/slurm/array.sbatch) and its merge job instead of running.
+    #[arg(long)]
+    slurm: bool,
+    /// With --slurm: submit them (sbatch).
+    #[arg(long, requires = "slurm")]
+    submit: bool,
+    /// With --slurm --submit: submit only the shards whose parts are missing.
+    #[arg(long, requires = "submit")]
+    resume: bool,
+    /// With --slurm: number of array tasks K (1 ..= 100000).
+    #[arg(long, default_value_t = 4)]
+    shards: u64,
+    /// With --slurm: time limit per task.
+    #[arg(long, default_value = "01:00:00")]
+    time: String,
+    /// With --slurm: partition.
+    #[arg(long)]
+    partition: Option<String>,
+    /// With --slurm: the uavcomp binary the nodes run [default: this one].
+    #[arg(long)]
+    exe: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct MergeArgs {
+    /// Part files or folders of part files (DIR/parts/* or DIR/parts).
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// Where the final files go [default: the folder above the first part's folder].
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn study(a: &StudyArgs) -> Result<()> {
+    let study = Study::from_file(&a.plan)?;
+    let threads = a
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
+    if a.slurm {
+        if a.shard.is_some() {
+            return Err(Error::invalid(
+                "--shard",
+                "with --slurm",
+                "absent: the array gives each task its shard",
+            ));
+        }
+        let exe = match &a.exe {
+            Some(e) => e.clone(),
+            None => std::env::current_exe().map_err(|e| Error::io("current executable", e))?,
+        };
+        let o = SlurmOptions {
+            plan: a.plan.clone(),
+            out: a.out.clone(),
+            shards: a.shards,
+            cpus_per_task: threads,
+            time: a.time.clone(),
+            partition: a.partition.clone(),
+            exe,
+        };
+        if a.submit {
+            let s = submit(&study, &o, a.resume)?;
+            let shards: Vec<String> = s.shards.iter().map(u64::to_string).collect();
+            println!(
+                "array job {} (shards {}), merge job {}",
+                s.array.as_deref().unwrap_or("none"),
+                if shards.is_empty() {
+                    "none missing".into()
+                } else {
+                    shards.join(",")
+                },
+                s.merge
+            );
+        } else {
+            let (array, merge) = write_scripts(&o)?;
+            println!("wrote {} and {}", array.display(), merge.display());
+            println!(
+                "submit: id=$(sbatch --parsable {}) && sbatch --dependency=afterok:$id {}",
+                array.display(),
+                merge.display()
+            );
+        }
+        return Ok(());
+    }
+    let shard = match &a.shard {
+        Some(s) => s.parse::<Shard>()?,
+        None => Shard::ALL,
+    };
+    run_study(
+        &study,
+        &RunOptions {
+            out: a.out.clone(),
+            shard,
+            threads,
+            quiet: a.quiet,
+        },
+    )
+}
+
+fn merge_cmd(a: &MergeArgs) -> Result<()> {
+    let mut files = Vec::new();
+    for p in &a.parts {
+        if p.is_dir() {
+            files.extend(part_files(p)?);
+        } else {
+            files.push(p.clone());
+        }
+    }
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => files
+            .first()
+            .and_then(|f| f.parent())
+            .and_then(|d| d.parent())
+            .map_or_else(|| PathBuf::from("."), PathBuf::from),
+    };
+    merge(&files, &out)
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let r = match &cli.cmd {
+        Cmd::Eval(a) => eval_and_print(a),
+        Cmd::Study(a) => study(a),
+        Cmd::Merge(a) => merge_cmd(a),
+    };
+    if let Err(e) = r {
+        eprintln!("error: {e}");
+        std::process::exit(e.exit_code());
+    }
+}

@@ -1,0 +1,76 @@
+//! The `uavcomp` command-line program as a library: `eval` (one scenario), `study` (parameter
+//! sweeps split into shards of the engine's chunks, resumable, with an exact merge), `merge`,
+//! and the Slurm tooling (job-array scripts, a one-node local cluster for tests).
+//!
+//! One serde struct, [`ScenarioArgs`], is the `eval` flags, `eval --config` TOML, a study's
+//! `[fixed]` table and each study point; [`ScenarioArgs::resolve`] is its only validation.
+//! `cargo xtask eval` calls [`eval::eval_and_print`], the binary calls the same.
+
+pub mod engine;
+mod error;
+pub mod eval;
+pub mod progress;
+pub mod scenario;
+pub mod slurm;
+pub mod study;
+
+pub use error::{Error, Result, finite};
+pub use scenario::{Params, Scenario, ScenarioArgs};
+
+use std::io::Write as _;
+use std::path::Path;
+
+/// Most threads of a rayon pool: 1024. Results never depend on the thread count; the bound
+/// only stops a typo (10⁸ threads) from stalling the machine. It is fixed, not derived from
+/// this machine's CPUs, so a study valid on a cluster node is valid on a laptop.
+pub const MAX_THREADS: usize = 1024;
+
+/// A rayon pool of `threads` threads (1 ..= [`MAX_THREADS`]).
+///
+/// # Errors
+/// [`Error::Invalid`] outside the range; the OS refusing threads.
+pub fn pool(threads: usize) -> Result<rayon::ThreadPool> {
+    if !(1..=MAX_THREADS).contains(&threads) {
+        return Err(Error::invalid(
+            "threads (--threads)",
+            threads,
+            format!("1 ..= {MAX_THREADS}"),
+        ));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Slurm(format!("cannot start {threads} threads: {e}")))
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same folder, flushed, then
+/// renamed over `path` (readers see the old file or the new one, never a part).
+///
+/// # Errors
+/// [`Error::Io`] naming the path.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let name = path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()
+    };
+    write().map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+/// FNV-1a (64 bit) of `bytes`, as 16 hex digits: the identity of a study file in `meta.json`
+/// and in every partial result (a check that parts belong together, not a cryptographic hash).
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}

@@ -1,0 +1,451 @@
+//! One scenario: the single definition behind `eval`'s flags, `eval --config` TOML, a study's
+//! `[fixed]` table and every study point. Validation happens once, in [`ScenarioArgs::resolve`],
+//! through the library's validating constructors, before any work starts.
+
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use uavcomp::montecarlo::{RunConfig, Scheme};
+use uavcomp::stochgeo::{Analysis, HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Network};
+
+/// Most drops per scenario: 10¹² (about 11 days at 10⁶ drops/s; the chunk index stays far below
+/// any stream limit).
+pub const MAX_DROPS: u64 = 1_000_000_000_000;
+/// Most coverage thresholds per scenario.
+pub const MAX_THRESHOLDS: usize = 1000;
+/// Thresholds are limited to ±[`MAX_THRESHOLD_DB`] dB (10^±20 linear, far outside any coverage
+/// curve of interest; 10^(x/10) stays finite and non-zero).
+pub const MAX_THRESHOLD_DB: f64 = 200.0;
+/// Seeds are at most 2⁶³ − 1: TOML integers are signed 64-bit, and a study file must be able
+/// to state every seed a flag can.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// The parameters of one scenario; every field is optional and falls back to the paper's
+/// defaults (Section VI). The same struct is the `eval` flags, the keys of `eval --config FILE`,
+/// a study's `[fixed]` table and the names its axes may sweep.
+#[derive(clap::Args, Serialize, Deserialize, Clone, Debug, Default, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioArgs {
+    /// Path-loss exponent α (dimensionless) [default 2.8].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// UAV density λ (per km²) [default 16].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lambda: Option<f64>,
+    /// Nakagami shape m (dimensionless, ≥ 0.5) [default 2].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub m: Option<f64>,
+    /// Nakagami spread Ω (W, > 0) [default 1].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// Minimum UAV height Hmin (m) [default 50]; Hmin = Hmax gives fixed heights.
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hmin: Option<f64>,
+    /// Maximum UAV height Hmax (m) [default 300].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hmax: Option<f64>,
+    /// Radius R of the simulated disk (m) [default 3000].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Scheme: proposed, without, conventional<n>, nearest3d<n>, delaunay, proposed<k>
+    /// [default proposed].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scheme: Option<String>,
+    /// CoMP set size k (≥ 1): replaces the size in the scheme's name (proposed, conventional,
+    /// nearest3d); must equal 1 for `without` and 3 for `delaunay`.
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k: Option<usize>,
+    /// Monte Carlo drops (1 ..= 10¹²) [default 200000].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drops: Option<u64>,
+    /// Seed of the per-chunk random streams (0 ..= 2⁶³ − 1) [default 1].
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// SIR thresholds (dB), comma separated [default -10,-5,0,5,10].
+    #[arg(
+        long = "thresholds-db",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thresholds_db: Option<Vec<f64>>,
+    /// Analysis variant: paper, conditional-gamma, exact, gamma-<lemma1>-<lemma2>, or best
+    /// [default best: the most accurate available]. An error for schemes without analysis.
+    #[arg(long)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
+    // Room for the channel model's flags (Issue 12): `#[command(flatten)] pub channel:
+    // ChannelArgs` here, and the same struct flattened into the resolved `Params`.
+}
+
+/// A scenario's resolved parameter values (the study CSV's parameter columns), SI units except
+/// λ (per km²) and thresholds (dB), as at the edges of the program.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Path-loss exponent α.
+    pub alpha: f64,
+    /// Density λ (per km²).
+    pub lambda_per_km2: f64,
+    /// Nakagami m.
+    pub m: f64,
+    /// Nakagami spread Ω (W).
+    pub omega: f64,
+    /// Hmin (m).
+    pub hmin_m: f64,
+    /// Hmax (m).
+    pub hmax_m: f64,
+    /// Disk radius (m).
+    pub radius_m: f64,
+    /// The scheme's stable name.
+    pub scheme: String,
+    /// CoMP set size.
+    pub k: usize,
+    /// Monte Carlo drops.
+    pub drops: u64,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// A validated scenario: everything needed to compute, checked before any work starts.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    params: Params,
+    network: Network,
+    scheme: Scheme,
+    thresholds_db: Vec<f64>,
+    variant: Option<Analysis>,
+    run: RunConfig,
+    rate_defined: bool,
+}
+
+fn check_f64(name: &str, x: f64, ok: bool, valid: &str) -> Result<f64> {
+    if x.is_finite() && ok {
+        Ok(x)
+    } else {
+        Err(Error::invalid(name, x, valid))
+    }
+}
+
+/// Parses an analysis variant name (`best` = the network's most accurate route).
+///
+/// # Errors
+/// An unknown name, with the list of valid ones.
+pub fn parse_variant(v: &str, net: &Network) -> Result<Analysis> {
+    if v == "best" {
+        return Ok(net.best_analysis());
+    }
+    Analysis::parse(v).ok_or_else(|| {
+        let names: Vec<String> = Analysis::all().iter().map(Analysis::name).collect();
+        Error::invalid(
+            "analysis variant (--variant)",
+            format!("'{v}'"),
+            format!("one of best, paper, {}", names.join(", ")),
+        )
+    })
+}
+
+impl ScenarioArgs {
+    /// Reads a TOML file holding any of the keys (unknown keys are an error naming them).
+    ///
+    /// # Errors
+    /// The file cannot be read or does not parse.
+    pub fn from_toml_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        toml::from_str(&text).map_err(|e| Error::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The keys set in `self` as a TOML table (for overlays and study axes).
+    ///
+    /// # Errors
+    /// A seed above [`MAX_SEED`] (TOML integers are signed).
+    pub fn to_table(&self) -> Result<toml::Table> {
+        if let Some(s) = self.seed.filter(|&s| s > MAX_SEED) {
+            return Err(Error::invalid("seed", s, format!("<= {MAX_SEED}")));
+        }
+        if let Some(d) = self.drops.filter(|&d| d > MAX_DROPS) {
+            return Err(Error::invalid("drops", d, format!("1 ..= {MAX_DROPS}")));
+        }
+        toml::Table::try_from(self).map_err(|e| Error::Parse {
+            path: "scenario".into(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads a scenario back from a table (unknown keys and wrong types name the key).
+    ///
+    /// # Errors
+    /// As above.
+    pub fn from_table(t: toml::Table, origin: &Path) -> Result<Self> {
+        toml::Value::Table(t)
+            .try_into()
+            .map_err(|e: toml::de::Error| Error::Parse {
+                path: origin.into(),
+                message: e.to_string(),
+            })
+    }
+
+    /// `self` with every key that `over` sets replaced by `over`'s value.
+    ///
+    /// # Errors
+    /// As [`Self::to_table`].
+    pub fn overlaid(&self, over: &Self) -> Result<Self> {
+        let mut t = self.to_table()?;
+        t.extend(over.to_table()?);
+        Self::from_table(t, Path::new("--flags"))
+    }
+
+    /// Validates every parameter and builds the model, the engine's configuration and the
+    /// analysis choice. Nothing is computed.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] / [`Error::Model`] / [`Error::Engine`] naming the parameter, its value
+    /// and the valid range.
+    pub fn resolve(&self) -> Result<Scenario> {
+        let alpha = self.alpha.unwrap_or(2.8);
+        let lambda = self.lambda.unwrap_or(16.0);
+        let m = self.m.unwrap_or(2.0);
+        let omega = self.omega.unwrap_or(1.0);
+        let hmin = self.hmin.unwrap_or(50.0);
+        let hmax = self.hmax.unwrap_or(300.0);
+        let radius = self.radius.unwrap_or(3000.0);
+        let drops = self.drops.unwrap_or(200_000);
+        let seed = self.seed.unwrap_or(1);
+        let thresholds_db = self
+            .thresholds_db
+            .clone()
+            .unwrap_or_else(|| vec![-10.0, -5.0, 0.0, 5.0, 10.0]);
+        // Values the model's own checks would accept but that only produce overflow or stalls
+        // are rejected by the model's constructors (Issue 11); here: the program's own limits.
+        check_f64(
+            "density λ (--lambda, per km²)",
+            lambda,
+            lambda > 0.0,
+            "> 0 and finite",
+        )?;
+        if !(1..=MAX_DROPS).contains(&drops) {
+            return Err(Error::invalid(
+                "drops (--drops)",
+                drops,
+                format!("1 ..= {MAX_DROPS}"),
+            ));
+        }
+        if seed > MAX_SEED {
+            return Err(Error::invalid(
+                "seed (--seed)",
+                seed,
+                format!("0 ..= {MAX_SEED}"),
+            ));
+        }
+        if thresholds_db.is_empty() || thresholds_db.len() > MAX_THRESHOLDS {
+            return Err(Error::invalid(
+                "number of thresholds (--thresholds-db)",
+                thresholds_db.len(),
+                format!("1 ..= {MAX_THRESHOLDS}"),
+            ));
+        }
+        for &t in &thresholds_db {
+            check_f64(
+                "threshold (--thresholds-db, dB)",
+                t,
+                t.abs() <= MAX_THRESHOLD_DB,
+                &format!("finite, within ±{MAX_THRESHOLD_DB} dB"),
+            )?;
+        }
+        let scheme = self.scheme()?;
+        let heights = if hmin == hmax {
+            HeightLaw::Fixed(hmin)
+        } else {
+            HeightLaw::Uniform {
+                min: hmin,
+                max: hmax,
+            }
+        };
+        let analysis_k = match scheme {
+            Scheme::Proposed { k } => Some(k),
+            Scheme::WithoutComp => Some(1),
+            _ => None,
+        };
+        let network = Network::builder()
+            .alpha(alpha)
+            .density_per_km2(lambda)
+            .nakagami(m, omega)
+            .heights(heights)
+            .disk(radius)
+            .comp_size(analysis_k.unwrap_or(1))
+            .build()?;
+        let variant = match (&self.variant, analysis_k) {
+            (Some(v), None) => {
+                return Err(Error::invalid(
+                    "analysis variant (--variant)",
+                    format!("'{v}' with scheme {}", scheme.name()),
+                    "given only for schemes with an analysis (proposed<k>, without)",
+                ));
+            }
+            (Some(v), Some(_)) => Some(parse_variant(v, &network)?),
+            (None, Some(_)) => Some(network.best_analysis()),
+            (None, None) => None,
+        };
+        let run = RunConfig::new(
+            network.clone(),
+            vec![scheme],
+            thresholds_db.clone(),
+            drops,
+            seed,
+        )?;
+        let k = scheme.size();
+        let rate_defined = network
+            .to_builder()
+            .comp_size(k)
+            .build()?
+            .at_most_probability(k)
+            <= MAX_INTERFERENCE_FREE_PROBABILITY;
+        Ok(Scenario {
+            params: Params {
+                alpha,
+                lambda_per_km2: lambda,
+                m,
+                omega,
+                hmin_m: hmin,
+                hmax_m: hmax,
+                radius_m: radius,
+                scheme: scheme.name(),
+                k,
+                drops,
+                seed,
+            },
+            network,
+            scheme,
+            thresholds_db,
+            variant,
+            run,
+            rate_defined,
+        })
+    }
+
+    fn scheme(&self) -> Result<Scheme> {
+        let name = self.scheme.as_deref().unwrap_or("proposed");
+        let base = Scheme::parse(name).ok_or_else(|| {
+            Error::invalid(
+                "scheme (--scheme)",
+                format!("'{name}'"),
+                "proposed, without, conventional<n>, nearest3d<n>, delaunay or proposed<k> (n, k >= 1)",
+            )
+        })?;
+        let Some(k) = self.k else { return Ok(base) };
+        if k == 0 || k > 1024 {
+            return Err(Error::invalid("CoMP set size (--k)", k, "1 ..= 1024"));
+        }
+        match base {
+            Scheme::Proposed { .. } => Ok(Scheme::Proposed { k }),
+            Scheme::Conventional { .. } => Ok(Scheme::Conventional { n: k }),
+            Scheme::Nearest3d { .. } => Ok(Scheme::Nearest3d { n: k }),
+            s if s.size() == k => Ok(s),
+            s => Err(Error::invalid(
+                "CoMP set size (--k)",
+                format!("{k} with scheme {}", s.name()),
+                format!("{} (the scheme's fixed size) or unset", s.size()),
+            )),
+        }
+    }
+}
+
+impl Scenario {
+    /// The resolved parameter values.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    /// The network model (k = the scheme's size where an analysis exists, else 1).
+    pub fn network(&self) -> &Network {
+        &self.network
+    }
+    /// The scheme.
+    pub fn scheme(&self) -> Scheme {
+        self.scheme
+    }
+    /// Thresholds (dB).
+    pub fn thresholds_db(&self) -> &[f64] {
+        &self.thresholds_db
+    }
+    /// The analysis variant of `--variant` (default best); `None` for schemes without analysis.
+    pub fn variant(&self) -> Option<Analysis> {
+        self.variant
+    }
+    /// Whether the scheme has an analysis (proposed<k>, without).
+    pub fn has_analysis(&self) -> bool {
+        self.variant.is_some()
+    }
+    /// The engine's configuration.
+    pub fn run_config(&self) -> &RunConfig {
+        &self.run
+    }
+    /// Whether the ergodic rate is defined: P(N ≤ k) ≤ 1e-6 on the disk (`docs/model.md`,
+    /// short and interference-free drops).
+    pub fn rate_defined(&self) -> bool {
+        self.rate_defined
+    }
+    /// The reason the rate is not reported, if it is not.
+    pub fn rate_note(&self) -> Option<String> {
+        (!self.rate_defined).then(|| {
+            format!(
+                "ergodic rate not reported: P(N <= {}) > {MAX_INTERFERENCE_FREE_PROBABILITY} (drops without interferer make it infinite; enlarge the region or the density)",
+                self.params.k
+            )
+        })
+    }
+    /// A one-line description for messages.
+    pub fn context(&self) -> String {
+        let p = &self.params;
+        format!(
+            "scheme {}, α = {}, λ = {} /km², m = {}, Ω = {}, heights {}–{} m, R = {} m",
+            p.scheme, p.alpha, p.lambda_per_km2, p.m, p.omega, p.hmin_m, p.hmax_m, p.radius_m
+        )
+    }
+    /// Analysis coverage at the thresholds and (if defined) the ergodic rate in nats, by
+    /// `variant`; every number checked finite.
+    ///
+    /// # Errors
+    /// [`Error::Analysis`] from the route; [`Error::NonFinite`].
+    pub fn analyse(&self, variant: Analysis) -> Result<(Vec<f64>, Option<f64>)> {
+        let name = variant.name();
+        let wrap = |source| Error::Analysis {
+            variant: name.clone(),
+            source,
+        };
+        let lin: Vec<f64> = self
+            .thresholds_db
+            .iter()
+            .map(|t| 10f64.powf(t / 10.0))
+            .collect();
+        let cov = self
+            .network
+            .coverage_probability(variant, &lin)
+            .map_err(wrap)?;
+        let ctx = self.context();
+        for (p, t) in cov.iter().zip(&self.thresholds_db) {
+            finite(&format!("analysis {name} coverage at {t} dB"), *p, &ctx)?;
+        }
+        let rate = if self.rate_defined {
+            let r = self.network.ergodic_rate(variant).map_err(wrap)?;
+            Some(finite(&format!("analysis {name} ergodic rate"), r, &ctx)?)
+        } else {
+            None
+        };
+        Ok((cov, rate))
+    }
+}
+
+use crate::error::finite;

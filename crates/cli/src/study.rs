@@ -1,0 +1,812 @@
+//! Studies: fixed parameters plus swept axes → points; each point's work split into units (the
+//! engine's chunks, or one unit for an analysis-only point); shard i/K computes a contiguous
+//! K-th of all units and writes one part file per (point, unit range); `merge` folds the parts
+//! in chunk order, so every K, every shard layout and every merge order give the same bytes.
+
+use crate::engine::{Run, fold, n_chunks, run_chunks};
+use crate::error::finite;
+use crate::progress::Progress;
+use crate::scenario::{Params, Scenario, ScenarioArgs, parse_variant};
+use crate::{Error, Result, fnv1a64, write_atomic};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use uavcomp::montecarlo::CHUNK;
+
+/// Most points of one study.
+pub const MAX_POINTS: usize = 100_000;
+/// Most values of one range axis.
+pub const MAX_STEPS: usize = 10_000;
+/// Most shards of one study.
+pub const MAX_SHARDS: u64 = 100_000;
+
+/// A study file (TOML), as written by the user. See `docs/studies.md` for the schema.
+#[derive(Serialize, Deserialize, Clone, Debug, Default, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// Parameters common to every point (any key of [`ScenarioArgs`]).
+    #[serde(default)]
+    pub fixed: ScenarioArgs,
+    /// Swept axes, the first varying slowest.
+    #[serde(default, rename = "axis")]
+    pub axes: Vec<Axis>,
+    /// What to compute.
+    #[serde(default)]
+    pub outputs: Outputs,
+}
+
+/// One swept parameter: `values` (a list) or `range`.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// A key of [`ScenarioArgs`] (alpha, lambda, m, omega, hmin, hmax, radius, scheme, k, drops,
+    /// seed, thresholds_db, variant).
+    pub name: String,
+    /// The values, in order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<toml::Value>>,
+    /// Or an evenly spaced range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<AxisRange>,
+}
+
+/// `steps` values from `from` to `to` inclusive, evenly spaced (geometrically if `log`).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AxisRange {
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Number of values (1 ..= 10 000).
+    pub steps: usize,
+    /// Geometric spacing (from, to > 0).
+    #[serde(default)]
+    pub log: bool,
+}
+
+/// The outputs wanted.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Outputs {
+    /// Analysis variants (columns `analysis_<name>`); default: the scenario's `variant` or
+    /// `best`; `[]` for none. Points whose scheme has no analysis leave these cells empty.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<Vec<String>>,
+    /// Monte Carlo with the scenario's `drops` per point [default true].
+    #[serde(default = "yes")]
+    pub simulation: bool,
+    /// The ergodic rate (`rate.csv`) [default true].
+    #[serde(default = "yes")]
+    pub rate: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for Outputs {
+    fn default() -> Self {
+        Self {
+            analysis: None,
+            simulation: true,
+            rate: true,
+        }
+    }
+}
+
+/// One point of a study: its scenario, the axis values that made it, its units of work.
+#[derive(Clone, Debug)]
+pub struct Point {
+    /// The validated scenario.
+    pub scenario: Scenario,
+    /// (analysis column name, resolved variant) pairs; empty for schemes without analysis.
+    pub variants: Vec<(String, uavcomp::stochgeo::Analysis)>,
+    /// Units of work: the engine's chunks, or 1 for an analysis-only point.
+    pub units: u64,
+}
+
+/// A validated study: every point resolved before any work starts.
+#[derive(Clone, Debug)]
+pub struct Study {
+    file: StudyFile,
+    file_hash: String,
+    id: String,
+    points: Vec<Point>,
+    analysis_names: Vec<String>,
+}
+
+/// Shard `index` of `count` (0-based): `--shard i/K`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// 0 ..= count − 1.
+    pub index: u64,
+    /// K ≥ 1.
+    pub count: u64,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || {
+            Error::invalid(
+                "shard (--shard)",
+                format!("'{s}'"),
+                format!("i/K with integers 0 <= i < K <= {MAX_SHARDS}"),
+            )
+        };
+        let (i, k) = s.split_once('/').ok_or_else(bad)?;
+        let index: u64 = i.trim().parse().map_err(|_| bad())?;
+        let count: u64 = k.trim().parse().map_err(|_| bad())?;
+        if count == 0 || count > MAX_SHARDS || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl Shard {
+    /// The whole study as one shard.
+    pub const ALL: Self = Self { index: 0, count: 1 };
+}
+
+/// What a shard computes for one point: units `first..end` of point `point`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Task {
+    /// Point index.
+    pub point: usize,
+    /// First unit.
+    pub first: u64,
+    /// One past the last unit.
+    pub end: u64,
+}
+
+impl Task {
+    /// The part file's name.
+    pub fn file_name(&self) -> String {
+        format!(
+            "p{:06}-u{:012}-{:012}.toml",
+            self.point, self.first, self.end
+        )
+    }
+}
+
+/// The analysis of one point by one variant.
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct AnalysisResult {
+    /// The column name (as in the study's `outputs.analysis`).
+    pub name: String,
+    /// The resolved route.
+    pub variant: String,
+    /// Coverage per threshold.
+    pub coverage: Vec<f64>,
+    /// Ergodic rate (nats), where defined and wanted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_nats: Option<f64>,
+}
+
+/// A partial result: units `first..end` of one point, self-describing (it carries the study).
+#[derive(Serialize, Deserialize, Clone, Debug, PartialEq)]
+pub struct Part {
+    /// The study's identity (FNV-1a of its canonical form).
+    pub study_id: String,
+    /// FNV-1a of the study file's bytes.
+    pub study_file_hash: String,
+    /// The study itself, so that `merge` needs nothing else.
+    pub study: StudyFile,
+    /// Point index.
+    pub point: usize,
+    /// First unit.
+    pub first: u64,
+    /// One past the last unit.
+    pub end: u64,
+    /// The analysis (in the part holding unit 0).
+    #[serde(default)]
+    pub analysis: Vec<AnalysisResult>,
+    /// The simulation runs of this part's chunks.
+    #[serde(default)]
+    pub runs: Vec<Run>,
+}
+
+fn axis_values(a: &Axis) -> Result<Vec<toml::Value>> {
+    let name = format!("axis {}", a.name);
+    match (&a.values, &a.range) {
+        (Some(v), None) => {
+            if v.is_empty() || v.len() > MAX_STEPS {
+                return Err(Error::invalid(
+                    format!("{name}: number of values"),
+                    v.len(),
+                    format!("1 ..= {MAX_STEPS}"),
+                ));
+            }
+            Ok(v.clone())
+        }
+        (None, Some(r)) => {
+            if !(1..=MAX_STEPS).contains(&r.steps) {
+                return Err(Error::invalid(
+                    format!("{name}: steps"),
+                    r.steps,
+                    format!("1 ..= {MAX_STEPS}"),
+                ));
+            }
+            for (what, x) in [("from", r.from), ("to", r.to)] {
+                if !x.is_finite() || (r.log && x <= 0.0) {
+                    return Err(Error::invalid(
+                        format!("{name}: {what}"),
+                        x,
+                        if r.log {
+                            "> 0 and finite (log = true)"
+                        } else {
+                            "finite"
+                        },
+                    ));
+                }
+            }
+            let f = |i: usize| {
+                if r.steps == 1 {
+                    return r.from;
+                }
+                let t = i as f64 / (r.steps - 1) as f64;
+                if i + 1 == r.steps {
+                    r.to
+                } else if r.log {
+                    (r.from.ln() + (r.to.ln() - r.from.ln()) * t).exp()
+                } else {
+                    r.from + (r.to - r.from) * t
+                }
+            };
+            Ok((0..r.steps).map(|i| toml::Value::Float(f(i))).collect())
+        }
+        _ => Err(Error::invalid(
+            name,
+            "both or neither of values and range",
+            "exactly one of `values = [...]` or `range = { from, to, steps, log }`",
+        )),
+    }
+}
+
+impl Study {
+    /// Parses and validates a study file: every point is resolved, nothing computed.
+    ///
+    /// # Errors
+    /// Unreadable or malformed file; any invalid point (named by its axis values).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let text = String::from_utf8(bytes.clone()).map_err(|e| Error::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        let file: StudyFile = toml::from_str(&text).map_err(|e| Error::Parse {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        Self::new(file, &fnv1a64(&bytes), path)
+    }
+
+    /// Validates `file` (whose bytes hash to `file_hash`).
+    ///
+    /// # Errors
+    /// As [`Self::from_file`].
+    pub fn new(file: StudyFile, file_hash: &str, origin: &Path) -> Result<Self> {
+        let canonical = toml::to_string(&file).map_err(|e| Error::Parse {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
+        let values: Vec<Vec<toml::Value>> =
+            file.axes.iter().map(axis_values).collect::<Result<_>>()?;
+        let mut n: usize = 1;
+        for v in &values {
+            n = n
+                .checked_mul(v.len())
+                .filter(|&n| n <= MAX_POINTS)
+                .ok_or_else(|| {
+                    Error::invalid("number of points", "more", format!("<= {MAX_POINTS}"))
+                })?;
+        }
+        let analysis_names = match &file.outputs.analysis {
+            Some(v) => v.clone(),
+            None => vec![file.fixed.variant.clone().unwrap_or_else(|| "best".into())],
+        };
+        if !file.outputs.simulation && analysis_names.is_empty() {
+            return Err(Error::invalid(
+                "outputs",
+                "simulation = false and analysis = []",
+                "at least one of simulation and analysis",
+            ));
+        }
+        let base = file.fixed.to_table()?;
+        let mut points = Vec::with_capacity(n);
+        for p in 0..n {
+            let mut t = base.clone();
+            let mut rest = p;
+            let mut label = String::new();
+            for (axis, vals) in file.axes.iter().zip(&values).rev() {
+                let v = &vals[rest % vals.len()];
+                rest /= vals.len();
+                t.insert(axis.name.clone(), v.clone());
+                let _ = write!(label, " {}={v}", axis.name);
+            }
+            let args = ScenarioArgs::from_table(t, origin)?;
+            let at = |e: Error| Error::Parts(format!("point {p} ({}): {e}", label.trim()));
+            let scenario = args.resolve().map_err(at)?;
+            let variants = if scenario.has_analysis() {
+                analysis_names
+                    .iter()
+                    .map(|a| Ok((a.clone(), parse_variant(a, scenario.network())?)))
+                    .collect::<Result<Vec<_>>>()
+                    .map_err(at)?
+            } else {
+                Vec::new()
+            };
+            if !file.outputs.simulation && variants.is_empty() {
+                return Err(at(Error::invalid(
+                    "outputs",
+                    format!(
+                        "simulation = false with scheme {}",
+                        scenario.params().scheme
+                    ),
+                    "simulation for schemes without analysis",
+                )));
+            }
+            let units = if file.outputs.simulation {
+                n_chunks(scenario.run_config())
+            } else {
+                1
+            };
+            points.push(Point {
+                scenario,
+                variants,
+                units,
+            });
+        }
+        Ok(Self {
+            id: fnv1a64(canonical.as_bytes()),
+            file_hash: file_hash.into(),
+            file,
+            points,
+            analysis_names,
+        })
+    }
+
+    /// The points, the first axis varying slowest.
+    pub fn points(&self) -> &[Point] {
+        &self.points
+    }
+
+    /// The study's identity (FNV-1a of its canonical TOML).
+    pub fn id(&self) -> &str {
+        &self.id
+    }
+
+    /// Total units of work.
+    pub fn total_units(&self) -> u64 {
+        self.points.iter().map(|p| p.units).sum()
+    }
+
+    /// The tasks of `shard`: a contiguous block of the units, all points in order, cut at point
+    /// boundaries into one task per point touched.
+    pub fn tasks(&self, shard: Shard) -> Vec<Task> {
+        let total = u128::from(self.total_units());
+        let cut = |i: u64| (total * u128::from(i) / u128::from(shard.count)) as u64;
+        let (lo, hi) = (cut(shard.index), cut(shard.index + 1));
+        let mut out = Vec::new();
+        let mut offset = 0u64;
+        for (point, p) in self.points.iter().enumerate() {
+            let (a, b) = (lo.max(offset), hi.min(offset + p.units));
+            if a < b {
+                out.push(Task {
+                    point,
+                    first: a - offset,
+                    end: b - offset,
+                });
+            }
+            offset += p.units;
+        }
+        out
+    }
+
+    /// Computes one task (analysis if it holds unit 0, simulation of its chunks).
+    ///
+    /// # Errors
+    /// Analysis or engine failures, non-finite analysis values.
+    pub fn compute(&self, t: Task, progress: &(dyn Fn(u64) + Sync)) -> Result<Part> {
+        let p = &self.points[t.point];
+        let mut analysis = Vec::new();
+        if t.first == 0 {
+            for (name, v) in &p.variants {
+                let (coverage, rate) = p.scenario.analyse(*v)?;
+                analysis.push(AnalysisResult {
+                    name: name.clone(),
+                    variant: v.name(),
+                    coverage,
+                    rate_nats: rate.filter(|_| self.file.outputs.rate),
+                });
+            }
+        }
+        let runs = if self.file.outputs.simulation {
+            run_chunks(p.scenario.run_config(), t.first..t.end, progress)?
+        } else {
+            progress(1);
+            Vec::new()
+        };
+        Ok(Part {
+            study_id: self.id.clone(),
+            study_file_hash: self.file_hash.clone(),
+            study: self.file.clone(),
+            point: t.point,
+            first: t.first,
+            end: t.end,
+            analysis,
+            runs,
+        })
+    }
+}
+
+/// Reads a part file.
+///
+/// # Errors
+/// Unreadable or malformed.
+pub fn read_part(path: &Path) -> Result<Part> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    toml::from_str(&text).map_err(|e| Error::Parse {
+        path: path.into(),
+        message: e.to_string(),
+    })
+}
+
+fn write_part(path: &Path, part: &Part) -> Result<()> {
+    let text = toml::to_string(part).map_err(|e| Error::Parse {
+        path: path.into(),
+        message: e.to_string(),
+    })?;
+    write_atomic(path, text.as_bytes())
+}
+
+/// The part files of a folder (`*.toml`, sorted), temporary files ignored.
+///
+/// # Errors
+/// The folder cannot be read.
+pub fn part_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut v = Vec::new();
+    if !dir.exists() {
+        return Ok(v);
+    }
+    for e in std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))? {
+        let p = e.map_err(|e| Error::io(dir, e))?.path();
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let toml = p.extension().is_some_and(|e| e == "toml");
+        if name.starts_with('p') && toml {
+            v.push(p);
+        }
+    }
+    v.sort();
+    Ok(v)
+}
+
+/// Options of a study run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output folder (owned by this study: parts in `parts/`, final files at the top).
+    pub out: PathBuf,
+    /// Which shard ([`Shard::ALL`] = the whole study, then merged).
+    pub shard: Shard,
+    /// Threads of the rayon pool.
+    pub threads: usize,
+    /// No progress output.
+    pub quiet: bool,
+}
+
+/// Checks that `dir` holds nothing of another study.
+fn check_owner(study: &Study, out: &Path) -> Result<()> {
+    let meta = out.join("meta.json");
+    if meta.exists() {
+        let text = std::fs::read_to_string(&meta).map_err(|e| Error::io(&meta, e))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::Parse {
+            path: meta.clone(),
+            message: e.to_string(),
+        })?;
+        if v.get("study_id").and_then(serde_json::Value::as_str) != Some(study.id()) {
+            return Err(Error::Parts(format!(
+                "{} holds the results of another study; use a new --out folder",
+                out.display()
+            )));
+        }
+    }
+    if let Some(first) = part_files(&out.join("parts"))?.first() {
+        let part = read_part(first)?;
+        if part.study_id != study.id() {
+            return Err(Error::Parts(format!(
+                "{} belongs to study {}, not {} (this study); use a new --out folder",
+                first.display(),
+                part.study_id,
+                study.id()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Runs `opts.shard` of `study`: computes every task whose part file is missing (resume), then,
+/// for the whole study, merges into the final files.
+///
+/// # Errors
+/// Another study's folder; computation or I/O failures.
+pub fn run_study(study: &Study, opts: &RunOptions) -> Result<()> {
+    check_owner(study, &opts.out)?;
+    let pool = crate::pool(opts.threads)?;
+    let parts = opts.out.join("parts");
+    let todo: Vec<Task> = study
+        .tasks(opts.shard)
+        .into_iter()
+        .filter(|t| read_part(&parts.join(t.file_name())).is_err())
+        .collect();
+    let units: u64 = todo.iter().map(|t| t.end - t.first).sum();
+    let progress = Progress::new(&format!("shard {}", opts.shard), units, opts.quiet);
+    for t in todo {
+        let part = pool.install(|| study.compute(t, &|n| progress.add(n)))?;
+        write_part(&parts.join(t.file_name()), &part)?;
+    }
+    progress.finish();
+    if opts.shard == Shard::ALL {
+        merge(&part_files(&parts)?, &opts.out)?;
+    }
+    Ok(())
+}
+
+/// The shards of `count` whose parts are not all present in `out/parts`.
+pub fn missing_shards(study: &Study, out: &Path, count: u64) -> Vec<u64> {
+    let parts = out.join("parts");
+    (0..count)
+        .filter(|&i| {
+            study
+                .tasks(Shard { index: i, count })
+                .iter()
+                .any(|t| read_part(&parts.join(t.file_name())).is_err())
+        })
+        .collect()
+}
+
+/// Merges part files (any order, any shard layout) into `out`'s `coverage.csv`, `rate.csv`
+/// (if wanted) and `meta.json`, written atomically.
+///
+/// # Errors
+/// Parts of different studies, gaps, overlaps; I/O.
+pub fn merge(files: &[PathBuf], out: &Path) -> Result<()> {
+    let Some(first) = files.first() else {
+        return Err(Error::Parts("merge: no part files given".into()));
+    };
+    let mut parts = Vec::with_capacity(files.len());
+    for f in files {
+        parts.push((f.clone(), read_part(f)?));
+    }
+    let head = &parts[0].1;
+    let study = Study::new(head.study.clone(), &head.study_file_hash, first)?;
+    if study.id() != head.study_id {
+        return Err(Error::Parts(format!(
+            "{}: study id {} does not match its study ({})",
+            first.display(),
+            head.study_id,
+            study.id()
+        )));
+    }
+    let mut by_point: BTreeMap<usize, Vec<&Part>> = BTreeMap::new();
+    for (f, p) in &parts {
+        if p.study_id != study.id() || p.study_file_hash != head.study_file_hash {
+            return Err(Error::Parts(format!(
+                "{} belongs to study {} (file {}), {} to {} (file {})",
+                f.display(),
+                p.study_id,
+                p.study_file_hash,
+                first.display(),
+                study.id(),
+                head.study_file_hash
+            )));
+        }
+        if p.point >= study.points.len() {
+            return Err(Error::Parts(format!(
+                "{}: no point {}",
+                f.display(),
+                p.point
+            )));
+        }
+        by_point.entry(p.point).or_default().push(p);
+    }
+    let mut results = Vec::with_capacity(study.points.len());
+    for (i, point) in study.points.iter().enumerate() {
+        let mut ps = by_point.remove(&i).unwrap_or_default();
+        ps.sort_by_key(|p| (p.first, p.end));
+        ps.dedup_by(|a, b| a.first == b.first && a.end == b.end && a == b);
+        let mut next = 0;
+        for p in &ps {
+            if p.first != next {
+                return Err(Error::Parts(format!(
+                    "point {i}: units {}..{} missing or overlapping (parts of different shard layouts?)",
+                    next.min(p.first),
+                    next.max(p.first)
+                )));
+            }
+            next = p.end;
+        }
+        if next != point.units {
+            return Err(Error::Parts(format!(
+                "point {i}: units {next}..{} missing (a shard has not finished: rerun it, or `study --slurm --resume`)",
+                point.units
+            )));
+        }
+        let analysis = ps.first().map(|p| p.analysis.clone()).unwrap_or_default();
+        let est = if study.file.outputs.simulation {
+            let runs: Vec<Run> = ps.iter().flat_map(|p| p.runs.iter().cloned()).collect();
+            Some(fold(point.scenario.run_config(), &runs)?.swap_remove(0))
+        } else {
+            None
+        };
+        results.push((analysis, est));
+    }
+    write_outputs(&study, &results, out)
+}
+
+type PointResult = (Vec<AnalysisResult>, Option<uavcomp::montecarlo::Estimate>);
+
+fn fmt(x: f64) -> String {
+    format!("{x}")
+}
+
+fn param_cells(p: &Params) -> Vec<String> {
+    vec![
+        fmt(p.alpha),
+        fmt(p.lambda_per_km2),
+        fmt(p.m),
+        fmt(p.omega),
+        fmt(p.hmin_m),
+        fmt(p.hmax_m),
+        fmt(p.radius_m),
+        p.scheme.clone(),
+        p.k.to_string(),
+        p.drops.to_string(),
+        p.seed.to_string(),
+    ]
+}
+
+const PARAM_COLUMNS: [&str; 11] = [
+    "alpha",
+    "lambda_per_km2",
+    "m",
+    "omega",
+    "hmin_m",
+    "hmax_m",
+    "radius_m",
+    "scheme",
+    "k",
+    "drops",
+    "seed",
+];
+
+fn csv_bytes(rows: &[Vec<String>]) -> Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.write_record(r)
+            .map_err(|e| Error::Parts(format!("csv: {e}")))?;
+    }
+    w.into_inner()
+        .map_err(|e| Error::Parts(format!("csv: {e}")))
+}
+
+fn write_outputs(study: &Study, results: &[PointResult], out: &Path) -> Result<()> {
+    let names = &study.analysis_names;
+    let mut head: Vec<String> = ["point"]
+        .iter()
+        .chain(PARAM_COLUMNS.iter())
+        .map(|s| (*s).to_string())
+        .collect();
+    let mut cov_head = head.clone();
+    cov_head.push("threshold_db".into());
+    for n in names {
+        cov_head.push(format!("analysis_{n}_variant"));
+        cov_head.push(format!("analysis_{n}_coverage"));
+    }
+    let sim = study.file.outputs.simulation;
+    if sim {
+        for c in [
+            "sim_coverage",
+            "sim_coverage_ci95",
+            "sim_drops",
+            "sim_short_drops",
+        ] {
+            cov_head.push(c.into());
+        }
+    }
+    let mut cov_rows = vec![cov_head];
+    let mut rate_rows = Vec::new();
+    for n in names {
+        head.push(format!("analysis_{n}_rate_nats"));
+    }
+    if sim {
+        head.push("sim_rate_nats".into());
+        head.push("sim_rate_ci95_nats".into());
+    }
+    rate_rows.push(head);
+    for (i, (point, (analysis, est))) in study.points.iter().zip(results).enumerate() {
+        let sc = &point.scenario;
+        let ctx = sc.context();
+        let mut base = vec![i.to_string()];
+        base.extend(param_cells(sc.params()));
+        let sim_cov = match est {
+            Some(e) => e.coverage(),
+            None => Vec::new(),
+        };
+        for (j, t) in sc.thresholds_db().iter().enumerate() {
+            let mut row = base.clone();
+            row.push(fmt(*t));
+            for n in names {
+                match analysis.iter().find(|a| &a.name == n) {
+                    Some(a) => {
+                        row.push(a.variant.clone());
+                        row.push(fmt(finite("analysis coverage", a.coverage[j], &ctx)?));
+                    }
+                    None => row.extend([String::new(), String::new()]),
+                }
+            }
+            if let (Some(e), Some(c)) = (est, sim_cov.get(j)) {
+                row.push(fmt(finite(
+                    &format!("simulated coverage at {t} dB"),
+                    c.p,
+                    &ctx,
+                )?));
+                row.push(fmt(finite("coverage interval", c.ci95, &ctx)?));
+                row.push(e.n.to_string());
+                row.push(e.short_drops.to_string());
+            }
+            cov_rows.push(row);
+        }
+        let mut row = base;
+        for n in names {
+            let r = analysis
+                .iter()
+                .find(|a| &a.name == n)
+                .and_then(|a| a.rate_nats);
+            row.push(r.map(fmt).unwrap_or_default());
+        }
+        if let Some(e) = est {
+            if study.file.outputs.rate && sc.rate_defined() {
+                let r = e.rate();
+                row.push(fmt(finite("simulated rate", r.nats, &ctx)?));
+                row.push(fmt(finite("simulated rate interval", r.ci95, &ctx)?));
+            } else {
+                row.extend([String::new(), String::new()]);
+            }
+        }
+        rate_rows.push(row);
+    }
+    write_atomic(&out.join("coverage.csv"), &csv_bytes(&cov_rows)?)?;
+    if study.file.outputs.rate {
+        write_atomic(&out.join("rate.csv"), &csv_bytes(&rate_rows)?)?;
+    }
+    let meta = serde_json::json!({
+        "program": "uavcomp",
+        "version": env!("CARGO_PKG_VERSION"),
+        "study_id": study.id(),
+        "study_file_fnv1a64": study.file_hash,
+        "points": study.points.len(),
+        "axes": study.file.axes.iter().map(|a| a.name.clone()).collect::<Vec<_>>(),
+        "seed": study.file.fixed.seed.unwrap_or(1),
+        "chunk_drops": CHUNK,
+        "analysis": names,
+        "simulation": sim,
+        "rate": study.file.outputs.rate,
+        "files": if study.file.outputs.rate { vec!["coverage.csv", "rate.csv"] } else { vec!["coverage.csv"] },
+        "study": serde_json::to_value(&study.file).map_err(|e| Error::Parts(format!("meta: {e}")))?,
+    });
+    let text =
+        serde_json::to_string_pretty(&meta).map_err(|e| Error::Parts(format!("meta: {e}")))?;
+    write_atomic(&out.join("meta.json"), format!("{text}\n").as_bytes())
+}
