@@ -138,12 +138,12 @@ pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
     let chunks = n_chunks(cfg);
     let progress = Progress::new("eval", chunks, a.json);
     let t0 = Instant::now();
-    let runs = pool.install(|| run_chunks(cfg, 0..chunks, &|n| progress.add(n)))?;
+    let run = pool.install(|| run_chunks(cfg, 0..chunks, &|n| progress.add(n)))?;
     progress.finish();
     let elapsed = t0.elapsed().as_secs_f64();
-    let est = fold(cfg, &runs)?.swap_remove(0);
+    let est = fold(cfg, &[run])?.swap_remove(0);
     let mut coverage = Vec::new();
-    for c in est.coverage() {
+    for c in est.coverage()? {
         let what = format!("simulated coverage at {} dB", c.threshold_db);
         coverage.push(SimPoint {
             threshold_db: c.threshold_db,
@@ -151,14 +151,17 @@ pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
             ci95: finite(&what, c.ci95, &ctx)?,
         });
     }
-    let (rate, ci) = if sc.rate_defined() {
-        let r = est.rate();
-        (
+    let (rate, ci) = match est.rate() {
+        Ok(r) => (
             Some(finite("simulated ergodic rate", r.nats, &ctx)?),
             Some(finite("simulated ergodic rate's interval", r.ci95, &ctx)?),
-        )
-    } else {
-        (None, None)
+        ),
+        Err(e) => {
+            if sc.rate_defined() {
+                notes.push(format!("simulated ergodic rate not reported: {e}"));
+            }
+            (None, None)
+        }
     };
     Ok(EvalOut {
         analysis,
@@ -167,8 +170,8 @@ pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
             coverage,
             ergodic_rate_nats: rate,
             ci95: ci,
-            drops: est.n,
-            short_drops: est.short_drops,
+            drops: est.drops(),
+            short_drops: est.short_drops(),
             elapsed_s: elapsed,
             drops_per_s: sc.params().drops as f64 / elapsed.max(1e-9),
         },

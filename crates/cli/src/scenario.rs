@@ -13,9 +13,8 @@ use uavcomp::stochgeo::{Analysis, HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, 
 pub const MAX_DROPS: u64 = 1_000_000_000_000;
 /// Most coverage thresholds per scenario.
 pub const MAX_THRESHOLDS: usize = 1000;
-/// Thresholds are limited to ±[`MAX_THRESHOLD_DB`] dB (10^±20 linear, far outside any coverage
-/// curve of interest; 10^(x/10) stays finite and non-zero).
-pub const MAX_THRESHOLD_DB: f64 = 200.0;
+/// Thresholds are limited to ±`MAX_THRESHOLD_DB` dB: the engine's bound.
+pub use uavcomp::montecarlo::MAX_THRESHOLD_DB;
 /// Seeds are at most 2⁶³ − 1: TOML integers are signed 64-bit, and a study file must be able
 /// to state every seed a flag can.
 pub const MAX_SEED: u64 = i64::MAX as u64;

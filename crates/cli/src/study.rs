@@ -431,7 +431,11 @@ impl Study {
             }
         }
         let runs = if self.file.outputs.simulation {
-            run_chunks(p.scenario.run_config(), t.first..t.end, progress)?
+            vec![run_chunks(
+                p.scenario.run_config(),
+                t.first..t.end,
+                progress,
+            )?]
         } else {
             progress(1);
             Vec::new()
@@ -741,7 +745,7 @@ fn write_outputs(study: &Study, results: &[PointResult], out: &Path) -> Result<(
         let mut base = vec![i.to_string()];
         base.extend(param_cells(sc.params()));
         let sim_cov = match est {
-            Some(e) => e.coverage(),
+            Some(e) => e.coverage()?,
             None => Vec::new(),
         };
         for (j, t) in sc.thresholds_db().iter().enumerate() {
@@ -763,8 +767,8 @@ fn write_outputs(study: &Study, results: &[PointResult], out: &Path) -> Result<(
                     &ctx,
                 )?));
                 row.push(fmt(finite("coverage interval", c.ci95, &ctx)?));
-                row.push(e.n.to_string());
-                row.push(e.short_drops.to_string());
+                row.push(e.drops().to_string());
+                row.push(e.short_drops().to_string());
             }
             cov_rows.push(row);
         }
@@ -777,8 +781,7 @@ fn write_outputs(study: &Study, results: &[PointResult], out: &Path) -> Result<(
             row.push(r.map(fmt).unwrap_or_default());
         }
         if let Some(e) = est {
-            if study.file.outputs.rate && sc.rate_defined() {
-                let r = e.rate();
+            if let (true, Ok(r)) = (study.file.outputs.rate, e.rate()) {
                 row.push(fmt(finite("simulated rate", r.nats, &ctx)?));
                 row.push(fmt(finite("simulated rate interval", r.ci95, &ctx)?));
             } else {

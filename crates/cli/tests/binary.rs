@@ -1,0 +1,370 @@
+//! The built `uavcomp` binary under good, bad and random input: exit 0 with finite numbers, or
+//! exit 2 with a message naming the problem — never a panic (101), an abort (134), a hang past
+//! a bound, or NaN. Plus a study killed mid-run that resumes to the bytes of an uninterrupted one.
+
+mod common;
+
+use common::{SMALL_STUDY, assert_same_finals, run_bounded, scratch, uavcomp};
+use std::fmt::Write as _;
+use std::time::{Duration, Instant};
+
+/// The bound of one random run (s).
+const RUN_LIMIT: Duration = Duration::from_mins(2);
+
+fn check_finite_json(v: &serde_json::Value, path: &str) {
+    match v {
+        serde_json::Value::Number(n) => {
+            assert!(n.as_f64().is_some_and(f64::is_finite), "{path} = {n}");
+        }
+        serde_json::Value::Null => assert!(path == ".analysis", "null at {path}"),
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                check_finite_json(x, &format!("{path}[{i}]"));
+            }
+        }
+        serde_json::Value::Object(o) => {
+            for (k, x) in o {
+                check_finite_json(x, &format!("{path}.{k}"));
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Exit 0 with a JSON of finite numbers, or exit 2 with an `error:` line and no panic.
+fn assert_clean(args: &[String], out: &std::process::Output) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => {
+            let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| {
+                panic!(
+                    "{args:?}: stdout is not JSON ({e}): {}",
+                    String::from_utf8_lossy(&out.stdout)
+                )
+            });
+            check_finite_json(&v, "");
+            assert!(
+                v["simulation"]["coverage"]
+                    .as_array()
+                    .is_some_and(|c| !c.is_empty()),
+                "{args:?}"
+            );
+        }
+        Some(2) => {
+            assert!(
+                err.contains("error") && !err.contains("panicked"),
+                "{args:?}: {err}"
+            );
+        }
+        c => panic!("{args:?}: exit {c:?}: {err}"),
+    }
+}
+
+#[test]
+fn eval_rejects_bad_input_before_any_work_with_the_parameter_named() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--scheme", "conventional2", "--variant", "paper"],
+            "variant",
+        ),
+        (&["--threads", "0"], "threads"),
+        (&["--threads", "100000000"], "threads"),
+        (&["--alpha", "nan"], "α"),
+        (&["--lambda", "inf"], "λ"),
+        (&["--m", "0.3"], "Nakagami m"),
+        (&["--drops", "0"], "drops"),
+        (&["--drops", "10000000000000"], "drops"),
+        (&["--seed", "18446744073709551615"], "seed"),
+        (&["--thresholds-db", "1e300"], "threshold"),
+        (&["--scheme", "delaunay", "--k", "4"], "CoMP set size"),
+        (&["--variant", "bogus"], "variant"),
+        (&["--scheme", "bogus"], "scheme"),
+    ];
+    for (args, name) in cases {
+        let t0 = Instant::now();
+        let out = run_bounded(uavcomp().arg("eval").args(*args), Duration::from_secs(30));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(name) && err.contains("must be"),
+            "{args:?}: {err}"
+        );
+        // Rejected before any simulation: well under a second of work.
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{args:?} took {:?}",
+            t0.elapsed()
+        );
+    }
+}
+
+/// A small deterministic generator (SplitMix64) so every run of the test throws the same values.
+struct Gen(u64);
+impl Gen {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn pick<'a>(&mut self, xs: &[&'a str]) -> &'a str {
+        xs[(self.next() % xs.len() as u64) as usize]
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// log-uniform in [lo, hi], or (one time in four) a hostile value.
+    fn value(&mut self, lo: f64, hi: f64) -> String {
+        if self.next().is_multiple_of(4) {
+            return self
+                .pick(&["0", "-1", "nan", "inf", "-inf", "1e308", "1e-308", "x", ""])
+                .into();
+        }
+        format!("{}", lo * (hi / lo).powf(self.unit()))
+    }
+}
+
+fn random_flags(g: &mut Gen) -> Vec<String> {
+    let mut a: Vec<String> = vec!["eval".into(), "--json".into()];
+    let mut flag = |name: &str, v: String| {
+        a.push(format!("--{name}"));
+        a.push(v);
+    };
+    flag("alpha", g.value(2.1, 6.0));
+    flag("lambda", g.value(0.5, 50.0));
+    flag("m", g.value(0.5, 6.0));
+    flag("omega", g.value(0.1, 10.0));
+    flag("hmin", g.value(1.0, 100.0));
+    flag("hmax", g.value(100.0, 400.0));
+    flag("radius", g.value(300.0, 4000.0));
+    flag("drops", g.pick(&["1", "2", "100", "500", "0", "-3"]).into());
+    flag("threads", g.pick(&["1", "2", "0", "5000"]).into());
+    flag(
+        "seed",
+        g.pick(&["0", "1", "9223372036854775807", "-1"]).into(),
+    );
+    flag(
+        "thresholds-db",
+        g.pick(&["-10,0,10", "0", "nan", "1e9", "", "-3.5,2"])
+            .into(),
+    );
+    let scheme = g.pick(&[
+        "proposed",
+        "without",
+        "proposed2",
+        "conventional2",
+        "nearest3d1",
+        "delaunay",
+        "bogus",
+    ]);
+    flag("scheme", scheme.into());
+    if g.next().is_multiple_of(2) {
+        flag(
+            "variant",
+            g.pick(&[
+                "paper",
+                "conditional-gamma",
+                "gamma-corrected-campbell",
+                "bogus",
+            ])
+            .into(),
+        );
+    } else if scheme.starts_with("proposed") || scheme == "without" {
+        // Never the default `best` here: the exact route at k > 1 is legitimately slow.
+        flag("variant", "conditional-gamma".into());
+    }
+    a
+}
+
+#[test]
+fn random_flags_never_panic_hang_or_print_nan() {
+    let mut g = Gen(20240101);
+    for _ in 0..24 {
+        let args = random_flags(&mut g);
+        let out = run_bounded(uavcomp().args(&args), RUN_LIMIT);
+        assert_clean(&args, &out);
+    }
+}
+
+#[test]
+fn random_toml_never_panics_hangs_or_prints_nan() {
+    let mut g = Gen(7);
+    let d = scratch("fuzz-toml");
+    for i in 0..16 {
+        let mut text = String::new();
+        for (key, lo, hi) in [
+            ("alpha", 2.1, 6.0),
+            ("lambda", 0.5, 50.0),
+            ("m", 0.5, 6.0),
+            ("radius", 300.0, 4000.0),
+        ] {
+            if !g.next().is_multiple_of(3) {
+                let v = g.value(lo, hi);
+                // Numbers as numbers, the rest as they come (strings, empty, junk).
+                let v = if v.parse::<f64>().is_ok() && !v.contains("inf") && !v.contains("nan") {
+                    v
+                } else {
+                    format!("\"{v}\"")
+                };
+                let _ = writeln!(text, "{key} = {v}");
+            }
+        }
+        text.push_str(g.pick(&[
+            "drops = 300\n",
+            "drops = 0\n",
+            "drops = \"many\"\n",
+            "bogus_key = 1\n",
+            "drops = 200\nthresholds_db = []\n",
+            "[table]\n",
+        ]));
+        text.push_str(g.pick(&[
+            "scheme = \"without\"\n",
+            "scheme = \"conventional3\"\n",
+            "scheme = 4\n",
+            "",
+        ]));
+        text.push_str("variant = \"paper\"\n");
+        let f = d.join(format!("s{i}.toml"));
+        std::fs::write(&f, &text).unwrap();
+        let args = vec![
+            "eval".to_string(),
+            "--json".into(),
+            "--config".into(),
+            f.display().to_string(),
+        ];
+        let out = run_bounded(uavcomp().args(&args), RUN_LIMIT);
+        assert_clean(&[text], &out);
+    }
+}
+
+#[test]
+fn a_killed_study_resumes_to_the_bytes_of_an_uninterrupted_run() {
+    let d = scratch("resume");
+    let plan = d.join("plan.toml");
+    std::fs::write(&plan, SMALL_STUDY).unwrap();
+    let study = |out: &std::path::Path| {
+        let mut c = uavcomp();
+        c.arg("study")
+            .arg(&plan)
+            .arg("--out")
+            .arg(out)
+            .args(["--threads", "1", "--quiet"]);
+        c
+    };
+    let whole = d.join("whole");
+    let o = run_bounded(&mut study(&whole), Duration::from_mins(5));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let killed = d.join("killed");
+    let mut child = study(&killed).spawn().unwrap();
+    let parts = killed.join("parts");
+    let t0 = Instant::now();
+    let count = || {
+        std::fs::read_dir(&parts).map_or(0, |r| {
+            r.filter_map(Result::ok)
+                .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
+                .count()
+        })
+    };
+    while count() < 2 {
+        assert!(t0.elapsed() < Duration::from_mins(5), "no part after 300 s");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before it could be killed"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!killed.join("coverage.csv").exists());
+    let before: Vec<_> = std::fs::read_dir(&parts)
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.path().extension().is_some_and(|x| x == "toml"))
+        .map(|e| (e.path(), e.metadata().unwrap().modified().unwrap()))
+        .collect();
+    assert!(before.len() < 8, "all parts were done before the kill");
+    let o = run_bounded(&mut study(&killed), Duration::from_mins(5));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The parts finished before the kill were not recomputed.
+    for (p, t) in before {
+        assert_eq!(
+            std::fs::metadata(&p).unwrap().modified().unwrap(),
+            t,
+            "{} recomputed",
+            p.display()
+        );
+    }
+    assert_same_finals(&whole, &killed);
+    // Rerunning a finished study computes nothing and changes no byte.
+    let o = run_bounded(&mut study(&killed), Duration::from_mins(1));
+    assert!(o.status.success());
+    assert_same_finals(&whole, &killed);
+}
+
+#[test]
+fn slurm_scripts_name_the_shards_and_the_merge() {
+    let d = scratch("scripts");
+    let plan = d.join("plan.toml");
+    std::fs::write(&plan, SMALL_STUDY).unwrap();
+    let out = d.join("out");
+    let o = run_bounded(
+        uavcomp()
+            .arg("study")
+            .arg(&plan)
+            .arg("--out")
+            .arg(&out)
+            .args([
+                "--slurm",
+                "--shards",
+                "5",
+                "--threads",
+                "3",
+                "--time",
+                "00:10:00",
+                "--partition",
+                "debug",
+                "--exe",
+                "uavcomp",
+            ]),
+        Duration::from_secs(30),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = std::fs::read_to_string(out.join("slurm/array.sbatch")).unwrap();
+    for s in [
+        "--array=0-4",
+        "--cpus-per-task=3",
+        "--time=00:10:00",
+        "--partition=debug",
+        "--shard \"$SLURM_ARRAY_TASK_ID/5\"",
+        "--threads 3",
+    ] {
+        assert!(a.contains(s), "{s} not in\n{a}");
+    }
+    let m = std::fs::read_to_string(out.join("slurm/merge.sbatch")).unwrap();
+    assert!(m.contains("merge --out"), "{m}");
+    for bad in [
+        &["--shards", "0"][..],
+        &["--time", "soon"],
+        &["--partition", "a b"],
+        &["--threads", "0"],
+    ] {
+        let o = run_bounded(
+            uavcomp()
+                .arg("study")
+                .arg(&plan)
+                .arg("--out")
+                .arg(&out)
+                .arg("--slurm")
+                .args(bad),
+            Duration::from_secs(30),
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{bad:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}

@@ -1,0 +1,103 @@
+//! A real Slurm (one node, started here as root): a small study submitted as a 4-task array
+//! plus the merge job gives the bytes of the local run. `#[ignore]`d on dev machines (it needs
+//! root and installs packages); `.ci/run` runs it with `--ignored` and it fails, with the
+//! reason, if Slurm cannot start.
+
+mod common;
+
+use common::{SMALL_STUDY, assert_same_finals, run_bounded, scratch, uavcomp};
+use std::time::Duration;
+use uavcomp_cli::slurm::local::Cluster;
+
+#[test]
+#[ignore = "needs root and Debian's slurm-wlm/munge (installed if absent); run by .ci/run"]
+fn a_four_task_array_and_its_merge_give_the_local_bytes() {
+    let d = scratch("slurm");
+    let cluster =
+        Cluster::start(&d.join("cluster")).unwrap_or_else(|e| panic!("Slurm did not start: {e}"));
+    let plan = d.join("plan.toml");
+    std::fs::write(&plan, SMALL_STUDY).unwrap();
+    let local = d.join("local");
+    let o = run_bounded(
+        uavcomp()
+            .arg("study")
+            .arg(&plan)
+            .arg("--out")
+            .arg(&local)
+            .args(["--threads", "1", "--quiet"]),
+        Duration::from_mins(5),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let out = d.join("slurm-out");
+    let o = run_bounded(
+        uavcomp()
+            .env("SLURM_CONF", cluster.conf())
+            .arg("study")
+            .arg(&plan)
+            .arg("--out")
+            .arg(&out)
+            .args([
+                "--slurm",
+                "--submit",
+                "--shards",
+                "4",
+                "--threads",
+                "1",
+                "--time",
+                "00:10:00",
+            ]),
+        Duration::from_mins(1),
+    );
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // "array job <id> (shards 0,1,2,3), merge job <id>"
+    let ids: Vec<String> = text
+        .split(|c: char| !c.is_ascii_digit() && c != ',')
+        .filter(|w| !w.is_empty() && !w.contains(','))
+        .map(String::from)
+        .collect();
+    assert!(text.contains("shards 0,1,2,3") && ids.len() >= 2, "{text}");
+    cluster.wait_jobs(&ids, Duration::from_mins(10)).unwrap();
+    let merge_log = std::fs::read_to_string(out.join("slurm/merge.out")).unwrap_or_default();
+    assert!(
+        out.join("coverage.csv").exists(),
+        "merge produced nothing; merge.out: {merge_log}"
+    );
+    assert_same_finals(&local, &out);
+
+    // Resume: with every part present, no shard is resubmitted; only the merge runs again.
+    let o = run_bounded(
+        uavcomp()
+            .env("SLURM_CONF", cluster.conf())
+            .arg("study")
+            .arg(&plan)
+            .arg("--out")
+            .arg(&out)
+            .args([
+                "--slurm",
+                "--submit",
+                "--resume",
+                "--shards",
+                "4",
+                "--threads",
+                "1",
+            ]),
+        Duration::from_mins(1),
+    );
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        o.status.success() && text.contains("array job none"),
+        "{text}"
+    );
+    let merge_id = text.rsplit(' ').next().unwrap_or("").trim().to_string();
+    cluster
+        .wait_jobs(&[merge_id], Duration::from_mins(2))
+        .unwrap();
+    assert_same_finals(&local, &out);
+    drop(cluster);
+}
