@@ -64,7 +64,8 @@ fn every_shard_count_gives_the_unsharded_bytes() {
         for i in (0..k).rev() {
             run_study(&s, &opts(&out, Shard { index: i, count: k })).unwrap();
         }
-        assert!(!out.join("coverage.csv").exists(), "a shard must not merge");
+        // Shard 0/1 is the whole study and merges itself; a true shard must not.
+        assert_eq!(out.join("coverage.csv").exists(), k == 1, "K = {k}");
         let mut files = part_files(&out.join("parts")).unwrap();
         files.reverse();
         merge(&files, &out).unwrap();
