@@ -1,0 +1,138 @@
+//! Sharding is exact: every K, every shard layout and every merge order give the bytes of the
+//! unsharded run (library level, on one small study).
+
+mod common;
+
+use common::{SMALL_STUDY, assert_same_finals, scratch};
+use proptest::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+use uavcomp_cli::study::{RunOptions, Shard, Study, Task, merge, part_files, run_study};
+
+fn study(dir: &Path) -> Study {
+    let plan = dir.join("plan.toml");
+    std::fs::write(&plan, SMALL_STUDY).unwrap();
+    Study::from_file(&plan).unwrap()
+}
+
+fn opts(out: &Path, shard: Shard) -> RunOptions {
+    RunOptions {
+        out: out.into(),
+        shard,
+        threads: 2,
+        quiet: true,
+    }
+}
+
+/// The unsharded run's folder, computed once.
+fn reference() -> &'static PathBuf {
+    static R: OnceLock<PathBuf> = OnceLock::new();
+    R.get_or_init(|| {
+        let d = scratch("reference");
+        let s = study(&d);
+        run_study(&s, &opts(&d.join("out"), Shard::ALL)).unwrap();
+        d.join("out")
+    })
+}
+
+#[test]
+fn points_are_the_product_of_the_axes_and_validated_up_front() {
+    let d = scratch("points");
+    let s = study(&d);
+    assert_eq!(s.points().len(), 8);
+    assert_eq!(s.total_units(), 16);
+    let p = s.points()[3].scenario.params();
+    assert_eq!((p.alpha, p.lambda_per_km2, p.k), (2.5, 16.0, 2));
+    // A bad value on any axis fails before work, naming the point.
+    let plan = d.join("bad.toml");
+    std::fs::write(&plan, SMALL_STUDY.replace("[2.5, 3.5]", "[2.5, -1.0]")).unwrap();
+    let e = Study::from_file(&plan).unwrap_err().to_string();
+    assert!(e.contains("alpha=-1") && e.contains('α'), "{e}");
+}
+
+#[test]
+fn every_shard_count_gives_the_unsharded_bytes() {
+    let reference = reference();
+    let rows = std::fs::read_to_string(reference.join("coverage.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 8 * 3);
+    assert!(rows.starts_with("point,alpha,lambda_per_km2,"));
+    for k in [1u64, 2, 3, 7] {
+        let d = scratch(&format!("k{k}"));
+        let s = study(&d);
+        let out = d.join("out");
+        // Shards in reverse order, then the merge of the files in reverse order.
+        for i in (0..k).rev() {
+            run_study(&s, &opts(&out, Shard { index: i, count: k })).unwrap();
+        }
+        // Shard 0/1 is the whole study and merges itself; a true shard must not.
+        assert_eq!(out.join("coverage.csv").exists(), k == 1, "K = {k}");
+        let mut files = part_files(&out.join("parts")).unwrap();
+        files.reverse();
+        merge(&files, &out).unwrap();
+        assert_same_finals(reference, &out);
+    }
+}
+
+#[test]
+fn merge_refuses_gaps_and_parts_of_another_study() {
+    let d = scratch("gaps");
+    let s = study(&d);
+    let out = d.join("out");
+    run_study(&s, &opts(&out, Shard { index: 0, count: 3 })).unwrap();
+    let e = merge(&part_files(&out.join("parts")).unwrap(), &out).unwrap_err();
+    assert!(e.to_string().contains("missing"), "{e}");
+    assert_eq!(e.exit_code(), 2);
+    // Another study into the same folder is refused.
+    let plan = d.join("other.toml");
+    std::fs::write(&plan, SMALL_STUDY.replace("seed = 7", "seed = 8")).unwrap();
+    let other = Study::from_file(&plan).unwrap();
+    let e = run_study(&other, &opts(&out, Shard::ALL)).unwrap_err();
+    assert!(
+        e.to_string().contains("another study") || e.to_string().contains("belongs to study"),
+        "{e}"
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    /// Any partition of the 16 units into contiguous tasks (cut anywhere, also inside a
+    /// point), merged in any order, gives the unsharded bytes.
+    #[test]
+    fn any_partition_and_merge_order_gives_the_same_bytes(
+        cuts in proptest::collection::btree_set(1u64..16, 0..8),
+        order in any::<u64>(),
+    ) {
+        let reference = reference();
+        let d = scratch(&format!("partition-{order:x}"));
+        let s = study(&d);
+        let out = d.join("out");
+        let mut bounds: Vec<u64> = std::iter::once(0).chain(cuts).chain(std::iter::once(16)).collect();
+        bounds.dedup();
+        let mut files = Vec::new();
+        for w in bounds.windows(2) {
+            // Split the global units w[0]..w[1] at point boundaries (2 units per point).
+            let mut u = w[0];
+            while u < w[1] {
+                let point = (u / 2) as usize;
+                let end = w[1].min((point as u64 + 1) * 2);
+                let t = Task { point, first: u % 2, end: end - point as u64 * 2 };
+                let part = s.compute(t, &|_| {}).unwrap();
+                let f = out.join("parts").join(t.file_name());
+                uavcomp_cli::write_atomic(&f, toml::to_string(&part).unwrap().as_bytes()).unwrap();
+                files.push(f);
+                u = end;
+            }
+        }
+        // A deterministic shuffle from `order`.
+        let n = files.len();
+        for i in (1..n).rev() {
+            let j = (order.wrapping_mul(6364136223846793005).wrapping_add(i as u64) >> 33) as usize % (i + 1);
+            files.swap(i, j);
+        }
+        merge(&files, &out).unwrap();
+        for f in common::FINAL {
+            prop_assert_eq!(std::fs::read(reference.join(f)).unwrap(), std::fs::read(out.join(f)).unwrap(), "{}", f);
+        }
+    }
+}
