@@ -11,7 +11,7 @@ use uavcomp_control::{Graph, case_study};
 
 fn bench(c: &mut Criterion) {
     let offsets = vec![[-60.0, 20.0, 40.0], [-30.0, 50.0, 90.0], [10.0, 70.0, 10.0]];
-    let f = case_study::formation(offsets.clone());
+    let f = case_study::formation(offsets.clone()).unwrap();
     let init = case_study::formation_initial(3, &mut ChaCha8Rng::seed_from_u64(1));
     c.bench_function("formation_500s_rk45_rtol1e-8", |b| {
         b.iter(|| {
@@ -28,7 +28,7 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         });
     });
-    let tr = case_study::tracking(offsets.clone());
+    let tr = case_study::tracking(offsets.clone()).unwrap();
     let init = case_study::tracking_initial(&offsets, &mut ChaCha8Rng::seed_from_u64(2));
     c.bench_function("tracking_30s_1500_impulses_rk4", |b| {
         b.iter(|| {

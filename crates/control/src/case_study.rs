@@ -1,11 +1,12 @@
 //! The paper's two case studies (Sections III-C and IV-C) with every parameter it states, and
 //! documented choices for those it does not (see docs/model.md).
 
-use crate::formation::{Formation, LeaderGuidance};
+use crate::Result;
+use crate::formation::{Formation, FormationBuilder, LeaderGuidance};
 use crate::graph::Graph;
 use crate::intrinsic::{CaseStudyDynamics, Vec3};
 use crate::swarm::GainSchedule;
-use crate::tracking::{GainSharing, Tracking, Zigzag};
+use crate::tracking::{GainSharing, Tracking, TrackingBuilder, UePath};
 use rand::{Rng, RngExt};
 
 /// Altitude of the leader above the UE (m).
@@ -15,21 +16,28 @@ pub const VMAX: f64 = 20.0;
 
 /// Formation control of Section III-C: the Fig. 3 graph, f of `Eq: case1-f`, the paper's gain
 /// schedule, 20 m/s, leader PD-guided to 150 m above the UE at the origin
-/// (k_p = 0.0025 s⁻², k_d = 0.1 s⁻¹: critically damped, time constant 20 s — our choice).
-pub fn formation(offsets: Vec<Vec3>) -> Formation {
-    Formation {
-        graph: Graph::case_study(),
-        dynamics: Box::new(CaseStudyDynamics::default()),
-        offsets,
-        gain: GainSchedule::paper(),
-        vmax: VMAX,
-        leader: LeaderGuidance::Pd {
+/// (k_p = 0.0025 s⁻², k_d = 0.1 s⁻¹: critically damped, time constant 20 s — our choice), with
+/// the followers' `offsets` (m). [`formation_builder`] gives the same as a builder, to change a
+/// parameter (the speed limit, the noise of `Eq: AWGN`).
+///
+/// # Errors
+/// Not three finite offsets.
+pub fn formation(offsets: Vec<Vec3>) -> Result<Formation> {
+    formation_builder(offsets).build()
+}
+
+/// The unchecked parameters of [`formation`].
+pub fn formation_builder(offsets: Vec<Vec3>) -> FormationBuilder {
+    Formation::builder(Graph::case_study(), offsets)
+        .dynamics(Box::new(CaseStudyDynamics::default()))
+        .gain(GainSchedule::paper())
+        .vmax(VMAX)
+        .leader(LeaderGuidance::Pd {
             target: [0.0, 0.0, ALTITUDE],
             kp: 0.0025,
             kd: 0.1,
-        },
-        noise: 0.0,
-    }
+        })
+        .noise(0.0)
 }
 
 /// Initial state of the formation case study: every UAV at rest on the ground; the leader at
@@ -53,24 +61,29 @@ pub fn formation_initial<R: Rng + ?Sized>(followers: usize, rng: &mut R) -> Vec<
 
 /// Swarm tracking of Section IV-C: τ = 0.02 s, zigzag UE at 10 m/s turning at 20 s and 25 s,
 /// R₀ = 0 (Q₀ "just including the position of the UE"), ℓ capped at 0.5 (the paper's β = 0.5),
-/// δx^max = 0.2 m and δv^max = 0.2 m/s per impulse (≤ 10 m/s², 10 m/s on average) and c = 0.1 (our choices: the paper gives
-/// none).
-pub fn tracking(offsets: Vec<Vec3>) -> Tracking {
-    Tracking {
-        graph: Graph::case_study(),
-        dynamics: Box::new(CaseStudyDynamics::default()),
-        offsets,
-        c: 0.1,
-        vmax: VMAX,
-        tau: 0.02,
-        delta_x: 0.2,
-        delta_v: 0.2,
-        ell_max: 0.5,
-        r0: 0.0,
-        sharing: GainSharing::Common,
-        ue: Zigzag::case_study(),
-        altitude: ALTITUDE,
-    }
+/// δx^max = 0.2 m and δv^max = 0.2 m/s per impulse (≤ 10 m/s², 10 m/s on average) and c = 0.1
+/// (our choices: the paper gives none), the Fig. 3 graph with the followers' `offsets` (m), f of
+/// `Eq: case1-f`, the leader 150 m above the UE.
+///
+/// # Errors
+/// Not three finite offsets.
+pub fn tracking(offsets: Vec<Vec3>) -> Result<Tracking> {
+    tracking_builder(offsets).build()
+}
+
+/// The unchecked parameters of [`tracking`].
+pub fn tracking_builder(offsets: Vec<Vec3>) -> TrackingBuilder {
+    Tracking::builder(UePath::case_study())
+        .followers(Graph::case_study(), offsets)
+        .dynamics(Box::new(CaseStudyDynamics::default()))
+        .c(0.1)
+        .vmax(VMAX)
+        .tau(0.02)
+        .saturation(0.2, 0.2)
+        .ell_max(0.5)
+        .r0(0.0)
+        .sharing(GainSharing::Common)
+        .leader_offset([0.0, 0.0, ALTITUDE])
 }
 
 /// Initial state of the tracking case study: all UAVs at rest; the leader within 10 m of the

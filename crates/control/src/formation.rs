@@ -28,22 +28,76 @@ pub enum LeaderGuidance {
     Free,
 }
 
-/// A formation-control scenario.
+/// A validated formation-control scenario (`Eq: C1-general` with `Eq: C1-pining control`).
+///
+/// Built only through [`Formation::builder`], whose [`FormationBuilder::build`] checks every
+/// parameter: a `Formation` cannot hold an inconsistent or out-of-range value.
+///
+/// ```
+/// use uavcomp_control::{Formation, Graph, GainSchedule};
+/// let f = Formation::builder(Graph::case_study(), vec![[10.0, 0.0, 0.0]; 3])
+///     .gain(GainSchedule::constant(0.1))
+///     .vmax(20.0)
+///     .build()
+///     .unwrap();
+/// assert_eq!(f.vmax(), 20.0);
+/// assert!(Formation::builder(Graph::case_study(), vec![]).build().is_err());
+/// ```
 pub struct Formation {
-    /// Followers' graph with pinning gains.
-    pub graph: Graph,
-    /// Intrinsic dynamics f.
-    pub dynamics: Box<dyn Intrinsic>,
-    /// Formation offsets x*_i of the followers relative to the leader (m).
-    pub offsets: Vec<Vec3>,
-    /// Coupling gain c(t) (c_x = c_v = c).
-    pub gain: GainSchedule,
-    /// Speed limit (m/s).
-    pub vmax: f64,
+    graph: Graph,
+    dynamics: Box<dyn Intrinsic>,
+    offsets: Vec<Vec3>,
+    gain: GainSchedule,
+    vmax: f64,
+    leader: LeaderGuidance,
+    noise: f64,
+}
+
+/// Unchecked parameters of a [`Formation`]; [`Self::build`] validates them.
+///
+/// Defaults: no intrinsic dynamics ([`crate::Free`]), the paper's gain schedule
+/// ([`GainSchedule::paper`]), speed limit 20 m/s, [`LeaderGuidance::Free`], no noise.
+pub struct FormationBuilder {
+    f: Formation,
+}
+
+impl FormationBuilder {
+    /// Intrinsic dynamics f(t, x, v) (m/s²).
+    pub fn dynamics(mut self, f: Box<dyn Intrinsic>) -> Self {
+        self.f.dynamics = f;
+        self
+    }
+    /// Coupling gain schedule c(t) (c_x = c_v = c, 1/s² and 1/s).
+    pub fn gain(mut self, g: GainSchedule) -> Self {
+        self.f.gain = g;
+        self
+    }
+    /// Speed limit (m/s), > 0.
+    pub fn vmax(mut self, v: f64) -> Self {
+        self.f.vmax = v;
+        self
+    }
     /// Leader guidance.
-    pub leader: LeaderGuidance,
-    /// Noise intensity σ of the coupling-matrix noise E (`Eq: AWGN`), 1/s^{3/2}; 0 = none.
-    pub noise: f64,
+    pub fn leader(mut self, l: LeaderGuidance) -> Self {
+        self.f.leader = l;
+        self
+    }
+    /// Noise intensity σ (1/s^{3/2}) of the coupling-matrix noise E (`Eq: AWGN`), ≥ 0; 0 = none.
+    pub fn noise(mut self, sigma: f64) -> Self {
+        self.f.noise = sigma;
+        self
+    }
+    /// Validates and builds.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the parameter, its value and the valid range: not one
+    /// offset per follower or a non-finite offset, vmax ≤ 0 or NaN, σ < 0 or non-finite, a gain
+    /// schedule with the wrong number of gains, a negative gain or unordered breakpoints, PD
+    /// gains or target that are negative or non-finite.
+    pub fn build(self) -> Result<Formation> {
+        self.f.validate()?;
+        Ok(self.f)
+    }
 }
 
 impl std::fmt::Debug for Formation {
@@ -52,19 +106,78 @@ impl std::fmt::Debug for Formation {
             .field("offsets", &self.offsets)
             .field("gain", &self.gain)
             .field("vmax", &self.vmax)
+            .field("leader", &self.leader)
+            .field("noise", &self.noise)
             .finish_non_exhaustive()
     }
 }
 
+pub(crate) fn check_offsets(offsets: &[Vec3], followers: usize) -> Result<()> {
+    if offsets.len() != followers {
+        return Err(Error::InvalidParameter {
+            name: "number of formation offsets",
+            value: offsets.len() as f64,
+            valid: "one per follower",
+        });
+    }
+    if let Some(bad) = offsets.iter().flatten().find(|c| !c.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "formation offset component (m)",
+            value: *bad,
+            valid: "finite",
+        });
+    }
+    Ok(())
+}
+
 impl Formation {
-    fn validate(&self) -> Result<()> {
-        if self.offsets.len() != self.graph.len() {
-            return Err(Error::InvalidParameter {
-                name: "number of formation offsets",
-                value: self.offsets.len() as f64,
-                valid: "one per follower",
-            });
+    /// Starts a formation of the followers of `graph` with offsets x*_i (m) relative to the
+    /// leader, one per follower; see [`FormationBuilder`] for the defaults.
+    pub fn builder(graph: Graph, offsets: Vec<Vec3>) -> FormationBuilder {
+        FormationBuilder {
+            f: Formation {
+                graph,
+                dynamics: Box::new(crate::Free),
+                offsets,
+                gain: GainSchedule::paper(),
+                vmax: 20.0,
+                leader: LeaderGuidance::Free,
+                noise: 0.0,
+            },
         }
+    }
+
+    /// The followers' graph with pinning gains.
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+    /// The intrinsic dynamics f.
+    pub fn dynamics(&self) -> &dyn Intrinsic {
+        self.dynamics.as_ref()
+    }
+    /// Formation offsets x*_i of the followers relative to the leader (m).
+    pub fn offsets(&self) -> &[Vec3] {
+        &self.offsets
+    }
+    /// Coupling gain schedule c(t).
+    pub fn gain(&self) -> &GainSchedule {
+        &self.gain
+    }
+    /// Speed limit (m/s).
+    pub fn vmax(&self) -> f64 {
+        self.vmax
+    }
+    /// Leader guidance.
+    pub fn leader(&self) -> LeaderGuidance {
+        self.leader
+    }
+    /// Noise intensity σ of `Eq: AWGN` (1/s^{3/2}).
+    pub fn noise(&self) -> f64 {
+        self.noise
+    }
+
+    fn validate(&self) -> Result<()> {
+        check_offsets(&self.offsets, self.graph.len())?;
         if self.vmax.is_nan() || self.vmax <= 0.0 {
             return Err(Error::InvalidParameter {
                 name: "speed limit vmax (m/s)",
@@ -74,10 +187,31 @@ impl Formation {
         }
         if !(self.noise >= 0.0 && self.noise.is_finite()) {
             return Err(Error::InvalidParameter {
-                name: "noise intensity σ",
+                name: "noise intensity σ (1/s^1.5)",
                 value: self.noise,
                 valid: ">= 0 and finite",
             });
+        }
+        if let LeaderGuidance::Pd { target, kp, kd } = self.leader {
+            for (name, v) in [
+                ("leader PD gain k_p (1/s²)", kp),
+                ("leader PD gain k_d (1/s)", kd),
+            ] {
+                if !(v >= 0.0 && v.is_finite()) {
+                    return Err(Error::InvalidParameter {
+                        name,
+                        value: v,
+                        valid: ">= 0 and finite",
+                    });
+                }
+            }
+            if let Some(bad) = target.iter().find(|c| !c.is_finite()) {
+                return Err(Error::InvalidParameter {
+                    name: "leader target component (m)",
+                    value: *bad,
+                    valid: "finite",
+                });
+            }
         }
         self.gain.validate()
     }
@@ -180,7 +314,8 @@ impl Formation {
     /// method must be Euler–Maruyama and `rng` given.
     ///
     /// # Errors
-    /// Invalid scenario or integration failure.
+    /// Wrong number of initial states, invalid horizon or output interval, noise with a
+    /// deterministic method, or integration failure.
     pub fn simulate(
         &self,
         initial: &[(Vec3, Vec3)],
@@ -189,7 +324,13 @@ impl Formation {
         method: &Method,
         rng: Option<&mut dyn dynamics::RngLike>,
     ) -> Result<FormationRun> {
-        self.validate()?;
+        if self.noise > 0.0 && !matches!(method, Method::EulerMaruyama { .. }) {
+            return Err(Error::InvalidParameter {
+                name: "noise intensity σ (1/s^1.5) with a deterministic method",
+                value: self.noise,
+                valid: "0 unless the method is Euler–Maruyama",
+            });
+        }
         let x0 = initial_state(initial, self.graph.len())?;
         let outputs = output_times(t_end, dt_out)?;
         let p = Problem {

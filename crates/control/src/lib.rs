@@ -5,7 +5,10 @@
 //! * [`Intrinsic`]: the agents' f(t, x, v) (`Eq: case1-f` is [`CaseStudyDynamics`]);
 //! * [`Formation`]: `Eq: C1-general` with `Eq: C1-pining control`, gain schedule, speed limit,
 //!   leader guidance, the noisy variant `Eq: AWGN`;
-//! * [`Tracking`]: `Eq: C2-general` with saturated impulses `Eq: C2-impulse`/`Eq: C2-l`;
+//! * [`Tracking`]: `Eq: C2-general` with saturated impulses `Eq: C2-impulse`/`Eq: C2-l`, after a
+//!   [`UePath`] (zigzag, straight line, waypoint walk, static);
+//! * both are built through validating builders ([`Formation::builder`],
+//!   [`Tracking::builder`]): their fields are private, so no unchecked value reaches a simulation;
 //! * [`theorems`]: Theorem 1 (`Eq: thm`) and Theorem 2 quantities, with faer;
 //! * [`case_study`]: the two case studies.
 //!
@@ -23,11 +26,13 @@ mod swarm;
 pub mod theorems;
 mod tracking;
 
-pub use formation::{Formation, FormationRun, LeaderGuidance, formation_from_tetrahedralization};
+pub use formation::{
+    Formation, FormationBuilder, FormationRun, LeaderGuidance, formation_from_tetrahedralization,
+};
 pub use graph::Graph;
 pub use intrinsic::{CaseStudyDynamics, Free, Intrinsic, Vec3, estimate_lipschitz};
-pub use swarm::{AgentSample, GainSchedule, settling_time};
-pub use tracking::{GainSharing, Tracking, TrackingRun, Zigzag};
+pub use swarm::{AgentSample, GainSchedule, MAX_OUTPUTS, output_times, settling_time};
+pub use tracking::{GainSharing, MAX_LEGS, Tracking, TrackingBuilder, TrackingRun, UePath};
 
 /// Errors of the control crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -12,8 +12,12 @@ pub(crate) fn vel(x: &[f64], a: usize) -> Vec3 {
     [x[6 * a + 3], x[6 * a + 4], x[6 * a + 5]]
 }
 
-/// Output times 0, dt, 2dt, … ≤ t_end (s), plus t_end itself.
-pub(crate) fn output_times(t_end: f64, dt_out: f64) -> crate::Result<Vec<f64>> {
+/// Output times 0, dt, 2dt, … ≤ t_end (s), plus t_end itself: the times at which
+/// [`crate::Formation::simulate`] and [`crate::Tracking::simulate`] record.
+///
+/// # Errors
+/// dt ≤ 0, t_end < 0, either non-finite, or more than [`MAX_OUTPUTS`] times.
+pub fn output_times(t_end: f64, dt_out: f64) -> crate::Result<Vec<f64>> {
     if !(dt_out.is_finite() && dt_out > 0.0 && t_end.is_finite() && t_end >= 0.0) {
         return Err(crate::Error::InvalidParameter {
             name: "output interval / horizon (s)",
@@ -21,13 +25,24 @@ pub(crate) fn output_times(t_end: f64, dt_out: f64) -> crate::Result<Vec<f64>> {
             valid: "dt > 0, t_end >= 0, both finite",
         });
     }
-    let n = (t_end / dt_out + 1e-9).floor() as usize;
+    let n = (t_end / dt_out + 1e-9).floor();
+    if n >= MAX_OUTPUTS as f64 {
+        return Err(crate::Error::InvalidParameter {
+            name: "number of output times t_end / dt",
+            value: n,
+            valid: "below MAX_OUTPUTS = 1e7",
+        });
+    }
+    let n = n as usize;
     let mut v: Vec<f64> = (0..=n).map(|k| (k as f64 * dt_out).min(t_end)).collect();
     if v.last().is_some_and(|&t| t < t_end) {
         v.push(t_end);
     }
     Ok(v)
 }
+
+/// Largest number of output times of one simulation (bounds the recorded trajectory).
+pub const MAX_OUTPUTS: usize = 10_000_000;
 
 /// Flattens (position, velocity) per agent, leader first, into the state layout.
 pub(crate) fn initial_state(initial: &[(Vec3, Vec3)], followers: usize) -> crate::Result<Vec<f64>> {
@@ -102,6 +117,17 @@ impl GainSchedule {
                 value: self.values.len() as f64,
                 valid: "one more gain than breakpoints, gains >= 0",
             });
+        }
+        let mut prev = f64::NEG_INFINITY;
+        for &b in &self.breakpoints {
+            if !(b.is_finite() && b > prev) {
+                return Err(crate::Error::InvalidParameter {
+                    name: "gain schedule breakpoint (s)",
+                    value: b,
+                    valid: "finite and strictly increasing",
+                });
+            }
+            prev = b;
         }
         Ok(())
     }

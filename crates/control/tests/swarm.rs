@@ -17,7 +17,7 @@ fn speed(v: &[f64; 3]) -> f64 {
 
 #[test]
 fn formation_case_study_converges_within_the_speed_limit() {
-    let f = case_study::formation(offsets());
+    let f = case_study::formation(offsets()).unwrap();
     let init = case_study::formation_initial(3, &mut ChaCha8Rng::seed_from_u64(1));
     let run = f
         .simulate(
@@ -62,8 +62,10 @@ fn formation_case_study_converges_within_the_speed_limit() {
 
 #[test]
 fn noisy_formation_mean_square_error_settles_near_zero() {
-    let mut f = case_study::formation(offsets());
-    f.noise = 0.02;
+    let f = case_study::formation_builder(offsets())
+        .noise(0.02)
+        .build()
+        .unwrap();
     let init = case_study::formation_initial(3, &mut ChaCha8Rng::seed_from_u64(2));
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let runs = 40;
@@ -96,26 +98,26 @@ fn noisy_formation_mean_square_error_settles_near_zero() {
 
 #[test]
 fn tracking_jumps_respect_the_saturation_and_the_swarm_follows_the_turns() {
-    let tr = case_study::tracking(offsets());
+    let tr = case_study::tracking(offsets()).unwrap();
     let init = case_study::tracking_initial(&offsets(), &mut ChaCha8Rng::seed_from_u64(4));
     let run = tr
-        .simulate(&init, 40.0, tr.tau, &Method::Rk4 { dt: 0.002 })
+        .simulate(&init, 40.0, tr.tau(), &Method::Rk4 { dt: 0.002 })
         .unwrap();
     assert_eq!(run.ells.len(), 2000);
     // Outputs every τ are the left limits at the impulses: |ℓ·e| ≤ δ per component.
     for (k, &l) in run.ells.iter().enumerate() {
-        let t = tr.tau * (k + 1) as f64;
+        let t = tr.tau() * (k + 1) as f64;
         for s in run.samples.iter().filter(|s| (s.t - t).abs() < 1e-9) {
             for c in 0..3 {
                 assert!(
-                    l * s.ex[c].abs() <= tr.delta_x * (1.0 + 1e-12)
-                        && l * s.ev[c].abs() <= tr.delta_v * (1.0 + 1e-12)
+                    l * s.ex[c].abs() <= tr.delta_x() * (1.0 + 1e-12)
+                        && l * s.ev[c].abs() <= tr.delta_v() * (1.0 + 1e-12)
                 );
             }
         }
-        assert!((0.0..=tr.ell_max).contains(&l));
+        assert!((0.0..=tr.ell_max()).contains(&l));
     }
-    for &turn in &tr.ue.turns {
+    for &turn in tr.ue().turns() {
         let win: Vec<_> = run
             .samples
             .iter()
@@ -187,4 +189,139 @@ fn theorems_for_a_large_swarm() {
     )
     .unwrap();
     assert!(t2.eta_derived >= 1.0 && t2.rho_max_derived > 1.0);
+}
+
+#[test]
+fn builders_reject_bad_parameters_with_typed_errors() {
+    use uavcomp_control::{Error, Formation, GainSchedule, Tracking, UePath};
+    let named = |r: Result<(), Error>, want: &str| match r {
+        Err(Error::InvalidParameter { name, .. }) => {
+            assert!(name.contains(want), "{name} should name {want}");
+        }
+        other => panic!("expected an error naming {want}, got {other:?}"),
+    };
+    let f = |b: uavcomp_control::FormationBuilder| b.build().map(|_| ());
+    named(f(case_study::formation_builder(vec![])), "offsets");
+    named(
+        f(case_study::formation_builder(offsets()).vmax(0.0)),
+        "vmax",
+    );
+    named(f(case_study::formation_builder(offsets()).noise(-1.0)), "σ");
+    named(
+        f(case_study::formation_builder(offsets()).noise(f64::NAN)),
+        "σ",
+    );
+    named(
+        f(Formation::builder(
+            Graph::case_study(),
+            vec![[f64::INFINITY, 0.0, 0.0]; 3],
+        )),
+        "offset",
+    );
+    named(
+        f(case_study::formation_builder(offsets()).gain(GainSchedule {
+            breakpoints: vec![200.0, 100.0],
+            values: vec![0.1, 0.1, 0.1],
+        })),
+        "breakpoint",
+    );
+    let t = |b: uavcomp_control::TrackingBuilder| b.build().map(|_| ());
+    named(t(case_study::tracking_builder(offsets()).tau(0.0)), "τ");
+    named(
+        t(case_study::tracking_builder(offsets()).tau(f64::INFINITY)),
+        "τ",
+    );
+    named(t(case_study::tracking_builder(offsets()).ell_max(1.5)), "ℓ");
+    named(
+        t(case_study::tracking_builder(offsets()).saturation(-0.1, 0.2)),
+        "δx",
+    );
+    named(t(case_study::tracking_builder(vec![[0.0; 3]])), "offsets");
+    named(
+        t(Tracking::builder(UePath::case_study()).leader_offset([0.0, f64::NAN, 150.0])),
+        "leader offset",
+    );
+    named(
+        UePath::new([0.0, 0.0], 1.0, vec![0.0, 1.0], vec![]).map(|_| ()),
+        "headings",
+    );
+    named(
+        UePath::new([0.0, 0.0], 1.0, vec![0.0, 1.0], vec![-1.0]).map(|_| ()),
+        "turn",
+    );
+    named(
+        UePath::through_waypoints([0.0; 2], &[[1.0, 0.0]], 0.0).map(|_| ()),
+        "speed",
+    );
+    // Deserialising goes through the same checks.
+    let bad = r#"{"start":[0,0],"speed":-3,"headings":[0],"turns":[]}"#;
+    assert!(serde_json::from_str::<UePath>(bad).is_err());
+    let good = serde_json::to_string(&UePath::case_study()).unwrap();
+    assert_eq!(
+        serde_json::from_str::<UePath>(&good).unwrap(),
+        UePath::case_study()
+    );
+    // Noise with a deterministic integrator is refused instead of silently ignored.
+    let noisy = case_study::formation_builder(offsets())
+        .noise(0.02)
+        .build()
+        .unwrap();
+    let init = case_study::formation_initial(3, &mut ChaCha8Rng::seed_from_u64(1));
+    assert!(
+        noisy
+            .simulate(&init, 1.0, 1.0, &Method::Rk4 { dt: 0.1 }, None)
+            .is_err()
+    );
+}
+
+#[test]
+fn waypoint_walk_passes_through_its_waypoints() {
+    use uavcomp_control::UePath;
+    let wps = [[100.0, 0.0], [100.0, 0.0], [100.0, 50.0], [-20.0, 10.0]];
+    let p = UePath::through_waypoints([0.0, 0.0], &wps, 5.0).unwrap();
+    // Duplicate skipped: three legs, two turns, at the cumulative leg lengths / speed.
+    let legs = [100.0, 50.0, (120.0f64).hypot(40.0)];
+    assert_eq!(p.turns().len(), 2);
+    let mut t = 0.0;
+    for (leg, w) in legs.iter().zip([wps[0], wps[2], wps[3]]) {
+        t += leg / 5.0;
+        let (x, v) = p.state(t);
+        assert!(
+            (x[0] - w[0]).abs() < 1e-9 && (x[1] - w[1]).abs() < 1e-9,
+            "{x:?} vs {w:?}"
+        );
+        assert!((v[0].hypot(v[1]) - 5.0).abs() < 1e-12);
+    }
+    let s = UePath::stationary([3.0, 4.0]).unwrap();
+    assert_eq!(s.state(100.0), ([3.0, 4.0], [0.0, 0.0]));
+}
+
+#[test]
+fn a_lone_leader_tracks_a_straight_line_within_the_saturation_bound() {
+    use uavcomp_control::{Tracking, UePath};
+    let ue = UePath::straight([0.0, 0.0], 10.0, 0.3).unwrap();
+    let tr = Tracking::builder(ue.clone())
+        .leader_offset([5.0, -5.0, 100.0])
+        .build()
+        .unwrap();
+    let init = vec![([5.0, -5.0, 100.0], [0.0; 3])];
+    let run = tr
+        .simulate(&init, 30.0, tr.tau(), &Method::Rk4 { dt: 0.02 })
+        .unwrap();
+    // Velocity error 10 m/s, at most 0.2 m/s per component per impulse: ≥ 10·cos(0.3)/0.2
+    // impulses before the x velocity error vanishes; after 30 s everything has converged.
+    let first_ok = run
+        .samples
+        .iter()
+        .find(|s| s.ev.iter().all(|e| e.abs() < 1e-6))
+        .map(|s| s.t)
+        .unwrap();
+    assert!(
+        first_ok >= 10.0 * 0.3f64.cos() / 0.2 * tr.tau() - 1e-9,
+        "{first_ok}"
+    );
+    let last = run.samples.last().unwrap();
+    let (g, _) = ue.state(last.t);
+    assert!((last.x[0] - g[0] - 5.0).abs() < 1e-3 && (last.x[1] - g[1] + 5.0).abs() < 1e-3);
+    assert!((last.x[2] - 100.0).abs() < 1e-9);
 }

@@ -20,6 +20,19 @@ pub enum Error {
     /// From the network model.
     #[error(transparent)]
     Model(#[from] stochgeo::Error),
+    /// From the Monte Carlo engine.
+    #[error(transparent)]
+    Engine(#[from] montecarlo::Error),
+    /// An invalid scenario parameter.
+    #[error("invalid {name} = {value}: must be {valid}")]
+    InvalidParameter {
+        /// Parameter name (with its unit).
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Valid range in words.
+        valid: &'static str,
+    },
 }
 
 /// Result alias.
@@ -68,7 +81,7 @@ pub struct FormationStudy {
 /// Scenario errors.
 pub fn formation_case_study(seed: u64, dt_out: f64) -> Result<FormationStudy> {
     let (_, offsets) = draw_formation(seed)?;
-    let f = case_study::formation(offsets.clone());
+    let f = case_study::formation(offsets.clone())?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let init = case_study::formation_initial(offsets.len(), &mut rng);
     let run = f.simulate(
@@ -81,8 +94,11 @@ pub fn formation_case_study(seed: u64, dt_out: f64) -> Result<FormationStudy> {
         },
         None,
     )?;
-    let (r1, r2) = f.dynamics.lipschitz().expect("analytic for the case study");
-    let theorem1 = theorem1(&f.graph, r1, r2)?;
+    let (r1, r2) = f
+        .dynamics()
+        .lipschitz()
+        .expect("analytic for the case study");
+    let theorem1 = theorem1(f.graph(), r1, r2)?;
     let velocity_settling_s = settling_time(&run.samples, 0.1, 0.0, false);
     Ok(FormationStudy {
         offsets,
@@ -117,11 +133,11 @@ pub struct TrackingStudy {
 /// Scenario errors.
 pub fn tracking_case_study(seed: u64, dt_out: f64) -> Result<TrackingStudy> {
     let (_, offsets) = draw_formation(seed)?;
-    let tr = case_study::tracking(offsets.clone());
+    let tr = case_study::tracking(offsets.clone())?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7ac);
     let init = case_study::tracking_initial(&offsets, &mut rng);
     let run = tr.simulate(&init, 40.0, dt_out, &Method::Rk4 { dt: 0.002 })?;
-    let turns = tr.ue.turns.clone();
+    let turns = tr.ue().turns().to_vec();
     let first = turns.first().copied().unwrap_or(f64::INFINITY);
     let before: Vec<_> = run
         .samples
@@ -149,7 +165,7 @@ pub fn tracking_case_study(seed: u64, dt_out: f64) -> Result<TrackingStudy> {
             .iter()
             .filter(|s| (which == 0) == (s.uav == 0))
             .map(|s| {
-                tr.dynamics
+                tr.dynamics()
                     .f(s.t, &s.x, &s.v)
                     .iter()
                     .fold(0.0f64, |m, c| m.max(c.abs()))
@@ -157,15 +173,18 @@ pub fn tracking_case_study(seed: u64, dt_out: f64) -> Result<TrackingStudy> {
             .fold(0.0, f64::max)
     };
     let theorem2_inputs = Theorem2Inputs {
-        c: tr.c,
-        tau: tr.tau,
-        ell: tr.ell_max,
+        c: tr.c(),
+        tau: tr.tau(),
+        ell: tr.ell_max(),
         f_followers: sup(1),
         f_leader: sup(0),
         g_ue: 0.0,
-        r0: tr.r0,
+        r0: tr.r0(),
     };
-    let theorem2 = theorem2(&tr.graph, &theorem2_inputs)?;
+    let theorem2 = theorem2(
+        tr.graph().expect("the case study has followers"),
+        &theorem2_inputs,
+    )?;
     Ok(TrackingStudy {
         offsets,
         run,
@@ -174,4 +193,92 @@ pub fn tracking_case_study(seed: u64, dt_out: f64) -> Result<TrackingStudy> {
         velocity_settling_s,
         turn_settling_s,
     })
+}
+
+/// The formation case study of `seed` (same formation and initial state as
+/// [`formation_case_study`]) with the speed limit `vmax` (m/s) instead of 20 m/s: the time (s)
+/// after which every follower's velocity-error component stays below 0.1 m/s, over `t_end` (s)
+/// sampled every second. Tests the paper's "this convergence time decreases with higher UAV
+/// speed" (Section III-C).
+///
+/// # Errors
+/// vmax ≤ 0 or NaN, t_end invalid, integration failure.
+pub fn formation_settling_time(seed: u64, vmax: f64, t_end: f64) -> Result<f64> {
+    let (_, offsets) = draw_formation(seed)?;
+    let f = case_study::formation_builder(offsets.clone())
+        .vmax(vmax)
+        .build()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    let init = case_study::formation_initial(offsets.len(), &mut rng);
+    let run = f.simulate(
+        &init,
+        t_end,
+        1.0,
+        &Method::Rk45 {
+            rtol: 1e-8,
+            atol: 1e-8,
+        },
+        None,
+    )?;
+    Ok(settling_time(&run.samples, 0.1, 0.0, false))
+}
+
+/// The noisy formation of `Eq: AWGN` as an output: the mean over `runs` Euler–Maruyama runs
+/// (step 0.05 s; run r uses ChaCha8 stream r of `seed`) of the followers' squared error
+/// ‖ξ‖² = Σ‖ξx‖² + ‖ξv‖² (m², m²/s²) at each of `times` (s, increasing), for noise intensity
+/// `sigma` (1/s^{3/2}); the formation and initial state of [`formation_case_study`].
+///
+/// # Errors
+/// σ < 0, no run, times not increasing or beyond 3600 s, integration failure.
+pub fn noisy_formation_mse(seed: u64, sigma: f64, runs: u32, times: &[f64]) -> Result<Vec<f64>> {
+    if runs == 0 {
+        return Err(Error::InvalidParameter {
+            name: "number of noisy runs",
+            value: 0.0,
+            valid: ">= 1",
+        });
+    }
+    let t_end = times.last().copied().unwrap_or(0.0);
+    if !(t_end > 0.0 && t_end <= 3600.0) || times.windows(2).any(|w| w[0] >= w[1] || w[1].is_nan())
+    {
+        return Err(Error::InvalidParameter {
+            name: "last output time (s)",
+            value: t_end,
+            valid: "times increasing, the last in (0, 3600]",
+        });
+    }
+    if let Some(t) = times.iter().find(|t| t.fract() != 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "output time (s)",
+            value: *t,
+            valid: "a whole number of seconds",
+        });
+    }
+    let (_, offsets) = draw_formation(seed)?;
+    let f = case_study::formation_builder(offsets.clone())
+        .noise(sigma)
+        .build()?;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    let init = case_study::formation_initial(offsets.len(), &mut rng);
+    let method = Method::EulerMaruyama {
+        dt: 0.05,
+        sigma: vec![0.0; 6 * (offsets.len() + 1)],
+    };
+    let mut mse = vec![0.0; times.len()];
+    for r in 0..runs {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(u64::from(r));
+        // Recorded every second: `times` must be whole seconds to be found (checked below).
+        let run = f.simulate(&init, t_end, 1.0, &method, Some(&mut rng))?;
+        for (m, &t) in mse.iter_mut().zip(times) {
+            *m += run
+                .samples
+                .iter()
+                .filter(|s| s.uav > 0 && (s.t - t).abs() < 1e-9)
+                .map(|s| s.ex.iter().chain(&s.ev).map(|e| e * e).sum::<f64>())
+                .sum::<f64>()
+                / f64::from(runs);
+        }
+    }
+    Ok(mse)
 }
