@@ -3,7 +3,8 @@
 //!
 //! This facade re-exports the focused crates as modules, offers a [`prelude`], and the
 //! end-to-end [`scenarios`] (the control case studies with a formation drawn from a 3D
-//! Poisson–Delaunay tetrahedralization).
+//! Poisson–Delaunay tetrahedralization) and [`serving`] (the tracking swarm as the CoMP set of
+//! a moving user, its SIR over time beside the non-tracking baselines).
 //!
 //! ```
 //! use uavcomp::prelude::*;
@@ -22,6 +23,7 @@ pub use montecarlo;
 pub use stochgeo;
 
 pub mod scenarios;
+pub mod serving;
 
 /// The names most programs need.
 pub mod prelude {
