@@ -2,6 +2,7 @@
 
 mod control_figs;
 mod fig2;
+mod serving_figs;
 mod sir_figs;
 
 use crate::common::{Ctx, JobReport, JobResult};
@@ -53,5 +54,15 @@ pub const JOBS: &[Job] = &[
         name: "fig9",
         what: "proposed vs without CoMP and vs conventional CoMP",
         run: sir_figs::fig9,
+    },
+    Job {
+        name: "serving",
+        what: "extension: the tracking swarm serving a moving user (SIR and coverage over time, vs speed, vs τ)",
+        run: serving_figs::serving,
+    },
+    Job {
+        name: "claims",
+        what: "extension: the paper's untested claims (coverage vs k, Delaunay set, settling vs speed, noisy formation)",
+        run: serving_figs::claims,
     },
 ];

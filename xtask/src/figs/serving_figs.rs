@@ -1,0 +1,576 @@
+//! Extensions (not figures of the paper): the tracking swarm serving a moving user (Issue 13),
+//! and the numbers behind the paper's untested claims.
+
+use crate::common::{Ctx, JobReport, JobResult, Meta, Progress, f, write_csv, write_meta};
+use crate::plot::{self, Panel, Series, Style};
+use std::fmt::Write as _;
+use std::time::Instant;
+use uavcomp::montecarlo::{RunConfig, Scheme, run as mc_run};
+use uavcomp::scenarios::{formation_settling_time, noisy_formation_mse};
+use uavcomp::serving::{self, Motion, ServingConfig, ServingEstimate, Strategy};
+use uavcomp::stochgeo::{Analysis, Network};
+
+const LABELS: [&str; 3] = ["no tracking (hover)", "re-selection", "impulsive tracking"];
+
+fn serving_run(
+    cfg: &ServingConfig,
+    drops: u64,
+    seed: u64,
+    what: &str,
+) -> JobResult<ServingEstimate> {
+    let p = Progress::new("serving", what, drops);
+    let est = serving::run(cfg, drops, seed, &|d, _| p.set(d))?;
+    p.finish();
+    Ok(est)
+}
+
+/// Trajectories for one time-domain Monte Carlo curve: the quick or full budget, or `--drops`/64
+/// (at least 16) — one trajectory is 40–400 SIR evaluations and a tracking simulation, so
+/// `--drops` (sized for single-snapshot drops) is scaled down.
+fn trajectories(ctx: &Ctx, quick: u64, full: u64) -> u64 {
+    match ctx.drops {
+        Some(d) => (d / 64).max(16),
+        None if ctx.full => full,
+        None => quick,
+    }
+}
+
+fn vline(t: f64, lo: f64, hi: f64, color: usize, label: &str) -> Series {
+    Series {
+        label: label.into(),
+        points: vec![(t, lo), (t, hi)],
+        style: Style::Thin,
+        color,
+    }
+}
+
+/// SIR and coverage over time along the zigzag, coverage vs speed and vs τ.
+pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
+    let t0 = Instant::now();
+    let dir = ctx.dir("serving")?;
+    let net = Network::builder().build()?;
+    let zig = ServingConfig::builder(net.clone())
+        .motion(Motion::Zigzag { speed: 10.0 })
+        .horizon(40.0)
+        .output_interval(0.1)
+        .coherence(0.1)
+        .thresholds_db(vec![-5.0, 0.0, 5.0])
+        .build()?;
+    // One drop, SIR over time and the coverage conditional on its geometry.
+    let draws = if ctx.full { 512 } else { 64 };
+    let tr = serving::trace(&zig, ctx.seed, draws)?;
+    let times = zig.times().to_vec();
+    let db = |x: f64| 10.0 * x.log10();
+    write_csv(
+        &dir.join("trace.csv"),
+        &[
+            "t_s",
+            "ue_x_m",
+            "ue_y_m",
+            "sir_hover_db",
+            "sir_reselect_db",
+            "sir_track_db",
+            "pcond0_hover",
+            "pcond0_reselect",
+            "pcond0_track",
+        ],
+        times.iter().enumerate().map(|(j, &t)| {
+            let mut r = vec![f(t), f(tr.ue[j][0]), f(tr.ue[j][1])];
+            r.extend((0..3).map(|s| f(db(tr.sir[s][j]))));
+            r.extend((0..3).map(|s| f(tr.conditional[s][j][1])));
+            r
+        }),
+    )?;
+    // Monte Carlo over drops along the zigzag.
+    let drops = trajectories(ctx, 96, 2_000);
+    let est = serving_run(&zig, drops, ctx.seed + 1, "zigzag over time")?;
+    let cov_t: Vec<Vec<Vec<(f64, f64)>>> = Strategy::ALL
+        .iter()
+        .map(|&s| est.coverage_over_time(s))
+        .collect();
+    write_csv(
+        &dir.join("over_time.csv"),
+        &[
+            "t_s",
+            "strategy",
+            "threshold_db",
+            "coverage",
+            "ci95",
+            "rate_nats",
+        ],
+        Strategy::ALL.iter().enumerate().flat_map(|(si, &s)| {
+            let rate = est.rate_over_time(s);
+            let cov = &cov_t[si];
+            let th = est.thresholds_db.clone();
+            times.iter().enumerate().flat_map(move |(j, &t)| {
+                let rate = rate.as_ref().map_or(f64::NAN, |r| r[j]);
+                th.iter()
+                    .enumerate()
+                    .map(move |(i, &g)| {
+                        vec![
+                            f(t),
+                            s.name().into(),
+                            f(g),
+                            f(cov[j][i].0),
+                            f(cov[j][i].1),
+                            f(rate),
+                        ]
+                    })
+                    .collect::<Vec<_>>()
+            })
+        }),
+    )?;
+    let turns = [20.0, 25.0];
+    let mut sir_panel = Panel {
+        title: "One drop along the zigzag (10 m/s): SIR".into(),
+        x_label: "t (s)".into(),
+        y_label: "SIR (dB)".into(),
+        ..Panel::default()
+    };
+    let mut cov_panel = Panel {
+        title: format!("P(SIR > 0 dB) over {drops} drops (turns dotted)"),
+        x_label: "t (s)".into(),
+        y_label: "coverage at 0 dB".into(),
+        y_range: Some((0.0, 1.05)),
+        ..Panel::default()
+    };
+    for s in 0..3 {
+        sir_panel.series.push(Series {
+            label: LABELS[s].into(),
+            points: times
+                .iter()
+                .zip(&tr.sir[s])
+                .map(|(&t, &x)| (t, db(x).clamp(-40.0, 60.0)))
+                .collect(),
+            style: Style::Thin,
+            color: s,
+        });
+        cov_panel.series.push(Series {
+            label: LABELS[s].into(),
+            points: times
+                .iter()
+                .zip(&cov_t[s])
+                .map(|(&t, c)| (t, c[1].0))
+                .collect(),
+            style: Style::Line,
+            color: s,
+        });
+    }
+    let (lo, hi) = sir_panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        });
+    for &t in &turns {
+        sir_panel.series.push(vline(t, lo, hi, 7, ""));
+        cov_panel.series.push(vline(t, 0.0, 1.0, 7, ""));
+    }
+    plot::render_panels(
+        &dir.join("serving_time"),
+        &[sir_panel, cov_panel],
+        (760, 520),
+    )
+    .map_err(|e| e.to_string())?;
+
+    // Time-averaged coverage vs the user's speed (random-waypoint walk and straight line).
+    let speeds = [0.0, 5.0, 10.0, 20.0, 30.0];
+    let sdrops = trajectories(ctx, 64, 1_000);
+    let mut speed_rows = Vec::new();
+    let mut speed_series: Vec<Series> = Vec::new();
+    let mut speed_table = String::from(
+        "| motion | speed (m/s) | hover | re-selection | tracking | handovers/drop (re-sel.) | impulses/drop | effort (m²/s³) |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for (mi, motion) in [
+        Motion::RandomWaypoint {
+            speed: 0.0,
+            radius: 500.0,
+        },
+        Motion::Straight { speed: 0.0 },
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let name = if mi == 0 { "waypoint" } else { "straight" };
+        let mut pts = [vec![], vec![], vec![]];
+        for (vi, &v) in speeds.iter().enumerate() {
+            let cfg = zig
+                .to_builder()
+                .motion(motion.with_speed(v))
+                .horizon(20.0)
+                .output_interval(0.5)
+                .coherence(0.5)
+                .build()?;
+            let e = serving_run(
+                &cfg,
+                sdrops,
+                ctx.seed + 100 + 10 * mi as u64 + vi as u64,
+                &format!("{name} {v} m/s"),
+            )?;
+            let mut cells = Vec::new();
+            for (si, &s) in Strategy::ALL.iter().enumerate() {
+                let (p, ci) = e.time_averaged_coverage(s)[1];
+                let (r, rci) = e.time_averaged_rate(s).unwrap_or((f64::NAN, f64::NAN));
+                speed_rows.push(vec![
+                    name.into(),
+                    f(v),
+                    s.name().into(),
+                    f(p),
+                    f(ci),
+                    f(r),
+                    f(rci),
+                    f(e.handovers_per_drop(s)),
+                    f(e.impulses_per_drop(s)),
+                    f(e.effort_per_drop(s)),
+                    f(e.sir_quantile_db(s, 0.05)),
+                    f(e.sir_quantile_db(s, 0.5)),
+                ]);
+                pts[si].push((v, p));
+                cells.push(format!("{p:.3} ± {ci:.3}"));
+            }
+            let _ = writeln!(
+                speed_table,
+                "| {name} | {v} | {} | {:.1} | {:.0} | {:.3} |",
+                cells.join(" | "),
+                e.handovers_per_drop(Strategy::Reselect),
+                e.impulses_per_drop(Strategy::Track),
+                e.effort_per_drop(Strategy::Track)
+            );
+        }
+        for (si, p) in pts.into_iter().enumerate() {
+            speed_series.push(Series {
+                label: format!("{} ({name})", LABELS[si]),
+                points: p,
+                style: if mi == 0 { Style::Line } else { Style::Markers },
+                color: si,
+            });
+        }
+    }
+    write_csv(
+        &dir.join("speed.csv"),
+        &[
+            "motion",
+            "speed_mps",
+            "strategy",
+            "coverage0",
+            "ci95",
+            "rate_nats",
+            "rate_ci95",
+            "handovers_per_drop",
+            "impulses_per_drop",
+            "effort_m2ps3",
+            "sir_q05_db",
+            "sir_q50_db",
+        ],
+        speed_rows,
+    )?;
+
+    // Tracking vs the impulse interval τ at 10 m/s on a straight line.
+    let taus = [0.01, 0.02, 0.05, 0.1, 0.2];
+    let mut tau_rows = Vec::new();
+    let mut tau_pts = Vec::new();
+    let mut tau_table = String::from(
+        "| τ (s) | tracking coverage at 0 dB | impulses/drop | effort (m²/s³) |\n|---|---|---|---|\n",
+    );
+    for (ti, &tau) in taus.iter().enumerate() {
+        let cfg = zig
+            .to_builder()
+            .motion(Motion::Straight { speed: 10.0 })
+            .horizon(20.0)
+            .output_interval(0.5)
+            .coherence(0.5)
+            .tau(tau)
+            .build()?;
+        let e = serving_run(
+            &cfg,
+            sdrops,
+            ctx.seed + 200 + ti as u64,
+            &format!("τ = {tau} s"),
+        )?;
+        let (p, ci) = e.time_averaged_coverage(Strategy::Track)[1];
+        tau_rows.push(vec![
+            f(tau),
+            f(p),
+            f(ci),
+            f(e.impulses_per_drop(Strategy::Track)),
+            f(e.effort_per_drop(Strategy::Track)),
+        ]);
+        tau_pts.push((tau, p));
+        let _ = writeln!(
+            tau_table,
+            "| {tau} | {p:.3} ± {ci:.3} | {:.0} | {:.3} |",
+            e.impulses_per_drop(Strategy::Track),
+            e.effort_per_drop(Strategy::Track)
+        );
+    }
+    write_csv(
+        &dir.join("tau.csv"),
+        &[
+            "tau_s",
+            "coverage0",
+            "ci95",
+            "impulses_per_drop",
+            "effort_m2ps3",
+        ],
+        tau_rows,
+    )?;
+    let speed_panel = Panel {
+        title: format!("Time-averaged P(SIR > 0 dB) over 20 s ({sdrops} drops)"),
+        x_label: "user speed (m/s)".into(),
+        y_label: "coverage at 0 dB".into(),
+        series: speed_series,
+        y_range: Some((0.0, 1.05)),
+        legend: plot::Corner::UpperRight,
+        ..Panel::default()
+    };
+    let tau_panel = Panel {
+        title: "Tracking at 10 m/s vs the impulse interval".into(),
+        x_label: "τ (s)".into(),
+        y_label: "coverage at 0 dB".into(),
+        log_x: true,
+        series: vec![Series {
+            label: "impulsive tracking".into(),
+            points: tau_pts,
+            style: Style::Line,
+            color: 2,
+        }],
+        y_range: Some((0.0, 1.05)),
+        ..Panel::default()
+    };
+    plot::render_panels(
+        &dir.join("serving_speed"),
+        &[speed_panel, tau_panel],
+        (760, 520),
+    )
+    .map_err(|e| e.to_string())?;
+
+    let avg = |s: Strategy| {
+        let (p, ci) = est.time_averaged_coverage(s)[1];
+        format!("{p:.3} ± {ci:.3}")
+    };
+    let rate = |s: Strategy| {
+        est.time_averaged_rate(s)
+            .map_or("—".into(), |(r, c)| format!("{r:.3} ± {c:.3}"))
+    };
+    let at = |s: usize, t: f64| {
+        let j = times
+            .iter()
+            .position(|&x| (x - t).abs() < 1e-9)
+            .unwrap_or(0);
+        cov_t[s][j][1].0
+    };
+    write_meta(
+        &dir,
+        &Meta {
+            fig: "serving",
+            parameters: serde_json::json!({
+                "network": "paper defaults (λ = 16 /km², α = 2.8, m = 2, U(50, 300) m, R = 3 km, k = 4)",
+                "zigzag": {"speed_mps": 10.0, "horizon_s": 40.0, "dt_out_s": 0.1, "coherence_s": 0.1, "tau_s": zig.tau()},
+                "trace_fading_draws": draws,
+                "speeds_mps": speeds, "speed_drops": sdrops, "taus_s": taus,
+            }),
+            seed: ctx.seed,
+            drops,
+            analysis_variant: "none",
+            elapsed_s: t0.elapsed().as_secs_f64(),
+            crate_version: env!("CARGO_PKG_VERSION"),
+        },
+    )?;
+    let body = format!(
+        "**Extension, not a figure of the paper**: the user's CoMP set (k = 4 nearest) is the swarm; the other UAVs hover and interfere (`docs/model.md`, \"Swarm serving a moving user\").\n\n![serving over time](serving/serving_time.png)\n\nZigzag at 10 m/s over 40 s, {drops} drops: time-averaged P(SIR > 0 dB) — hover {}, re-selection {}, tracking {}; time-averaged rate (nats) — hover {}, re-selection {}, tracking {}. Coverage at t = 0 / 20 / 40 s: hover {:.3} / {:.3} / {:.3}, re-selection {:.3} / {:.3} / {:.3}, tracking {:.3} / {:.3} / {:.3}. Re-selection needs {:.1} handovers per drop; the tracking applies {:.0} impulses per drop (of {} impulse instants) with effort {:.3} m²/s³.\n\n![coverage vs speed](serving/serving_speed.png)\n\n{speed_table}\n{tau_table}",
+        avg(Strategy::Hover),
+        avg(Strategy::Reselect),
+        avg(Strategy::Track),
+        rate(Strategy::Hover),
+        rate(Strategy::Reselect),
+        rate(Strategy::Track),
+        at(0, 0.0),
+        at(0, 20.0),
+        at(0, 40.0),
+        at(1, 0.0),
+        at(1, 20.0),
+        at(1, 40.0),
+        at(2, 0.0),
+        at(2, 20.0),
+        at(2, 40.0),
+        est.handovers_per_drop(Strategy::Reselect),
+        est.impulses_per_drop(Strategy::Track),
+        (40.0 / zig.tau()).round(),
+        est.effort_per_drop(Strategy::Track),
+    );
+    Ok(JobReport {
+        fig: "serving",
+        title: "Extension: the tracking swarm serving a moving user".into(),
+        body,
+    })
+}
+
+/// The paper's untested claims, each answered by a number.
+pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
+    let t0 = Instant::now();
+    let dir = ctx.dir("claims")?;
+    // "Four cooperative entities can almost obtain the largest cooperation gain": coverage and
+    // rate vs k at α = 3 (Fig. 9's setting) and α = 2.8.
+    let drops = ctx.drops(20_000, 1_000_000);
+    let mut rows = Vec::new();
+    let mut panel_series = Vec::new();
+    let mut table = String::from(
+        "| α | k | P(SIR > 0 dB) analysis (exact) | simulation | rate analysis (nats) | rate simulation |\n|---|---|---|---|---|---|\n",
+    );
+    // α = 3 is Fig. 9's setting (and the issue's 0.950 vs 0.994); --full adds α = 2.8.
+    let alphas: &[f64] = if ctx.full { &[3.0, 2.8] } else { &[3.0] };
+    for (ai, &alpha) in alphas.iter().enumerate() {
+        let mut ana = Vec::new();
+        let mut sim = Vec::new();
+        for k in 1..=8usize {
+            let net = Network::builder().alpha(alpha).comp_size(k).build()?;
+            let a = net.coverage_probability(Analysis::Exact, &[1.0])?[0];
+            let ra = net.ergodic_rate(Analysis::ConditionalGamma)?;
+            let cfg = RunConfig::new(
+                net,
+                vec![Scheme::Proposed { k }],
+                vec![0.0],
+                drops,
+                ctx.seed + 300 + k as u64 + 10 * ai as u64,
+            )?;
+            let e = &mc_run(&cfg, &|_, _| {})?[0];
+            let c = e.coverage()[0];
+            let r = e.rate();
+            rows.push(vec![
+                f(alpha),
+                k.to_string(),
+                f(a),
+                f(c.p),
+                f(c.ci95),
+                f(ra),
+                f(r.nats),
+                f(r.ci95),
+            ]);
+            let _ = writeln!(
+                table,
+                "| {alpha} | {k} | {a:.4} | {:.4} ± {:.4} | {ra:.3} | {:.3} ± {:.3} |",
+                c.p, c.ci95, r.nats, r.ci95
+            );
+            ana.push((k as f64, a));
+            sim.push((k as f64, c.p));
+        }
+        panel_series.push(Series {
+            label: format!("analysis (exact), α = {alpha}"),
+            points: ana,
+            style: Style::Line,
+            color: ai,
+        });
+        panel_series.push(Series {
+            label: format!("simulation, α = {alpha}"),
+            points: sim,
+            style: Style::Markers,
+            color: ai,
+        });
+    }
+    write_csv(
+        &dir.join("coverage_vs_k.csv"),
+        &[
+            "alpha",
+            "k",
+            "coverage0_exact",
+            "coverage0_sim",
+            "ci95",
+            "rate_cond_gamma_nats",
+            "rate_sim_nats",
+            "rate_ci95",
+        ],
+        rows,
+    )?;
+    // The Delaunay-triangle CoMP set (Fig. 2's idea) beside the proposed 3 and 4 nearest.
+    let net = Network::builder().alpha(3.0).build()?;
+    let schemes = vec![
+        Scheme::DelaunayTriangle,
+        Scheme::Proposed { k: 3 },
+        Scheme::Proposed { k: 4 },
+    ];
+    let th = vec![-5.0, 0.0, 5.0];
+    let ddrops = ctx.drops(20_000, 1_000_000);
+    let cfg = RunConfig::new(net, schemes.clone(), th.clone(), ddrops, ctx.seed + 400)?;
+    let est = mc_run(&cfg, &|_, _| {})?;
+    let mut dtable =
+        String::from("| CoMP set (α = 3) | −5 dB | 0 dB | 5 dB |\n|---|---|---|---|\n");
+    let mut drows = Vec::new();
+    for (s, e) in schemes.iter().zip(&est) {
+        let cov = e.coverage();
+        let cells: Vec<String> = cov
+            .iter()
+            .map(|c| format!("{:.4} ± {:.4}", c.p, c.ci95))
+            .collect();
+        let _ = writeln!(dtable, "| {} | {} |", s.name(), cells.join(" | "));
+        for c in &cov {
+            drows.push(vec![s.name(), f(c.threshold_db), f(c.p), f(c.ci95)]);
+        }
+    }
+    write_csv(
+        &dir.join("delaunay.csv"),
+        &["scheme", "threshold_db", "coverage", "ci95"],
+        drows,
+    )?;
+    // "This convergence time decreases with higher UAV speed": settling vs the speed limit.
+    let vmaxes = [5.0, 10.0, 20.0, 30.0, 40.0];
+    let mut srows = Vec::new();
+    let mut stable =
+        String::from("| speed limit (m/s) | velocity errors < 0.1 m/s after (s) |\n|---|---|\n");
+    for &v in &vmaxes {
+        let s = formation_settling_time(ctx.seed, v, 800.0)?;
+        srows.push(vec![f(v), f(s)]);
+        let _ = writeln!(stable, "| {v} | {s:.0} |");
+    }
+    write_csv(
+        &dir.join("settling_vs_vmax.csv"),
+        &["vmax_mps", "settling_s"],
+        srows,
+    )?;
+    // The additive-noise formation variant (`Eq: AWGN`) as an output.
+    let times = [0.0, 100.0, 200.0, 400.0, 800.0];
+    let runs = if ctx.full { 200 } else { 20 };
+    let mse = noisy_formation_mse(ctx.seed, 0.02, runs, &times)?;
+    write_csv(
+        &dir.join("noisy_formation.csv"),
+        &["t_s", "mean_sq_error"],
+        times.iter().zip(&mse).map(|(t, m)| vec![f(*t), f(*m)]),
+    )?;
+    let ntable = times
+        .iter()
+        .zip(&mse)
+        .map(|(t, m)| format!("E‖ξ‖²({t} s) = {m:.3e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let panel = Panel {
+        title: "Coverage at 0 dB vs the CoMP set size k".into(),
+        x_label: "k".into(),
+        y_label: "P(SIR > 0 dB)".into(),
+        series: panel_series,
+        y_range: Some((0.0, 1.05)),
+        legend: plot::Corner::UpperLeft,
+        ..Panel::default()
+    };
+    plot::render_panels(&dir.join("coverage_vs_k"), &[panel], (760, 520))
+        .map_err(|e| e.to_string())?;
+    write_meta(
+        &dir,
+        &Meta {
+            fig: "claims",
+            parameters: serde_json::json!({"alphas": alphas, "k": "1..=8", "delaunay_alpha": 3.0, "vmax_mps": vmaxes, "noise_sigma": 0.02, "noise_runs": runs}),
+            seed: ctx.seed,
+            drops,
+            analysis_variant: "exact (coverage), conditional-gamma (rate)",
+            elapsed_s: t0.elapsed().as_secs_f64(),
+            crate_version: env!("CARGO_PKG_VERSION"),
+        },
+    )?;
+    Ok(JobReport {
+        fig: "claims",
+        title: "Extension: the paper's untested claims, answered".into(),
+        body: format!(
+            "**\"Four cooperative entities can almost obtain the largest cooperation gain\"** — coverage and rate vs k (analysis: exact route for coverage, conditional Gamma for the rate; simulation: {drops} drops per point):\n\n![coverage vs k](claims/coverage_vs_k.png)\n\n{table}\n**The Delaunay-triangle CoMP set** (Fig. 2's idea) beside the proposed nearest sets, {ddrops} common drops:\n\n{dtable}\n**\"This convergence time decreases with higher UAV speed\"** (formation case study, seed {}):\n\n{stable}\n**The additive-noise formation variant** (`Eq: AWGN`, σ = 0.02, {runs} Euler–Maruyama runs): {ntable}.\n",
+            ctx.seed
+        ),
+    })
+}
