@@ -58,6 +58,11 @@ use crate::scenarios::{Error, Result};
 /// over the threads.
 pub const CHUNK: u64 = 8;
 
+/// Radius R₀ of Q₀ for the serving swarm (m): the case study's R₀ = 0 ("every impulse acts"),
+/// raised to 1 µm so that the rounding of p_i − (p_i − p_0) − p_0 (≈ 1e-13 m) in a swarm that is
+/// exactly in formation does not count as an error that needs an impulse.
+pub const R0: f64 = 1e-6;
+
 /// Largest user speed accepted (m/s).
 pub const MAX_SPEED: f64 = 100.0;
 /// Largest horizon accepted (s).
@@ -450,6 +455,7 @@ impl ServingConfig {
             .vmax(self.vmax)
             .tau(self.tau)
             .saturation(self.delta_x, self.delta_v)
+            .r0(R0)
             .leader_offset(leader_offset);
         if let Some((g, o)) = followers {
             b = b.followers(g, o);

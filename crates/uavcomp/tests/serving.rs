@@ -178,7 +178,10 @@ fn tracking_beats_hovering_for_a_moving_user() {
 #[test]
 fn bad_input_is_a_typed_error_naming_the_parameter() {
     let named = |r: Result<ServingConfig, Error>, want: &str| match r {
-        Err(Error::InvalidParameter { name, .. }) => {
+        Err(
+            Error::InvalidParameter { name, .. }
+            | Error::Control(uavcomp::control::Error::InvalidParameter { name, .. }),
+        ) => {
             assert!(name.contains(want), "{name} should name {want}");
         }
         other => panic!("expected an error naming {want}, got {other:?}"),
