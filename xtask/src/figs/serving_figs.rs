@@ -128,7 +128,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         ..Panel::default()
     };
     let mut cov_panel = Panel {
-        title: format!("P(SIR > 0 dB) over {drops} drops (turns dotted)"),
+        title: format!("P(SIR > 0 dB) over {drops} drops (turns: thin lines)"),
         x_label: "t (s)".into(),
         y_label: "coverage at 0 dB".into(),
         y_range: Some((0.0, 1.05)),
@@ -320,7 +320,8 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         x_label: "user speed (m/s)".into(),
         y_label: "coverage at 0 dB".into(),
         series: speed_series,
-        y_range: Some((0.0, 1.05)),
+        // Head-room for the six-entry legend above the data.
+        y_range: Some((0.0, 1.3)),
         legend: plot::Corner::UpperRight,
         ..Panel::default()
     };
