@@ -1,0 +1,147 @@
+//! Numbers as a person writes them (ticks, reports, metadata) and exactly for CSV.
+
+/// Rounds `x` to `digits` significant digits (the nearest double to the decimal result), so that
+/// `2.4000000000000004` becomes `2.4`. Zero and non-finite values are returned unchanged.
+pub fn round_sig(x: f64, digits: usize) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{:.*e}", digits.saturating_sub(1), x)
+        .parse()
+        .unwrap_or(x)
+}
+
+/// Exact CSV form: the shortest text that reads back as the same double, positional for
+/// 10⁻⁴ ≤ |x| < 10¹⁶ ("16", "0.25", "-10"), scientific otherwise ("1e-8", "2.5e-7").
+/// Deterministic and round-trip exact; `inf`, `-inf`, `NaN` for non-finite values.
+pub fn csv(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 {
+        "0".into()
+    } else if !x.is_finite() {
+        if x.is_nan() {
+            "NaN".into()
+        } else if x > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
+    } else if (1e-4..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Unicode superscript digits for exponents.
+fn superscript(e: i32) -> String {
+    let digits = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if e < 0 {
+        s.push('⁻');
+    }
+    for c in e.unsigned_abs().to_string().chars() {
+        s.push(digits[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+/// A number for a person: at most `digits` significant digits, no trailing zeros ("1000", not
+/// "1000.0"), a true minus sign ("−10"), and powers of ten for very small or large magnitudes
+/// ("10⁻⁶", "2.5×10⁻⁷").
+pub fn human(x: f64, digits: usize) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if !x.is_finite() {
+        return if x.is_nan() {
+            "NaN".into()
+        } else if x > 0.0 {
+            "∞".into()
+        } else {
+            "−∞".into()
+        };
+    }
+    let r = round_sig(x, digits);
+    let a = r.abs();
+    let sign = if r < 0.0 { "−" } else { "" };
+    if (1e-3..1e6).contains(&a) {
+        return format!("{sign}{a}");
+    }
+    let e = a.log10().floor() as i32;
+    let m = round_sig(a / 10f64.powi(e), digits);
+    let (m, e) = if m >= 10.0 { (m / 10.0, e + 1) } else { (m, e) };
+    if m == 1.0 {
+        format!("{sign}10{}", superscript(e))
+    } else {
+        format!("{sign}{}×10{}", round_sig(m, digits), superscript(e))
+    }
+}
+
+/// A tick label: [`human`] with four significant digits (enough for any axis plotters picks).
+#[allow(clippy::trivially_copy_pass_by_ref)] // plotters' label-formatter signature
+pub fn tick(x: &f64) -> String {
+    human(*x, 4)
+}
+
+/// Rounds every float in a JSON value to 12 significant digits (integers untouched), so that
+/// metadata reads `2.4`, not `2.4000000000000004`.
+pub fn tidy_json(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Number(n) if n.is_f64() => {
+            if let Some(x) = n.as_f64()
+                && let Some(m) = serde_json::Number::from_f64(round_sig(x, 12))
+            {
+                *n = m;
+            }
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(tidy_json),
+        serde_json::Value::Object(o) => o.values_mut().for_each(tidy_json),
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn human_forms() {
+        assert_eq!(human(1000.0, 4), "1000");
+        assert_eq!(human(-10.0, 4), "−10");
+        assert_eq!(human(2.4000000000000004, 12), "2.4");
+        assert_eq!(human(1e-6, 4), "10⁻⁶");
+        assert_eq!(human(2.5e-7, 4), "2.5×10⁻⁷");
+        assert_eq!(human(3e7, 4), "3×10⁷");
+        assert_eq!(human(0.05, 4), "0.05");
+        assert_eq!(human(9.99999e-4, 3), "0.001");
+        assert_eq!(human(9.99999e-5, 3), "10⁻⁴");
+    }
+
+    #[test]
+    fn csv_round_trips() {
+        for x in [
+            0.0,
+            16.0,
+            -10.0,
+            0.25,
+            1e-8,
+            2.5e-7,
+            2.4000000000000004,
+            1e300,
+            -3.3e-5,
+        ] {
+            let s = csv(x);
+            assert_eq!(s.parse::<f64>().unwrap(), x, "{s}");
+        }
+        assert_eq!(csv(16.0), "16");
+        assert_eq!(csv(1e-8), "1e-8");
+    }
+
+    #[test]
+    fn json_is_tidied() {
+        let mut v = serde_json::json!({"a": [2.4000000000000004, 3], "b": {"c": 0.1 + 0.2}});
+        tidy_json(&mut v);
+        assert_eq!(v.to_string(), r#"{"a":[2.4,3],"b":{"c":0.3}}"#);
+    }
+}
