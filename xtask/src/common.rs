@@ -1,8 +1,8 @@
-//! Shared context of the figure jobs: output folders, budgets, progress, CSV and metadata.
+//! Shared context of the figure jobs: the job's folder, budgets, progress, CSV and metadata.
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -12,23 +12,37 @@ pub type JobResult<T> = Result<T, Box<dyn std::error::Error + Send + Sync>>;
 /// What every job gets.
 #[derive(Clone, Debug)]
 pub struct Ctx {
-    pub out: PathBuf,
+    /// The job's own folder: a staging folder that the runner renames into place whole when the
+    /// job succeeds, so a figure's files always come from one run.
+    pub dir: PathBuf,
     pub seed: u64,
     pub full: bool,
     pub drops: Option<u64>,
+    /// The run's id, written into every meta.json.
+    pub run_id: String,
+    /// Also write each figure's layout (`figN.layout.json`: what was drawn where) for checks.
+    pub layout: bool,
 }
 
 impl Ctx {
-    /// The job's folder, created.
-    pub fn dir(&self, fig: &str) -> JobResult<PathBuf> {
-        let d = self.out.join(fig);
-        std::fs::create_dir_all(&d)?;
-        Ok(d)
+    /// The job's folder (already created by the runner).
+    pub fn dir(&self, _fig: &str) -> JobResult<PathBuf> {
+        Ok(self.dir.clone())
     }
 
     /// Drops for one Monte Carlo curve: `--drops` if given, else the quick or full budget.
     pub fn drops(&self, quick: u64, full: u64) -> u64 {
         self.drops.unwrap_or(if self.full { full } else { quick })
+    }
+
+    /// Renders a figure to `dir/stem.png|svg` (and its layout if asked).
+    pub fn render(&self, fig: &output::plot::Figure, stem: &str) -> JobResult<()> {
+        let stem = self.dir.join(stem);
+        let layout = output::plot::render(fig, &stem)?;
+        if self.layout {
+            output::plot::write_layout(&stem, &layout)?;
+        }
+        Ok(())
     }
 }
 
@@ -95,30 +109,30 @@ impl Progress {
     }
 }
 
-/// Writes a CSV with a header row.
+/// Writes a CSV with a header row, atomically.
 pub fn write_csv(
     path: &Path,
     header: &[&str],
     rows: impl IntoIterator<Item = Vec<String>>,
 ) -> JobResult<()> {
-    let mut w = csv::Writer::from_path(path)?;
-    w.write_record(header)?;
-    for r in rows {
-        w.write_record(&r)?;
-    }
-    w.flush()?;
-    Ok(())
+    Ok(output::write_csv(path, header, rows)?)
 }
 
-/// Formats a float for CSV: shortest round-trip representation (deterministic).
+/// Formats a float for CSV: the shortest text that reads back exactly (deterministic).
 pub fn f(x: f64) -> String {
-    format!("{x:e}")
+    output::num::csv(x)
+}
+
+/// A number for a person (report tables): `digits` significant digits, no trailing zeros.
+pub fn h(x: f64, digits: usize) -> String {
+    output::num::human(x, digits)
 }
 
 /// The metadata every job writes.
 #[derive(Serialize)]
 pub struct Meta<'a, P: Serialize> {
     pub fig: &'a str,
+    pub run_id: &'a str,
     pub parameters: P,
     pub seed: u64,
     pub drops: u64,
@@ -127,10 +141,9 @@ pub struct Meta<'a, P: Serialize> {
     pub crate_version: &'a str,
 }
 
+/// Writes `dir/meta.json` atomically, numbers tidied to 12 significant digits.
 pub fn write_meta<P: Serialize>(dir: &Path, meta: &Meta<'_, P>) -> JobResult<()> {
-    let mut fh = std::fs::File::create(dir.join("meta.json"))?;
-    fh.write_all(serde_json::to_string_pretty(meta)?.as_bytes())?;
-    Ok(())
+    Ok(output::write_json(&dir.join("meta.json"), meta)?)
 }
 
 /// A job's contribution to REPORT.md.

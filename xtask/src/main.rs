@@ -10,13 +10,12 @@
 mod common;
 mod eval;
 mod figs;
-mod plot;
 
 use clap::{Parser, Subcommand};
 use common::{Ctx, JobReport};
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -37,7 +36,7 @@ enum Cmd {
     Eval(Box<eval::EvalArgs>),
 }
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 struct ReproArgs {
     /// Figures to produce (default: all). Repeatable: --fig fig8 --fig fig9.
     #[arg(long = "fig")]
@@ -60,6 +59,9 @@ struct ReproArgs {
     /// Concurrent jobs, each in its own 2-thread rayon pool.
     #[arg(long, default_value_t = 1)]
     jobs: usize,
+    /// Also write each figure's layout (what was drawn where, `figN.layout.json`) for checks.
+    #[arg(long, hide = true)]
+    layout: bool,
 }
 
 fn fail(msg: &str) -> ! {
@@ -67,9 +69,70 @@ fn fail(msg: &str) -> ! {
     std::process::exit(2);
 }
 
+/// The budget line of the report.
+fn budget(a: &ReproArgs) -> String {
+    match a.drops {
+        Some(d) => format!("{d} drops per curve"),
+        None if a.full => "full".into(),
+        None => "quick".into(),
+    }
+}
+
+/// REPORT.md: the run id first, then one section per job in job order (those finished so far
+/// when `interrupted`).
+fn report_text(
+    a: &ReproArgs,
+    run: &output::RunId,
+    selected: &[&figs::Job],
+    results: &[(usize, Result<JobReport, String>)],
+    elapsed_s: f64,
+    interrupted: bool,
+) -> String {
+    let mut results: Vec<&(usize, Result<JobReport, String>)> = results.iter().collect();
+    results.sort_by_key(|r| r.0);
+    let mut report = format!(
+        "# uavcomp — reproduction report\n\nRun `{run}`: seed {}, budget {}, {} job(s) in parallel, {} s in all. Every file in this folder was written by this run. Every deviation from the printed paper is derived and quantified in `docs/errata.md` of the repository; modelling choices are in `docs/model.md`.\n\n",
+        a.seed,
+        budget(a),
+        a.jobs,
+        common::h(elapsed_s, 3),
+    );
+    if interrupted {
+        let done: Vec<&str> = results
+            .iter()
+            .filter(|r| r.1.is_ok())
+            .map(|r| selected[r.0].name)
+            .collect();
+        let missing: Vec<&str> = selected
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !results.iter().any(|r| r.0 == *i && r.1.is_ok()))
+            .map(|(_, j)| j.name)
+            .collect();
+        let _ = write!(
+            report,
+            "**INCOMPLETE: this run was interrupted.** Complete: {}. Missing: {}.\n\n",
+            if done.is_empty() { "none".into() } else { done.join(", ") },
+            missing.join(", ")
+        );
+    }
+    for (i, r) in results {
+        let name = selected[*i].name;
+        match r {
+            Ok(rep) => {
+                let _ = write!(report, "## {} — {}\n\n{}\n", rep.fig, rep.title, rep.body);
+            }
+            Err(e) => {
+                let _ = write!(report, "## {name} — FAILED\n\n{e}\n\n");
+            }
+        }
+    }
+    report
+}
+
 fn repro(a: &ReproArgs) {
     let _ = a.quick;
-    let selected: Vec<&figs::Job> = if a.figs.is_empty() {
+    let selected: Vec<&'static figs::Job> = if a.figs.is_empty() {
         figs::JOBS.iter().collect()
     } else {
         a.figs
@@ -94,23 +157,58 @@ fn repro(a: &ReproArgs) {
     if a.drops == Some(0) {
         fail("--drops must be >= 1");
     }
-    let ctx = Ctx {
-        out: a.out.clone(),
-        seed: a.seed,
-        full: a.full,
-        drops: a.drops,
+    let run = output::RunId::new();
+    let members: Vec<&str> = figs::JOBS.iter().map(|j| j.name).collect();
+    let command = std::env::args().skip(1).collect::<Vec<_>>().join(" ");
+    let dir = match output::RunDir::open(&a.out, &run, &members, &format!("xtask {command}")) {
+        Ok(d) => Arc::new(d),
+        Err(e) => fail(&e.to_string()),
     };
-    if let Err(e) = std::fs::create_dir_all(&ctx.out) {
-        fail(&format!("cannot create {}: {e}", ctx.out.display()));
+    if let Some(old) = dir.stale_lock() {
+        eprintln!(
+            "note: {} was locked by a run that is no longer running ({old}); its files were removed",
+            a.out.display()
+        );
     }
+    eprintln!("run {run} into {}", a.out.display());
     let t0 = Instant::now();
+    let results: Arc<Mutex<Vec<(usize, Result<JobReport, String>)>>> =
+        Arc::new(Mutex::new(Vec::new()));
+    // Set when the run starts to end (normally or by a signal): the other path then stands back.
+    let ending = Arc::new(Mutex::new(false));
+    {
+        let (dir, results, ending) = (dir.clone(), results.clone(), ending.clone());
+        let selected = selected.clone();
+        let args = a.clone();
+        let installed = ctrlc::set_handler(move || {
+            let mut e = ending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            if *e {
+                return;
+            }
+            *e = true;
+            // No write starts after this, and those under way have finished.
+            output::interrupt::close();
+            let res = results.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let report = report_text(&args, dir.run(), &selected, &res, t0.elapsed().as_secs_f64(), true);
+            match dir.interrupted(&report, "Ctrl-C or SIGTERM") {
+                Ok(()) => eprintln!(
+                    "interrupted: {} holds the complete figures and an INCOMPLETE marker",
+                    dir.root().display()
+                ),
+                Err(err) => eprintln!("interrupted; could not write the report: {err}"),
+            }
+            std::process::exit(130);
+        });
+        if let Err(e) = installed {
+            eprintln!("note: no Ctrl-C handler ({e}); an interrupted run leaves its INCOMPLETE marker");
+        }
+    }
     let queue = Mutex::new(
         selected
             .iter()
             .enumerate()
             .collect::<std::collections::VecDeque<_>>(),
     );
-    let results: Mutex<Vec<(usize, Result<JobReport, String>)>> = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..a.jobs.min(selected.len()) {
             s.spawn(|| {
@@ -122,7 +220,7 @@ fn repro(a: &ReproArgs) {
                 while let Some((i, job)) = next() {
                     let t = Instant::now();
                     eprintln!("{}: started ({})", job.name, job.what);
-                    let r = pool.install(|| (job.run)(&ctx)).map_err(|e| e.to_string());
+                    let r = run_job(&dir, job, a, &pool);
                     eprintln!(
                         "{}: {} in {:.1} s",
                         job.name,
@@ -134,46 +232,55 @@ fn repro(a: &ReproArgs) {
             });
         }
     });
-    let mut results = results.into_inner().expect("results");
-    results.sort_by_key(|r| r.0);
-    let mut report = format!(
-        "# uavcomp — reproduction report\n\nSeed {}, budget {}, {} job(s) in parallel, {:.1} s in all. Every deviation from the printed paper is derived and quantified in `docs/errata.md` of the repository; modelling choices are in `docs/model.md`.\n\n",
-        a.seed,
-        if a.drops.is_some() {
-            format!("{} drops per curve", a.drops.unwrap_or(0))
-        } else if a.full {
-            "full".into()
-        } else {
-            "quick".into()
-        },
-        a.jobs,
-        t0.elapsed().as_secs_f64()
-    );
-    let mut failed = Vec::new();
-    for (i, r) in &results {
-        let name = selected[*i].name;
-        match r {
-            Ok(rep) => {
-                let _ = write!(report, "## {} — {}\n\n{}\n", rep.fig, rep.title, rep.body);
-            }
-            Err(e) => {
-                let _ = write!(report, "## {name} — FAILED\n\n{e}\n\n");
-                failed.push(name);
-            }
+    let mut e = ending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if *e {
+        // A signal came first: its handler writes the report and exits.
+        drop(e);
+        loop {
+            std::thread::park();
         }
     }
-    if let Err(e) = std::fs::write(ctx.out.join("REPORT.md"), report) {
-        fail(&format!("cannot write the report: {e}"));
+    *e = true;
+    let results = results.lock().expect("results").clone();
+    let report = report_text(a, &run, &selected, &results, t0.elapsed().as_secs_f64(), false);
+    if let Err(err) = dir.finish(&report) {
+        fail(&format!("cannot finish the run: {err}"));
     }
     eprintln!(
-        "wrote {} ({:.1} s)",
-        ctx.out.join("REPORT.md").display(),
+        "wrote {} (run {run}, {:.1} s)",
+        a.out.join(output::REPORT_FILE).display(),
         t0.elapsed().as_secs_f64()
     );
+    let failed: Vec<&str> = results
+        .iter()
+        .filter(|r| r.1.is_err())
+        .map(|r| selected[r.0].name)
+        .collect();
     if !failed.is_empty() {
         eprintln!("error: failed jobs: {}", failed.join(", "));
         std::process::exit(1);
     }
+}
+
+/// One job in its staging folder, renamed into place whole when it succeeds.
+fn run_job(
+    dir: &output::RunDir,
+    job: &figs::Job,
+    a: &ReproArgs,
+    pool: &rayon::ThreadPool,
+) -> Result<JobReport, String> {
+    let stage = dir.stage(job.name).map_err(|e| e.to_string())?;
+    let ctx = Ctx {
+        dir: stage.path().to_path_buf(),
+        seed: a.seed,
+        full: a.full,
+        drops: a.drops,
+        run_id: dir.run().to_string(),
+        layout: a.layout,
+    };
+    let rep = pool.install(|| (job.run)(&ctx)).map_err(|e| e.to_string())?;
+    stage.commit().map_err(|e| e.to_string())?;
+    Ok(rep)
 }
 
 fn main() {

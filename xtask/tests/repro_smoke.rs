@@ -23,32 +23,120 @@ fn header(path: &Path) -> Vec<String> {
     h
 }
 
+/// Reads a CSV as rows of (column → text).
+fn rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    csv::Reader::from_path(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .deserialize()
+        .map(Result::unwrap)
+        .collect()
+}
+
+/// The rules every rendered figure keeps, checked from the layout each figure recorded (its own
+/// pixel coordinates): within a panel every labelled series has its own (colour, line, marker);
+/// every axis has a title and a unit (or is declared dimensionless); no legend box comes near a
+/// drawn data pixel of its panel; every plotted series of figs 4–9 names its CSV rows, and the
+/// plotted numbers are in them.
+fn check_figures(out: &Path) {
+    use output::plot::{Layout, Unit};
+    for fig in ["fig2", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9"] {
+        let path = out.join(fig).join(format!("{fig}.layout.json"));
+        let l: Layout = serde_json::from_str(&std::fs::read_to_string(&path).unwrap())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(!l.panels.is_empty(), "{fig}: no panels");
+        // The layer's own verdict, then the same rules spelled out independently.
+        assert!(l.problems().is_empty(), "{fig}: {:?}", l.problems());
+        for p in &l.panels {
+            let labelled: Vec<_> = p.series.iter().filter(|s| !s.label.is_empty()).collect();
+            let styles: std::collections::HashSet<_> = labelled
+                .iter()
+                .map(|s| (s.style.color, s.style.line, s.style.marker))
+                .collect();
+            assert_eq!(styles.len(), labelled.len(), "{fig} '{}': styles repeat", p.title);
+            for a in &p.axes {
+                assert!(!a.title.trim().is_empty(), "{fig} '{}': untitled axis", p.title);
+                match &a.unit {
+                    Unit::Of(u) => assert!(
+                        !u.trim().is_empty() && a.label.ends_with(&format!("({u})")),
+                        "{fig} '{}': axis '{}'",
+                        p.title,
+                        a.label
+                    ),
+                    Unit::None => {}
+                }
+            }
+            if let Some([x0, y0, x1, y1]) = p.legend {
+                for s in &p.series {
+                    for &[x, y] in &s.pixels {
+                        assert!(
+                            !(x >= x0 && x <= x1 && y >= y0 && y <= y1),
+                            "{fig} '{}': legend over '{}' at ({x}, {y})",
+                            p.title,
+                            s.label
+                        );
+                    }
+                }
+            }
+            for s in &labelled {
+                let Some(src) = &s.source else {
+                    assert!(
+                        fig == "fig2",
+                        "{fig} '{}': series '{}' names no CSV",
+                        p.title,
+                        s.label
+                    );
+                    continue;
+                };
+                let table: Vec<Vec<f64>> = rows(&out.join(fig).join(&src.file))
+                    .into_iter()
+                    .filter(|r| src.filter.iter().all(|(c, v)| r[c] == *v))
+                    .map(|r| src.columns.iter().map(|c| r[c].parse().unwrap()).collect())
+                    .collect();
+                assert!(!table.is_empty(), "{fig} '{}': no rows for {src:?}", s.label);
+                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300);
+                for point in &s.data {
+                    // Compare the trailing coordinates the source names (a radius line names y only).
+                    let tail = &point[point.len() - src.columns.len()..];
+                    assert!(
+                        table.iter().any(|row| row.iter().zip(tail).all(|(a, b)| close(*a, *b))),
+                        "{fig} '{}': point {point:?} of '{}' is not in {}",
+                        p.title,
+                        s.label,
+                        src.file
+                    );
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn repro_writes_every_file_and_is_independent_of_jobs() {
     let out = out_dir("repro_all");
     let st = xtask()
-        .args(["repro", "--drops", "4096", "--jobs", "2", "--out"])
+        .args(["repro", "--drops", "4096", "--jobs", "2", "--layout", "--out"])
         .arg(&out)
         .status()
         .unwrap();
     assert!(st.success());
+    check_figures(&out);
     let agent = "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,ex_m,ey_m,ez_m,evx_mps,evy_mps,evz_mps";
     let expect: &[(&str, &str)] = &[
         ("fig4/formation.csv", agent),
         ("fig6/tracking.csv", agent),
-        ("fig6/ue.csv", "t_s,x_m,y_m,vx_mps,vy_mps"),
-        ("fig7/pdf.csv", "quantity,x,sim_density,analysis_density"),
+        ("fig6/ue.csv", "t_s,x_m,y_m,z_m,vx_mps,vy_mps"),
+        ("fig6/error_norms.csv", "t_s,uav,ex_norm_m,ev_norm_mps"),
+        ("fig5/admissible.csv", "t_s,ex_m,ey_m,ez_m,norm_m"),
+        ("fig5/sets.csv", "set,radius_m,x_m,y_m"),
+        ("fig7/pdf.csv", "quantity,variant,x,density,x_density"),
         (
             "fig8/coverage.csv",
-            "alpha,lambda_per_km2,threshold_db,sim,sim_ci95,analysis",
+            "alpha,lambda_per_km2,threshold_db,variant,coverage,ci95",
         ),
-        (
-            "fig8/rate.csv",
-            "alpha,lambda_per_km2,sim_nats,sim_ci95,analysis_nats",
-        ),
+        ("fig8/rate.csv", "alpha,lambda_per_km2,variant,rate_nats,ci95"),
         (
             "fig9/coverage.csv",
-            "scheme,alpha,lambda_per_km2,threshold_db,sim,sim_ci95",
+            "scheme,alpha,lambda_per_km2,threshold_db,coverage,ci95",
         ),
     ];
     for (file, h) in expect {
@@ -62,6 +150,7 @@ fn repro_writes_every_file_and_is_independent_of_jobs() {
         )
         .unwrap();
         for key in [
+            "run_id",
             "parameters",
             "seed",
             "drops",
@@ -82,6 +171,19 @@ fn repro_writes_every_file_and_is_independent_of_jobs() {
     }
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("fig9/fig9.png") && report.contains("errata"));
+    assert!(!report.contains("NaN"), "the report prints NaN");
+    // The paper's Theorem 3 as printed is in the CSVs beside the exact route and the simulation.
+    for file in ["fig8/coverage.csv", "fig8/rate.csv", "fig7/pdf.csv"] {
+        let variants: std::collections::BTreeSet<String> = csv::Reader::from_path(out.join(file))
+            .unwrap()
+            .deserialize::<std::collections::HashMap<String, String>>()
+            .map(|r| r.unwrap()["variant"].clone())
+            .collect();
+        assert!(
+            variants.contains("gamma-literal-literal") && variants.contains("simulation"),
+            "{file}: {variants:?}"
+        );
+    }
     let schemes: std::collections::BTreeSet<String> =
         csv::Reader::from_path(out.join("fig9/coverage.csv"))
             .unwrap()
@@ -95,6 +197,10 @@ fn repro_writes_every_file_and_is_independent_of_jobs() {
             "conventional2",
             "conventional3",
             "conventional4",
+            "nearest3d1",
+            "nearest3d2",
+            "nearest3d3",
+            "nearest3d4",
             "proposed",
             "without"
         ]

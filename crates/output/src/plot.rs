@@ -1201,7 +1201,12 @@ where
         .draw()
         .map_err(err)?;
     let proj = |q: &[f64; 3]| ch.as_coord_spec().translate(&(q[0], q[2], q[1]));
-    let projected: Vec<Vec<(i32, i32)>> = p.series.iter().map(|s| s.points.iter().map(proj).collect()).collect();
+    let finite = |q: &[f64; 3]| q.iter().all(|v| v.is_finite());
+    let projected: Vec<Vec<Option<(i32, i32)>>> = p
+        .series
+        .iter()
+        .map(|s| s.points.iter().map(|q| finite(q).then(|| proj(q))).collect())
+        .collect();
     // Axis titles beyond the far end of each axis' drawn edge.
     let ends = [
         ([0.5 * (lo[0] + hi[0]), lo[1], lo[2]], [0.0, -0.16, 0.0]),
@@ -1209,13 +1214,17 @@ where
         ([lo[0], hi[1], hi[2]], [0.0, 0.0, 0.08]),
     ];
     let (bx, by) = chart_area.get_base_pixel();
-    for (k, (at, off)) in ends.iter().enumerate() {
-        let q = [
-            at[0] + off[0] * (hi[0] - lo[0]),
-            at[1] + off[1] * (hi[1] - lo[1]),
-            at[2] + off[2] * (hi[2] - lo[2]),
-        ];
-        let px = proj(&q);
+    let title_px: Vec<(i32, i32)> = ends
+        .iter()
+        .map(|(at, off)| {
+            proj(&[
+                at[0] + off[0] * (hi[0] - lo[0]),
+                at[1] + off[1] * (hi[1] - lo[1]),
+                at[2] + off[2] * (hi[2] - lo[2]),
+            ])
+        })
+        .collect();
+    for (k, px) in title_px.iter().enumerate() {
         let label = p.axes[k].label();
         let w = chart_area
             .estimate_text_size(&label, &font())
@@ -1233,47 +1242,47 @@ where
         let (xs, ys) = chart_area.get_pixel_range();
         [xs.start, ys.start, xs.end - 1, ys.end - 1]
     };
-    for s in &p.series {
+    for (s, pix) in p.series.iter().zip(&projected) {
         let c = s.style.color.plotters().stroke_width(s.style.width);
-        let pts: Vec<(f64, f64, f64)> = s
-            .points
-            .iter()
-            .filter(|q| q.iter().all(|v| v.is_finite()))
-            .map(|q| (q[0], q[2], q[1]))
-            .collect();
-        match s.style.line {
-            Line::None => {}
-            Line::Solid => {
-                ch.draw_series(LineSeries::new(pts.iter().copied(), c))
-                    .map_err(err)?;
-            }
-            Line::Dashed => {
-                ch.draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, c))
-                    .map_err(err)?;
-            }
-            Line::Dotted => {
-                ch.draw_series(DashedLineSeries::new(pts.iter().copied(), 2, 4, c))
-                    .map_err(err)?;
+        let mut px = Vec::new();
+        // Non-finite points break the line.
+        for run in s.points.split(|q| !finite(q)) {
+            let pts: Vec<(f64, f64, f64)> = run.iter().map(|q| (q[0], q[2], q[1])).collect();
+            match s.style.line {
+                Line::None => {}
+                Line::Solid => {
+                    ch.draw_series(LineSeries::new(pts.iter().copied(), c))
+                        .map_err(err)?;
+                }
+                Line::Dashed => {
+                    ch.draw_series(DashedLineSeries::new(pts.iter().copied(), 8, 5, c))
+                        .map_err(err)?;
+                }
+                Line::Dotted => {
+                    ch.draw_series(DashedLineSeries::new(pts.iter().copied(), 2, 4, c))
+                        .map_err(err)?;
+                }
             }
         }
-        let pix = &projected[series_layout.len()];
-        let mut px = Vec::new();
-        if s.style.line == Line::None {
-            px.extend(pix.iter().map(|q| [q.0, q.1]));
-        } else {
-            sample_polyline(pix, &mut px);
+        for run in pix.split(Option::is_none) {
+            let run: Vec<(i32, i32)> = run.iter().flatten().copied().collect();
+            if s.style.line == Line::None {
+                px.extend(run.iter().map(|q| [q.0, q.1]));
+            } else {
+                sample_polyline(&run, &mut px);
+            }
         }
         series_layout.push(SeriesLayout {
             label: s.label.clone(),
             style: s.style,
             source: s.source.clone(),
-            data: s.points.iter().map(|q| q.to_vec()).collect(),
+            data: s.points.iter().filter(|q| finite(q)).map(|q| q.to_vec()).collect(),
             pixels: px,
         });
     }
     for (s, pix) in p.series.iter().zip(&projected) {
         if s.style.marker != Marker::None {
-            for px in pix {
+            for px in pix.iter().flatten() {
                 draw_marker(&chart_area, (px.0 - bx, px.1 - by), &s.style)?;
             }
         }

@@ -238,7 +238,7 @@ impl RunDir {
     ///
     /// # Errors
     /// [`Error::Io`] naming the path; [`Error::Interrupted`] if an interrupt came first.
-    pub fn finish(self, report: &str) -> Result<()> {
+    pub fn finish(&self, report: &str) -> Result<()> {
         write_atomic(&self.root.join(REPORT_FILE), report.as_bytes())?;
         let _open = open_gate(&self.root)?;
         let marker = self.root.join(INCOMPLETE_FILE);

@@ -1,12 +1,19 @@
 //! Figs. 3–6: the communication graph, formation control, admissible sets, swarm tracking.
+//!
+//! Error plots are small multiples: one panel per axis (x, y, z), one colour per UAV (the same
+//! colour in the 3D panel), so no two curves share a style and none hides another's colour.
 
-use crate::common::{Ctx, JobReport, JobResult, Meta, f, write_csv, write_meta};
-use crate::plot::{self, Labeled3, Panel, PlotResult, Series, Style, Traj3d, color};
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use crate::common::{Ctx, JobReport, JobResult, Meta, f, h, write_csv, write_meta};
+use output::plot::plotters::prelude::*;
+use output::plot::{
+    self, Axis, Cell, Chart, Figure, Marker, Panel, Panel3, Series, Series3, Source, Style, palette,
+};
+use rand::SeedableRng;
+use rand::rngs::ChaCha8Rng;
 use std::path::Path;
 use std::time::Instant;
-use uavcomp::control::{AgentSample, Graph};
+use uavcomp::control::{AgentSample, Graph, Zigzag, case_study};
+use uavcomp::dynamics::Method;
 use uavcomp::scenarios::{formation_case_study, tracking_case_study};
 
 fn meta(dir: &Path, fig: &str, ctx: &Ctx, t0: Instant, params: serde_json::Value) -> JobResult<()> {
@@ -14,6 +21,7 @@ fn meta(dir: &Path, fig: &str, ctx: &Ctx, t0: Instant, params: serde_json::Value
         dir,
         &Meta {
             fig,
+            run_id: &ctx.run_id,
             parameters: params,
             seed: ctx.seed,
             drops: 0,
@@ -43,106 +51,126 @@ fn agent_rows(samples: &[AgentSample]) -> impl Iterator<Item = Vec<String>> + '_
     })
 }
 
-/// Error panels: one series per (agent, axis).
-fn error_panels(samples: &[AgentSample], include_leader: bool, what: &str) -> Vec<Panel> {
+fn agent_name(a: usize) -> String {
+    if a == 0 {
+        "leader".into()
+    } else {
+        format!("UAV {a}")
+    }
+}
+
+fn agents(samples: &[AgentSample], include_leader: bool) -> Vec<usize> {
+    let mut v: Vec<usize> = samples.iter().map(|s| s.uav).collect();
+    v.sort_unstable();
+    v.dedup();
+    v.into_iter().filter(|&a| include_leader || a > 0).collect()
+}
+
+/// Error panels: rows position / velocity, columns x / y / z; one series per UAV.
+fn error_panels(
+    samples: &[AgentSample],
+    include_leader: bool,
+    csv: &str,
+    window: Option<(f64, f64)>,
+) -> Vec<Panel> {
     let axes = ["x", "y", "z"];
-    let agents: Vec<usize> = {
-        let mut v: Vec<usize> = samples.iter().map(|s| s.uav).collect();
-        v.sort_unstable();
-        v.dedup();
-        v.into_iter().filter(|&a| include_leader || a > 0).collect()
-    };
-    let mk = |vel: bool| {
-        let mut series = Vec::new();
-        for &a in &agents {
-            for (k, ax) in axes.iter().enumerate() {
+    let list = agents(samples, include_leader);
+    let mut out = Vec::new();
+    for vel in [false, true] {
+        for (k, ax) in axes.iter().enumerate() {
+            let (name, unit, col) = if vel {
+                ("velocity error", "m/s", format!("ev{ax}_mps"))
+            } else {
+                ("position error", "m", format!("e{ax}_m"))
+            };
+            let mut p = Panel::new(
+                format!("{name}, {ax} axis"),
+                Axis::new("t", "s"),
+                Axis::new(&format!("{name} {ax}"), unit),
+            );
+            if let Some((a, b)) = window {
+                p.x = p.x.range(a, b);
+            }
+            for &a in &list {
                 let pts = samples
                     .iter()
-                    .filter(|s| s.uav == a)
+                    .filter(|s| s.uav == a && window.is_none_or(|(lo, hi)| s.t >= lo && s.t <= hi))
                     .map(|s| (s.t, if vel { s.ev[k] } else { s.ex[k] }))
                     .collect();
-                let name = if a == 0 {
-                    "leader".to_string()
-                } else {
-                    format!("UAV {a}")
-                };
-                series.push(Series {
-                    label: format!("{name} {ax}"),
-                    points: pts,
-                    style: Style::Thin,
-                    color: 3 * a + k,
-                });
+                p.series.push(
+                    Series::new(agent_name(a), pts, Style::solid(a).with_width(1)).with_source(
+                        Source::new(csv, &[("uav", &a.to_string())], &["t_s", &col]),
+                    ),
+                );
             }
+            out.push(p);
         }
-        Panel {
-            title: format!(
-                "{what}: {} errors",
-                if vel { "velocity" } else { "position" }
-            ),
-            x_label: "t (s)".into(),
-            y_label: if vel {
-                "velocity error (m/s)".into()
-            } else {
-                "position error (m)".into()
-            },
-            series,
-            ..Panel::default()
-        }
-    };
-    vec![mk(false), mk(true)]
+    }
+    out
 }
 
-fn trajectories(samples: &[AgentSample], title: &str, extra: Option<Labeled3>) -> Traj3d {
-    let mut t = Traj3d {
+fn trajectories(samples: &[AgentSample], title: &str, csv: &str) -> Panel3 {
+    let mut p = Panel3 {
         title: title.into(),
-        ..Traj3d::default()
+        axes: [Axis::new("x", "m"), Axis::new("y", "m"), Axis::new("z", "m")],
+        series: Vec::new(),
+        view: (0.6, 0.35),
     };
-    let n = samples.iter().map(|s| s.uav).max().unwrap_or(0);
-    for a in 0..=n {
-        let pts: Vec<(f64, f64, f64)> = samples
-            .iter()
-            .filter(|s| s.uav == a)
-            .map(|s| (s.x[0], s.x[1], s.x[2]))
-            .collect();
+    for a in agents(samples, true) {
+        let pts: Vec<[f64; 3]> = samples.iter().filter(|s| s.uav == a).map(|s| s.x).collect();
         let last = pts.last().copied();
-        t.lines.push((
-            if a == 0 {
-                "leader".into()
-            } else {
-                format!("UAV {a}")
-            },
-            pts,
-            a,
-        ));
-        if let Some(p) = last {
-            t.points.push((String::new(), vec![p], a));
+        p.series.push(Series3 {
+            label: agent_name(a),
+            points: pts,
+            style: Style::solid(a),
+            source: Some(Source::new(
+                csv,
+                &[("uav", &a.to_string())],
+                &["x_m", "y_m", "z_m"],
+            )),
+        });
+        if let Some(q) = last {
+            // The final position, unlabelled (the line's legend entry names it).
+            p.series.push(Series3 {
+                label: String::new(),
+                points: vec![q],
+                style: Style::markers(a, Marker::Disc),
+                source: None,
+            });
         }
     }
-    if let Some(line) = extra {
-        t.lines.push(line);
-    }
-    t.points.retain(|p| !p.1.is_empty());
-    t
+    p
 }
 
-fn render_errors_and_3d(stem: &Path, panels: &[Panel], traj: &Traj3d) -> JobResult<()> {
-    let draw = |root: &DrawingArea<BitMapBackend, Shift>| -> PlotResult {
-        let (l, r) = root.split_horizontally(980);
-        let rows = l.split_evenly((2, 1));
-        for (a, p) in rows.iter().zip(panels) {
-            plot::draw_panel(a, p)?;
+/// A grid of 2D panels (rows × 3) on the left and a 3D panel on the right.
+fn errors_and_3d(rows: &[Vec<Panel>], traj: Panel3, caption: &str) -> Figure {
+    let (pw, ph) = (440, 330);
+    let cols = 3;
+    let mut cells = Vec::new();
+    for (r, row) in rows.iter().enumerate() {
+        for (c, p) in row.iter().enumerate() {
+            cells.push(Cell {
+                at: ((c as u32) * pw, (r as u32) * ph),
+                size: (pw, ph),
+                chart: Chart::D2(p.clone()),
+            });
         }
-        plot::draw_traj3d(&r, traj)
-    };
-    let draw_svg = |root: &DrawingArea<SVGBackend, Shift>| -> PlotResult {
-        let (l, r) = root.split_horizontally(980);
-        let rows = l.split_evenly((2, 1));
-        for (a, p) in rows.iter().zip(panels) {
-            plot::draw_panel(a, p)?;
-        }
-        plot::draw_traj3d(&r, traj)
-    };
-    plot::render(stem, (1580, 820), &draw, &draw_svg).map_err(|e| e.to_string().into())
+    }
+    let height = rows.len() as u32 * ph;
+    cells.push(Cell {
+        at: (cols * pw, 0),
+        size: (660, height),
+        chart: Chart::D3(traj),
+    });
+    cells.push(Cell {
+        at: (0, height),
+        size: (cols * pw + 660, 34),
+        chart: Chart::Text(vec![caption.to_string()]),
+    });
+    Figure {
+        size: (cols * pw + 660, height + 34),
+        cells,
+    }
 }
 
 pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
@@ -181,33 +209,42 @@ pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
         }),
     )?;
     fn draw<DB: DrawingBackend>(
-        root: &DrawingArea<DB, Shift>,
+        root: &DrawingArea<DB, output::plot::plotters::coord::Shift>,
         pos: &[(f64, f64)],
         names: &[&str],
         edges: &[(usize, usize, f64)],
-    ) -> PlotResult
+    ) -> Result<(), String>
     where
         DB::ErrorType: 'static,
     {
+        let e = |x: output::plot::plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
         let mut ch = ChartBuilder::on(root)
             .caption(
                 "Case-study communication graph (Fig. 3)",
                 ("sans-serif", 18),
             )
             .margin(20)
-            .build_cartesian_2d(-1.5..1.5, -0.5..1.4)?;
+            .build_cartesian_2d(-1.5..1.5, -0.5..1.4)
+            .map_err(e)?;
+        let col = |i: usize| {
+            let c = palette(i);
+            RGBColor(c.0, c.1, c.2)
+        };
+        // Edges that run in both directions are drawn side by side, each label on its own side.
         for &(s, t, w) in edges {
             let (p, q) = (pos[s], pos[t]);
-            let c = if s == 0 { color(1) } else { color(0) };
-            ch.draw_series(std::iter::once(PathElement::new(
-                vec![p, q],
-                c.stroke_width(3),
-            )))?;
-            // Arrow head near the receiver.
+            let c = if s == 0 { col(1) } else { col(0) };
             let (dx, dy) = (q.0 - p.0, q.1 - p.1);
             let l = (dx * dx + dy * dy).sqrt();
             let (ux, uy) = (dx / l, dy / l);
-            let tip = (q.0 - 0.12 * ux, q.1 - 0.12 * uy);
+            let off = (-uy * 0.035, ux * 0.035);
+            let (p, q) = ((p.0 + off.0, p.1 + off.1), (q.0 + off.0, q.1 + off.1));
+            ch.draw_series(std::iter::once(PathElement::new(
+                vec![p, q],
+                c.stroke_width(3),
+            )))
+            .map_err(e)?;
+            let tip = (q.0 - 0.13 * ux, q.1 - 0.13 * uy);
             let base = (tip.0 - 0.08 * ux, tip.1 - 0.08 * uy);
             let side = (-uy * 0.04, ux * 0.04);
             ch.draw_series(std::iter::once(Polygon::new(
@@ -217,47 +254,52 @@ pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
                     (base.0 - side.0, base.1 - side.1),
                 ],
                 c.filled(),
-            )))?;
+            )))
+            .map_err(e)?;
             let mid = (
-                0.5 * (p.0 + q.0) + 0.06 * -uy,
-                0.5 * (p.1 + q.1) + 0.06 * ux,
+                0.5 * (p.0 + q.0) + 0.09 * -uy - 0.08,
+                0.5 * (p.1 + q.1) + 0.09 * ux + 0.03,
             );
             let label = if s == 0 {
-                format!("b = {w}")
+                format!("b{t} = {}", output::num::human(w, 4))
             } else {
-                format!("a{t}{s} = {w}")
+                format!("a{t}{s} = {}", output::num::human(w, 4))
             };
             ch.draw_series(std::iter::once(Text::new(
                 label,
                 mid,
                 ("sans-serif", 15).into_font().color(&c),
-            )))?;
+            )))
+            .map_err(e)?;
         }
         for (k, &p) in pos.iter().enumerate() {
             ch.draw_series(std::iter::once(Circle::new(
                 p,
                 26,
-                if k == 0 {
-                    color(1).filled()
-                } else {
-                    color(0).filled()
-                },
-            )))?;
+                if k == 0 { col(1).filled() } else { col(0).filled() },
+            )))
+            .map_err(e)?;
+            // The leader's name above its node (its edges leave downwards), the others below.
+            let at = if k == 0 {
+                (p.0 - 0.1, p.1 + 0.2)
+            } else {
+                (p.0 - 0.1, p.1 - 0.14)
+            };
             ch.draw_series(std::iter::once(Text::new(
                 names[k].to_string(),
-                (p.0 - 0.12, p.1 - 0.17),
+                at,
                 ("sans-serif", 16),
-            )))?;
+            )))
+            .map_err(e)?;
         }
         Ok(())
     }
-    plot::render(
+    plot::render_custom(
         &dir.join("fig3"),
         (800, 560),
         &|r| draw(r, &pos, &names, &edges),
         &|r| draw(r, &pos, &names, &edges),
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     meta(
         &dir,
         "fig3",
@@ -277,17 +319,21 @@ pub fn fig4(ctx: &Ctx) -> JobResult<JobReport> {
         &AGENT_HEADER,
         agent_rows(&study.run.samples),
     )?;
-    let panels = error_panels(&study.run.samples, false, "Formation");
-    let traj = trajectories(
-        &study.run.samples,
-        "3D trajectories (m)",
-        Some((
-            "static UE".into(),
-            vec![(0.0, 0.0, 0.0), (0.0, 0.0, 1.0)],
-            6,
-        )),
+    write_csv(&dir.join("ue.csv"), &["x_m", "y_m", "z_m"], [vec![f(0.0), f(0.0), f(0.0)]])?;
+    let panels = error_panels(&study.run.samples, false, "formation.csv", None);
+    let mut traj = trajectories(&study.run.samples, "3D trajectories", "formation.csv");
+    traj.series.push(Series3 {
+        label: "static UE".into(),
+        points: vec![[0.0, 0.0, 0.0]],
+        style: Style::markers(7, Marker::Cross).with_color(output::plot::BLACK_RGB),
+        source: Some(Source::new("ue.csv", &[], &["x_m", "y_m", "z_m"])),
+    });
+    let fig = errors_and_3d(
+        &[panels[..3].to_vec(), panels[3..].to_vec()],
+        traj,
+        "Formation control of a static UE (Section IV-B): errors of the followers relative to their slots around the leader, one colour per UAV throughout.",
     );
-    render_errors_and_3d(&dir.join("fig4"), &panels, &traj)?;
+    ctx.render(&fig, "fig4")?;
     let t1 = &study.theorem1;
     meta(
         &dir,
@@ -300,103 +346,172 @@ pub fn fig4(ctx: &Ctx) -> JobResult<JobReport> {
         fig: "fig4",
         title: "Formation control of a static UE".into(),
         body: format!(
-            "![fig4](fig4/fig4.png)\n\n| quantity | paper | ours |\n|---|---|---|\n| gain c used | c ≥ 0.002 (0.002 / 0.02 / 0.1) | same schedule |\n| Theorem 1 bound on c | — | c > {:.3} (errata E8) |\n| velocity errors < 0.1 m/s after | ≈ 500 s | {:.0} s |\n",
-            t1.c_min, study.velocity_settling_s
+            "![fig4](fig4/fig4.png)\n\n| quantity | paper | ours |\n|---|---|---|\n| gain c used | c ≥ 0.002 (0.002 / 0.02 / 0.1) | same schedule |\n| Theorem 1 bound on c | — | c > {} (errata E8) |\n| velocity errors < 0.1 m/s after | ≈ 500 s | {} s |\n",
+            h(t1.c_min, 3),
+            h(study.velocity_settling_s.round(), 4)
         ),
     })
+}
+
+/// The tracking case study run again with R₀ = `r0` (no impulse while every agent is within R₀
+/// of its target), from the same formation and initial state as `tracking_case_study(seed, ..)`.
+fn tracking_with_r0(
+    seed: u64,
+    offsets: &[[f64; 3]],
+    r0: f64,
+) -> JobResult<(uavcomp::control::TrackingRun, uavcomp::control::Tracking)> {
+    let mut tr = case_study::tracking(offsets.to_vec());
+    tr.r0 = r0;
+    // The facade's initial-state stream (scenarios.rs: `seed ^ 0x7ac`).
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7ac);
+    let init = case_study::tracking_initial(offsets, &mut rng);
+    let run = tr.simulate(&init, 40.0, 0.02, &Method::Rk4 { dt: 0.002 })?;
+    Ok((run, tr))
 }
 
 pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
     let dir = ctx.dir("fig5")?;
-    let study = tracking_case_study(ctx.seed, 0.02)?;
-    // Q0: the 10 m disk the leader starts in (Section IV-C); Q from `Eq: C2-thm2` with R0 = 10 m.
+    let base = tracking_case_study(ctx.seed, 0.02)?;
+    // Q0: the 10 m disk the leader starts in (Section IV-C); the run below uses it as R0, and Q
+    // follows from `Eq: C2-thm2` with the sup norms of that same run.
     let r0 = 10.0;
+    let (run, tr) = tracking_with_r0(ctx.seed, &base.offsets, r0)?;
+    let sup = |leader: bool| -> f64 {
+        run.samples
+            .iter()
+            .filter(|s| (s.uav == 0) == leader)
+            .map(|s| {
+                tr.dynamics
+                    .f(s.t, &s.x, &s.v)
+                    .iter()
+                    .fold(0.0f64, |m, c| m.max(c.abs()))
+            })
+            .fold(0.0, f64::max)
+    };
     let inputs = uavcomp::control::theorems::Theorem2Inputs {
         r0,
-        ..study.theorem2_inputs
+        f_followers: sup(false),
+        f_leader: sup(true),
+        ..base.theorem2_inputs
     };
-    let th = uavcomp::control::theorems::theorem2(&uavcomp::control::Graph::case_study(), &inputs)?;
-    let leader: Vec<&AgentSample> = study.run.samples.iter().filter(|s| s.uav == 0).collect();
+    let th = uavcomp::control::theorems::theorem2(&Graph::case_study(), &inputs)?;
+    let leader: Vec<&AgentSample> = run.samples.iter().filter(|s| s.uav == 0).collect();
+    let norm = |s: &AgentSample| s.ex.iter().map(|e| e * e).sum::<f64>().sqrt();
     write_csv(
         &dir.join("admissible.csv"),
         &["t_s", "ex_m", "ey_m", "ez_m", "norm_m"],
         leader.iter().map(|s| {
-            vec![
-                f(s.t),
-                f(s.ex[0]),
-                f(s.ex[1]),
-                f(s.ex[2]),
-                f(s.ex.iter().map(|e| e * e).sum::<f64>().sqrt()),
-            ]
+            vec![f(s.t), f(s.ex[0]), f(s.ex[1]), f(s.ex[2]), f(norm(s))]
         }),
     )?;
-    let max_norm = leader
-        .iter()
-        .map(|s| s.ex.iter().map(|e| e * e).sum::<f64>().sqrt())
-        .fold(0.0, f64::max);
-    let circle = |r: f64| {
-        (0..=200)
+    let max_norm = leader.iter().map(|s| norm(s)).fold(0.0, f64::max);
+    let rq = th.radius_q;
+    let n = 240;
+    let circle = |r: f64| -> Vec<(f64, f64)> {
+        (0..=n)
             .map(|k| {
-                let a = std::f64::consts::TAU * f64::from(k) / 200.0;
+                let a = std::f64::consts::TAU * f64::from(k) / f64::from(n);
                 (r * a.cos(), r * a.sin())
             })
-            .collect::<Vec<_>>()
+            .collect()
     };
-    let rq = th.radius_q;
+    let mut set_rows = Vec::new();
+    for (name, r) in [("Q0", r0), ("Q", rq)] {
+        for (x, y) in circle(r) {
+            set_rows.push(vec![name.to_string(), f(r), f(x), f(y)]);
+        }
+    }
+    write_csv(&dir.join("sets.csv"), &["set", "radius_m", "x_m", "y_m"], set_rows)?;
     // Q0 = {x : B(x, r) ⊂ Q} with r the circumradius of the formation: a Q that keeps the whole
     // formation around every x in Q0 has radius at least R0 + r.
     let p = |o: [f64; 3]| uavcomp::geometry::Point3::new(o[0], o[1], o[2]);
-    let o = &study.offsets;
-    let r = uavcomp::geometry::simplex::tetrahedron_circumradius(
+    let o = &base.offsets;
+    let circ = uavcomp::geometry::simplex::tetrahedron_circumradius(
         &p([0.0; 3]),
         &p(o[0]),
         &p(o[1]),
         &p(o[2]),
-    )
-    .unwrap_or(f64::NAN);
-    let panel = Panel {
-        title: "Leader tracking error and the admissible sets".into(),
-        x_label: "x error (m)".into(),
-        y_label: "y error (m)".into(),
-        series: vec![
-            Series {
-                label: format!("Q0 (R0 = {r0} m)"),
-                points: circle(r0),
-                style: Style::Line,
-                color: 2,
-            },
-            Series {
-                label: format!("Q (R_Q = {rq:.2} m)"),
-                points: circle(rq),
-                style: Style::Line,
-                color: 3,
-            },
-            Series {
-                label: "error trajectory".into(),
-                points: leader.iter().map(|s| (s.ex[0], s.ex[1])).collect(),
-                style: Style::Thin,
-                color: 0,
-            },
-        ],
-        x_range: Some((-1.25 * rq, 1.25 * rq)),
-        y_range: Some((-1.25 * rq, 1.25 * rq)),
-        ..Panel::default()
+    );
+    let q0_label = format!("Q₀: R₀ = {} m", h(r0, 4));
+    let q_label = format!("Q: R_Q = {} m", h(rq, 4));
+    let sets = |p: Panel| {
+        p.with(
+            Series::new(q0_label.clone(), circle(r0), Style::solid(2))
+                .with_source(Source::new("sets.csv", &[("set", "Q0")], &["x_m", "y_m"])),
+        )
+        .with(
+            Series::new(q_label.clone(), circle(rq), Style::dashed(3))
+                .with_source(Source::new("sets.csv", &[("set", "Q")], &["x_m", "y_m"])),
+        )
     };
-    plot::render_panels(&dir.join("fig5"), &[panel], (700, 700)).map_err(|e| e.to_string())?;
+    let lim = 1.35 * rq;
+    let plane = sets(Panel::new(
+        "Leader's tracking error in the plane",
+        Axis::new("x error", "m").range(-lim, lim),
+        Axis::new("y error", "m").range(-lim, lim),
+    ))
+    .with(
+        Series::new(
+            "leader's error (R₀ = 10 m run)",
+            leader.iter().map(|s| (s.ex[0], s.ex[1])).collect(),
+            Style::solid(0).with_width(1),
+        )
+        .with_source(Source::new("admissible.csv", &[], &["ex_m", "ey_m"])),
+    );
+    let radial = Panel::new(
+        "Distance from the target against the radii",
+        Axis::new("t", "s"),
+        Axis::new("‖leader's position error‖", "m").range(0.0, 1.15 * rq.max(max_norm)),
+    )
+    .with(
+        Series::new(q0_label.clone(), vec![(0.0, r0), (40.0, r0)], Style::solid(2))
+            .with_source(Source::new("sets.csv", &[("set", "Q0")], &["radius_m"])),
+    )
+    .with(
+        Series::new(q_label.clone(), vec![(0.0, rq), (40.0, rq)], Style::dashed(3))
+            .with_source(Source::new("sets.csv", &[("set", "Q")], &["radius_m"])),
+    )
+    .with(
+        Series::new(
+            "‖error‖ (R₀ = 10 m run)",
+            leader.iter().map(|s| (s.t, norm(s))).collect(),
+            Style::solid(0).with_width(1),
+        )
+        .with_source(Source::new("admissible.csv", &[], &["t_s", "norm_m"])),
+    );
+    let caption = format!(
+        "One run with R₀ = {} m (no impulse while every UAV is within R₀ of its target); R_Q from Eq. C2-thm2 with that run's bounds. Q₀ solid green, Q dashed orange.",
+        h(r0, 4)
+    );
+    ctx.render(
+        &Figure::row(vec![Chart::D2(plane), Chart::D2(radial)], (640, 600), Some(&caption)),
+        "fig5",
+    )?;
     meta(
         &dir,
         "fig5",
         ctx,
         t0,
-        serde_json::json!({"r0_m": r0, "radius_q_m": rq, "formation_circumradius_m": r, "theorem2_inputs": inputs}),
+        serde_json::json!({"r0_m": r0, "radius_q_m": rq, "formation_circumradius_m": circ, "theorem2_inputs": inputs, "impulses": run.impulses}),
     )?;
+    let circ_text = circ.map_or(
+        "The formation's circumradius could not be computed (degenerate formation).".to_string(),
+        |r| format!(
+            "The definition Q₀ = {{x : B(x, r) ⊂ Q}} with r the formation's circumradius ({} m) asks for a Q of radius ≥ R₀ + r = {} m: `Eq: C2-thm2` bounds the tracking error only and does not include r.",
+            h(r, 3),
+            h(r0 + r, 3)
+        ),
+    );
     Ok(JobReport {
         fig: "fig5",
         title: "Admissible sets Q0 and Q".into(),
         body: format!(
-            "![fig5](fig5/fig5.png)\n\nWith R₀ = {r0} m (the leader's initial disk), `Eq: C2-thm2` gives R_Q = {rq:.3} m; the leader's position error never exceeds {max_norm:.3} m. The definition Q₀ = {{x : B(x, r) ⊂ Q}} with r the formation's circumradius ({r:.1} m) asks for a Q of radius ≥ R₀ + r = {:.1} m: `Eq: C2-thm2` bounds the tracking error only and does not include r.\n",
-            r0 + r
+            "![fig5](fig5/fig5.png)\n\nOne run with R₀ = {} m (the leader's initial disk; no impulse while every UAV is within R₀): `Eq: C2-thm2` with that run's bounds gives R_Q = {} m, and the leader's position error never exceeds {} m ({} impulses applied). {circ_text}\n",
+            h(r0, 4),
+            h(rq, 4),
+            h(max_norm, 4),
+            run.impulses
         ),
     })
 }
@@ -405,59 +520,98 @@ pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
     let dir = ctx.dir("fig6")?;
     let study = tracking_case_study(ctx.seed, 0.02)?;
-    write_csv(
-        &dir.join("tracking.csv"),
-        &AGENT_HEADER,
-        agent_rows(&study.run.samples),
-    )?;
+    let samples = &study.run.samples;
+    write_csv(&dir.join("tracking.csv"), &AGENT_HEADER, agent_rows(samples))?;
     write_csv(
         &dir.join("ue.csv"),
-        &["t_s", "x_m", "y_m", "vx_mps", "vy_mps"],
+        &["t_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps"],
         study
             .run
             .ue
             .iter()
-            .map(|(t, p, v)| vec![f(*t), f(p[0]), f(p[1]), f(v[0]), f(v[1])]),
+            .map(|(t, p, v)| vec![f(*t), f(p[0]), f(p[1]), f(0.0), f(v[0]), f(v[1])]),
     )?;
-    let panels = error_panels(&study.run.samples, true, "Tracking");
-    let ue: Vec<(f64, f64, f64)> = study
-        .run
-        .ue
+    let nrm = |v: &[f64; 3]| v.iter().map(|e| e * e).sum::<f64>().sqrt();
+    write_csv(
+        &dir.join("error_norms.csv"),
+        &["t_s", "uav", "ex_norm_m", "ev_norm_mps"],
+        samples
+            .iter()
+            .map(|s| vec![f(s.t), s.uav.to_string(), f(nrm(&s.ex)), f(nrm(&s.ev))]),
+    )?;
+    let panels = error_panels(samples, true, "tracking.csv", None);
+    // Zooms: the first seconds and each turn, on the velocity-error norm (the settling measure).
+    let turns = Zigzag::case_study().turns;
+    let mut windows = vec![("start".to_string(), 0.0, 3.0)];
+    windows.extend(turns.iter().map(|&t| (format!("turn at {} s", h(t, 3)), t - 0.5, t + 3.0)));
+    let zooms: Vec<Panel> = windows
         .iter()
-        .map(|(_, p, _)| (p[0], p[1], 0.0))
+        .map(|(name, a, b)| {
+            let mut p = Panel::new(
+                format!("zoom: {name}"),
+                Axis::new("t", "s").range(*a, *b),
+                Axis::new("‖velocity error‖", "m/s"),
+            );
+            for u in agents(samples, true) {
+                p.series.push(
+                    Series::new(
+                        agent_name(u),
+                        samples
+                            .iter()
+                            .filter(|s| s.uav == u && s.t >= *a && s.t <= *b)
+                            .map(|s| (s.t, nrm(&s.ev)))
+                            .collect(),
+                        Style::solid(u).with_width(1),
+                    )
+                    .with_source(Source::new(
+                        "error_norms.csv",
+                        &[("uav", &u.to_string())],
+                        &["t_s", "ev_norm_mps"],
+                    )),
+                );
+            }
+            p
+        })
         .collect();
-    let traj = trajectories(
-        &study.run.samples,
-        "3D trajectories with the UE path (m)",
-        Some(("UE".into(), ue, 6)),
+    let mut traj = trajectories(samples, "3D trajectories with the UE path", "tracking.csv");
+    traj.series.push(Series3 {
+        label: "UE (ground)".into(),
+        points: study.run.ue.iter().map(|(_, p, _)| [p[0], p[1], 0.0]).collect(),
+        style: Style::dashed(7).with_color(output::plot::BLACK_RGB),
+        source: Some(Source::new("ue.csv", &[], &["x_m", "y_m", "z_m"])),
+    });
+    let fig = errors_and_3d(
+        &[panels[..3].to_vec(), panels[3..].to_vec(), zooms],
+        traj,
+        "Swarm tracking of a zigzag UE (Section IV-C): errors relative to the moving targets, one colour per UAV; bottom row zooms on the start and the turns.",
     );
-    render_errors_and_3d(&dir.join("fig6"), &panels, &traj)?;
+    ctx.render(&fig, "fig6")?;
     let t2 = &study.theorem2;
     meta(
         &dir,
         "fig6",
         ctx,
         t0,
-        serde_json::json!({"offsets_m": study.offsets, "theorem2": t2, "theorem2_inputs": study.theorem2_inputs, "integrator": "RK4 2 ms", "t_end_s": 40.0}),
+        serde_json::json!({"offsets_m": study.offsets, "theorem2": t2, "theorem2_inputs": study.theorem2_inputs, "integrator": "RK4 2 ms", "t_end_s": 40.0, "turns_s": turns}),
     )?;
-    let turns = study
+    let turns_md = study
         .turn_settling_s
         .iter()
-        .map(|s| format!("{s:.2} s"))
+        .map(|s| format!("{} s", h(*s, 3)))
         .collect::<Vec<_>>()
         .join(", ");
     Ok(JobReport {
         fig: "fig6",
         title: "Swarm tracking of a mobile UE".into(),
         body: format!(
-            "![fig6](fig6/fig6.png)\n\n| quantity | paper | ours (printed form / derived form, errata E9) |\n|---|---|---|\n| η | 23 | {:.3} / {:.3} |\n| β | 0.5 | {:.2} / {:.2} |\n| admissible ρ | ≥ 1.3 | (1, {:.3}) / (1, {:.3}) |\n| velocity errors < 0.1 m/s after | ≈ 30 s | {:.2} s |\n| settling after the turns at 20 s, 25 s | < 2 s | {turns} |\n| impulses applied | — | {} |\n",
-            t2.eta_printed,
-            t2.eta_derived,
-            t2.beta_printed,
-            t2.beta_proof,
-            t2.rho_max_printed,
-            t2.rho_max_derived,
-            study.velocity_settling_s,
+            "![fig6](fig6/fig6.png)\n\n| quantity | paper | ours (printed form / derived form, errata E9) |\n|---|---|---|\n| η | 23 | {} / {} |\n| β | 0.5 | {} / {} |\n| admissible ρ | ≥ 1.3 | (1, {}) / (1, {}) |\n| velocity errors < 0.1 m/s after | ≈ 30 s | {} s |\n| settling after the turns at 20 s, 25 s | < 2 s | {turns_md} |\n| impulses applied | — | {} |\n",
+            h(t2.eta_printed, 4),
+            h(t2.eta_derived, 4),
+            h(t2.beta_printed, 3),
+            h(t2.beta_proof, 3),
+            h(t2.rho_max_printed, 4),
+            h(t2.rho_max_derived, 4),
+            h(study.velocity_settling_s, 3),
             study.run.impulses
         ),
     })

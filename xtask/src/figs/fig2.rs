@@ -2,9 +2,10 @@
 //! the 3D positions of one set.
 
 use crate::common::{Ctx, JobReport, JobResult, Meta, f, write_csv, write_meta};
-use crate::plot::{self, PlotResult, Traj3d, color};
-use plotters::coord::Shift;
-use plotters::prelude::*;
+use output::plot::{
+    Axis, BLACK_RGB, Cell, Chart, Figure, GREY, Marker, Panel, Panel3, Series, Series3, Source,
+    Style,
+};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use std::time::Instant;
@@ -81,63 +82,28 @@ pub fn run(ctx: &Ctx) -> JobResult<JobReport> {
             .map(|t| t.iter().map(ToString::to_string).collect()),
     )?;
 
-    // Right panel: the UE nearest the centre and its four serving UAVs in 3D.
-    let centre = sets
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.0.coords.norm().total_cmp(&b.1.0.coords.norm()))
-        .map_or(0, |(i, _)| i);
-    let mut traj = Traj3d {
-        title: "CoMP set of one UE (m)".into(),
-        ..Traj3d::default()
+    let (left, right) = panels(&proj, &p3, &tri, &sets);
+    let fig = Figure {
+        size: (1460, 700),
+        cells: vec![
+            Cell {
+                at: (0, 0),
+                size: (800, 700),
+                chart: Chart::D2(left),
+            },
+            Cell {
+                at: (800, 0),
+                size: (660, 700),
+                chart: Chart::D3(right),
+            },
+        ],
     };
-    if let Some((q, _, near)) = sets.get(centre) {
-        let v: Vec<(f64, f64, f64)> = near.iter().map(|&i| (p3[i].x, p3[i].y, p3[i].z)).collect();
-        for a in 0..4 {
-            for b in a + 1..4 {
-                traj.lines.push((
-                    if a + b == 1 {
-                        "tetrahedron".into()
-                    } else {
-                        String::new()
-                    },
-                    vec![v[a], v[b]],
-                    0,
-                ));
-            }
-            traj.lines.push((
-                if a == 0 {
-                    "links to UE".into()
-                } else {
-                    String::new()
-                },
-                vec![v[a], (q.x, q.y, 0.0)],
-                7,
-            ));
-        }
-        traj.points.push(("serving UAVs".into(), v, 1));
-        traj.points.push(("UE".into(), vec![(q.x, q.y, 0.0)], 2));
-        traj.lines.retain(|l| !l.1.is_empty());
-    }
-    plot::render(
-        &dir.join("fig2"),
-        (1400, 640),
-        &|root| {
-            let (l, r) = root.split_horizontally(760);
-            left(&l, &proj, &tri, &sets)?;
-            plot::draw_traj3d(&r, &traj)
-        },
-        &|root| {
-            let (l, r) = root.split_horizontally(760);
-            left(&l, &proj, &tri, &sets)?;
-            plot::draw_traj3d(&r, &traj)
-        },
-    )
-    .map_err(|e| e.to_string())?;
+    ctx.render(&fig, "fig2")?;
     write_meta(
         &dir,
         &Meta {
             fig: "fig2",
+            run_id: &ctx.run_id,
             parameters: serde_json::json!({"uav_density_per_km2": 16.0, "ue_density_per_km2": 4.0, "uav_disk_radius_m": R_UAV, "ue_disk_radius_m": R_UE, "heights_m": [50, 300]}),
             seed: ctx.seed,
             drops: 1,
@@ -165,86 +131,108 @@ pub fn run(ctx: &Ctx) -> JobResult<JobReport> {
     })
 }
 
-fn left<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    proj: &[Point2],
-    tri: &Triangulation2,
-    sets: &[UeSet],
-) -> PlotResult
-where
-    DB::ErrorType: 'static,
-{
-    let r = R_UAV * 1.02;
-    let mut ch = ChartBuilder::on(area)
-        .caption(
-            "UAV projections, Delaunay triangles and CoMP sets",
-            ("sans-serif", 17),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(56)
-        .build_cartesian_2d(-r..r, -r..r)?;
-    ch.configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style(("sans-serif", 12))
-        .disable_mesh()
-        .draw()?;
-    let grey = RGBColor(190, 190, 190);
-    ch.draw_series(tri.edges().into_iter().map(|(a, b)| {
-        PathElement::new(
-            vec![(proj[a].x, proj[a].y), (proj[b].x, proj[b].y)],
-            grey.stroke_width(1),
-        )
-    }))?;
-    let blue = color(0);
-    for (q, cell, near) in sets {
-        if let Some(c) = cell {
-            let pts: Vec<(f64, f64)> = c
-                .iter()
-                .chain(std::iter::once(&c[0]))
-                .map(|&i| (proj[i].x, proj[i].y))
-                .collect();
-            ch.draw_series(std::iter::once(PathElement::new(pts, blue.stroke_width(2))))?;
-        }
-        ch.draw_series(near.iter().map(|&i| {
-            PathElement::new(
-                vec![(q.x, q.y), (proj[i].x, proj[i].y)],
-                color(2).mix(0.6).stroke_width(1),
-            )
-        }))?;
+/// Gap-separated segments (a NaN point between consecutive segments) as one series.
+fn segments(segs: impl Iterator<Item = [(f64, f64); 2]>) -> Vec<(f64, f64)> {
+    let mut v = Vec::new();
+    for [a, b] in segs {
+        v.extend([a, b, (f64::NAN, f64::NAN)]);
     }
-    ch.draw_series(
-        proj.iter()
-            .map(|p| Circle::new((p.x, p.y), 4, color(1).stroke_width(2))),
-    )?
-    .label("UAV (projection)")
-    .legend(|(x, y)| Circle::new((x + 9, y), 4, color(1).stroke_width(2)));
-    ch.draw_series(sets.iter().map(|(q, _, _)| {
-        Rectangle::new(
-            [(q.x - 22.0, q.y - 22.0), (q.x + 22.0, q.y + 22.0)],
-            BLACK.filled(),
+    v
+}
+
+/// Left: projections, Delaunay edges, the UEs' triangles and 4-nearest links. Right: the CoMP
+/// set of the UE nearest the centre in 3D.
+fn panels(proj: &[Point2], p3: &[Point3], tri: &Triangulation2, sets: &[UeSet]) -> (Panel, Panel3) {
+    let r = R_UAV * 1.02;
+    let xy = |i: usize| (proj[i].x, proj[i].y);
+    let mut left = Panel::new(
+        "UAV projections, Delaunay triangles and CoMP sets",
+        Axis::new("x", "m").range(-r, r),
+        Axis::new("y", "m").range(-r, r),
+    );
+    left.series.push(Series::new(
+        "Delaunay edges",
+        segments(tri.edges().into_iter().map(|(a, b)| [xy(a), xy(b)])),
+        Style::solid(7).with_color(GREY).with_width(1),
+    ));
+    left.series.push(Series::new(
+        "Delaunay triangle of a UE",
+        segments(sets.iter().filter_map(|s| s.1).flat_map(|c| {
+            [[xy(c[0]), xy(c[1])], [xy(c[1]), xy(c[2])], [xy(c[2]), xy(c[0])]]
+        })),
+        Style::solid(0),
+    ));
+    left.series.push(Series::new(
+        "link to the 4 nearest (CoMP set)",
+        segments(
+            sets.iter()
+                .flat_map(|(q, _, near)| near.iter().map(move |&i| [(q.x, q.y), (proj[i].x, proj[i].y)])),
+        ),
+        Style::solid(2).with_width(1),
+    ));
+    left.series.push(
+        Series::new(
+            "UAV (projection)",
+            proj.iter().map(|p| (p.x, p.y)).collect(),
+            Style::markers(1, Marker::Circle),
         )
-    }))?
-    .label("UE")
-    .legend(|(x, y)| Rectangle::new([(x + 5, y - 4), (x + 13, y + 4)], BLACK.filled()));
-    ch.draw_series(std::iter::once(PathElement::new(
-        vec![(0.0, 0.0), (0.0, 0.0)],
-        blue.stroke_width(2),
-    )))?
-    .label("Delaunay triangle of a UE")
-    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], blue.stroke_width(2)));
-    ch.draw_series(std::iter::once(PathElement::new(
-        vec![(0.0, 0.0), (0.0, 0.0)],
-        color(2).stroke_width(1),
-    )))?
-    .label("link to the 4 nearest")
-    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color(2).stroke_width(1)));
-    ch.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 12))
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()?;
-    Ok(())
+        .with_source(Source::new("uavs.csv", &[], &["x_m", "y_m"])),
+    );
+    left.series.push(
+        Series::new(
+            "UE",
+            sets.iter().map(|(q, _, _)| (q.x, q.y)).collect(),
+            Style::markers(7, Marker::Square).with_color(BLACK_RGB),
+        )
+        .with_source(Source::new("ues.csv", &[], &["x_m", "y_m"])),
+    );
+    let mut right = Panel3 {
+        title: "CoMP set of one UE".into(),
+        axes: [Axis::new("x", "m"), Axis::new("y", "m"), Axis::new("height", "m")],
+        series: Vec::new(),
+        view: (0.6, 0.35),
+    };
+    let centre = sets
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.0.coords.norm().total_cmp(&b.1.0.coords.norm()))
+        .map(|(i, _)| i);
+    if let Some((q, _, near)) = centre.and_then(|i| sets.get(i)) {
+        let v: Vec<[f64; 3]> = near.iter().map(|&i| [p3[i].x, p3[i].y, p3[i].z]).collect();
+        let ue = [q.x, q.y, 0.0];
+        let nan = [f64::NAN; 3];
+        let mut tet = Vec::new();
+        let mut links = Vec::new();
+        for a in 0..v.len() {
+            for b in a + 1..v.len() {
+                tet.extend([v[a], v[b], nan]);
+            }
+            links.extend([v[a], ue, nan]);
+        }
+        right.series.push(Series3 {
+            label: "tetrahedron of the 4 UAVs".into(),
+            points: tet,
+            style: Style::solid(0),
+            source: None,
+        });
+        right.series.push(Series3 {
+            label: "links to the UE".into(),
+            points: links,
+            style: Style::dashed(2),
+            source: None,
+        });
+        right.series.push(Series3 {
+            label: "serving UAVs".into(),
+            points: v,
+            style: Style::markers(1, Marker::Disc),
+            source: None,
+        });
+        right.series.push(Series3 {
+            label: "UE".into(),
+            points: vec![ue],
+            style: Style::markers(7, Marker::Square).with_color(BLACK_RGB),
+            source: None,
+        });
+    }
+    (left, right)
 }

@@ -1,11 +1,12 @@
-//! Figs. 7–9: densities of S, I, SIR; coverage and rate against the analysis; scheme
-//! comparison.
+//! Figs. 7–9: densities of S, I, SIR; coverage and rate against the analysis (the paper's
+//! Theorem 3 as printed beside the corrected analysis); scheme comparison with both readings of
+//! "conventional CoMP".
 
 use crate::common::Progress;
 use crate::common::{
-    Ctx, JobReport, JobResult, Meta, db_to_lin, f, thresholds_db, write_csv, write_meta,
+    Ctx, JobReport, JobResult, Meta, db_to_lin, f, h, thresholds_db, write_csv, write_meta,
 };
-use crate::plot::{self, Panel, Series, Style};
+use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -31,10 +32,40 @@ fn coverage_curve(net: &Network, a: Analysis, th: &[f64]) -> JobResult<Vec<f64>>
     Ok(net.coverage_probability(a, &lin)?)
 }
 
+/// How a variant is named in legends.
+fn legend_name(a: Analysis) -> String {
+    if a == Analysis::PAPER {
+        "paper's Theorem 3 as printed".into()
+    } else {
+        match a {
+            Analysis::Exact => "exact analysis".into(),
+            Analysis::ConditionalGamma => "conditional Gamma".into(),
+            other => other.name(),
+        }
+    }
+}
+
+/// Variants whose analysis failed: (variant, where, error), reported, never plotted as NaN.
+type Failures = Vec<(String, String, String)>;
+
+fn failures_md(fails: &Failures) -> String {
+    if fails.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "\nLeft out (the analysis returned an error; nothing is plotted or tabulated for them):\n\n",
+    );
+    for (v, at, e) in fails {
+        let _ = writeln!(s, "- `{v}` at {at}: {e}");
+    }
+    s
+}
+
 pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
     let dir = ctx.dir("fig7")?;
-    let net = network(2.8, 16.0)?;
+    let alpha = 2.8;
+    let net = network(alpha, 16.0)?;
     let drops = ctx.drops(100_000, 1_000_000);
     let mut cfg = RunConfig::new(
         net.clone(),
@@ -43,90 +74,121 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
         drops,
         ctx.seed,
     )?;
-    let bins = 36;
-    cfg.histograms = Some([(1e-8, 1e-4, bins), (1e-8, 1e-5, bins), (1e-2, 1e3, bins)]);
+    let bins = 40;
+    // Wide enough for every curve, the paper's Lemma 2 (off by a factor ≈ 4.5) included.
+    let ranges = [(1e-8, 1e-4), (1e-9, 1e-4), (1e-2, 1e3)];
+    cfg.histograms = Some([
+        (ranges[0].0, ranges[0].1, bins),
+        (ranges[1].0, ranges[1].1, bins),
+        (ranges[2].0, ranges[2].1, bins),
+    ]);
     let est = &simulate("fig7", "S, I, SIR densities", &cfg)?[0];
-    let hist = est.histograms.as_ref().expect("requested");
-    // The exact route has no densities: the conditional-Gamma route is the most accurate one that does.
+    let hist = est.histograms.as_ref().ok_or("fig7: the engine returned no histograms")?;
+    // The exact route has no densities: the conditional-Gamma route is the most accurate one that
+    // does; the paper's Lemmas are drawn beside it.
     let best = Analysis::ConditionalGamma;
+    let power_unit = format!("m^−{alpha}");
     let quantities = [
-        (Quantity::Signal, "signal", "S (W)"),
-        (Quantity::Interference, "interference", "I (W)"),
-        (Quantity::Sir, "sir", "SIR"),
+        (Quantity::Signal, "signal", "signal power S", power_unit.as_str()),
+        (Quantity::Interference, "interference", "interference power I", power_unit.as_str()),
+        (Quantity::Sir, "sir", "SIR", ""),
     ];
     let mut rows = Vec::new();
     let mut panels = Vec::new();
+    let mut fails = Failures::new();
     let mut body = String::from(
-        "![fig7](fig7/fig7.png)\n\nPlotted as x·f(x) on a logarithmic x axis (the density of ln x); the CSV holds f(x).\n\n| quantity | ∫|f_sim − f_anal| dx, conditional Gamma | same, paper's Lemmas |\n|---|---|---|\n",
+        "![fig7](fig7/fig7.png)\n\nPlotted as x·f(x) on a logarithmic x axis (the density of ln x); `pdf.csv` holds f(x) and x·f(x) for every variant. Powers are normalised (transmit power 1, path gain d^−α), so S and I are in m^−α.\n\n| quantity | ∫|f_sim − f_anal| dx, conditional Gamma | same, paper's Lemmas |\n|---|---|---|\n",
     );
     let p = Progress::new("fig7", "analysis densities", 3 * bins as u64);
-    for (qi, (q, name, label)) in quantities.iter().enumerate() {
+    for (qi, (q, name, title, unit)) in quantities.iter().enumerate() {
         let sim = hist[qi].density(est.n);
-        let mut anal = Vec::new();
-        let mut paper = Vec::new();
-        for (k, &(x, _)) in sim.iter().enumerate() {
-            anal.push(net.density(best, *q, x)?);
-            paper.push(net.density(Analysis::PAPER, *q, x).unwrap_or(f64::NAN));
-            p.set((qi * bins + k + 1) as u64);
+        let mut curves: Vec<(Analysis, Vec<f64>)> = Vec::new();
+        for a in [best, Analysis::PAPER] {
+            let vals: Result<Vec<f64>, _> = sim.iter().map(|&(x, _)| net.density(a, *q, x)).collect();
+            match vals {
+                Ok(v) => curves.push((a, v)),
+                Err(e) => fails.push((a.name(), format!("{name} density"), e.to_string())),
+            }
         }
+        p.set(((qi + 1) * bins) as u64);
         let l1 = |a: &[f64]| -> f64 {
             sim.iter()
                 .enumerate()
                 .map(|(k, &(_, s))| (s - a[k]).abs() * (hist[qi].edges[k + 1] - hist[qi].edges[k]))
                 .sum()
         };
-        let _ = writeln!(body, "| {name} | {:.3} | {:.3} |", l1(&anal), l1(&paper));
-        for (k, &(x, s)) in sim.iter().enumerate() {
-            rows.push(vec![(*name).to_string(), f(x), f(s), f(anal[k])]);
+        let l1_of = |v: Analysis| {
+            curves
+                .iter()
+                .find(|c| c.0 == v)
+                .map_or("left out".to_string(), |c| format!("{:.3}", l1(&c.1)))
+        };
+        let _ = writeln!(body, "| {name} | {} | {} |", l1_of(best), l1_of(Analysis::PAPER));
+        for &(x, s) in &sim {
+            rows.push(vec![(*name).to_string(), "simulation".into(), f(x), f(s), f(x * s)]);
         }
-        panels.push(Panel {
-            title: format!("density of {label}"),
-            x_label: label.to_string(),
-            y_label: "x · f(x)".into(),
-            log_x: true,
-            series: vec![
-                Series {
-                    label: "Sim.".into(),
-                    points: sim.iter().map(|&(x, s)| (x, x * s)).collect(),
-                    style: Style::Markers,
-                    color: 0,
-                },
-                Series {
-                    label: "Anal. (conditional Gamma)".into(),
-                    points: sim
-                        .iter()
-                        .zip(&anal)
-                        .map(|(&(x, _), a)| (x, x * a))
-                        .collect(),
-                    style: Style::Line,
-                    color: 1,
-                },
-                Series {
-                    label: "Anal. (paper's Lemmas)".into(),
-                    points: sim
-                        .iter()
-                        .zip(&paper)
-                        .map(|(&(x, _), a)| (x, x * a))
-                        .collect(),
-                    style: Style::Thin,
-                    color: 2,
-                },
-            ],
-            ..Panel::default()
-        });
+        for (a, v) in &curves {
+            for (k, &(x, _)) in sim.iter().enumerate() {
+                rows.push(vec![(*name).to_string(), a.name(), f(x), f(v[k]), f(x * v[k])]);
+            }
+        }
+        let x_axis = if unit.is_empty() {
+            Axis::dimensionless(title)
+        } else {
+            Axis::new(title, unit)
+        }
+        .log()
+        .range(ranges[qi].0, ranges[qi].1);
+        let src = |variant: &str| {
+            Source::new("pdf.csv", &[("quantity", name), ("variant", variant)], &["x", "x_density"])
+        };
+        let mut panel = Panel::new(
+            format!("Density of {}", if *name == "sir" { "SIR" } else { title }),
+            x_axis,
+            Axis::dimensionless("x · f(x)"),
+        );
+        for (a, v) in &curves {
+            let style = if *a == Analysis::PAPER {
+                Style::dashed(3)
+            } else {
+                Style::solid(1)
+            };
+            panel.series.push(
+                Series::new(
+                    legend_name(*a),
+                    sim.iter().zip(v).map(|(&(x, _), d)| (x, x * d)).collect(),
+                    style,
+                )
+                .with_source(src(&a.name())),
+            );
+        }
+        panel.series.push(
+            Series::new(
+                "simulation",
+                sim.iter().map(|&(x, s)| (x, x * s)).collect(),
+                Style::markers(0, Marker::Disc),
+            )
+            .with_source(src("simulation")),
+        );
+        panels.push(Chart::D2(panel));
     }
     p.finish();
+    body.push_str(&failures_md(&fails));
     write_csv(
         &dir.join("pdf.csv"),
-        &["quantity", "x", "sim_density", "analysis_density"],
+        &["quantity", "variant", "x", "density", "x_density"],
         rows,
     )?;
-    plot::render_panels(&dir.join("fig7"), &panels, (620, 480)).map_err(|e| e.to_string())?;
+    let caption = format!(
+        "α = {alpha}, λ = 16 /km², k = 4, {drops} drops. Each panel shows x·f(x) over a logarithmic x: the density of ln x (area under a curve = 1 per unit of ln x). S and I are normalised received powers (transmit power 1), in m^−α."
+    );
+    ctx.render(&Figure::row(panels, (600, 470), Some(&caption)), "fig7")?;
     write_meta(
         &dir,
         &Meta {
             fig: "fig7",
-            parameters: serde_json::json!({"network": net, "bins": bins}),
+            run_id: &ctx.run_id,
+            parameters: serde_json::json!({"network": net, "bins": bins, "histogram_ranges": ranges, "variants": [best.name(), Analysis::PAPER.name()]}),
             seed: ctx.seed,
             drops,
             analysis_variant: &best.name(),
@@ -136,9 +198,25 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
     )?;
     Ok(JobReport {
         fig: "fig7",
-        title: "Densities of S, I and SIR (α = 2.8, λ = 16 /km²)".into(),
+        title: format!("Densities of S, I and SIR (α = {alpha}, λ = 16 /km²)"),
         body,
     })
+}
+
+/// Coverage of every variant at one α: (variant, curve); failures recorded.
+fn all_coverage(net: &Network, th: &[f64], at: &str, fails: &mut Failures) -> Vec<(Analysis, Vec<f64>, Option<f64>)> {
+    let results: Vec<(Analysis, JobResult<Vec<f64>>, Option<f64>)> = Analysis::all()
+        .par_iter()
+        .map(|&a| (a, coverage_curve(net, a, th), net.ergodic_rate(a).ok()))
+        .collect();
+    let mut out = Vec::new();
+    for (a, c, r) in results {
+        match c {
+            Ok(c) => out.push((a, c, r)),
+            Err(e) => fails.push((a.name(), at.to_string(), e.to_string())),
+        }
+    }
+    out
 }
 
 pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
@@ -146,19 +224,26 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
     let dir = ctx.dir("fig8")?;
     let th = thresholds_db();
     let drops = ctx.drops(50_000, 1_000_000);
+    let lambda_cov = 16.0;
     let mut cov_rows = Vec::new();
-    let mut cov_series = Vec::new();
-    let mut body = String::from(
-        "![fig8](fig8/fig8.png)\n\nAgainst the simulation (λ = 16 /km²), every analysis variant: max |coverage error| over −10…20 dB, and the ergodic rate's relative error.\n\n| variant | coverage, α = 2.4 | coverage, α = 2.8 | rate, α = 2.4 | rate, α = 2.8 |\n|---|---|---|---|---|\n",
+    let mut cov = Panel::new(
+        format!("Coverage probability (λ = {lambda_cov} /km²)"),
+        Axis::new("SIR threshold θ", "dB"),
+        Axis::dimensionless("coverage probability P(SIR > θ)").range(0.0, 1.02),
     );
-    // (name, coverage errors per α, rate relative errors per α)
-    let mut variant_err: Vec<(String, Vec<f64>, Vec<f64>)> = Analysis::all()
+    let mut fails = Failures::new();
+    let mut body = String::from(
+        "![fig8](fig8/fig8.png)\n\nAgainst the simulation (λ = 16 /km²), every analysis variant: max |coverage error| over −10…20 dB, and the ergodic rate's relative error. `coverage.csv` holds every variant (column `variant`).\n\n| variant | coverage, α = 2.4 | coverage, α = 2.8 | rate, α = 2.4 | rate, α = 2.8 |\n|---|---|---|---|---|\n",
+    );
+    // variant → (coverage error, rate error) per α
+    let mut table: Vec<(String, [Option<f64>; 2], [Option<f64>; 2])> = Analysis::all()
         .iter()
-        .map(|a| (a.name(), Vec::new(), Vec::new()))
+        .map(|a| (a.name(), [None; 2], [None; 2]))
         .collect();
     let mut best_name = String::new();
+    let mut markers = Vec::new();
     for (ai, alpha) in [2.4, 2.8].into_iter().enumerate() {
-        let net = network(alpha, 16.0)?;
+        let net = network(alpha, lambda_cov)?;
         let cfg = RunConfig::new(
             net.clone(),
             vec![Scheme::Proposed { k: 4 }],
@@ -169,192 +254,110 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
         let est = &simulate("fig8", &format!("coverage α = {alpha}"), &cfg)?[0];
         let best = net.best_analysis();
         best_name = best.name();
-        let anal = coverage_curve(&net, best, &th)?;
-        let cov = est.coverage();
-        for (k, c) in cov.iter().enumerate() {
+        let sim = est.coverage();
+        let sim_rate = est.rate().nats;
+        let curves = all_coverage(&net, &th, &format!("α = {alpha}"), &mut fails);
+        for c in &sim {
             cov_rows.push(vec![
                 f(alpha),
-                f(16.0),
+                f(lambda_cov),
                 f(c.threshold_db),
+                "simulation".into(),
                 f(c.p),
                 f(c.ci95),
-                f(anal[k]),
             ]);
         }
-        let sim_rate = est.rate().nats;
-        let curves: Vec<(Vec<f64>, f64)> = variant_err
-            .par_iter()
-            .map(|(name, _, _)| {
-                let a = Analysis::parse(name).expect("own name");
-                let c = coverage_curve(&net, a, &th).unwrap_or_else(|_| vec![f64::NAN; th.len()]);
-                (c, net.ergodic_rate(a).unwrap_or(f64::NAN))
-            })
-            .collect();
-        for ((_, errs, rates), (curve, rate)) in variant_err.iter_mut().zip(&curves) {
-            errs.push(
-                cov.iter()
-                    .zip(curve)
-                    .map(|(c, a)| (c.p - a).abs())
-                    .fold(0.0, f64::max),
-            );
-            rates.push(((rate - sim_rate) / sim_rate).abs());
+        for (a, curve, rate) in &curves {
+            for (k, &t) in th.iter().enumerate() {
+                cov_rows.push(vec![
+                    f(alpha),
+                    f(lambda_cov),
+                    f(t),
+                    a.name(),
+                    f(curve[k]),
+                    String::new(),
+                ]);
+            }
+            if let Some(row) = table.iter_mut().find(|r| r.0 == a.name()) {
+                row.1[ai] = Some(
+                    sim.iter()
+                        .zip(curve)
+                        .map(|(c, v)| (c.p - v).abs())
+                        .fold(0.0, f64::max),
+                );
+                row.2[ai] = rate.map(|r| ((r - sim_rate) / sim_rate).abs());
+            }
         }
-        cov_series.push(Series {
-            label: format!("Sim. α = {alpha}"),
-            points: cov.iter().map(|c| (c.threshold_db, c.p)).collect(),
-            style: Style::Markers,
-            color: ai,
-        });
-        cov_series.push(Series {
-            label: format!("Anal. α = {alpha}"),
-            points: th.iter().copied().zip(anal).collect(),
-            style: Style::Line,
-            color: ai,
-        });
+        let src = |variant: &str| {
+            Source::new(
+                "coverage.csv",
+                &[("alpha", &f(alpha)), ("variant", variant)],
+                &["threshold_db", "coverage"],
+            )
+        };
+        for (a, curve, _) in &curves {
+            if *a != best && *a != Analysis::PAPER {
+                continue;
+            }
+            let style = if *a == Analysis::PAPER {
+                Style::dashed(ai)
+            } else {
+                Style::solid(ai)
+            };
+            cov.series.push(
+                Series::new(
+                    format!("α = {alpha}: {}", legend_name(*a)),
+                    th.iter().copied().zip(curve.iter().copied()).collect(),
+                    style,
+                )
+                .with_source(src(&a.name())),
+            );
+        }
+        markers.push(
+            Series::new(
+                format!("α = {alpha}: simulation (95 % CI)"),
+                sim.iter().map(|c| (c.threshold_db, c.p)).collect(),
+                Style::markers(ai, if ai == 0 { Marker::Disc } else { Marker::Square }),
+            )
+            .with_errors(sim.iter().map(|c| (c.p - c.ci95, c.p + c.ci95)).collect())
+            .with_source(src("simulation")),
+        );
     }
-    for (name, e, r) in &variant_err {
+    cov.series.extend(markers);
+    let cell = |v: Option<f64>, pct: bool| match v {
+        None => "left out".to_string(),
+        Some(x) if pct => format!("{:.2} %", 100.0 * x),
+        Some(x) => format!("{x:.4}"),
+    };
+    for (name, e, r) in &table {
         let _ = writeln!(
             body,
-            "| {name} | {:.4} | {:.4} | {:.2} % | {:.2} % |",
-            e[0],
-            e[1],
-            100.0 * r[0],
-            100.0 * r[1]
+            "| {name} | {} | {} | {} | {} |",
+            cell(e[0], false),
+            cell(e[1], false),
+            cell(r[0], true),
+            cell(r[1], true)
         );
     }
     write_csv(
         &dir.join("coverage.csv"),
-        &[
-            "alpha",
-            "lambda_per_km2",
-            "threshold_db",
-            "sim",
-            "sim_ci95",
-            "analysis",
-        ],
+        &["alpha", "lambda_per_km2", "threshold_db", "variant", "coverage", "ci95"],
         cov_rows,
     )?;
-
-    // Ergodic rate vs α for several λ.
-    let alphas: Vec<f64> = (0..10).map(|i| 2.2 + 0.2 * f64::from(i)).collect();
-    let lambdas = [8.0, 16.0, 32.0];
-    let rate_drops = ctx.drops(20_000, 1_000_000);
-    let mut rate_rows = Vec::new();
-    let mut rate_series = Vec::new();
-    let mut rel = Vec::new();
-    let mut paper_rel = Vec::new();
-    // Simulations in order (each uses the pool), then the analysis of every grid point in
-    // parallel: results are collected in grid order, so the output does not depend on threads.
-    let grid: Vec<(usize, usize, f64, f64)> = lambdas
-        .iter()
-        .enumerate()
-        .flat_map(|(li, &lam)| {
-            alphas
-                .iter()
-                .enumerate()
-                .map(move |(k, &a)| (li, k, lam, a))
-        })
-        .collect();
-    let mut sims = Vec::new();
-    for &(li, k, lam, alpha) in &grid {
-        let net = network(alpha, lam)?;
-        let cfg = RunConfig::new(
-            net,
-            vec![Scheme::Proposed { k: 4 }],
-            vec![0.0],
-            rate_drops,
-            ctx.seed + 100 + (li * 100 + k) as u64,
-        )?;
-        sims.push(simulate("fig8", &format!("rate α = {alpha:.1}, λ = {lam}"), &cfg)?[0].rate());
-    }
-    let p = Progress::new("fig8", "rate analysis", grid.len() as u64);
-    let done = std::sync::atomic::AtomicU64::new(0);
-    let anal: Vec<JobResult<(f64, f64)>> = grid
-        .par_iter()
-        .map(|&(_, _, lam, alpha)| {
-            let net = network(alpha, lam)?;
-            let a = net.ergodic_rate(net.best_analysis())?;
-            let pa = net.ergodic_rate(Analysis::PAPER).unwrap_or(f64::NAN);
-            p.set(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-            Ok((a, pa))
-        })
-        .collect();
-    p.finish();
-    for (li, &lam) in lambdas.iter().enumerate() {
-        let mut sim_pts = Vec::new();
-        let mut anal_pts = Vec::new();
-        for (gi, &(gl, _, _, alpha)) in grid.iter().enumerate() {
-            if gl != li {
-                continue;
-            }
-            let r = sims[gi];
-            let (a, pa) = match &anal[gi] {
-                Ok(v) => *v,
-                Err(e) => return Err(e.to_string().into()),
-            };
-            rel.push(((a - r.nats) / r.nats).abs());
-            paper_rel.push(((pa - r.nats) / r.nats).abs());
-            rate_rows.push(vec![f(alpha), f(lam), f(r.nats), f(r.ci95), f(a)]);
-            sim_pts.push((alpha, r.nats));
-            anal_pts.push((alpha, a));
-        }
-        rate_series.push(Series {
-            label: format!("Sim. λ = {lam} /km²"),
-            points: sim_pts,
-            style: Style::Markers,
-            color: li + 2,
-        });
-        rate_series.push(Series {
-            label: format!("Anal. λ = {lam} /km²"),
-            points: anal_pts,
-            style: Style::Line,
-            color: li + 2,
-        });
-    }
-    write_csv(
-        &dir.join("rate.csv"),
-        &[
-            "alpha",
-            "lambda_per_km2",
-            "sim_nats",
-            "sim_ci95",
-            "analysis_nats",
-        ],
-        rate_rows,
+    let (rate, rate_md, rate_drops, alphas, lambdas) = fig8_rate(ctx, &mut fails)?;
+    body.push_str(&rate_md);
+    body.push_str(&failures_md(&fails));
+    let caption = "Markers: simulation with 95 % confidence intervals; solid: the exact analysis; dashed: the paper's Theorem 3 as printed (Lemmas 1 and 2 literal). Disk of 3 km, k = 4, m = 1.";
+    ctx.render(
+        &Figure::row(vec![Chart::D2(cov), Chart::D2(rate)], (680, 520), Some(caption)),
+        "fig8",
     )?;
-    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-    let _ = writeln!(
-        body,
-        "\nErgodic rate, max relative error over α ∈ [2.2, 4.0] and λ ∈ {{8, 16, 32}} /km²: {} {:.2} %, paper's Lemmas {:.1} %.\n",
-        best_name,
-        100.0 * max(&rel),
-        100.0 * max(&paper_rel)
-    );
-    let panels = [
-        Panel {
-            title: "Coverage probability (λ = 16 /km²)".into(),
-            x_label: "SIR threshold (dB)".into(),
-            y_label: "coverage probability".into(),
-            series: cov_series,
-            y_range: Some((0.0, 1.02)),
-            ..Panel::default()
-        },
-        Panel {
-            title: "Ergodic rate".into(),
-            x_label: "path-loss exponent α".into(),
-            y_label: "ergodic rate (nats/s/Hz)".into(),
-            series: rate_series,
-            // The rates rise with α: the upper-left corner is the empty one.
-            legend: plot::Corner::UpperLeft,
-            ..Panel::default()
-        },
-    ];
-    plot::render_panels(&dir.join("fig8"), &panels, (680, 500)).map_err(|e| e.to_string())?;
     write_meta(
         &dir,
         &Meta {
             fig: "fig8",
-            parameters: serde_json::json!({"alphas_coverage": [2.4, 2.8], "alphas_rate": alphas, "lambdas_per_km2": lambdas, "thresholds_db": th, "rate_drops": rate_drops}),
+            run_id: &ctx.run_id,
+            parameters: serde_json::json!({"alphas_coverage": [2.4, 2.8], "lambda_coverage_per_km2": lambda_cov, "alphas_rate": alphas, "lambdas_per_km2": lambdas, "thresholds_db": th, "rate_drops": rate_drops, "variants_plotted": [best_name.clone(), Analysis::PAPER.name()]}),
             seed: ctx.seed,
             drops,
             analysis_variant: &best_name,
@@ -369,25 +372,169 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
     })
 }
 
+/// Fig. 8's right panel: ergodic rate against α for three densities (simulation, exact analysis,
+/// paper's Theorem 3), `rate.csv`, and the report's line.
+fn fig8_rate(
+    ctx: &Ctx,
+    fails: &mut Failures,
+) -> JobResult<(Panel, String, u64, Vec<f64>, [f64; 3])> {
+    let dir = ctx.dir("fig8")?;
+    // α = 2.2, 2.4, …, 4.0 computed from integers so that the values are the decimals printed.
+    let alphas: Vec<f64> = (0..10).map(|i| f64::from(22 + 2 * i) / 10.0).collect();
+    let lambdas = [8.0, 16.0, 32.0];
+    let rate_drops = ctx.drops(20_000, 1_000_000);
+    // Simulations in order (each uses the pool), then the analysis of every grid point in
+    // parallel: results are collected in grid order, so the output does not depend on threads.
+    let grid: Vec<(usize, f64, f64)> = lambdas
+        .iter()
+        .enumerate()
+        .flat_map(|(li, &lam)| alphas.iter().map(move |&a| (li, lam, a)))
+        .collect();
+    let mut sims = Vec::new();
+    for (gi, &(_, lam, alpha)) in grid.iter().enumerate() {
+        let net = network(alpha, lam)?;
+        let li = gi / alphas.len();
+        let k = gi % alphas.len();
+        let cfg = RunConfig::new(
+            net,
+            vec![Scheme::Proposed { k: 4 }],
+            vec![0.0],
+            rate_drops,
+            ctx.seed + 100 + (li * 100 + k) as u64,
+        )?;
+        sims.push(simulate("fig8", &format!("rate α = {alpha}, λ = {lam}"), &cfg)?[0].rate());
+    }
+    let p = Progress::new("fig8", "rate analysis", grid.len() as u64);
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let anal: Vec<(Analysis, Vec<Result<f64, String>>)> = {
+        let per_point: Vec<JobResult<(Analysis, Result<f64, String>, Result<f64, String>)>> = grid
+            .par_iter()
+            .map(|&(_, lam, alpha)| {
+                let net = network(alpha, lam)?;
+                let best = net.best_analysis();
+                let a = net.ergodic_rate(best).map_err(|e| e.to_string());
+                let pa = net.ergodic_rate(Analysis::PAPER).map_err(|e| e.to_string());
+                p.set(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                Ok((best, a, pa))
+            })
+            .collect();
+        let mut best = Vec::new();
+        let mut paper = Vec::new();
+        let mut best_variant = Analysis::Exact;
+        for r in per_point {
+            let (b, a, pa) = r.map_err(|e| e.to_string())?;
+            best_variant = b;
+            best.push(a);
+            paper.push(pa);
+        }
+        vec![(best_variant, best), (Analysis::PAPER, paper)]
+    };
+    p.finish();
+    let mut panel = Panel::new(
+        "Ergodic rate of the proposed scheme",
+        Axis::new("path-loss exponent α", "").range(2.1, 4.1),
+        Axis::new("ergodic rate", "nats/s/Hz"),
+    );
+    panel.x.unit = output::plot::Unit::None;
+    let mut rows = Vec::new();
+    let mut rel: Vec<Vec<f64>> = vec![Vec::new(); 2];
+    let mut markers = Vec::new();
+    for (li, &lam) in lambdas.iter().enumerate() {
+        let idx: Vec<usize> = (0..grid.len()).filter(|&g| grid[g].0 == li).collect();
+        for &g in &idx {
+            let r = sims[g];
+            rows.push(vec![f(grid[g].2), f(lam), "simulation".into(), f(r.nats), f(r.ci95)]);
+        }
+        let src = |variant: &str| {
+            Source::new(
+                "rate.csv",
+                &[("lambda_per_km2", &f(lam)), ("variant", variant)],
+                &["alpha", "rate_nats"],
+            )
+        };
+        for (vi, (a, vals)) in anal.iter().enumerate() {
+            let mut pts = Vec::new();
+            for &g in &idx {
+                match &vals[g] {
+                    Ok(v) => {
+                        rows.push(vec![f(grid[g].2), f(lam), a.name(), f(*v), String::new()]);
+                        pts.push((grid[g].2, *v));
+                        rel[vi].push(((v - sims[g].nats) / sims[g].nats).abs());
+                    }
+                    Err(e) => fails.push((
+                        a.name(),
+                        format!("rate, α = {}, λ = {lam} /km²", grid[g].2),
+                        e.clone(),
+                    )),
+                }
+            }
+            let style = if *a == Analysis::PAPER {
+                Style::dashed(li + 2)
+            } else {
+                Style::solid(li + 2)
+            };
+            panel.series.push(
+                Series::new(format!("λ = {lam} /km²: {}", legend_name(*a)), pts, style)
+                    .with_source(src(&a.name())),
+            );
+        }
+        let marker = [Marker::Disc, Marker::Square, Marker::Triangle][li];
+        markers.push(
+            Series::new(
+                format!("λ = {lam} /km²: simulation (95 % CI)"),
+                idx.iter().map(|&g| (grid[g].2, sims[g].nats)).collect(),
+                Style::markers(li + 2, marker),
+            )
+            .with_errors(
+                idx.iter()
+                    .map(|&g| (sims[g].nats - sims[g].ci95, sims[g].nats + sims[g].ci95))
+                    .collect(),
+            )
+            .with_source(src("simulation")),
+        );
+    }
+    panel.series.extend(markers);
+    write_csv(
+        &dir.join("rate.csv"),
+        &["alpha", "lambda_per_km2", "variant", "rate_nats", "ci95"],
+        rows,
+    )?;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let md = format!(
+        "\nErgodic rate, max relative error over α ∈ [2.2, 4] and λ ∈ {{8, 16, 32}} /km²: {} {:.2} %, the paper's Theorem 3 as printed {:.1} %.\n",
+        anal[0].0.name(),
+        100.0 * max(&rel[0]),
+        100.0 * max(&rel[1])
+    );
+    Ok((panel, md, rate_drops, alphas, lambdas))
+}
+
 pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
     let dir = ctx.dir("fig9")?;
     let th = thresholds_db();
     let drops = ctx.drops(50_000, 1_000_000);
+    let lambda = 16.0;
     let mut rows = Vec::new();
-    let mut left = Vec::new();
-    let mut right = Vec::new();
-    let mut gap = String::new();
-    let all = vec![
-        Scheme::Proposed { k: 4 },
-        Scheme::WithoutComp,
-        Scheme::Conventional { n: 1 },
-        Scheme::Conventional { n: 2 },
-        Scheme::Conventional { n: 3 },
-        Scheme::Conventional { n: 4 },
-    ];
+    let p_axis = || Axis::dimensionless("coverage probability P(SIR > θ)").range(0.0, 1.02);
+    let t_axis = || Axis::new("SIR threshold θ", "dB");
+    let mut left = Panel::new("Proposed vs without CoMP", t_axis(), p_axis());
+    let mut strongest = Panel::new(
+        "vs conventional CoMP: n strongest (α = 3)",
+        t_axis(),
+        p_axis(),
+    );
+    let mut nearest = Panel::new(
+        "vs conventional CoMP: n nearest in 3D (α = 3)",
+        t_axis(),
+        p_axis(),
+    );
+    let mut all = vec![Scheme::Proposed { k: 4 }, Scheme::WithoutComp];
+    all.extend((1..=4).map(|n| Scheme::Conventional { n }));
+    all.extend((1..=4).map(|n| Scheme::Nearest3d { n }));
+    let mut at3 = Vec::new();
     for (ai, alpha) in [2.0, 3.0].into_iter().enumerate() {
-        let net = network(alpha, 16.0)?;
+        let net = network(alpha, lambda)?;
         let schemes = if alpha == 3.0 {
             all.clone()
         } else {
@@ -407,101 +554,76 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
                 rows.push(vec![
                     s.name(),
                     f(alpha),
-                    f(16.0),
+                    f(lambda),
                     f(c.threshold_db),
                     f(c.p),
                     f(c.ci95),
                 ]);
             }
             let pts: Vec<(f64, f64)> = cov.iter().map(|c| (c.threshold_db, c.p)).collect();
+            let src = Source::new(
+                "coverage.csv",
+                &[("scheme", &s.name()), ("alpha", &f(alpha))],
+                &["threshold_db", "coverage"],
+            );
+            let series = |label: String, style: Style| {
+                Series::new(label, pts.clone(), style).with_source(src.clone())
+            };
             match s {
-                Scheme::Proposed { .. } | Scheme::WithoutComp => {
-                    let label = format!(
-                        "{} α = {alpha}",
-                        if matches!(s, Scheme::WithoutComp) {
-                            "w/o"
-                        } else {
-                            "Prop."
-                        }
-                    );
-                    left.push(Series {
-                        label,
-                        points: pts.clone(),
-                        style: if matches!(s, Scheme::WithoutComp) {
-                            Style::Thin
-                        } else {
-                            Style::Line
-                        },
-                        color: ai,
-                    });
-                    if alpha == 3.0 && matches!(s, Scheme::Proposed { .. }) {
-                        right.push(Series {
-                            label: "Prop.".into(),
-                            points: pts,
-                            style: Style::Line,
-                            color: 0,
-                        });
+                Scheme::Proposed { .. } => {
+                    left.series.push(series(
+                        format!("proposed, α = {alpha}"),
+                        Style::solid(ai).with_marker(Marker::Disc),
+                    ));
+                    if alpha == 3.0 {
+                        let st = Style::solid(0).with_marker(Marker::Disc).with_width(3);
+                        strongest.series.push(series("proposed (4 nearest horizontally)".into(), st));
+                        nearest.series.push(series("proposed (4 nearest horizontally)".into(), st));
                     }
                 }
-                Scheme::Conventional { n } => right.push(Series {
-                    label: format!("Conv. n = {n}"),
-                    points: pts,
-                    style: Style::Markers,
-                    color: *n,
-                }),
+                Scheme::WithoutComp => left.series.push(series(
+                    format!("without CoMP, α = {alpha}"),
+                    Style::dashed(ai).with_marker(Marker::Square),
+                )),
+                Scheme::Conventional { n } => strongest.series.push(series(
+                    format!("n = {n} strongest"),
+                    Style::dashed(*n).with_marker(Marker::Triangle),
+                )),
+                Scheme::Nearest3d { n } => nearest.series.push(series(
+                    format!("n = {n} nearest in 3D"),
+                    Style::dashed(*n).with_marker(Marker::Diamond),
+                )),
                 _ => {}
             }
         }
         if alpha == 3.0 {
-            let p0 = est[0].coverage();
-            let c4 = est[5].coverage();
-            let d = p0
+            at3 = schemes
                 .iter()
-                .zip(&c4)
-                .map(|(a, b)| (b.p - a.p).abs())
-                .fold(0.0, f64::max);
-            let _ = write!(
-                gap,
-                "At α = 3 the proposed scheme is within {d:.3} (max over thresholds) of conventional CoMP with n = 4."
-            );
+                .zip(&est)
+                .map(|(s, e)| (s.name(), e.coverage()))
+                .collect();
         }
     }
     write_csv(
         &dir.join("coverage.csv"),
-        &[
-            "scheme",
-            "alpha",
-            "lambda_per_km2",
-            "threshold_db",
-            "sim",
-            "sim_ci95",
-        ],
+        &["scheme", "alpha", "lambda_per_km2", "threshold_db", "coverage", "ci95"],
         rows,
     )?;
-    let panels = [
-        Panel {
-            title: "Proposed vs without CoMP".into(),
-            x_label: "SIR threshold (dB)".into(),
-            y_label: "coverage probability".into(),
-            series: left,
-            y_range: Some((0.0, 1.02)),
-            ..Panel::default()
-        },
-        Panel {
-            title: "Proposed vs conventional CoMP (α = 3)".into(),
-            x_label: "SIR threshold (dB)".into(),
-            y_label: "coverage probability".into(),
-            series: right,
-            y_range: Some((0.0, 1.02)),
-            ..Panel::default()
-        },
-    ];
-    plot::render_panels(&dir.join("fig9"), &panels, (680, 500)).map_err(|e| e.to_string())?;
+    let caption = "Right two panels: the paper's \"conventional CoMP\" read two ways — the n UAVs of strongest instantaneous received power, and the n nearest in 3D (its \"nearest neighbor criterion\"). λ = 16 /km², k = 4, m = 1.";
+    ctx.render(
+        &Figure::row(
+            vec![Chart::D2(left), Chart::D2(strongest), Chart::D2(nearest)],
+            (600, 500),
+            Some(caption),
+        ),
+        "fig9",
+    )?;
     write_meta(
         &dir,
         &Meta {
             fig: "fig9",
-            parameters: serde_json::json!({"alphas": [2.0, 3.0], "lambda_per_km2": 16.0, "schemes": all.iter().map(Scheme::name).collect::<Vec<_>>(), "thresholds_db": th}),
+            run_id: &ctx.run_id,
+            parameters: serde_json::json!({"alphas": [2.0, 3.0], "lambda_per_km2": lambda, "schemes": all.iter().map(Scheme::name).collect::<Vec<_>>(), "thresholds_db": th}),
             seed: ctx.seed,
             drops,
             analysis_variant: "none (simulation only)",
@@ -512,6 +634,32 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
     Ok(JobReport {
         fig: "fig9",
         title: "Comparison with the baselines (λ = 16 /km²)".into(),
-        body: format!("![fig9](fig9/fig9.png)\n\n{gap}\n"),
+        body: format!("![fig9](fig9/fig9.png)\n\n{}", fig9_table(&at3)),
     })
+}
+
+/// At α = 3: coverage at 0 and 4 dB of the proposed scheme and both readings of n = 4, and the
+/// largest gap to each over all thresholds.
+fn fig9_table(at3: &[(String, Vec<uavcomp::montecarlo::CoverageEstimate>)]) -> String {
+    let get = |name: &str| at3.iter().find(|s| s.0 == name).map(|s| &s.1);
+    let at = |c: &[uavcomp::montecarlo::CoverageEstimate], db: f64| {
+        c.iter()
+            .find(|p| p.threshold_db == db)
+            .map_or("—".into(), |p| format!("{:.3}", p.p))
+    };
+    let mut s = String::from(
+        "At α = 3, coverage of the proposed scheme against conventional CoMP with n = 4, read as the 4 strongest or the 4 nearest in 3D:\n\n| scheme | 0 dB | 4 dB | max gap to proposed |\n|---|---|---|---|\n",
+    );
+    let prop = get("proposed");
+    for name in ["proposed", "nearest3d4", "conventional4", "conventional3", "nearest3d3"] {
+        if let (Some(c), Some(p)) = (get(name), prop) {
+            let gap = c
+                .iter()
+                .zip(p)
+                .map(|(a, b)| (a.p - b.p).abs())
+                .fold(0.0, f64::max);
+            let _ = writeln!(s, "| {name} | {} | {} | {} |", at(c, 0.0), at(c, 4.0), h(gap, 2));
+        }
+    }
+    s
 }
