@@ -432,10 +432,9 @@ fn fig8_rate(
     p.finish();
     let mut panel = Panel::new(
         "Ergodic rate of the proposed scheme",
-        Axis::new("path-loss exponent α", "").range(2.1, 4.1),
+        Axis::dimensionless("path-loss exponent α").range(2.1, 4.1),
         Axis::new("ergodic rate", "nats/s/Hz"),
     );
-    panel.x.unit = output::plot::Unit::None;
     let mut rows = Vec::new();
     let mut rel: Vec<Vec<f64>> = vec![Vec::new(); 2];
     let mut markers = Vec::new();
@@ -473,10 +472,12 @@ fn fig8_rate(
             } else {
                 Style::solid(li + 2)
             };
-            panel.series.push(
-                Series::new(format!("λ = {lam} /km²: {}", legend_name(*a)), pts, style)
-                    .with_source(src(&a.name())),
-            );
+            if !pts.is_empty() {
+                panel.series.push(
+                    Series::new(format!("λ = {lam} /km²: {}", legend_name(*a)), pts, style)
+                        .with_source(src(&a.name())),
+                );
+            }
         }
         let marker = [Marker::Disc, Marker::Square, Marker::Triangle][li];
         markers.push(
