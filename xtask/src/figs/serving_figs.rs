@@ -2,7 +2,7 @@
 //! and the numbers behind the paper's untested claims.
 
 use crate::common::{Ctx, JobReport, JobResult, Meta, Progress, f, write_csv, write_meta};
-use crate::plot::{self, Panel, Series, Style};
+use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Style};
 use std::fmt::Write as _;
 use std::time::Instant;
 use uavcomp::montecarlo::{RunConfig, Scheme, run as mc_run};
@@ -35,13 +35,9 @@ fn trajectories(ctx: &Ctx, quick: u64, full: u64) -> u64 {
     }
 }
 
-fn vline(t: f64, lo: f64, hi: f64, color: usize, label: &str) -> Series {
-    Series {
-        label: label.into(),
-        points: vec![(t, lo), (t, hi)],
-        style: Style::Thin,
-        color,
-    }
+/// A thin grey vertical line at t (s): the user's turns (unlabelled, so outside the legend).
+fn vline(t: f64, lo: f64, hi: f64) -> Series {
+    Series::new("", vec![(t, lo), (t, hi)], Style::dotted(7).with_width(1))
 }
 
 /// SIR and coverage over time along the zigzag, coverage vs speed and vs τ.
@@ -121,40 +117,35 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         }),
     )?;
     let turns = [20.0, 25.0];
-    let mut sir_panel = Panel {
-        title: "One drop along the zigzag (10 m/s): SIR".into(),
-        x_label: "t (s)".into(),
-        y_label: "SIR (dB)".into(),
-        ..Panel::default()
-    };
-    let mut cov_panel = Panel {
-        title: format!("P(SIR > 0 dB) over {drops} drops (turns: thin lines)"),
-        x_label: "t (s)".into(),
-        y_label: "coverage at 0 dB".into(),
-        y_range: Some((0.0, 1.05)),
-        ..Panel::default()
-    };
+    let mut sir_panel = Panel::new(
+        "One drop along the zigzag (10 m/s): SIR",
+        Axis::new("time t", "s"),
+        Axis::new("SIR", "dB"),
+    );
+    let mut cov_panel = Panel::new(
+        format!("P(SIR > 0 dB) over {drops} drops (turns: dotted)"),
+        Axis::new("time t", "s"),
+        Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
+    );
     for s in 0..3 {
-        sir_panel.series.push(Series {
-            label: LABELS[s].into(),
-            points: times
+        sir_panel.series.push(Series::new(
+            LABELS[s],
+            times
                 .iter()
                 .zip(&tr.sir[s])
                 .map(|(&t, &x)| (t, db(x).clamp(-40.0, 60.0)))
                 .collect(),
-            style: Style::Thin,
-            color: s,
-        });
-        cov_panel.series.push(Series {
-            label: LABELS[s].into(),
-            points: times
+            Style::solid(s).with_width(1),
+        ));
+        cov_panel.series.push(Series::new(
+            LABELS[s],
+            times
                 .iter()
                 .zip(&cov_t[s])
                 .map(|(&t, c)| (t, c[1].0))
                 .collect(),
-            style: Style::Line,
-            color: s,
-        });
+            Style::solid(s),
+        ));
     }
     let (lo, hi) = sir_panel
         .series
@@ -164,15 +155,17 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             (a.min(y), b.max(y))
         });
     for &t in &turns {
-        sir_panel.series.push(vline(t, lo, hi, 7, ""));
-        cov_panel.series.push(vline(t, 0.0, 1.0, 7, ""));
+        sir_panel.series.push(vline(t, lo, hi));
+        cov_panel.series.push(vline(t, 0.0, 1.0));
     }
-    plot::render_panels(
-        &dir.join("serving_time"),
-        &[sir_panel, cov_panel],
-        (760, 520),
-    )
-    .map_err(|e| e.to_string())?;
+    ctx.render(
+        &Figure::row(
+            vec![Chart::D2(sir_panel), Chart::D2(cov_panel)],
+            (620, 480),
+            Some("Extension (not in the paper): the tracking swarm as the user's CoMP set."),
+        ),
+        "serving_time",
+    )?;
 
     // Time-averaged coverage vs the user's speed (random-waypoint walk and straight line).
     let speeds = [0.0, 5.0, 10.0, 20.0, 30.0];
@@ -239,12 +232,15 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             );
         }
         for (si, p) in pts.into_iter().enumerate() {
-            speed_series.push(Series {
-                label: format!("{} ({name})", LABELS[si]),
-                points: p,
-                style: if mi == 0 { Style::Line } else { Style::Markers },
-                color: si,
-            });
+            speed_series.push(Series::new(
+                format!("{} ({name})", LABELS[si]),
+                p,
+                if mi == 0 {
+                    Style::solid(si)
+                } else {
+                    Style::dashed(si).with_marker(Marker::Circle)
+                },
+            ));
         }
     }
     write_csv(
@@ -315,36 +311,26 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         ],
         tau_rows,
     )?;
-    let speed_panel = Panel {
-        title: format!("Time-averaged P(SIR > 0 dB) over 20 s ({sdrops} drops)"),
-        x_label: "user speed (m/s)".into(),
-        y_label: "coverage at 0 dB".into(),
-        series: speed_series,
-        // Head-room for the six-entry legend above the data.
-        y_range: Some((0.0, 1.3)),
-        legend: plot::Corner::UpperRight,
-        ..Panel::default()
-    };
-    let tau_panel = Panel {
-        title: "Tracking at 10 m/s vs the impulse interval".into(),
-        x_label: "τ (s)".into(),
-        y_label: "coverage at 0 dB".into(),
-        log_x: true,
-        series: vec![Series {
-            label: "impulsive tracking".into(),
-            points: tau_pts,
-            style: Style::Line,
-            color: 2,
-        }],
-        y_range: Some((0.0, 1.05)),
-        ..Panel::default()
-    };
-    plot::render_panels(
-        &dir.join("serving_speed"),
-        &[speed_panel, tau_panel],
-        (760, 520),
+    let mut speed_panel = Panel::new(
+        format!("Time-averaged P(SIR > 0 dB) over 20 s ({sdrops} drops)"),
+        Axis::new("user speed", "m/s"),
+        Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
+    );
+    speed_panel.series = speed_series;
+    let tau_panel = Panel::new(
+        "Tracking at 10 m/s vs the impulse interval",
+        Axis::new("impulse interval τ", "s").log(),
+        Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
     )
-    .map_err(|e| e.to_string())?;
+    .with(Series::new("impulsive tracking", tau_pts, Style::solid(2)));
+    ctx.render(
+        &Figure::row(
+            vec![Chart::D2(speed_panel), Chart::D2(tau_panel)],
+            (620, 480),
+            Some("Extension (not in the paper): solid = random-waypoint walk, dashed = straight line."),
+        ),
+        "serving_speed",
+    )?;
 
     let avg = |s: Strategy| {
         let (p, ci) = est.time_averaged_coverage(s)[1];
@@ -365,6 +351,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         &dir,
         &Meta {
             fig: "serving",
+            run_id: &ctx.run_id,
             parameters: serde_json::json!({
                 "network": "paper defaults (λ = 16 /km², α = 2.8, m = 2, U(50, 300) m, R = 3 km, k = 4)",
                 "zigzag": {"speed_mps": 10.0, "horizon_s": 40.0, "dt_out_s": 0.1, "coherence_s": 0.1, "tau_s": zig.tau()},
@@ -456,18 +443,16 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
             ana.push((k as f64, a));
             sim.push((k as f64, c.p));
         }
-        panel_series.push(Series {
-            label: format!("analysis (exact), α = {alpha}"),
-            points: ana,
-            style: Style::Line,
-            color: ai,
-        });
-        panel_series.push(Series {
-            label: format!("simulation, α = {alpha}"),
-            points: sim,
-            style: Style::Markers,
-            color: ai,
-        });
+        panel_series.push(Series::new(
+            format!("analysis (exact), α = {alpha}"),
+            ana,
+            Style::solid(ai),
+        ));
+        panel_series.push(Series::new(
+            format!("simulation, α = {alpha}"),
+            sim,
+            Style::markers(ai, Marker::Circle),
+        ));
     }
     write_csv(
         &dir.join("coverage_vs_k.csv"),
@@ -543,21 +528,25 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
         .map(|(t, m)| format!("E‖ξ‖²({t} s) = {m:.3e}"))
         .collect::<Vec<_>>()
         .join(", ");
-    let panel = Panel {
-        title: "Coverage at 0 dB vs the CoMP set size k".into(),
-        x_label: "k".into(),
-        y_label: "P(SIR > 0 dB)".into(),
-        series: panel_series,
-        y_range: Some((0.0, 1.05)),
-        legend: plot::Corner::UpperLeft,
-        ..Panel::default()
-    };
-    plot::render_panels(&dir.join("coverage_vs_k"), &[panel], (760, 520))
-        .map_err(|e| e.to_string())?;
+    let mut panel = Panel::new(
+        "Coverage at 0 dB vs the CoMP set size k",
+        Axis::dimensionless("CoMP set size k"),
+        Axis::dimensionless("P(SIR > 0 dB)").range(0.0, 1.05),
+    );
+    panel.series = panel_series;
+    ctx.render(
+        &Figure::row(
+            vec![Chart::D2(panel)],
+            (760, 520),
+            Some("Extension (not in the paper): how many cooperating UAVs are enough."),
+        ),
+        "coverage_vs_k",
+    )?;
     write_meta(
         &dir,
         &Meta {
             fig: "claims",
+            run_id: &ctx.run_id,
             parameters: serde_json::json!({"alphas": alphas, "k": "1..=8", "delaunay_alpha": 3.0, "vmax_mps": vmaxes, "noise_sigma": 0.02, "noise_runs": runs}),
             seed: ctx.seed,
             drops,
