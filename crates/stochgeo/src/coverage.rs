@@ -352,6 +352,14 @@ impl Network {
     /// # Errors
     /// The variant's errors; the exact route has no densities yet.
     pub fn density(&self, analysis: Analysis, q: Quantity, x: f64) -> Result<f64> {
+        // channel (Issue 12): no densities for a non-default channel yet.
+        if !self.channel().is_paper() {
+            return Err(Error::InvalidParameter {
+                name: "densities for a non-default channel",
+                value: f64::NAN,
+                valid: "the paper's channel (channel densities: not implemented)",
+            });
+        }
         match analysis {
             Analysis::Gamma {
                 signal,
@@ -373,6 +381,10 @@ impl Network {
     /// The most accurate analysis available for this network: `Exact` where implemented
     /// (k = 1, integer m ≤ 20), otherwise `ConditionalGamma`.
     pub fn best_analysis(&self) -> Analysis {
+        // channel (Issue 12): only the exact route handles a non-default channel.
+        if !self.channel().is_paper() {
+            return Analysis::Exact;
+        }
         if self.check_exact_supported().is_ok() {
             Analysis::Exact
         } else {
@@ -592,6 +604,10 @@ impl Network {
     /// The variant's errors; [`Error::InvalidParameter`] for the exact route with zero heights
     /// (unless k = 1 with integer m).
     pub fn coverage_probability(&self, analysis: Analysis, thresholds: &[f64]) -> Result<Vec<f64>> {
+        // channel (Issue 12): a non-default channel has its own route (channel_analysis.rs).
+        if !self.channel().is_paper() {
+            return self.channel_coverage(analysis, thresholds);
+        }
         match analysis {
             Analysis::Gamma {
                 signal,
@@ -626,6 +642,10 @@ impl Network {
     /// # Errors
     /// As [`Self::coverage_probability`].
     pub fn ergodic_rate(&self, analysis: Analysis) -> Result<f64> {
+        // channel (Issue 12): a non-default channel has its own route (channel_analysis.rs).
+        if !self.channel().is_paper() {
+            return self.channel_ergodic_rate(analysis);
+        }
         match analysis {
             Analysis::Gamma {
                 signal,

@@ -16,6 +16,8 @@
 //! assert!(p > 0.0 && p < 1.0);
 //! ```
 
+mod channel;
+mod channel_analysis;
 mod coverage;
 mod distance;
 mod error;
@@ -25,6 +27,10 @@ mod network;
 pub mod numerics;
 pub mod sampling;
 
+pub use channel::{
+    Association, Channel, Environment, LinkState, LosProbability, MAX_ANTENNAS, Noise, Propagation,
+    SPEED_OF_LIGHT, THERMAL_NOISE_DBM_PER_HZ,
+};
 pub use coverage::{Analysis, Quantity, Theorem3};
 pub use error::{Error, Result};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};

@@ -205,6 +205,11 @@ pub struct Network {
     fading: Nakagami,
     k: usize,
     region: Region,
+    // --- channel (Issue 12): the default is exactly the paper's model; omitted from the
+    // serialised form when default, so existing JSON is unchanged.
+    #[serde(default, skip_serializing_if = "crate::channel::Channel::is_paper")]
+    channel: crate::channel::Channel,
+    // --- end channel
 }
 
 /// Builder for [`Network`]; defaults are the paper's Section VI: λ = 16 /km², α = 2.8,
@@ -253,12 +258,21 @@ impl NetworkBuilder {
     pub fn disk(self, radius: f64) -> Self {
         self.region(Region::Disk { radius })
     }
+    // --- channel (Issue 12)
+    /// The air-to-ground channel (LoS/NLoS, noise, antennas, association); default
+    /// [`crate::Channel::paper`].
+    pub fn channel(mut self, c: crate::channel::Channel) -> Self {
+        self.net.channel = c;
+        self
+    }
+    // --- end channel
     /// Validates and builds.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the parameter, its value and the valid range.
     pub fn build(self) -> Result<Network> {
         let n = self.net;
+        n.channel.validate(n.region)?; // channel (Issue 12)
         check(
             "density λ (per m²)",
             n.lambda,
@@ -317,6 +331,7 @@ impl Network {
                 fading: Nakagami { m: 2.0, omega: 1.0 },
                 k: 4,
                 region: Region::Disk { radius: 3000.0 },
+                channel: crate::channel::Channel::paper(), // channel (Issue 12)
             },
         }
     }
@@ -351,6 +366,10 @@ impl Network {
     /// Region.
     pub fn region(&self) -> Region {
         self.region
+    }
+    /// The air-to-ground channel (Issue 12); [`crate::Channel::paper`] unless set.
+    pub fn channel(&self) -> &crate::channel::Channel {
+        &self.channel
     }
     /// Radius (m) of the region, ∞ for the plane.
     pub fn radius(&self) -> f64 {
