@@ -487,6 +487,10 @@ pub fn simulate_drop<R: Rng + ?Sized>(
     schemes: &[Scheme],
     rng: &mut R,
 ) -> crate::Result<Vec<Option<DropSample>>> {
+    // channel (Issue 12): a non-default channel is sampled by channel_drop.rs.
+    if !net.channel().is_paper() {
+        return crate::channel_drop::simulate_drop(net, schemes, rng);
+    }
     let s = Samplers::new(net)?;
     let mut d = Drop::default();
     s.full_drop(rng, &mut d);

@@ -21,6 +21,7 @@
 //! assert!(p0.p > 0.0 && p0.p < 1.0 && p0.ci95 < 0.05);
 //! ```
 
+mod channel_drop;
 mod drop;
 mod estimate;
 mod fastmath;

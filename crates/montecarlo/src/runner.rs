@@ -95,6 +95,10 @@ fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
 /// # Errors
 /// Invalid configuration.
 pub fn run(cfg: &RunConfig, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<Vec<Estimate>> {
+    // channel (Issue 12): a non-default channel is sampled by channel_drop.rs.
+    if !cfg.network.channel().is_paper() {
+        return crate::channel_drop::run(cfg, progress);
+    }
     let s = Samplers::new(&cfg.network)?;
     let chunks = cfg.drops.div_ceil(CHUNK);
     let done = AtomicU64::new(0);

@@ -782,4 +782,31 @@ mod tests {
         let bad = s.replace("\"bandwidth_hz\":1000000.0", "\"bandwidth_hz\":-1.0");
         assert!(serde_json::from_str::<Channel>(&bad).is_err());
     }
+
+    /// Independent check against the literature: Al-Hourani, Kandeepan & Lardner (2014) show
+    /// that the altitude maximising the single-UAV, noise-limited coverage radius sits at an
+    /// elevation angle θ_opt = atan(h/R) that depends on the environment only (their Eq. (12)
+    /// and Fig. 3), and report θ_opt = 20.34°, 42.44°, 54.62°, 75.52° for suburban, urban, dense
+    /// urban and high-rise urban. Here the radius comes from the mean path loss
+    /// ([`Channel::coverage_radius`], bisection) and the altitude from a golden-section search,
+    /// for two maximum path losses (the angle must not depend on it) at 2 GHz. Tolerance
+    /// 0.01° (the reported angles have two decimals; we get them to ~0.001°).
+    #[test]
+    fn optimal_elevation_angle_matches_al_hourani_2014() {
+        let noise = Noise::new(30.0, 2e9, 1e6, 0.0).unwrap();
+        for env in Environment::ALL {
+            let ch = Channel::environment(env).with_noise(noise);
+            for pl_max in [100.0, 110.0] {
+                let (h, r) = ch.optimal_altitude(pl_max).unwrap();
+                let theta = h.atan2(r).to_degrees();
+                let want = env.reported_optimal_elevation_deg();
+                eprintln!("{env}: PL {pl_max} dB: h = {h:.1} m, R = {r:.1} m, θ = {theta:.3}°");
+                assert!((theta - want).abs() < 0.01, "{env}, {pl_max} dB: {theta} vs {want}");
+                // The radius really is the largest: a finer scan around h cannot beat it.
+                for f in [0.9, 0.97, 1.03, 1.1] {
+                    assert!(ch.coverage_radius(h * f, pl_max).unwrap() <= r * (1.0 + 1e-9));
+                }
+            }
+        }
+    }
 }
