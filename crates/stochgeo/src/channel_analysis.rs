@@ -234,7 +234,7 @@ impl<'a> Prepared<'a> {
             for xi in 0..self.states.laws.len() {
                 let (lo, hi) = range(h, xi);
                 let (lo, hi) = (lo.max(h2), hi.min(self.big_r2 + h2));
-                if !(hi > lo) || lo <= 0.0 {
+                if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) || lo <= 0.0 {
                     continue;
                 }
                 for (x, gw) in panels(&self.gl, lo.ln(), hi.ln()) {
@@ -340,7 +340,7 @@ impl<'a> Prepared<'a> {
                     }
                 }
                 let total: f64 = kth.iter().map(|s| s.w).sum();
-                if !(total > 0.0) {
+                if total.is_nan() || total <= 0.0 {
                     return Err(Error::Quadrature {
                         what: "law of the k-th strongest UAV's state",
                         value: total,
@@ -431,6 +431,9 @@ impl AmplitudeLaw {
 
 /// Components spanning fewer grid cells than this are discretised by exact cell masses.
 const NARROW_CELLS: f64 = 48.0;
+/// Rayleigh components (M = 1) spanning fewer cells than this are discretised by cell masses
+/// (beyond, the trapezoid's O(dt²) endpoint error is below 2e-6 of their weight).
+const RAYLEIGH_CELLS: f64 = 2000.0;
 
 /// Density on the grid t_j = j·dt of the mixture Σ w·(1/c)f_A(t/c).
 fn mixture_density(scales: &[Scale], laws: &[AmplitudeLaw], dt: f64) -> Vec<f64> {
@@ -441,6 +444,35 @@ fn mixture_density(scales: &[Scale], laws: &[AmplitudeLaw], dt: f64) -> Vec<f64>
         let x1 = dt / s.c;
         let peak = (((2.0 * mm - 1.0).max(0.0) * om / (2.0 * mm)).sqrt() / x1) as usize;
         let span = s.c * law.bound() / dt;
+        if mm == 1.0 && span < RAYLEIGH_CELLS {
+            // M = 1 (a Rayleigh amplitude, f_A(0+) has slope ≠ 0, so point samples make the
+            // trapezoid rule O(dt²) wrong): exact cell masses from the closed upper tail
+            // Q(M, y) = e^{−y}Σ_{i<M} y^i/i! at the cell edges (j + ½)dt, y = a(j + ½)²,
+            // e^{−y} by the recurrence e^{−a(j+3/2)²} = e^{−a(j+½)²}·e^{−a(2j+2)}.
+            let a = mm * x1 * x1 / om;
+            let mut g = (-0.25 * a).exp();
+            let mut r = (-2.0 * a).exp();
+            let e2 = r;
+            let mut q_prev = 1.0;
+            for (j, o) in out.iter_mut().enumerate() {
+                let y = a * (j as f64 + 0.5).powi(2);
+                let (mut term, mut poly) = (1.0, 1.0);
+                for i in 1..mm as usize {
+                    term *= y / i as f64;
+                    poly += term;
+                }
+                let q = (g * poly).min(1.0);
+                let tw = if j == 0 { 0.5 * dt } else { dt };
+                *o += s.w * (q_prev - q).max(0.0) / tw;
+                q_prev = q;
+                g *= r;
+                r *= e2;
+                if q < 1e-300 && j > peak {
+                    break;
+                }
+            }
+            continue;
+        }
         if span < NARROW_CELLS {
             // A component narrower than the grid resolves (an NLoS term beside LoS ones):
             // exact cell masses F_A((t_j + dt/2)/c) − F_A((t_j − dt/2)/c) over the trapezoid
@@ -580,7 +612,8 @@ impl Prepared<'_> {
         let tw = |j: usize| if j == 0 || j == T_GRID - 1 { 0.5 * dt } else { dt };
         let mass: f64 = (0..T_GRID).map(|j| tw(j) * f_t[j]).sum();
         // A deficit means T's grid is too short; an excess of more than 1e-3 a grid too coarse.
-        if !(1.0 - mass < MAX_MASS_DEFECT && mass - 1.0 < 1e-3) {
+        let mass_ok = 1.0 - mass < MAX_MASS_DEFECT && mass - 1.0 < 1e-3;
+        if !mass_ok {
             return Err(Error::Quadrature {
                 what: "channel route: mass of the serving amplitude's density on its grid",
                 value: mass,
