@@ -1,0 +1,142 @@
+//! Channels (Issue 12): the extended exact analysis against the channel simulation over a
+//! randomised set of settings, and the default channel leaving the paper's paths untouched.
+#![allow(missing_docs)]
+
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
+use uavcomp::montecarlo::{RunConfig, Scheme, run};
+use uavcomp::stochgeo::{
+    Analysis, Association, Channel, Environment, HeightLaw, Network, Noise,
+};
+
+fn db(x: f64) -> f64 {
+    10f64.powf(x / 10.0)
+}
+
+/// Eight settings drawn with a fixed seed: each environment with SIR and with SINR, N = 1..8
+/// (a random permutation), both associations, k ∈ {1, .., 4}, random height bands and transmit
+/// powers. Disk of 1 km (50 UAVs per drop on average; P(N < k) < 1e-15).
+fn settings() -> Vec<Network> {
+    let mut rng = ChaCha8Rng::seed_from_u64(2014);
+    let mut antennas: Vec<usize> = (1..=8).collect();
+    for i in (1..antennas.len()).rev() {
+        let j = rng.random_range(0..=i);
+        antennas.swap(i, j);
+    }
+    (0..8)
+        .map(|i| {
+            let env = Environment::ALL[i % 4];
+            let with_noise = (i < 4) == (i % 2 == 0);
+            let association = if (i / 2) % 2 == 0 {
+                Association::NearestHorizontal
+            } else {
+                Association::StrongestAverage
+            };
+            let mut ch = Channel::environment(env)
+                .with_antennas(antennas[i])
+                .with_association(association);
+            if with_noise {
+                let p = rng.random_range(5.0..25.0);
+                ch = ch.with_noise(Noise::new(p, 2e9, 10e6, 7.0).unwrap());
+            }
+            let lo = rng.random_range(30.0..120.0);
+            let hi = lo + rng.random_range(0.0..250.0);
+            Network::builder()
+                .comp_size(rng.random_range(1..=4))
+                .heights(HeightLaw::Uniform { min: lo, max: hi })
+                .disk(1000.0)
+                .channel(ch)
+                .build()
+                .unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn channel_analysis_matches_simulation_over_randomised_settings() {
+    let th_db = [-5.0, 0.0, 5.0, 10.0];
+    let lin: Vec<f64> = th_db.iter().map(|&t| db(t)).collect();
+    let drops = 20_000;
+    let mut fails = Vec::new();
+    for (i, net) in settings().into_iter().enumerate() {
+        let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
+        let cfg = RunConfig::new(
+            net.clone(),
+            vec![Scheme::Proposed { k: net.k() }],
+            th_db.to_vec(),
+            drops,
+            100 + i as u64,
+        )
+        .unwrap();
+        let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+        for (c, &a) in est.coverage().iter().zip(&ana) {
+            // σ from the analysis' p; the floor keeps p ≈ 0 or 1 from demanding exactness.
+            let sigma = (a * (1.0 - a) / drops as f64).sqrt().max(1.0 / drops as f64);
+            let z = (c.p - a) / sigma;
+            eprintln!(
+                "setting {i} (k = {}, {:?}): {} dB: sim {:.4} analysis {:.4} z = {z:.2}",
+                net.k(),
+                net.channel().association(),
+                c.threshold_db,
+                c.p,
+                a
+            );
+            if z.abs() > 4.0 {
+                fails.push((i, c.threshold_db, c.p, a));
+            }
+        }
+    }
+    assert!(fails.is_empty(), "{fails:?}");
+}
+
+/// The ergodic rate with noise (finite even when a drop has no interferer) against the
+/// simulation's mean of ln(1 + SINR), within 4σ.
+#[test]
+fn channel_rate_matches_simulation() {
+    let ch = Channel::environment(Environment::DenseUrban)
+        .with_antennas(2)
+        .with_noise(Noise::new(20.0, 2e9, 10e6, 7.0).unwrap());
+    let net = Network::builder()
+        .comp_size(2)
+        .disk(1000.0)
+        .channel(ch)
+        .build()
+        .unwrap();
+    let r = net.ergodic_rate(Analysis::Exact).unwrap();
+    let cfg = RunConfig::new(net.clone(), vec![Scheme::Proposed { k: 2 }], vec![0.0], 20_000, 7)
+        .unwrap();
+    let est = run(&cfg, &|_, _| {}).unwrap()[0].rate();
+    let sigma = est.ci95 / 1.96;
+    assert!((est.nats - r).abs() < 4.0 * sigma, "sim {} ± {} vs analysis {r}", est.nats, est.ci95);
+}
+
+/// The default channel is the paper's: a network with it serialises exactly as before (no
+/// `channel` key), an old-format network deserialises to it, and the analysis and the engine
+/// give the same bits for the builder's default and for `.channel(Channel::paper())`.
+#[test]
+fn default_channel_leaves_the_paper_paths_untouched() {
+    let net = Network::builder().build().unwrap();
+    let json = serde_json::to_string(&net).unwrap();
+    assert!(!json.contains("channel"), "{json}");
+    let back: Network = serde_json::from_str(&json).unwrap();
+    assert!(back.channel().is_paper());
+    let explicit = Network::builder().channel(Channel::paper()).build().unwrap();
+    assert_eq!(explicit, net);
+    let th = [0.5, 1.0, 2.0];
+    let a = net.coverage_probability(Analysis::ConditionalGamma, &th).unwrap();
+    let b = back.coverage_probability(Analysis::ConditionalGamma, &th).unwrap();
+    assert_eq!(a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    let run_of = |n: &Network| {
+        let cfg = RunConfig::new(n.clone(), vec![Scheme::Proposed { k: 4 }], vec![0.0], 5_000, 3)
+            .unwrap();
+        serde_json::to_string(&run(&cfg, &|_, _| {}).unwrap()).unwrap()
+    };
+    assert_eq!(run_of(&net), run_of(&back));
+    // A non-default channel takes the other route: different draws, different bits.
+    let other = net
+        .to_builder()
+        .channel(Channel::paper().with_antennas(2))
+        .build()
+        .unwrap();
+    assert_ne!(run_of(&net), run_of(&other));
+}
