@@ -5,9 +5,7 @@
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use uavcomp::montecarlo::{RunConfig, Scheme, run};
-use uavcomp::stochgeo::{
-    Analysis, Association, Channel, Environment, HeightLaw, Network, Noise,
-};
+use uavcomp::stochgeo::{Analysis, Association, Channel, Environment, HeightLaw, Network, Noise};
 
 fn db(x: f64) -> f64 {
     10f64.powf(x / 10.0)
@@ -71,7 +69,9 @@ fn channel_analysis_matches_simulation_over_randomised_settings() {
         let est = &run(&cfg, &|_, _| {}).unwrap()[0];
         for (c, &a) in est.coverage().iter().zip(&ana) {
             // σ from the analysis' p; the floor keeps p ≈ 0 or 1 from demanding exactness.
-            let sigma = (a * (1.0 - a) / drops as f64).sqrt().max(1.0 / drops as f64);
+            let sigma = (a * (1.0 - a) / drops as f64)
+                .sqrt()
+                .max(1.0 / drops as f64);
             let z = (c.p - a) / sigma;
             eprintln!(
                 "setting {i} (k = {}, {:?}): {} dB: sim {:.4} analysis {:.4} z = {z:.2}",
@@ -103,11 +103,22 @@ fn channel_rate_matches_simulation() {
         .build()
         .unwrap();
     let r = net.ergodic_rate(Analysis::Exact).unwrap();
-    let cfg = RunConfig::new(net.clone(), vec![Scheme::Proposed { k: 2 }], vec![0.0], 20_000, 7)
-        .unwrap();
+    let cfg = RunConfig::new(
+        net.clone(),
+        vec![Scheme::Proposed { k: 2 }],
+        vec![0.0],
+        20_000,
+        7,
+    )
+    .unwrap();
     let est = run(&cfg, &|_, _| {}).unwrap()[0].rate();
     let sigma = est.ci95 / 1.96;
-    assert!((est.nats - r).abs() < 4.0 * sigma, "sim {} ± {} vs analysis {r}", est.nats, est.ci95);
+    assert!(
+        (est.nats - r).abs() < 4.0 * sigma,
+        "sim {} ± {} vs analysis {r}",
+        est.nats,
+        est.ci95
+    );
 }
 
 /// The default channel is the paper's: a network with it serialises exactly as before (no
@@ -120,15 +131,31 @@ fn default_channel_leaves_the_paper_paths_untouched() {
     assert!(!json.contains("channel"), "{json}");
     let back: Network = serde_json::from_str(&json).unwrap();
     assert!(back.channel().is_paper());
-    let explicit = Network::builder().channel(Channel::paper()).build().unwrap();
+    let explicit = Network::builder()
+        .channel(Channel::paper())
+        .build()
+        .unwrap();
     assert_eq!(explicit, net);
     let th = [0.5, 1.0, 2.0];
-    let a = net.coverage_probability(Analysis::ConditionalGamma, &th).unwrap();
-    let b = back.coverage_probability(Analysis::ConditionalGamma, &th).unwrap();
-    assert_eq!(a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    let a = net
+        .coverage_probability(Analysis::ConditionalGamma, &th)
+        .unwrap();
+    let b = back
+        .coverage_probability(Analysis::ConditionalGamma, &th)
+        .unwrap();
+    assert_eq!(
+        a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        b.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    );
     let run_of = |n: &Network| {
-        let cfg = RunConfig::new(n.clone(), vec![Scheme::Proposed { k: 4 }], vec![0.0], 5_000, 3)
-            .unwrap();
+        let cfg = RunConfig::new(
+            n.clone(),
+            vec![Scheme::Proposed { k: 4 }],
+            vec![0.0],
+            5_000,
+            3,
+        )
+        .unwrap();
         serde_json::to_string(&run(&cfg, &|_, _| {}).unwrap()).unwrap()
     };
     assert_eq!(run_of(&net), run_of(&back));

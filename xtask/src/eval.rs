@@ -59,6 +59,9 @@ pub struct EvalArgs {
     /// scheme, drops, seed, threads, thresholds_db, variant).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Channel flags (Issue 12); TOML keys in a `[channel]` table.
+    #[command(flatten)]
+    channel: crate::channel_args::ChannelArgs,
 }
 
 #[derive(Deserialize, Default, Debug)]
@@ -77,6 +80,7 @@ struct Scenario {
     threads: Option<usize>,
     thresholds_db: Option<Vec<f64>>,
     variant: Option<String>,
+    channel: Option<crate::channel_args::ChannelArgs>, // Issue 12
 }
 
 #[derive(Serialize)]
@@ -182,6 +186,14 @@ pub fn eval(a: &EvalArgs) {
         .heights(heights)
         .disk(radius)
         .comp_size(k)
+        .channel(
+            // Issue 12: flags over the file's [channel] table.
+            a.channel
+                .clone()
+                .or(file.channel.unwrap_or_default())
+                .channel()
+                .unwrap_or_else(|e| fail(&e)),
+        )
         .build()
         .unwrap_or_else(|e| fail(&e.to_string()));
     let analysis_covers = matches!(scheme, Scheme::Proposed { .. } | Scheme::WithoutComp);

@@ -7,6 +7,7 @@
 // A binary has no public API: `pub` here only crosses modules.
 #![allow(unreachable_pub, missing_docs)]
 
+mod channel_args;
 mod common;
 mod eval;
 mod figs;

@@ -242,7 +242,13 @@ pub(crate) fn simulate_drop<R: Rng + ?Sized>(
     let mut d = Drop::default();
     s.drop(rng, &mut d);
     let mut out = Vec::new();
-    s.evaluate(&d, schemes, &mut Scratch::default(), &mut Vec::new(), &mut out);
+    s.evaluate(
+        &d,
+        schemes,
+        &mut Scratch::default(),
+        &mut Vec::new(),
+        &mut out,
+    );
     Ok(out)
 }
 
@@ -265,7 +271,13 @@ mod tests {
         let (mut scratch, mut idx, mut out) = (Scratch::default(), Vec::new(), Vec::new());
         for _ in 0..30 {
             s.drop(&mut rng, &mut drop);
-            s.evaluate(&drop, &[Scheme::Proposed { k: 3 }], &mut scratch, &mut idx, &mut out);
+            s.evaluate(
+                &drop,
+                &[Scheme::Proposed { k: 3 }],
+                &mut scratch,
+                &mut idx,
+                &mut out,
+            );
             let mut order: Vec<usize> = (0..drop.uavs.len()).collect();
             order.sort_by(|&a, &b| drop.uavs[b].path_gain.total_cmp(&drop.uavs[a].path_gain));
             let t: f64 = order[..3]

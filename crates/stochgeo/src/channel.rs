@@ -229,14 +229,24 @@ impl LinkState {
     /// # Errors
     /// [`Error::InvalidParameter`] naming the parameter.
     pub fn new(alpha: f64, excess_loss_db: f64, m: f64) -> Result<Self> {
-        check("link-state path-loss exponent α", alpha, alpha > 0.0, "> 0 and finite")?;
+        check(
+            "link-state path-loss exponent α",
+            alpha,
+            alpha > 0.0,
+            "> 0 and finite",
+        )?;
         check(
             "link-state excess loss η (dB)",
             excess_loss_db,
             (0.0..=200.0).contains(&excess_loss_db),
             "in [0, 200] dB",
         )?;
-        check("link-state Nakagami m", m, (0.5..=50.0).contains(&m), "in [0.5, 50]")?;
+        check(
+            "link-state Nakagami m",
+            m,
+            (0.5..=50.0).contains(&m),
+            "in [0.5, 50]",
+        )?;
         Ok(Self {
             alpha,
             excess_loss_db,
@@ -304,7 +314,12 @@ struct NoiseRaw {
 impl TryFrom<NoiseRaw> for Noise {
     type Error = Error;
     fn try_from(r: NoiseRaw) -> Result<Self> {
-        Self::new(r.tx_power_dbm, r.frequency_hz, r.bandwidth_hz, r.noise_figure_db)
+        Self::new(
+            r.tx_power_dbm,
+            r.frequency_hz,
+            r.bandwidth_hz,
+            r.noise_figure_db,
+        )
     }
 }
 
@@ -651,7 +666,8 @@ impl Channel {
     /// As [`Self::mean_path_loss_db`]; h ≤ 0.
     pub fn coverage_radius(&self, h: f64, max_path_loss_db: f64) -> Result<f64> {
         check("UAV altitude h (m)", h, h > 0.0, "> 0 and finite")?;
-        let over = |r: f64| -> Result<bool> { Ok(self.mean_path_loss_db(h, r)? > max_path_loss_db) };
+        let over =
+            |r: f64| -> Result<bool> { Ok(self.mean_path_loss_db(h, r)? > max_path_loss_db) };
         if over(0.0)? {
             return Ok(0.0);
         }
@@ -801,7 +817,10 @@ mod tests {
                 let theta = h.atan2(r).to_degrees();
                 let want = env.reported_optimal_elevation_deg();
                 eprintln!("{env}: PL {pl_max} dB: h = {h:.1} m, R = {r:.1} m, θ = {theta:.3}°");
-                assert!((theta - want).abs() < 0.01, "{env}, {pl_max} dB: {theta} vs {want}");
+                assert!(
+                    (theta - want).abs() < 0.01,
+                    "{env}, {pl_max} dB: {theta} vs {want}"
+                );
                 // The radius really is the largest: a finer scan around h cannot beat it.
                 for f in [0.9, 0.97, 1.03, 1.1] {
                     assert!(ch.coverage_radius(h * f, pl_max).unwrap() <= r * (1.0 + 1e-9));

@@ -224,10 +224,7 @@ impl<'a> Prepared<'a> {
     }
 
     /// Nodes (w, ξ, mass, G) of UAVs with w in [lo(h, ξ), hi(h, ξ)] per height and state.
-    fn nodes(
-        &self,
-        range: impl Fn(f64, usize) -> (f64, f64),
-    ) -> Vec<(f64, usize, f64, f64)> {
+    fn nodes(&self, range: impl Fn(f64, usize) -> (f64, f64)) -> Vec<(f64, usize, f64, f64)> {
         let mut out = Vec::new();
         for &(h, wt) in &self.heights {
             let h2 = h * h;
@@ -291,7 +288,11 @@ impl<'a> Prepared<'a> {
                         let p = States::prob(self.net, xi, rk2.sqrt(), h);
                         if p > 0.0 {
                             let c = self.gain(xi, rk2 + h * h).sqrt();
-                            kth.push(Scale { c, w: wt * p, state: xi });
+                            kth.push(Scale {
+                                c,
+                                w: wt * p,
+                                state: xi,
+                            });
                         }
                     }
                 }
@@ -609,7 +610,13 @@ impl Prepared<'_> {
                 f_t = convolve(&f_t, &g, dt);
             }
         }
-        let tw = |j: usize| if j == 0 || j == T_GRID - 1 { 0.5 * dt } else { dt };
+        let tw = |j: usize| {
+            if j == 0 || j == T_GRID - 1 {
+                0.5 * dt
+            } else {
+                dt
+            }
+        };
         let mass: f64 = (0..T_GRID).map(|j| tw(j) * f_t[j]).sum();
         // A deficit means T's grid is too short; an excess of more than 1e-3 a grid too coarse.
         let mass_ok = 1.0 - mass < MAX_MASS_DEFECT && mass - 1.0 < 1e-3;
@@ -736,9 +743,7 @@ fn check_route(net: &Network, analysis: Analysis) -> Result<()> {
         });
     }
     let zero_h = net.heights().range().0 == 0.0;
-    if zero_h
-        && (net.k() > 1 || net.channel().association() == Association::StrongestAverage)
-    {
+    if zero_h && (net.k() > 1 || net.channel().association() == Association::StrongestAverage) {
         return Err(Error::InvalidParameter {
             name: "Hmin (m) for the channel route",
             value: 0.0,
@@ -754,7 +759,11 @@ impl Network {
     /// # Errors
     /// A route other than `Exact`, the plane, zero heights (k > 1 or strongest association),
     /// numerical self-checks.
-    pub(crate) fn channel_coverage(&self, analysis: Analysis, thresholds: &[f64]) -> Result<Vec<f64>> {
+    pub(crate) fn channel_coverage(
+        &self,
+        analysis: Analysis,
+        thresholds: &[f64],
+    ) -> Result<Vec<f64>> {
         check_route(self, analysis)?;
         Prepared::new(self)?.coverage_curve(thresholds)
     }
@@ -880,8 +889,15 @@ mod tests {
                 };
                 pil * w * (pl * term(&los) + (1.0 - pl) * term(&nlos))
             };
-            crate::numerics::integrate("psi", f, w0.ln(), (radius * radius + h * h).ln(), 1e-12, 0.0)
-                .unwrap()
+            crate::numerics::integrate(
+                "psi",
+                f,
+                w0.ln(),
+                (radius * radius + h * h).ln(),
+                1e-12,
+                0.0,
+            )
+            .unwrap()
         };
         for (&g, &p) in th.iter().zip(&got) {
             let f = |u: f64| {

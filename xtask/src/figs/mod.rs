@@ -1,5 +1,6 @@
 //! One job per figure of the paper.
 
+mod channel_figs;
 mod control_figs;
 mod fig2;
 mod sir_figs;
@@ -53,5 +54,10 @@ pub const JOBS: &[Job] = &[
         name: "fig9",
         what: "proposed vs without CoMP and vs conventional CoMP",
         run: sir_figs::fig9,
+    },
+    Job {
+        name: "channel",
+        what: "extension: LoS/NLoS environments with noise, coverage vs threshold and height",
+        run: channel_figs::channel,
     },
 ];

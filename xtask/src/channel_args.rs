@@ -1,0 +1,126 @@
+//! The channel of `eval` (Issue 12): one struct for the command-line flags and the TOML
+//! `[channel]` table, turned into a validated [`Channel`] by [`ChannelArgs::channel`].
+
+use serde::Deserialize;
+use uavcomp::stochgeo::{Association, Channel, Environment, LinkState, Noise, Propagation};
+
+/// Channel flags; each overrides the same key of the `[channel]` table of `--config`.
+/// Without any of them the channel is the paper's (SIR, one state, one antenna, nearest).
+#[derive(clap::Args, Deserialize, Debug, Default, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelArgs {
+    /// LoS/NLoS environment of Al-Hourani et al. (2014): suburban, urban, dense-urban,
+    /// high-rise-urban.
+    #[arg(long)]
+    pub environment: Option<String>,
+    /// Nakagami m of LoS links (with --environment; default 2).
+    #[arg(long = "m-los")]
+    pub m_los: Option<f64>,
+    /// Nakagami m of NLoS links (with --environment; default 1).
+    #[arg(long = "m-nlos")]
+    pub m_nlos: Option<f64>,
+    /// Path-loss exponent of LoS links (with --environment; default 2).
+    #[arg(long = "alpha-los")]
+    pub alpha_los: Option<f64>,
+    /// Path-loss exponent of NLoS links (with --environment; default 2).
+    #[arg(long = "alpha-nlos")]
+    pub alpha_nlos: Option<f64>,
+    /// Transmit power (dBm): any link-budget key switches SIR to SINR (default 30 dBm).
+    #[arg(long = "tx-power-dbm", allow_hyphen_values = true)]
+    pub tx_power_dbm: Option<f64>,
+    /// Carrier frequency (GHz; default 2).
+    #[arg(long = "frequency-ghz")]
+    pub frequency_ghz: Option<f64>,
+    /// Bandwidth (MHz; default 10).
+    #[arg(long = "bandwidth-mhz")]
+    pub bandwidth_mhz: Option<f64>,
+    /// Receiver noise figure (dB; default 7).
+    #[arg(long = "noise-figure-db")]
+    pub noise_figure_db: Option<f64>,
+    /// Transmit antennas per UAV with MRT (default 1).
+    #[arg(long)]
+    pub antennas: Option<usize>,
+    /// Association: nearest (the paper) or strongest (largest average power).
+    #[arg(long)]
+    pub association: Option<String>,
+}
+
+impl ChannelArgs {
+    /// Flags first, then the file's keys.
+    pub fn or(self, file: Self) -> Self {
+        Self {
+            environment: self.environment.or(file.environment),
+            m_los: self.m_los.or(file.m_los),
+            m_nlos: self.m_nlos.or(file.m_nlos),
+            alpha_los: self.alpha_los.or(file.alpha_los),
+            alpha_nlos: self.alpha_nlos.or(file.alpha_nlos),
+            tx_power_dbm: self.tx_power_dbm.or(file.tx_power_dbm),
+            frequency_ghz: self.frequency_ghz.or(file.frequency_ghz),
+            bandwidth_mhz: self.bandwidth_mhz.or(file.bandwidth_mhz),
+            noise_figure_db: self.noise_figure_db.or(file.noise_figure_db),
+            antennas: self.antennas.or(file.antennas),
+            association: self.association.or(file.association),
+        }
+    }
+
+    /// The validated channel (the network's builder validates it again against the region).
+    ///
+    /// # Errors
+    /// A message naming the flag, its value and the valid range.
+    pub fn channel(&self) -> Result<Channel, String> {
+        let mut ch = match &self.environment {
+            Some(e) => Channel::environment(e.parse::<Environment>().map_err(|x| x.to_string())?),
+            None => {
+                if self
+                    .m_los
+                    .or(self.m_nlos)
+                    .or(self.alpha_los)
+                    .or(self.alpha_nlos)
+                    .is_some()
+                {
+                    return Err(
+                        "--m-los/--m-nlos/--alpha-los/--alpha-nlos need --environment".into(),
+                    );
+                }
+                Channel::paper()
+            }
+        };
+        if let Propagation::LosNlos { los, nlos, .. } = ch.propagation().clone() {
+            let state = |s: LinkState, a: Option<f64>, m: Option<f64>| {
+                LinkState::new(
+                    a.unwrap_or(s.alpha()),
+                    s.excess_loss_db(),
+                    m.unwrap_or(s.m()),
+                )
+                .map_err(|e| e.to_string())
+            };
+            ch = ch.with_states(
+                state(los, self.alpha_los, self.m_los)?,
+                state(nlos, self.alpha_nlos, self.m_nlos)?,
+            );
+        }
+        let budget = [
+            self.tx_power_dbm,
+            self.frequency_ghz,
+            self.bandwidth_mhz,
+            self.noise_figure_db,
+        ];
+        if budget.iter().any(Option::is_some) {
+            let noise = Noise::new(
+                self.tx_power_dbm.unwrap_or(30.0),
+                self.frequency_ghz.unwrap_or(2.0) * 1e9,
+                self.bandwidth_mhz.unwrap_or(10.0) * 1e6,
+                self.noise_figure_db.unwrap_or(7.0),
+            )
+            .map_err(|e| e.to_string())?;
+            ch = ch.with_noise(noise);
+        }
+        if let Some(n) = self.antennas {
+            ch = ch.with_antennas(n);
+        }
+        if let Some(a) = &self.association {
+            ch = ch.with_association(a.parse::<Association>().map_err(|e| e.to_string())?);
+        }
+        Ok(ch)
+    }
+}

@@ -1,0 +1,170 @@
+//! Extension (not in the paper, Issue 12): coverage under the Al-Hourani LoS/NLoS environments
+//! with thermal noise — vs the SINR threshold, and at 0 dB vs a fixed UAV height.
+
+use crate::common::Progress;
+use crate::common::{
+    Ctx, JobReport, JobResult, Meta, db_to_lin, f, thresholds_db, write_csv, write_meta,
+};
+use crate::plot::{self, Panel, Series, Style};
+use std::fmt::Write as _;
+use std::time::Instant;
+use uavcomp::montecarlo::{RunConfig, Scheme, run};
+use uavcomp::stochgeo::{Analysis, Channel, Environment, HeightLaw, Network, Noise};
+
+/// The link budget of the figure: 20 dBm, 2 GHz, 10 MHz, NF 7 dB.
+fn noise() -> JobResult<Noise> {
+    Ok(Noise::new(20.0, 2e9, 10e6, 7.0)?)
+}
+
+fn network(env: Environment, heights: HeightLaw) -> JobResult<Network> {
+    Ok(Network::builder()
+        .density_per_km2(16.0)
+        .heights(heights)
+        .channel(Channel::environment(env).with_noise(noise()?))
+        .build()?)
+}
+
+/// The fixed heights of the height sweep (m).
+const HEIGHTS: [f64; 11] = [
+    20.0, 40.0, 70.0, 100.0, 150.0, 200.0, 300.0, 400.0, 600.0, 800.0, 1000.0,
+];
+
+pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
+    let t0 = Instant::now();
+    let dir = ctx.dir("channel")?;
+    let th = thresholds_db();
+    let lin: Vec<f64> = th.iter().map(|&t| db_to_lin(t)).collect();
+    let drops = ctx.drops(20_000, 400_000);
+    let h_drops = ctx.drops(5_000, 100_000);
+    let mut rows = Vec::new();
+    let mut h_rows = Vec::new();
+    let (mut cov_series, mut h_series) = (Vec::new(), Vec::new());
+    let mut body = String::from(
+        "**Extension (not in the paper).** Al-Hourani et al. (2014) LoS/NLoS environments, SINR with 20 dBm, 2 GHz, 10 MHz, NF 7 dB; λ = 16 /km², k = 4 nearest, 3 km disk, m_LoS = 2, m_NLoS = 1, α = 2 (free space + excess loss). Left: heights U(50, 300) m. Right: every UAV at the same height.\n\n![channel](channel/channel.png)\n\n| environment | max \\|sim − analysis\\| vs threshold | best height (m) | coverage there |\n|---|---|---|---|\n",
+    );
+    for (ei, env) in Environment::ALL.into_iter().enumerate() {
+        let net = network(env, HeightLaw::default())?;
+        let cfg = RunConfig::new(
+            net.clone(),
+            vec![Scheme::Proposed { k: 4 }],
+            th.clone(),
+            drops,
+            ctx.seed + ei as u64,
+        )?;
+        let p = Progress::new("channel", &format!("{env} vs threshold"), drops);
+        let est = &run(&cfg, &|d, _| p.set(d))?[0];
+        p.finish();
+        let anal = net.coverage_probability(Analysis::Exact, &lin)?;
+        let cov = est.coverage();
+        let mut worst = 0.0f64;
+        for (c, a) in cov.iter().zip(&anal) {
+            worst = worst.max((c.p - a).abs());
+            rows.push(vec![
+                env.to_string(),
+                f(c.threshold_db),
+                f(c.p),
+                f(c.ci95),
+                f(*a),
+            ]);
+        }
+        cov_series.push(Series {
+            label: format!("Sim. {env}"),
+            points: cov.iter().map(|c| (c.threshold_db, c.p)).collect(),
+            style: Style::Markers,
+            color: ei,
+        });
+        cov_series.push(Series {
+            label: format!("Anal. {env}"),
+            points: th.iter().copied().zip(anal).collect(),
+            style: Style::Line,
+            color: ei,
+        });
+        let mut best = (0.0, -1.0);
+        let (mut sim_pts, mut an_pts) = (Vec::new(), Vec::new());
+        for (hi, &h) in HEIGHTS.iter().enumerate() {
+            let net = network(env, HeightLaw::Fixed(h))?;
+            let cfg = RunConfig::new(
+                net.clone(),
+                vec![Scheme::Proposed { k: 4 }],
+                vec![0.0],
+                h_drops,
+                ctx.seed + 100 * (ei as u64 + 1) + hi as u64,
+            )?;
+            let c = run(&cfg, &|_, _| {})?[0].coverage()[0];
+            let a = net.coverage_probability(Analysis::Exact, &[1.0])?[0];
+            if a > best.1 {
+                best = (h, a);
+            }
+            h_rows.push(vec![env.to_string(), f(h), f(c.p), f(c.ci95), f(a)]);
+            sim_pts.push((h, c.p));
+            an_pts.push((h, a));
+        }
+        h_series.push(Series {
+            label: format!("Sim. {env}"),
+            points: sim_pts,
+            style: Style::Markers,
+            color: ei,
+        });
+        h_series.push(Series {
+            label: format!("Anal. {env}"),
+            points: an_pts,
+            style: Style::Line,
+            color: ei,
+        });
+        let _ = writeln!(body, "| {env} | {worst:.4} | {} | {:.4} |", best.0, best.1);
+    }
+    write_csv(
+        &dir.join("coverage.csv"),
+        &["environment", "threshold_db", "sim", "sim_ci95", "analysis"],
+        rows,
+    )?;
+    write_csv(
+        &dir.join("coverage_vs_height.csv"),
+        &["environment", "height_m", "sim", "sim_ci95", "analysis"],
+        h_rows,
+    )?;
+    let panels = [
+        Panel {
+            title: "Coverage, LoS/NLoS + noise (λ = 16 /km²)".into(),
+            x_label: "SINR threshold (dB)".into(),
+            y_label: "coverage probability".into(),
+            series: cov_series,
+            y_range: Some((0.0, 1.02)),
+            ..Panel::default()
+        },
+        Panel {
+            title: "Coverage at 0 dB vs UAV height".into(),
+            x_label: "UAV height (m)".into(),
+            y_label: "coverage probability".into(),
+            log_x: true,
+            series: h_series,
+            y_range: Some((0.0, 1.02)),
+            ..Panel::default()
+        },
+    ];
+    plot::render_panels(&dir.join("channel"), &panels, (680, 500)).map_err(|e| e.to_string())?;
+    write_meta(
+        &dir,
+        &Meta {
+            fig: "channel",
+            parameters: serde_json::json!({
+                "environments": Environment::ALL.map(|e| e.to_string()),
+                "noise": noise()?,
+                "thresholds_db": th,
+                "heights_m": HEIGHTS,
+                "height_sweep_drops": h_drops,
+                "network": network(Environment::Urban, HeightLaw::default())?,
+            }),
+            seed: ctx.seed,
+            drops,
+            analysis_variant: "exact",
+            elapsed_s: t0.elapsed().as_secs_f64(),
+            crate_version: env!("CARGO_PKG_VERSION"),
+        },
+    )?;
+    Ok(JobReport {
+        fig: "channel",
+        title: "Extension: LoS/NLoS environments with noise (Issue 12)".into(),
+        body,
+    })
+}
