@@ -296,6 +296,7 @@ pub enum Propagation {
 /// power P_t and the free-space gain at 1 m, (c/4πf)². Construct with [`Noise::new`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "NoiseRaw")]
+#[allow(clippy::struct_field_names)] // `noise_figure_db` is the link-budget term's own name
 pub struct Noise {
     tx_power_dbm: f64,
     frequency_hz: f64,
@@ -304,6 +305,7 @@ pub struct Noise {
 }
 
 #[derive(Deserialize)]
+#[allow(clippy::struct_field_names)] // the serialised keys of `Noise`
 struct NoiseRaw {
     tx_power_dbm: f64,
     frequency_hz: f64,

@@ -371,6 +371,10 @@ impl<'a> Prepared<'a> {
     }
 
     /// g_k with Λ(G > g_k) = v, by bisection in ln g (100 halvings, bounded).
+    ///
+    /// # Errors
+    /// v above the total mean count (the conditioning nodes stop at λπR², so only through
+    /// rounding of the quadrature).
     fn gain_for_count(&self, v: f64) -> Result<f64> {
         let (hmin, hmax) = self.net.heights().range();
         let laws = &self.states.laws;
@@ -383,6 +387,14 @@ impl<'a> Prepared<'a> {
             .map(|s| s.path_gain(self.big_r2 + hmax * hmax))
             .fold(f64::INFINITY, f64::min);
         let (mut lo, mut hi) = (g_lo.ln() - 1e-9, g_hi.ln() + 1e-9);
+        let total = self.count_stronger(lo.exp());
+        if v > total * (1.0 + 1e-9) {
+            return Err(Error::InvalidParameter {
+                name: "conditioning count v_k of the strongest association",
+                value: v,
+                valid: "<= Λ(G > 0), the mean number of UAVs on the disk",
+            });
+        }
         for _ in 0..100 {
             let mid = 0.5 * (lo + hi);
             if self.count_stronger(mid.exp()) > v {
