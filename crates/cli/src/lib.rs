@@ -6,6 +6,7 @@
 //! `[fixed]` table and each study point; [`ScenarioArgs::resolve`] is its only validation.
 //! `cargo xtask eval` calls [`eval::eval_and_print`], the binary calls the same.
 
+pub mod channel_args;
 pub mod engine;
 mod error;
 pub mod eval;

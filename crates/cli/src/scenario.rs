@@ -84,8 +84,14 @@ pub struct ScenarioArgs {
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
-    // Room for the channel model's flags (Issue 12): `#[command(flatten)] pub channel:
-    // ChannelArgs` here, and the same struct flattened into the resolved `Params`.
+    /// The channel (Issue 12): LoS/NLoS environment, link budget (SINR), antennas, association;
+    /// in TOML a `[channel]` table (an overlay replaces it whole). Default: the paper's channel.
+    #[command(flatten)]
+    #[serde(
+        default,
+        skip_serializing_if = "crate::channel_args::ChannelArgs::is_empty"
+    )]
+    pub channel: crate::channel_args::ChannelArgs,
 }
 
 /// A scenario's resolved parameter values (the study CSV's parameter columns), SI units except
@@ -285,6 +291,13 @@ impl ScenarioArgs {
             .heights(heights)
             .disk(radius)
             .comp_size(analysis_k.unwrap_or(1))
+            .channel(self.channel.channel().map_err(|message| {
+                Error::invalid(
+                    "channel",
+                    message,
+                    "the ranges of `uavcomp eval --help` (environment, link budget, antennas, association)",
+                )
+            })?)
             .build()?;
         let variant = match (&self.variant, analysis_k) {
             (Some(v), None) => {

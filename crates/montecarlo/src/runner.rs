@@ -8,6 +8,7 @@ use rand::rngs::ChaCha8Rng;
 use rayon::prelude::*;
 use stochgeo::Network;
 
+use crate::channel_drop::{ChannelSamplers, ChannelWork};
 use crate::drop::{FastBuffers, MAX_COMP_SIZE, Realisation, Samplers, Scratch, evaluate_all};
 use crate::estimate::validate_thresholds;
 use crate::{Error, Estimate, Histogram, Result, Scheme};
@@ -169,15 +170,16 @@ fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
     r
 }
 
-/// Which drop path a run takes: the fast one when the only scheme is the proposed one (or no
-/// CoMP), the full ordered drop otherwise.
+/// Which drop path a run takes: the channel's drop for a non-default channel, the fast one when
+/// the only scheme is the proposed one (or no CoMP), the full ordered drop otherwise.
 #[derive(Clone, Copy)]
-enum Path {
+enum Path<'a> {
     Fast { k: usize },
     Full,
+    Channel(&'a ChannelSamplers),
 }
 
-impl Path {
+impl Path<'_> {
     fn of(schemes: &[Scheme]) -> Self {
         match schemes {
             [Scheme::Proposed { k }] => Self::Fast { k: *k },
@@ -193,21 +195,33 @@ struct Work {
     drop: Realisation,
     scratch: Scratch,
     fast: FastBuffers,
+    channel: ChannelWork,
 }
 
 /// Adds chunk `c`'s drops to `est`.
 fn simulate_chunk(
     cfg: &RunConfig,
     s: &Samplers,
-    path: Path,
+    path: Path<'_>,
     c: u64,
     est: &mut [Estimate],
     w: &mut Work,
 ) {
     let mut rng = chunk_rng(cfg.seed, c);
+    if let Path::Channel(ch) = path {
+        ch.add_drops(
+            &mut rng,
+            cfg.chunk_drops(c),
+            &cfg.schemes,
+            est,
+            &mut w.channel,
+        );
+        return;
+    }
     for _ in 0..cfg.chunk_drops(c) {
         match path {
             Path::Fast { k } => est[0].add(s.proposed_fast(&mut rng, k, &mut w.fast)),
+            Path::Channel(_) => unreachable!("the channel path returned above"),
             Path::Full => {
                 s.full_drop(&mut rng, &mut w.drop);
                 let samples = evaluate_all(s, &w.drop, &cfg.schemes, &mut w.scratch);
@@ -250,7 +264,15 @@ pub fn run_chunks(
         });
     }
     let s = Samplers::new(&cfg.network)?;
-    let path = Path::of(&cfg.schemes);
+    // A non-default channel (Issue 12) has its own drop: same chunks, streams and merge.
+    let channel = if cfg.network.channel().is_paper() {
+        None
+    } else {
+        Some(ChannelSamplers::new(&cfg.network)?)
+    };
+    let path = channel
+        .as_ref()
+        .map_or_else(|| Path::of(&cfg.schemes), Path::Channel);
     let empty = cfg.empty()?;
     let first = chunks.start * CHUNK;
     let total = (chunks.end * CHUNK).min(cfg.drops) - first.min(cfg.drops);

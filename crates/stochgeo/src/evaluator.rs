@@ -52,6 +52,8 @@ enum Route {
         m: u32,
     },
     ExactGeneral,
+    /// A non-default channel (LoS/NLoS, noise, antennas, association): `channel_analysis.rs`.
+    Channel,
 }
 
 /// A prepared analysis route for one network: coverage, ergodic rate and densities.
@@ -106,6 +108,20 @@ impl Network {
     /// [`Error::Divergent`] / [`Error::InvalidGammaFit`] from the Gamma parameters.
     pub fn evaluator(&self, analysis: Analysis) -> Result<Evaluator> {
         let name = route_name(analysis);
+        if !self.channel().is_paper() {
+            // Only the exact route knows the channel; its own checks say what it cannot do.
+            crate::channel_analysis::check_route(self, analysis)?;
+            return Ok(Evaluator {
+                net: self.clone(),
+                analysis,
+                route: Route::Channel,
+                rate_unsupported: None,
+                density_unsupported: Some(unsupported(
+                    name,
+                    "densities are not implemented for a non-default channel".into(),
+                )),
+            });
+        }
         let (hmin, hmax) = self.heights().range();
         let continuous = !matches!(self.heights(), HeightLaw::Fixed(_));
         let low_heights = continuous && hmin < MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax;
@@ -269,6 +285,7 @@ impl Evaluator {
                 .map(|&g| net.exact_coverage_k1(*m, g))
                 .collect(),
             Route::ExactGeneral => net.exact_coverage_curve(thresholds),
+            Route::Channel => net.channel_coverage(self.analysis, thresholds),
         }
     }
 
@@ -292,6 +309,7 @@ impl Evaluator {
                 net.conditional_theorem3(u)?.ergodic_rate()
             })?,
             Route::ExactClosedK1 { .. } | Route::ExactGeneral => self.exact_rate()?,
+            Route::Channel => net.channel_ergodic_rate(self.analysis)?,
         };
         if rate.is_finite() && rate >= 0.0 {
             Ok(rate)
@@ -364,7 +382,7 @@ impl Evaluator {
                     x.iter().map(|&v| t.density(q, v)).collect()
                 })
             }
-            Route::ExactClosedK1 { .. } | Route::ExactGeneral => Err(unsupported(
+            Route::ExactClosedK1 { .. } | Route::ExactGeneral | Route::Channel => Err(unsupported(
                 "exact",
                 "densities are not implemented for the exact route".into(),
             )),

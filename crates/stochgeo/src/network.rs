@@ -401,6 +401,8 @@ pub struct Network {
     fading: Nakagami,
     k: usize,
     region: Region,
+    /// The channel (Issue 12); the default is exactly the paper's model.
+    channel: crate::channel::Channel,
 }
 
 /// The serialised form of [`Network`] (same field names), before validation.
@@ -412,6 +414,9 @@ struct NetworkRaw {
     fading: Nakagami,
     k: usize,
     region: Region,
+    /// Omitted from the serialised form when it is the paper's, so existing JSON is unchanged.
+    #[serde(default, skip_serializing_if = "crate::channel::Channel::is_paper")]
+    channel: crate::channel::Channel,
 }
 
 impl TryFrom<NetworkRaw> for Network {
@@ -425,6 +430,7 @@ impl TryFrom<NetworkRaw> for Network {
                 fading: r.fading,
                 k: r.k,
                 region: r.region,
+                channel: r.channel,
             },
         }
         .build()
@@ -440,6 +446,7 @@ impl From<Network> for NetworkRaw {
             fading: n.fading,
             k: n.k,
             region: n.region,
+            channel: n.channel,
         }
     }
 }
@@ -490,14 +497,21 @@ impl NetworkBuilder {
     pub fn disk(self, radius: f64) -> Self {
         self.region(Region::Disk { radius })
     }
+    /// The air-to-ground channel (LoS/NLoS, noise, antennas, association); default
+    /// [`crate::Channel::paper`].
+    pub fn channel(mut self, c: crate::channel::Channel) -> Self {
+        self.net.channel = c;
+        self
+    }
     /// Validates and builds: every parameter within its bounds of [`limits`] (so λπR² ≤ 3.2e10
-    /// is finite, d^{−α} and Gamma(m) draws stay finite).
+    /// is finite, d^{−α} and Gamma(m) draws stay finite), then the channel.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the parameter, its value and the valid range; the
     /// first parameter out of range in the order λ, m, Ω, heights, k, R, α.
     pub fn build(self) -> Result<Network> {
         let n = self.net;
+        n.channel.validate(n.region)?; // channel (Issue 12)
         check(
             "density λ (per m²)",
             n.lambda,
@@ -561,6 +575,7 @@ impl Network {
                 fading: Nakagami { m: 2.0, omega: 1.0 },
                 k: 4,
                 region: Region::Disk { radius: 3000.0 },
+                channel: crate::channel::Channel::paper(), // channel (Issue 12)
             },
         }
     }
@@ -595,6 +610,10 @@ impl Network {
     /// Region.
     pub fn region(&self) -> Region {
         self.region
+    }
+    /// The air-to-ground channel (Issue 12); [`crate::Channel::paper`] unless set.
+    pub fn channel(&self) -> &crate::channel::Channel {
+        &self.channel
     }
     /// Radius (m) of the region, ∞ for the plane.
     pub fn radius(&self) -> f64 {

@@ -1,5 +1,6 @@
 //! One job per figure of the paper.
 
+mod channel_figs;
 mod control_figs;
 mod fig2;
 mod serving_figs;
@@ -64,5 +65,10 @@ pub const JOBS: &[Job] = &[
         name: "claims",
         what: "extension: the paper's untested claims (coverage vs k, Delaunay set, settling vs speed, noisy formation)",
         run: serving_figs::claims,
+    },
+    Job {
+        name: "channel",
+        what: "extension: LoS/NLoS environments with noise, coverage vs threshold and height",
+        run: channel_figs::channel,
     },
 ];
