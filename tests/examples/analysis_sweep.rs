@@ -41,7 +41,7 @@ fn main() {
                 }
                 if s > worst_sigma {
                     worst_sigma = s;
-                    worst_line = desc.clone();
+                    worst_line.clone_from(&desc);
                 }
                 worst_abs = worst_abs.max(a);
                 worst_time = worst_time.max(c.analysis_seconds);
@@ -57,7 +57,9 @@ fn main() {
         }
     }
     println!();
-    println!("| scenarios | evaluated | typed errors | beyond 4σ | worst error (σ) | worst |error| | slowest analysis |");
+    println!(
+        "| scenarios | evaluated | typed errors | beyond 4σ | worst error (σ) | worst |error| | slowest analysis |"
+    );
     println!("|---|---|---|---|---|---|---|");
     println!(
         "| {scenarios} | {ok} | {} | {beyond_4sigma} | {worst_sigma:.2} | {worst_abs:.4} | {worst_time:.2} s |",

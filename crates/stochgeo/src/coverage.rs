@@ -570,7 +570,10 @@ mod tests {
             let z0 = t.sir_scale();
             for f in [1e-4, 0.01, 0.3, 1.0, 3.0, 30.0, 1e3] {
                 let g = z0 * f;
-                let (a, b) = (t.coverage(g).unwrap(), crate::reference::coverage_adaptive(&t, g).unwrap());
+                let (a, b) = (
+                    t.coverage(g).unwrap(),
+                    crate::reference::coverage_adaptive(&t, g).unwrap(),
+                );
                 worst = worst.max((a - b).abs());
                 assert!((a - b).abs() < 1e-10, "{t:?} γ = {g}: {a} vs {b}");
             }
@@ -606,8 +609,15 @@ mod tests {
         let total = Theorem3::integrate_log("t", |z| t.sir_pdf(z), t.sir_scale()).unwrap();
         assert!((total - 1.0).abs() < 1e-8);
         let g = 2.0;
-        let tail =
-            crate::numerics::integrate_to_infinity("t", |z| t.sir_pdf(z).unwrap(), g, 5.0, 1e-11, 0.0).unwrap();
+        let tail = crate::numerics::integrate_to_infinity(
+            "t",
+            |z| t.sir_pdf(z).unwrap(),
+            g,
+            5.0,
+            1e-11,
+            0.0,
+        )
+        .unwrap();
         assert!((tail - t.coverage(g).unwrap()).abs() < 1e-8);
     }
 

@@ -209,7 +209,11 @@ impl InterferenceTable {
         let m = self.m;
         let cut = 1e-6 / s.norm();
         let mut acc = Complex64::new(0.0, 0.0);
-        let integer_m = self.m.fract() == 0.0 && self.m <= 20.0;
+        // The geometric-sum form needs (1 + z)^m in range: |z| ≤ 1e3 keeps it below 1e60 at
+        // m = 20; larger |s| take the logarithmic form (accurate there: no cancellation).
+        let integer_m = self.m.fract() == 0.0
+            && self.m <= 20.0
+            && s.norm() * self.nodes.first().map_or(0.0, |n| n.1) <= 1e3;
         let n_explicit = self.nodes.partition_point(|&(_, p)| p >= cut);
         let explicit = &self.nodes[..n_explicit];
         if integer_m {
@@ -393,8 +397,14 @@ fn add_nakagami_mixture(
         let beta = m * x1 * x1 / omega;
         let ln_pre = w.ln() + ln_norm + e * x1.ln() - c.ln();
         let ln_term = |j: usize| ln_pre + e * tabs.ln_j[j] - beta * (j * j) as f64;
-        if e == 0.0 {
-            out[0] += ln_pre.exp();
+        let f0 = if e == 0.0 { ln_pre.exp() } else { 0.0 };
+        out[0] += f0;
+        if e < 1.0 {
+            // m < 1: f ~ t^{2m−1} has an unbounded slope at 0 and the trapezoid rule's first
+            // cell is off by O(dt^{2m}); give the point t₀ = 0 the value that makes the first
+            // cell's trapezoid mass exact: w·P(m, m dt²/(Ωc²)).
+            let first = w * gamma_p(m, m * x1 * x1 / omega);
+            out[0] += 2.0 * first / dt - ln_term(1).exp() - f0;
         }
         let j_star = ((e / (2.0 * beta)).sqrt().round() as usize).clamp(1, n - 1);
         let peak = ln_term(j_star).exp();
@@ -498,11 +508,7 @@ impl Network {
 
     /// Mean and variance of T | u_k for the quadrature nodes the grid uses (the discretised
     /// law, finite even where the exact variance is not, e.g. at zero heights).
-    fn grid_signal_moments(
-        &self,
-        kth: &[(f64, f64)],
-        inner: &[(f64, f64)],
-    ) -> (f64, f64) {
+    fn grid_signal_moments(&self, kth: &[(f64, f64)], inner: &[(f64, f64)]) -> (f64, f64) {
         let f = self.fading();
         let eh = f.mean_amplitude();
         let moments = |sc: &[(f64, f64)]| {
@@ -571,24 +577,37 @@ impl Network {
         let t_cover = (gmax * self.interference_upper_point(u)?).sqrt();
         let mut t_max = t_mom.min(t_cover);
         let mut n = T_GRID;
-        // At most three refinements of the grid and four widenings of t_max.
+        // At most three refinements of the grid and eight widenings of t_max.
         let (mut refined, mut widened) = (0, 0);
         loop {
-            match self.conditional_on_grid(u, thresholds, (gmin, gmax), t_max, n, tabs, &kth, &inner)? {
+            match self.conditional_on_grid(
+                u,
+                thresholds,
+                (gmin, gmax),
+                t_max,
+                n,
+                tabs,
+                &kth,
+                &inner,
+            )? {
                 GridOutcome::Done(v) => return Ok(v),
                 GridOutcome::Refine if n < MAX_T_GRID && refined < 3 => {
                     n *= 2;
                     refined += 1;
                 }
-                GridOutcome::Widen if t_max < t_cover && widened < 4 => {
+                GridOutcome::Widen if t_max < t_cover && widened < 8 => {
                     t_max = (2.0 * t_max).min(t_cover);
                     widened += 1;
                 }
                 outcome => {
                     return Err(Error::Quadrature {
                         what: match outcome {
-                            GridOutcome::Refine => "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points",
-                            _ => "exact coverage: the signal mass beyond the T grid is not resolved",
+                            GridOutcome::Refine => {
+                                "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points"
+                            }
+                            _ => {
+                                "exact coverage: the signal mass beyond the T grid is not resolved"
+                            }
                         },
                         value: t_max,
                         error: f64::NAN,
@@ -673,7 +692,11 @@ impl Network {
             let body: f64 = (j_lo..n)
                 .map(|j| {
                     let t = j as f64 * dt;
-                    let y = if t > 0.0 { (t * t / g).ln() } else { f64::NEG_INFINITY };
+                    let y = if t > 0.0 {
+                        (t * t / g).ln()
+                    } else {
+                        f64::NEG_INFINITY
+                    };
                     tw[j] * f_t[j] * interp(y_lo, dy, &cdf, y).clamp(0.0, 1.0)
                 })
                 .sum();

@@ -922,7 +922,10 @@ mod tests {
             (1e-6, 3.0, 0.999_998_852_829_203_423_4),
         ] {
             let got = pcf_d_scaled(nu, z).unwrap();
-            assert!(((got - want) / want).abs() < 1e-12, "ν = {nu}, z = {z}: {got} vs {want}");
+            assert!(
+                ((got - want) / want).abs() < 1e-12,
+                "ν = {nu}, z = {z}: {got} vs {want}"
+            );
         }
         // pcf_d inherits it for p in (−0.03, 0) and just below an integer.
         for &(p, z, want) in &[
@@ -931,7 +934,10 @@ mod tests {
             (1.995, 0.7, -0.444_260_778_425_840_741_5),
         ] {
             let got = pcf_d(p, z).unwrap();
-            assert!(((got - want) / want).abs() < 1e-11, "p = {p}: {got} vs {want}");
+            assert!(
+                ((got - want) / want).abs() < 1e-11,
+                "p = {p}: {got} vs {want}"
+            );
         }
     }
 
@@ -943,7 +949,11 @@ mod tests {
             (1e-9, 3.0, 1.304_838_111_894_277_5e-11),
         ];
         for &(s, x, q) in &cases {
-            assert!(((gamma_q(s, x) - q) / q).abs() < 1e-12, "Q({s}, {x}) = {}", gamma_q(s, x));
+            assert!(
+                ((gamma_q(s, x) - q) / q).abs() < 1e-12,
+                "Q({s}, {x}) = {}",
+                gamma_q(s, x)
+            );
             assert!((gamma_p(s, x) - (1.0 - q)).abs() < 1e-15);
         }
         let p = gamma_p(300.0, 250.0);
@@ -969,7 +979,10 @@ mod tests {
             (1.0, -1.0),
             (1.0, f64::NAN),
         ] {
-            assert!(gamma_q(s, x).is_nan() && gamma_p(s, x).is_nan(), "({s}, {x})");
+            assert!(
+                gamma_q(s, x).is_nan() && gamma_p(s, x).is_nan(),
+                "({s}, {x})"
+            );
         }
         assert!(upper_gamma(0.5, -3.0).is_nan());
         assert!(upper_gamma(f64::INFINITY, 1.0).is_nan());
@@ -997,12 +1010,41 @@ mod tests {
             1e-10,
             0.0,
         );
-        assert!(matches!(e, Err(Error::Divergent { quantity: "first", .. })), "{e:?}");
+        assert!(
+            matches!(
+                e,
+                Err(Error::Divergent {
+                    quantity: "first",
+                    ..
+                })
+            ),
+            "{e:?}"
+        );
         // A non-finite integrand value is an error, not a silent 0.
-        assert!(integrate_to_infinity("t", |x| if x > 2.0 { f64::NAN } else { 1.0 }, 0.0, 1.0, 1e-8, 0.0).is_err());
+        assert!(
+            integrate_to_infinity(
+                "t",
+                |x| if x > 2.0 { f64::NAN } else { 1.0 },
+                0.0,
+                1.0,
+                1e-8,
+                0.0
+            )
+            .is_err()
+        );
         let r = LogGammaRule::new(2.0, 0.5, 1e-13);
         assert!(r.is_complete());
-        assert!(r.expect("t", |y| if y > 3.0 { Err(Error::Divergent { quantity: "g", reason: String::new() }) } else { Ok(1.0) }).is_err());
+        assert!(
+            r.expect("t", |y| if y > 3.0 {
+                Err(Error::Divergent {
+                    quantity: "g",
+                    reason: String::new(),
+                })
+            } else {
+                Ok(1.0)
+            })
+            .is_err()
+        );
         assert!(!LogGammaRule::new(1e-4, 0.25, 1e-13).is_complete());
     }
 
