@@ -328,7 +328,7 @@ impl Evaluator {
         }
         if end > RATE_TAIL_TOLERANCE {
             return Err(Error::Quadrature {
-                what: "exact ergodic rate: P(SIR > e^50) is above 1e-9, the tail is not resolved",
+                what: "exact ergodic rate: P(SIR > e^50) is above 1e-6, the tail is not resolved",
                 value: end,
                 error: f64::NAN,
             });
