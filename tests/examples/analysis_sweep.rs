@@ -41,7 +41,7 @@ fn main() {
                 }
                 if s > worst_sigma {
                     worst_sigma = s;
-                    worst_line = desc.clone();
+                    worst_line.clone_from(&desc);
                 }
                 worst_abs = worst_abs.max(a);
                 worst_time = worst_time.max(c.analysis_seconds);

@@ -209,7 +209,11 @@ impl InterferenceTable {
         let m = self.m;
         let cut = 1e-6 / s.norm();
         let mut acc = Complex64::new(0.0, 0.0);
-        let integer_m = self.m.fract() == 0.0 && self.m <= 20.0;
+        // The geometric-sum form needs (1 + z)^m in range: |z| ≤ 1e3 keeps it below 1e60 at
+        // m = 20; larger |s| take the logarithmic form (accurate there: no cancellation).
+        let integer_m = self.m.fract() == 0.0
+            && self.m <= 20.0
+            && s.norm() * self.nodes.first().map_or(0.0, |n| n.1) <= 1e3;
         let n_explicit = self.nodes.partition_point(|&(_, p)| p >= cut);
         let explicit = &self.nodes[..n_explicit];
         if integer_m {
@@ -393,8 +397,14 @@ fn add_nakagami_mixture(
         let beta = m * x1 * x1 / omega;
         let ln_pre = w.ln() + ln_norm + e * x1.ln() - c.ln();
         let ln_term = |j: usize| ln_pre + e * tabs.ln_j[j] - beta * (j * j) as f64;
-        if e == 0.0 {
-            out[0] += ln_pre.exp();
+        let f0 = if e == 0.0 { ln_pre.exp() } else { 0.0 };
+        out[0] += f0;
+        if e < 1.0 {
+            // m < 1: f ~ t^{2m−1} has an unbounded slope at 0 and the trapezoid rule's first
+            // cell is off by O(dt^{2m}); give the point t₀ = 0 the value that makes the first
+            // cell's trapezoid mass exact: w·P(m, m dt²/(Ωc²)).
+            let first = w * gamma_p(m, m * x1 * x1 / omega);
+            out[0] += 2.0 * first / dt - ln_term(1).exp() - f0;
         }
         let j_star = ((e / (2.0 * beta)).sqrt().round() as usize).clamp(1, n - 1);
         let peak = ln_term(j_star).exp();
@@ -567,7 +577,7 @@ impl Network {
         let t_cover = (gmax * self.interference_upper_point(u)?).sqrt();
         let mut t_max = t_mom.min(t_cover);
         let mut n = T_GRID;
-        // At most three refinements of the grid and four widenings of t_max.
+        // At most three refinements of the grid and eight widenings of t_max.
         let (mut refined, mut widened) = (0, 0);
         loop {
             match self.conditional_on_grid(
@@ -585,7 +595,7 @@ impl Network {
                     n *= 2;
                     refined += 1;
                 }
-                GridOutcome::Widen if t_max < t_cover && widened < 4 => {
+                GridOutcome::Widen if t_max < t_cover && widened < 8 => {
                     t_max = (2.0 * t_max).min(t_cover);
                     widened += 1;
                 }
