@@ -253,8 +253,11 @@ fn axis_values(a: &Axis) -> Result<Vec<toml::Value>> {
                 if r.steps == 1 {
                     return r.from;
                 }
+                // The end points exactly as written; interior points evenly spaced.
                 let t = i as f64 / (r.steps - 1) as f64;
-                if i + 1 == r.steps {
+                if i == 0 {
+                    r.from
+                } else if i + 1 == r.steps {
                     r.to
                 } else if r.log {
                     (r.from.ln() + (r.to.ln() - r.from.ln()) * t).exp()

@@ -43,6 +43,8 @@ fn points_are_the_product_of_the_axes_and_validated_up_front() {
     assert_eq!(s.total_units(), 16);
     let p = s.points()[3].scenario.params();
     assert_eq!((p.alpha, p.lambda_per_km2, p.k), (2.5, 16.0, 2));
+    // A range's end points are exactly the values written (no exp(ln 8) = 7.999…).
+    assert_eq!(s.points()[0].scenario.params().lambda_per_km2, 8.0);
     // A bad value on any axis fails before work, naming the point.
     let plan = d.join("bad.toml");
     std::fs::write(&plan, SMALL_STUDY.replace("[2.5, 3.5]", "[2.5, -1.0]")).unwrap();
