@@ -112,7 +112,11 @@ fn report_text(
         let _ = write!(
             report,
             "**INCOMPLETE: this run was interrupted.** Complete: {}. Missing: {}.\n\n",
-            if done.is_empty() { "none".into() } else { done.join(", ") },
+            if done.is_empty() {
+                "none".into()
+            } else {
+                done.join(", ")
+            },
             missing.join(", ")
         );
     }
@@ -181,15 +185,26 @@ fn repro(a: &ReproArgs) {
         let selected = selected.clone();
         let args = a.clone();
         let installed = ctrlc::set_handler(move || {
-            let mut e = ending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut e = ending
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
             if *e {
                 return;
             }
             *e = true;
             // No write starts after this, and those under way have finished.
             output::interrupt::close();
-            let res = results.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-            let report = report_text(&args, dir.run(), &selected, &res, t0.elapsed().as_secs_f64(), true);
+            let res = results
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let report = report_text(
+                &args,
+                dir.run(),
+                &selected,
+                &res,
+                t0.elapsed().as_secs_f64(),
+                true,
+            );
             match dir.interrupted(&report, "Ctrl-C or SIGTERM") {
                 Ok(()) => eprintln!(
                     "interrupted: {} holds the complete figures and an INCOMPLETE marker",
@@ -200,7 +215,9 @@ fn repro(a: &ReproArgs) {
             std::process::exit(130);
         });
         if let Err(e) = installed {
-            eprintln!("note: no Ctrl-C handler ({e}); an interrupted run leaves its INCOMPLETE marker");
+            eprintln!(
+                "note: no Ctrl-C handler ({e}); an interrupted run leaves its INCOMPLETE marker"
+            );
         }
     }
     let queue = Mutex::new(
@@ -232,7 +249,9 @@ fn repro(a: &ReproArgs) {
             });
         }
     });
-    let mut e = ending.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let mut e = ending
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     if *e {
         // A signal came first: its handler writes the report and exits.
         drop(e);
@@ -242,7 +261,14 @@ fn repro(a: &ReproArgs) {
     }
     *e = true;
     let results = results.lock().expect("results").clone();
-    let report = report_text(a, &run, &selected, &results, t0.elapsed().as_secs_f64(), false);
+    let report = report_text(
+        a,
+        &run,
+        &selected,
+        &results,
+        t0.elapsed().as_secs_f64(),
+        false,
+    );
     if let Err(err) = dir.finish(&report) {
         fail(&format!("cannot finish the run: {err}"));
     }
@@ -278,7 +304,9 @@ fn run_job(
         run_id: dir.run().to_string(),
         layout: a.layout,
     };
-    let rep = pool.install(|| (job.run)(&ctx)).map_err(|e| e.to_string())?;
+    let rep = pool
+        .install(|| (job.run)(&ctx))
+        .map_err(|e| e.to_string())?;
     stage.commit().map_err(|e| e.to_string())?;
     Ok(rep)
 }

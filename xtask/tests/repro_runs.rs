@@ -21,11 +21,15 @@ fn out_dir(name: &str) -> PathBuf {
 
 fn spawn(out: &Path, figs: &[&str], drops: &str) -> Child {
     let mut c = xtask();
-    c.args(["repro", "--drops", drops, "--jobs", "1", "--out"]).arg(out);
+    c.args(["repro", "--drops", drops, "--jobs", "1", "--out"])
+        .arg(out);
     for f in figs {
         c.args(["--fig", f]);
     }
-    c.stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
+    c.stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
 }
 
 fn wait_for(what: &str, limit: Duration, mut cond: impl FnMut() -> bool) {
@@ -39,7 +43,10 @@ fn wait_for(what: &str, limit: Duration, mut cond: impl FnMut() -> bool) {
 /// The run id in an INCOMPLETE marker ("Run ID started …" / "Run ID was interrupted …").
 fn marker_run(out: &Path) -> Option<String> {
     let s = std::fs::read_to_string(out.join("INCOMPLETE")).ok()?;
-    s.strip_prefix("Run ")?.split_whitespace().next().map(String::from)
+    s.strip_prefix("Run ")?
+        .split_whitespace()
+        .next()
+        .map(String::from)
 }
 
 /// The run id REPORT.md names ("Run `ID`: …").
@@ -76,10 +83,9 @@ fn check_owned_by(out: &Path, run: &str) -> Vec<String> {
             );
             continue;
         }
-        let meta: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(e.path().join("meta.json")).unwrap(),
-        )
-        .unwrap();
+        let meta: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(e.path().join("meta.json")).unwrap())
+                .unwrap();
         assert_eq!(meta["run_id"], run, "{name}/meta.json");
         for f in std::fs::read_dir(e.path()).unwrap() {
             let p = f.unwrap().path();
@@ -89,10 +95,16 @@ fn check_owned_by(out: &Path, run: &str) -> Vec<String> {
             match p.extension().and_then(|x| x.to_str()) {
                 Some("png") => {
                     assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{}", p.display());
-                    assert!(bytes.ends_with(&[0xAE, 0x42, 0x60, 0x82]), "{} truncated", p.display());
+                    assert!(
+                        bytes.ends_with(&[0xAE, 0x42, 0x60, 0x82]),
+                        "{} truncated",
+                        p.display()
+                    );
                 }
                 Some("svg") => assert!(
-                    String::from_utf8_lossy(&bytes).trim_end().ends_with("</svg>"),
+                    String::from_utf8_lossy(&bytes)
+                        .trim_end()
+                        .ends_with("</svg>"),
                     "{} truncated",
                     p.display()
                 ),
@@ -120,7 +132,9 @@ fn one_run_owns_the_folder_through_collisions_interrupts_and_kills() {
     let out = out_dir("owned");
     // Run A; a second run B while A holds the folder is refused.
     let a = spawn(&out, &["fig3", "fig7", "fig5"], "20000");
-    wait_for("run A's marker", Duration::from_secs(60), || marker_run(&out).is_some());
+    wait_for("run A's marker", Duration::from_secs(60), || {
+        marker_run(&out).is_some()
+    });
     let run_a = marker_run(&out).unwrap();
     let b = xtask()
         .args(["repro", "--fig", "fig3", "--drops", "1000", "--out"])
@@ -148,14 +162,29 @@ fn one_run_owns_the_folder_through_collisions_interrupts_and_kills() {
     let run_c = marker_run(&out).unwrap();
     signal(&c, "-TERM");
     let c = c.wait_with_output().unwrap();
-    assert_eq!(c.status.code(), Some(130), "{}", String::from_utf8_lossy(&c.stderr));
+    assert_eq!(
+        c.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&c.stderr)
+    );
     assert_eq!(marker_run(&out).as_deref(), Some(run_c.as_str()));
-    assert!(std::fs::read_to_string(out.join("INCOMPLETE")).unwrap().contains("interrupted"));
+    assert!(
+        std::fs::read_to_string(out.join("INCOMPLETE"))
+            .unwrap()
+            .contains("interrupted")
+    );
     assert_eq!(report_run(&out), run_c);
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
-    assert!(report.contains("INCOMPLETE") && report.contains("fig8"), "{report}");
+    assert!(
+        report.contains("INCOMPLETE") && report.contains("fig8"),
+        "{report}"
+    );
     let left = check_owned_by(&out, &run_c);
-    assert!(left.contains(&"fig3".to_string()) && !left.contains(&"fig5".to_string()), "{left:?}");
+    assert!(
+        left.contains(&"fig3".to_string()) && !left.contains(&"fig5".to_string()),
+        "{left:?}"
+    );
 
     // Run D is killed outright (SIGKILL): its lock is stale, and run E takes the folder over.
     let d = spawn(&out, &["fig3", "fig8"], "20000");
@@ -173,7 +202,10 @@ fn one_run_owns_the_folder_through_collisions_interrupts_and_kills() {
         .unwrap();
     assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
     let msg = String::from_utf8_lossy(&e.stderr);
-    assert!(msg.contains("no longer running") && msg.contains(&run_d), "{msg}");
+    assert!(
+        msg.contains("no longer running") && msg.contains(&run_d),
+        "{msg}"
+    );
     let run_e = report_run(&out);
     assert_ne!(run_e, run_d);
     assert!(!out.join("INCOMPLETE").exists());
@@ -192,5 +224,8 @@ fn a_foreign_folder_is_refused() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not empty"));
-    assert_eq!(std::fs::read_to_string(out.join("thesis.tex")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(out.join("thesis.tex")).unwrap(),
+        "mine"
+    );
 }

@@ -52,9 +52,18 @@ fn check_figures(out: &Path) {
                 .iter()
                 .map(|s| (s.style.color, s.style.line, s.style.marker))
                 .collect();
-            assert_eq!(styles.len(), labelled.len(), "{fig} '{}': styles repeat", p.title);
+            assert_eq!(
+                styles.len(),
+                labelled.len(),
+                "{fig} '{}': styles repeat",
+                p.title
+            );
             for a in &p.axes {
-                assert!(!a.title.trim().is_empty(), "{fig} '{}': untitled axis", p.title);
+                assert!(
+                    !a.title.trim().is_empty(),
+                    "{fig} '{}': untitled axis",
+                    p.title
+                );
                 match &a.unit {
                     Unit::Of(u) => assert!(
                         !u.trim().is_empty() && a.label.ends_with(&format!("({u})")),
@@ -92,13 +101,20 @@ fn check_figures(out: &Path) {
                     .filter(|r| src.filter.iter().all(|(c, v)| r[c] == *v))
                     .map(|r| src.columns.iter().map(|c| r[c].parse().unwrap()).collect())
                     .collect();
-                assert!(!table.is_empty(), "{fig} '{}': no rows for {src:?}", s.label);
-                let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300);
+                assert!(
+                    !table.is_empty(),
+                    "{fig} '{}': no rows for {src:?}",
+                    s.label
+                );
+                let close =
+                    |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-300);
                 for point in &s.data {
                     // Compare the trailing coordinates the source names (a radius line names y only).
                     let tail = &point[point.len() - src.columns.len()..];
                     assert!(
-                        table.iter().any(|row| row.iter().zip(tail).all(|(a, b)| close(*a, *b))),
+                        table
+                            .iter()
+                            .any(|row| row.iter().zip(tail).all(|(a, b)| close(*a, *b))),
                         "{fig} '{}': point {point:?} of '{}' is not in {}",
                         p.title,
                         s.label,
@@ -114,7 +130,9 @@ fn check_figures(out: &Path) {
 fn repro_writes_every_file_and_is_independent_of_jobs() {
     let out = out_dir("repro_all");
     let st = xtask()
-        .args(["repro", "--drops", "4096", "--jobs", "2", "--layout", "--out"])
+        .args([
+            "repro", "--drops", "4096", "--jobs", "2", "--layout", "--out",
+        ])
         .arg(&out)
         .status()
         .unwrap();
@@ -133,7 +151,10 @@ fn repro_writes_every_file_and_is_independent_of_jobs() {
             "fig8/coverage.csv",
             "alpha,lambda_per_km2,threshold_db,variant,coverage,ci95",
         ),
-        ("fig8/rate.csv", "alpha,lambda_per_km2,variant,rate_nats,ci95"),
+        (
+            "fig8/rate.csv",
+            "alpha,lambda_per_km2,variant,rate_nats,ci95",
+        ),
         (
             "fig9/coverage.csv",
             "scheme,alpha,lambda_per_km2,threshold_db,coverage,ci95",

@@ -531,9 +531,11 @@ impl Layout {
             if let Some([x0, y0, x1, y1]) = p.legend {
                 let c = LEGEND_CLEARANCE;
                 for s in &p.series {
-                    if let Some(px) = s.pixels.iter().find(|[x, y]| {
-                        *x >= x0 - c && *x <= x1 + c && *y >= y0 - c && *y <= y1 + c
-                    }) {
+                    if let Some(px) = s
+                        .pixels
+                        .iter()
+                        .find(|[x, y]| *x >= x0 - c && *x <= x1 + c && *y >= y0 - c && *y <= y1 + c)
+                    {
                         out.push(format!(
                             "panel '{}': the legend covers a point of '{}' at pixel {px:?}",
                             p.title, s.label
@@ -641,7 +643,10 @@ pub fn write_layout(stem: &Path, layout: &Layout) -> Result<()> {
     crate::write_json(&stem.with_file_name(format!("{name}.layout.json")), layout)
 }
 
-fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure) -> DrawResult<Layout>
+fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    fig: &Figure,
+) -> DrawResult<Layout>
 where
     DB::ErrorType: 'static,
 {
@@ -735,7 +740,10 @@ fn legend_size<DB: DrawingBackend>(
 ) -> (i32, i32) {
     let tw = entries
         .iter()
-        .map(|(l, _)| area.estimate_text_size(l, &font()).map_or(8 * l.len() as u32, |s| s.0))
+        .map(|(l, _)| {
+            area.estimate_text_size(l, &font())
+                .map_or(8 * l.len() as u32, |s| s.0)
+        })
         .max()
         .unwrap_or(0) as i32;
     (tw + 30 + 16, entries.len() as i32 * ROW + 10)
@@ -770,9 +778,9 @@ fn candidates(plot: [i32; 4], size: (i32, i32)) -> Vec<[i32; 4]> {
 
 fn clear_of(rect: [i32; 4], pixels: &[[i32; 2]]) -> bool {
     let c = LEGEND_CLEARANCE + 1;
-    !pixels
-        .iter()
-        .any(|[x, y]| *x >= rect[0] - c && *x <= rect[2] + c && *y >= rect[1] - c && *y <= rect[3] + c)
+    !pixels.iter().any(|[x, y]| {
+        *x >= rect[0] - c && *x <= rect[2] + c && *y >= rect[1] - c && *y <= rect[3] + c
+    })
 }
 
 /// Draws a legend box at `rect` (absolute px) on `area`.
@@ -862,7 +870,10 @@ where
                     .map_err(err)
             }),
         Marker::Square => area
-            .draw(&Rectangle::new([(x - r, y - r), (x + r, y + r)], col.filled()))
+            .draw(&Rectangle::new(
+                [(x - r, y - r), (x + r, y + r)],
+                col.filled(),
+            ))
             .map_err(err),
         Marker::Triangle => area
             .draw(&Polygon::new(
@@ -872,7 +883,12 @@ where
             .map_err(err),
         Marker::Diamond => area
             .draw(&Polygon::new(
-                vec![(x, y - r - 1), (x - r - 1, y), (x, y + r + 1), (x + r + 1, y)],
+                vec![
+                    (x, y - r - 1),
+                    (x - r - 1, y),
+                    (x, y + r + 1),
+                    (x + r + 1, y),
+                ],
                 col.filled(),
             ))
             .map_err(err),
@@ -951,9 +967,7 @@ where
     XR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
     YR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let titled = area
-        .titled(&p.title, ("sans-serif", 17))
-        .map_err(err)?;
+    let titled = area.titled(&p.title, ("sans-serif", 17)).map_err(err)?;
     let entries = legend_entries(p.series.iter().map(|s| (s.label.as_str(), s.style)));
     let lsize = legend_size(area, &entries);
     let ok = |x: f64, y: f64| {
@@ -965,10 +979,10 @@ where
             break;
         }
         let chart_area = if strip {
-            titled.clone().split_horizontally(
-                (titled.dim_in_pixel().0 as i32 - lsize.0 - 14).max(50),
-            )
-            .0
+            titled
+                .clone()
+                .split_horizontally((titled.dim_in_pixel().0 as i32 - lsize.0 - 14).max(50))
+                .0
         } else {
             titled.clone()
         };
@@ -1166,9 +1180,7 @@ where
             (lo[k], hi[k]) = (c - 1.0, c + 1.0);
         }
     }
-    let titled = area
-        .titled(&p.title, ("sans-serif", 17))
-        .map_err(err)?;
+    let titled = area.titled(&p.title, ("sans-serif", 17)).map_err(err)?;
     let entries = legend_entries(p.series.iter().map(|s| (s.label.as_str(), s.style)));
     let lsize = legend_size(area, &entries);
     // The legend goes in a strip at the bottom of the panel; the chart takes the rest.
@@ -1205,7 +1217,12 @@ where
     let projected: Vec<Vec<Option<(i32, i32)>>> = p
         .series
         .iter()
-        .map(|s| s.points.iter().map(|q| finite(q).then(|| proj(q))).collect())
+        .map(|s| {
+            s.points
+                .iter()
+                .map(|q| finite(q).then(|| proj(q)))
+                .collect()
+        })
         .collect();
     // Axis titles beyond the far end of each axis' drawn edge.
     let ends = [
@@ -1276,7 +1293,12 @@ where
             label: s.label.clone(),
             style: s.style,
             source: s.source.clone(),
-            data: s.points.iter().filter(|q| finite(q)).map(|q| q.to_vec()).collect(),
+            data: s
+                .points
+                .iter()
+                .filter(|q| finite(q))
+                .map(|q| q.to_vec())
+                .collect(),
             pixels: px,
         });
     }
@@ -1366,24 +1388,37 @@ where
     match st.line {
         Line::None => {}
         Line::Solid => area
-            .draw(&PathElement::new(vec![r(x, y), r(x + 26, y)], c.stroke_width(st.width)))
+            .draw(&PathElement::new(
+                vec![r(x, y), r(x + 26, y)],
+                c.stroke_width(st.width),
+            ))
             .map_err(err)?,
         Line::Dashed => {
             for a in [x, x + 10, x + 20] {
-                area.draw(&PathElement::new(vec![r(a, y), r(a + 6, y)], c.stroke_width(st.width)))
-                    .map_err(err)?;
+                area.draw(&PathElement::new(
+                    vec![r(a, y), r(a + 6, y)],
+                    c.stroke_width(st.width),
+                ))
+                .map_err(err)?;
             }
         }
         Line::Dotted => {
             for a in (x..x + 26).step_by(5) {
-                area.draw(&PathElement::new(vec![r(a, y), r(a + 2, y)], c.stroke_width(st.width)))
-                    .map_err(err)?;
+                area.draw(&PathElement::new(
+                    vec![r(a, y), r(a + 2, y)],
+                    c.stroke_width(st.width),
+                ))
+                .map_err(err)?;
             }
         }
     }
     draw_marker(area, r(x + 13, y), st)?;
-    area.draw(&Text::new(label.clone(), r(x + 34, y - FONT as i32 / 2 - 2), font()))
-        .map_err(err)?;
+    area.draw(&Text::new(
+        label.clone(),
+        r(x + 34, y - FONT as i32 / 2 - 2),
+        font(),
+    ))
+    .map_err(err)?;
     Ok(())
 }
 
@@ -1409,7 +1444,11 @@ mod tests {
                 xs.iter().map(|&x| (x, 1.0 - x / 20.0)).collect(),
                 Style::markers(1, Marker::Disc),
             )
-            .with_errors(xs.iter().map(|&x| (0.95 - x / 20.0, 1.0 - x / 20.0 + 0.05)).collect()),
+            .with_errors(
+                xs.iter()
+                    .map(|&x| (0.95 - x / 20.0, 1.0 - x / 20.0 + 0.05))
+                    .collect(),
+            ),
         )
     }
 
@@ -1425,7 +1464,11 @@ mod tests {
         assert!(x1 > x0 && y1 > y0);
         assert!(p.series.iter().all(|s| !s.pixels.is_empty()));
         assert!(std::fs::metadata(dir.join("t.png")).unwrap().len() > 1000);
-        assert!(std::fs::read_to_string(dir.join("t.svg")).unwrap().contains("<svg"));
+        assert!(
+            std::fs::read_to_string(dir.join("t.svg"))
+                .unwrap()
+                .contains("<svg")
+        );
         // Same style twice: refused with the series named.
         let mut bad = panel();
         bad.series[1].style = bad.series[0].style;
@@ -1453,14 +1496,24 @@ mod tests {
                 pts.push((f64::from(i), f64::from(j)));
             }
         }
-        let p = Panel::new("full", Axis::new("x", "m"), Axis::new("y", "m"))
-            .with(Series::new("grid", pts, Style::markers(2, Marker::Square)));
+        let p = Panel::new("full", Axis::new("x", "m"), Axis::new("y", "m")).with(Series::new(
+            "grid",
+            pts,
+            Style::markers(2, Marker::Square),
+        ));
         let mut buf = vec![0u8; 500 * 400 * 3];
         init_fonts();
         let root = BitMapBackend::with_buffer(&mut buf, (500, 400)).into_drawing_area();
         let l = draw_panel(&root, &p).unwrap();
         let leg = l.legend.unwrap();
         assert!(leg[0] > l.plot_area[2], "{leg:?} {:?}", l.plot_area);
-        assert!(Layout { size: (500, 400), panels: vec![l] }.problems().is_empty());
+        assert!(
+            Layout {
+                size: (500, 400),
+                panels: vec![l]
+            }
+            .problems()
+            .is_empty()
+        );
     }
 }

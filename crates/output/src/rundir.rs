@@ -183,8 +183,8 @@ impl RunDir {
 
     /// Removes the previous run's members, report, marker and temporary leftovers.
     fn clear(&self, members: &[&str]) -> Result<()> {
-        let entries =
-            std::fs::read_dir(&self.root).map_err(|e| Error::io("read the folder", &self.root, e))?;
+        let entries = std::fs::read_dir(&self.root)
+            .map_err(|e| Error::io("read the folder", &self.root, e))?;
         for entry in entries {
             let entry = entry.map_err(|e| Error::io("read the folder", &self.root, e))?;
             let name = entry.file_name().to_string_lossy().into_owned();
@@ -234,7 +234,8 @@ impl RunDir {
     }
 
     /// Ends the run: writes `REPORT.md` (which should name [`RunDir::run`]) last, then removes
-    /// the `INCOMPLETE` marker and releases the lock.
+    /// the `INCOMPLETE` marker and releases the lock (the folder may then be taken by another
+    /// run; this value should not stage anything more).
     ///
     /// # Errors
     /// [`Error::Io`] naming the path; [`Error::Interrupted`] if an interrupt came first.
@@ -278,6 +279,7 @@ impl RunDir {
     /// OS lock goes when the file is closed.
     fn release(&self) {
         let _ = self.lock.set_len(0);
+        let _ = self.lock.unlock();
     }
 }
 
@@ -373,7 +375,10 @@ mod tests {
         let err = RunDir::open(&d, &RunId("run-b".into()), &["fig"], "second").unwrap_err();
         let msg = err.to_string();
         assert!(matches!(err, Error::Busy { .. }), "{msg}");
-        assert!(msg.contains(&d.display().to_string()) && msg.contains("run-a"), "{msg}");
+        assert!(
+            msg.contains(&d.display().to_string()) && msg.contains("run-a"),
+            "{msg}"
+        );
         let s = a.stage("fig").unwrap();
         std::fs::write(s.path().join("x.csv"), "a").unwrap();
         s.commit().unwrap();

@@ -98,9 +98,8 @@ fn error_panels(
                     .map(|s| (s.t, if vel { s.ev[k] } else { s.ex[k] }))
                     .collect();
                 p.series.push(
-                    Series::new(agent_name(a), pts, Style::solid(a).with_width(1)).with_source(
-                        Source::new(csv, &[("uav", &a.to_string())], &["t_s", &col]),
-                    ),
+                    Series::new(agent_name(a), pts, Style::solid(a).with_width(1))
+                        .with_source(Source::new(csv, &[("uav", &a.to_string())], &["t_s", &col])),
                 );
             }
             out.push(p);
@@ -112,7 +111,11 @@ fn error_panels(
 fn trajectories(samples: &[AgentSample], title: &str, csv: &str) -> Panel3 {
     let mut p = Panel3 {
         title: title.into(),
-        axes: [Axis::new("x", "m"), Axis::new("y", "m"), Axis::new("z", "m")],
+        axes: [
+            Axis::new("x", "m"),
+            Axis::new("y", "m"),
+            Axis::new("z", "m"),
+        ],
         series: Vec::new(),
         view: (0.6, 0.35),
     };
@@ -217,7 +220,9 @@ pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: output::plot::plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>| format!("{x:?}");
+        let e = |x: output::plot::plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>| {
+            format!("{x:?}")
+        };
         let mut ch = ChartBuilder::on(root)
             .caption(
                 "Case-study communication graph (Fig. 3)",
@@ -276,7 +281,11 @@ pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
             ch.draw_series(std::iter::once(Circle::new(
                 p,
                 26,
-                if k == 0 { col(1).filled() } else { col(0).filled() },
+                if k == 0 {
+                    col(1).filled()
+                } else {
+                    col(0).filled()
+                },
             )))
             .map_err(e)?;
             // The leader's name above its node (its edges leave downwards), the others below.
@@ -319,7 +328,11 @@ pub fn fig4(ctx: &Ctx) -> JobResult<JobReport> {
         &AGENT_HEADER,
         agent_rows(&study.run.samples),
     )?;
-    write_csv(&dir.join("ue.csv"), &["x_m", "y_m", "z_m"], [vec![f(0.0), f(0.0), f(0.0)]])?;
+    write_csv(
+        &dir.join("ue.csv"),
+        &["x_m", "y_m", "z_m"],
+        [vec![f(0.0), f(0.0), f(0.0)]],
+    )?;
     let panels = error_panels(&study.run.samples, false, "formation.csv", None);
     let mut traj = trajectories(&study.run.samples, "3D trajectories", "formation.csv");
     traj.series.push(Series3 {
@@ -401,9 +414,9 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     write_csv(
         &dir.join("admissible.csv"),
         &["t_s", "ex_m", "ey_m", "ez_m", "norm_m"],
-        leader.iter().map(|s| {
-            vec![f(s.t), f(s.ex[0]), f(s.ex[1]), f(s.ex[2]), f(norm(s))]
-        }),
+        leader
+            .iter()
+            .map(|s| vec![f(s.t), f(s.ex[0]), f(s.ex[1]), f(s.ex[2]), f(norm(s))]),
     )?;
     let max_norm = leader.iter().map(|s| norm(s)).fold(0.0, f64::max);
     let rq = th.radius_q;
@@ -422,7 +435,11 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
             set_rows.push(vec![name.to_string(), f(r), f(x), f(y)]);
         }
     }
-    write_csv(&dir.join("sets.csv"), &["set", "radius_m", "x_m", "y_m"], set_rows)?;
+    write_csv(
+        &dir.join("sets.csv"),
+        &["set", "radius_m", "x_m", "y_m"],
+        set_rows,
+    )?;
     // Q0 = {x : B(x, r) ⊂ Q} with r the circumradius of the formation: a Q that keeps the whole
     // formation around every x in Q0 has radius at least R0 + r.
     let p = |o: [f64; 3]| uavcomp::geometry::Point3::new(o[0], o[1], o[2]);
@@ -435,16 +452,17 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     );
     let q0_label = format!("Q₀: R₀ = {} m", h(r0, 4));
     let q_label = format!("Q: R_Q = {} m", h(rq, 4));
-    let sets = |p: Panel| {
-        p.with(
-            Series::new(q0_label.clone(), circle(r0), Style::solid(2))
-                .with_source(Source::new("sets.csv", &[("set", "Q0")], &["x_m", "y_m"])),
-        )
-        .with(
-            Series::new(q_label.clone(), circle(rq), Style::dashed(3))
-                .with_source(Source::new("sets.csv", &[("set", "Q")], &["x_m", "y_m"])),
-        )
-    };
+    let sets =
+        |p: Panel| {
+            p.with(
+                Series::new(q0_label.clone(), circle(r0), Style::solid(2))
+                    .with_source(Source::new("sets.csv", &[("set", "Q0")], &["x_m", "y_m"])),
+            )
+            .with(
+                Series::new(q_label.clone(), circle(rq), Style::dashed(3))
+                    .with_source(Source::new("sets.csv", &[("set", "Q")], &["x_m", "y_m"])),
+            )
+        };
     let lim = 1.35 * rq;
     let plane = sets(Panel::new(
         "Leader's tracking error in the plane",
@@ -465,12 +483,20 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
         Axis::new("‖leader's position error‖", "m").range(0.0, 1.15 * rq.max(max_norm)),
     )
     .with(
-        Series::new(q0_label.clone(), vec![(0.0, r0), (40.0, r0)], Style::solid(2))
-            .with_source(Source::new("sets.csv", &[("set", "Q0")], &["radius_m"])),
+        Series::new(
+            q0_label.clone(),
+            vec![(0.0, r0), (40.0, r0)],
+            Style::solid(2),
+        )
+        .with_source(Source::new("sets.csv", &[("set", "Q0")], &["radius_m"])),
     )
     .with(
-        Series::new(q_label.clone(), vec![(0.0, rq), (40.0, rq)], Style::dashed(3))
-            .with_source(Source::new("sets.csv", &[("set", "Q")], &["radius_m"])),
+        Series::new(
+            q_label.clone(),
+            vec![(0.0, rq), (40.0, rq)],
+            Style::dashed(3),
+        )
+        .with_source(Source::new("sets.csv", &[("set", "Q")], &["radius_m"])),
     )
     .with(
         Series::new(
@@ -485,7 +511,11 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
         h(r0, 4)
     );
     ctx.render(
-        &Figure::row(vec![Chart::D2(plane), Chart::D2(radial)], (640, 600), Some(&caption)),
+        &Figure::row(
+            vec![Chart::D2(plane), Chart::D2(radial)],
+            (640, 600),
+            Some(&caption),
+        ),
         "fig5",
     )?;
     meta(
@@ -521,7 +551,11 @@ pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
     let dir = ctx.dir("fig6")?;
     let study = tracking_case_study(ctx.seed, 0.02)?;
     let samples = &study.run.samples;
-    write_csv(&dir.join("tracking.csv"), &AGENT_HEADER, agent_rows(samples))?;
+    write_csv(
+        &dir.join("tracking.csv"),
+        &AGENT_HEADER,
+        agent_rows(samples),
+    )?;
     write_csv(
         &dir.join("ue.csv"),
         &["t_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps"],
@@ -543,7 +577,11 @@ pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
     // Zooms: the first seconds and each turn, on the velocity-error norm (the settling measure).
     let turns = Zigzag::case_study().turns;
     let mut windows = vec![("start".to_string(), 0.0, 3.0)];
-    windows.extend(turns.iter().map(|&t| (format!("turn at {} s", h(t, 3)), t - 0.5, t + 3.0)));
+    windows.extend(
+        turns
+            .iter()
+            .map(|&t| (format!("turn at {} s", h(t, 3)), t - 0.5, t + 3.0)),
+    );
     let zooms: Vec<Panel> = windows
         .iter()
         .map(|(name, a, b)| {
@@ -576,7 +614,12 @@ pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
     let mut traj = trajectories(samples, "3D trajectories with the UE path", "tracking.csv");
     traj.series.push(Series3 {
         label: "UE (ground)".into(),
-        points: study.run.ue.iter().map(|(_, p, _)| [p[0], p[1], 0.0]).collect(),
+        points: study
+            .run
+            .ue
+            .iter()
+            .map(|(_, p, _)| [p[0], p[1], 0.0])
+            .collect(),
         style: Style::dashed(7).with_color(output::plot::BLACK_RGB),
         source: Some(Source::new("ue.csv", &[], &["x_m", "y_m", "z_m"])),
     });

@@ -158,16 +158,20 @@ fn panels(proj: &[Point2], p3: &[Point3], tri: &Triangulation2, sets: &[UeSet]) 
     left.series.push(Series::new(
         "Delaunay triangle of a UE",
         segments(sets.iter().filter_map(|s| s.1).flat_map(|c| {
-            [[xy(c[0]), xy(c[1])], [xy(c[1]), xy(c[2])], [xy(c[2]), xy(c[0])]]
+            [
+                [xy(c[0]), xy(c[1])],
+                [xy(c[1]), xy(c[2])],
+                [xy(c[2]), xy(c[0])],
+            ]
         })),
         Style::solid(0),
     ));
     left.series.push(Series::new(
         "link to the 4 nearest (CoMP set)",
-        segments(
-            sets.iter()
-                .flat_map(|(q, _, near)| near.iter().map(move |&i| [(q.x, q.y), (proj[i].x, proj[i].y)])),
-        ),
+        segments(sets.iter().flat_map(|(q, _, near)| {
+            near.iter()
+                .map(move |&i| [(q.x, q.y), (proj[i].x, proj[i].y)])
+        })),
         Style::solid(2).with_width(1),
     ));
     left.series.push(
@@ -188,7 +192,11 @@ fn panels(proj: &[Point2], p3: &[Point3], tri: &Triangulation2, sets: &[UeSet]) 
     );
     let mut right = Panel3 {
         title: "CoMP set of one UE".into(),
-        axes: [Axis::new("x", "m"), Axis::new("y", "m"), Axis::new("height", "m")],
+        axes: [
+            Axis::new("x", "m"),
+            Axis::new("y", "m"),
+            Axis::new("height", "m"),
+        ],
         series: Vec::new(),
         view: (0.6, 0.35),
     };

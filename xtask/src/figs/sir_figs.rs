@@ -83,14 +83,27 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
         (ranges[2].0, ranges[2].1, bins),
     ]);
     let est = &simulate("fig7", "S, I, SIR densities", &cfg)?[0];
-    let hist = est.histograms.as_ref().ok_or("fig7: the engine returned no histograms")?;
+    let hist = est
+        .histograms
+        .as_ref()
+        .ok_or("fig7: the engine returned no histograms")?;
     // The exact route has no densities: the conditional-Gamma route is the most accurate one that
     // does; the paper's Lemmas are drawn beside it.
     let best = Analysis::ConditionalGamma;
     let power_unit = format!("m^−{alpha}");
     let quantities = [
-        (Quantity::Signal, "signal", "signal power S", power_unit.as_str()),
-        (Quantity::Interference, "interference", "interference power I", power_unit.as_str()),
+        (
+            Quantity::Signal,
+            "signal",
+            "signal power S",
+            power_unit.as_str(),
+        ),
+        (
+            Quantity::Interference,
+            "interference",
+            "interference power I",
+            power_unit.as_str(),
+        ),
         (Quantity::Sir, "sir", "SIR", ""),
     ];
     let mut rows = Vec::new();
@@ -104,7 +117,8 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
         let sim = hist[qi].density(est.n);
         let mut curves: Vec<(Analysis, Vec<f64>)> = Vec::new();
         for a in [best, Analysis::PAPER] {
-            let vals: Result<Vec<f64>, _> = sim.iter().map(|&(x, _)| net.density(a, *q, x)).collect();
+            let vals: Result<Vec<f64>, _> =
+                sim.iter().map(|&(x, _)| net.density(a, *q, x)).collect();
             match vals {
                 Ok(v) => curves.push((a, v)),
                 Err(e) => fails.push((a.name(), format!("{name} density"), e.to_string())),
@@ -123,13 +137,30 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
                 .find(|c| c.0 == v)
                 .map_or("left out".to_string(), |c| format!("{:.3}", l1(&c.1)))
         };
-        let _ = writeln!(body, "| {name} | {} | {} |", l1_of(best), l1_of(Analysis::PAPER));
+        let _ = writeln!(
+            body,
+            "| {name} | {} | {} |",
+            l1_of(best),
+            l1_of(Analysis::PAPER)
+        );
         for &(x, s) in &sim {
-            rows.push(vec![(*name).to_string(), "simulation".into(), f(x), f(s), f(x * s)]);
+            rows.push(vec![
+                (*name).to_string(),
+                "simulation".into(),
+                f(x),
+                f(s),
+                f(x * s),
+            ]);
         }
         for (a, v) in &curves {
             for (k, &(x, _)) in sim.iter().enumerate() {
-                rows.push(vec![(*name).to_string(), a.name(), f(x), f(v[k]), f(x * v[k])]);
+                rows.push(vec![
+                    (*name).to_string(),
+                    a.name(),
+                    f(x),
+                    f(v[k]),
+                    f(x * v[k]),
+                ]);
             }
         }
         let x_axis = if unit.is_empty() {
@@ -140,7 +171,11 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
         .log()
         .range(ranges[qi].0, ranges[qi].1);
         let src = |variant: &str| {
-            Source::new("pdf.csv", &[("quantity", name), ("variant", variant)], &["x", "x_density"])
+            Source::new(
+                "pdf.csv",
+                &[("quantity", name), ("variant", variant)],
+                &["x", "x_density"],
+            )
         };
         let mut panel = Panel::new(
             format!("Density of {}", if *name == "sir" { "SIR" } else { title }),
@@ -155,7 +190,11 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
             };
             panel.series.push(
                 Series::new(
-                    legend_name(*a),
+                    if *a == Analysis::PAPER {
+                        "paper's Lemmas 1–2 as printed".to_string()
+                    } else {
+                        legend_name(*a)
+                    },
                     sim.iter().zip(v).map(|(&(x, _), d)| (x, x * d)).collect(),
                     style,
                 )
@@ -204,7 +243,12 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
 }
 
 /// Coverage of every variant at one α: (variant, curve); failures recorded.
-fn all_coverage(net: &Network, th: &[f64], at: &str, fails: &mut Failures) -> Vec<(Analysis, Vec<f64>, Option<f64>)> {
+fn all_coverage(
+    net: &Network,
+    th: &[f64],
+    at: &str,
+    fails: &mut Failures,
+) -> Vec<(Analysis, Vec<f64>, Option<f64>)> {
     let results: Vec<(Analysis, JobResult<Vec<f64>>, Option<f64>)> = Analysis::all()
         .par_iter()
         .map(|&a| (a, coverage_curve(net, a, th), net.ergodic_rate(a).ok()))
@@ -317,7 +361,14 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
             Series::new(
                 format!("α = {alpha}: simulation (95 % CI)"),
                 sim.iter().map(|c| (c.threshold_db, c.p)).collect(),
-                Style::markers(ai, if ai == 0 { Marker::Disc } else { Marker::Square }),
+                Style::markers(
+                    ai,
+                    if ai == 0 {
+                        Marker::Disc
+                    } else {
+                        Marker::Square
+                    },
+                ),
             )
             .with_errors(sim.iter().map(|c| (c.p - c.ci95, c.p + c.ci95)).collect())
             .with_source(src("simulation")),
@@ -341,7 +392,14 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
     }
     write_csv(
         &dir.join("coverage.csv"),
-        &["alpha", "lambda_per_km2", "threshold_db", "variant", "coverage", "ci95"],
+        &[
+            "alpha",
+            "lambda_per_km2",
+            "threshold_db",
+            "variant",
+            "coverage",
+            "ci95",
+        ],
         cov_rows,
     )?;
     let (rate, rate_md, rate_drops, alphas, lambdas) = fig8_rate(ctx, &mut fails)?;
@@ -349,7 +407,11 @@ pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
     body.push_str(&failures_md(&fails));
     let caption = "Markers: simulation with 95 % confidence intervals; solid: the exact analysis; dashed: the paper's Theorem 3 as printed (Lemmas 1 and 2 literal). Disk of 3 km, k = 4, m = 1.";
     ctx.render(
-        &Figure::row(vec![Chart::D2(cov), Chart::D2(rate)], (680, 520), Some(caption)),
+        &Figure::row(
+            vec![Chart::D2(cov), Chart::D2(rate)],
+            (680, 520),
+            Some(caption),
+        ),
         "fig8",
     )?;
     write_meta(
@@ -442,7 +504,13 @@ fn fig8_rate(
         let idx: Vec<usize> = (0..grid.len()).filter(|&g| grid[g].0 == li).collect();
         for &g in &idx {
             let r = sims[g];
-            rows.push(vec![f(grid[g].2), f(lam), "simulation".into(), f(r.nats), f(r.ci95)]);
+            rows.push(vec![
+                f(grid[g].2),
+                f(lam),
+                "simulation".into(),
+                f(r.nats),
+                f(r.ci95),
+            ]);
         }
         let src = |variant: &str| {
             Source::new(
@@ -578,8 +646,12 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
                     ));
                     if alpha == 3.0 {
                         let st = Style::solid(0).with_marker(Marker::Disc).with_width(3);
-                        strongest.series.push(series("proposed (4 nearest horizontally)".into(), st));
-                        nearest.series.push(series("proposed (4 nearest horizontally)".into(), st));
+                        strongest
+                            .series
+                            .push(series("proposed (4 nearest horizontally)".into(), st));
+                        nearest
+                            .series
+                            .push(series("proposed (4 nearest horizontally)".into(), st));
                     }
                 }
                 Scheme::WithoutComp => left.series.push(series(
@@ -607,7 +679,14 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
     }
     write_csv(
         &dir.join("coverage.csv"),
-        &["scheme", "alpha", "lambda_per_km2", "threshold_db", "coverage", "ci95"],
+        &[
+            "scheme",
+            "alpha",
+            "lambda_per_km2",
+            "threshold_db",
+            "coverage",
+            "ci95",
+        ],
         rows,
     )?;
     let caption = "Right two panels: the paper's \"conventional CoMP\" read two ways — the n UAVs of strongest instantaneous received power, and the n nearest in 3D (its \"nearest neighbor criterion\"). λ = 16 /km², k = 4, m = 1.";
@@ -652,14 +731,26 @@ fn fig9_table(at3: &[(String, Vec<uavcomp::montecarlo::CoverageEstimate>)]) -> S
         "At α = 3, coverage of the proposed scheme against conventional CoMP with n = 4, read as the 4 strongest or the 4 nearest in 3D:\n\n| scheme | 0 dB | 4 dB | max gap to proposed |\n|---|---|---|---|\n",
     );
     let prop = get("proposed");
-    for name in ["proposed", "nearest3d4", "conventional4", "conventional3", "nearest3d3"] {
+    for name in [
+        "proposed",
+        "nearest3d4",
+        "conventional4",
+        "conventional3",
+        "nearest3d3",
+    ] {
         if let (Some(c), Some(p)) = (get(name), prop) {
             let gap = c
                 .iter()
                 .zip(p)
                 .map(|(a, b)| (a.p - b.p).abs())
                 .fold(0.0, f64::max);
-            let _ = writeln!(s, "| {name} | {} | {} | {} |", at(c, 0.0), at(c, 4.0), h(gap, 2));
+            let _ = writeln!(
+                s,
+                "| {name} | {} | {} | {} |",
+                at(c, 0.0),
+                at(c, 4.0),
+                h(gap, 2)
+            );
         }
     }
     s
