@@ -26,8 +26,8 @@ pub struct Ctx {
 
 impl Ctx {
     /// The job's folder (already created by the runner).
-    pub fn dir(&self, _fig: &str) -> JobResult<PathBuf> {
-        Ok(self.dir.clone())
+    pub fn dir(&self, _fig: &str) -> PathBuf {
+        self.dir.clone()
     }
 
     /// Drops for one Monte Carlo curve: `--drops` if given, else the quick or full budget.

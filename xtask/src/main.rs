@@ -6,6 +6,8 @@
 
 // A binary has no public API: `pub` here only crosses modules.
 #![allow(unreachable_pub, missing_docs)]
+// Results travel as (job index, result) tuples collected in job order; naming each is noise.
+#![allow(clippy::type_complexity)]
 
 mod common;
 mod eval;

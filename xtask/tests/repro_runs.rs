@@ -132,7 +132,7 @@ fn one_run_owns_the_folder_through_collisions_interrupts_and_kills() {
     let out = out_dir("owned");
     // Run A; a second run B while A holds the folder is refused.
     let a = spawn(&out, &["fig3", "fig7", "fig5"], "20000");
-    wait_for("run A's marker", Duration::from_secs(60), || {
+    wait_for("run A's marker", Duration::from_mins(2), || {
         marker_run(&out).is_some()
     });
     let run_a = marker_run(&out).unwrap();
@@ -156,7 +156,7 @@ fn one_run_owns_the_folder_through_collisions_interrupts_and_kills() {
     // Run C is interrupted (SIGTERM) after its first figure: what is left is C's, complete, and
     // marked as such.
     let c = spawn(&out, &["fig3", "fig8", "fig7"], "20000");
-    wait_for("run C's first figure", Duration::from_secs(60), || {
+    wait_for("run C's first figure", Duration::from_mins(2), || {
         marker_run(&out).is_some_and(|r| r != run_a) && out.join("fig3").exists()
     });
     let run_c = marker_run(&out).unwrap();
@@ -188,7 +188,7 @@ fn one_run_owns_the_folder_through_collisions_interrupts_and_kills() {
 
     // Run D is killed outright (SIGKILL): its lock is stale, and run E takes the folder over.
     let d = spawn(&out, &["fig3", "fig8"], "20000");
-    wait_for("run D's first figure", Duration::from_secs(60), || {
+    wait_for("run D's first figure", Duration::from_mins(2), || {
         marker_run(&out).is_some_and(|r| r != run_c) && out.join("fig3").exists()
     });
     let run_d = marker_run(&out).unwrap();

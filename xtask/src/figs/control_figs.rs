@@ -178,7 +178,7 @@ fn errors_and_3d(rows: &[Vec<Panel>], traj: Panel3, caption: &str) -> Figure {
 
 pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig3")?;
+    let dir = ctx.dir("fig3");
     let g = Graph::case_study();
     let a = g.adjacency();
     // Layout: leader on top, followers 2 — 1 — 3 in a row.
@@ -321,7 +321,7 @@ pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
 
 pub fn fig4(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig4")?;
+    let dir = ctx.dir("fig4");
     let study = formation_case_study(ctx.seed, 1.0)?;
     write_csv(
         &dir.join("formation.csv"),
@@ -384,7 +384,7 @@ fn tracking_with_r0(
 
 pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig5")?;
+    let dir = ctx.dir("fig5");
     let base = tracking_case_study(ctx.seed, 0.02)?;
     // Q0: the 10 m disk the leader starts in (Section IV-C); the run below uses it as R0, and Q
     // follows from `Eq: C2-thm2` with the sup norms of that same run.
@@ -548,7 +548,7 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
 
 pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig6")?;
+    let dir = ctx.dir("fig6");
     let study = tracking_case_study(ctx.seed, 0.02)?;
     let samples = &study.run.samples;
     write_csv(

@@ -20,7 +20,7 @@ const R_UE: f64 = 700.0;
 
 pub fn run(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig2")?;
+    let dir = ctx.dir("fig2");
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed ^ 0x0f16_0002);
     let uav_net = Network::builder()
         .density_per_km2(16.0)

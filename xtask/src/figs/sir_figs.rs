@@ -40,7 +40,7 @@ fn legend_name(a: Analysis) -> String {
         match a {
             Analysis::Exact => "exact analysis".into(),
             Analysis::ConditionalGamma => "conditional Gamma".into(),
-            other => other.name(),
+            other @ Analysis::Gamma { .. } => other.name(),
         }
     }
 }
@@ -63,7 +63,7 @@ fn failures_md(fails: &Failures) -> String {
 
 pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig7")?;
+    let dir = ctx.dir("fig7");
     let alpha = 2.8;
     let net = network(alpha, 16.0)?;
     let drops = ctx.drops(100_000, 1_000_000);
@@ -265,7 +265,7 @@ fn all_coverage(
 
 pub fn fig8(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig8")?;
+    let dir = ctx.dir("fig8");
     let th = thresholds_db();
     let drops = ctx.drops(50_000, 1_000_000);
     let lambda_cov = 16.0;
@@ -440,7 +440,7 @@ fn fig8_rate(
     ctx: &Ctx,
     fails: &mut Failures,
 ) -> JobResult<(Panel, String, u64, Vec<f64>, [f64; 3])> {
-    let dir = ctx.dir("fig8")?;
+    let dir = ctx.dir("fig8");
     // α = 2.2, 2.4, …, 4.0 computed from integers so that the values are the decimals printed.
     let alphas: Vec<f64> = (0..10).map(|i| f64::from(22 + 2 * i) / 10.0).collect();
     let lambdas = [8.0, 16.0, 32.0];
@@ -580,7 +580,7 @@ fn fig8_rate(
 
 pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig9")?;
+    let dir = ctx.dir("fig9");
     let th = thresholds_db();
     let drops = ctx.drops(50_000, 1_000_000);
     let lambda = 16.0;
@@ -666,7 +666,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
                     format!("n = {n} nearest in 3D"),
                     Style::dashed(*n).with_marker(Marker::Diamond),
                 )),
-                _ => {}
+                Scheme::DelaunayTriangle => {}
             }
         }
         if alpha == 3.0 {
