@@ -466,7 +466,9 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     let lim = 1.35 * rq;
     let plane = sets(Panel::new(
         "Leader's tracking error in the plane",
-        Axis::new("x error", "m").range(-lim, lim),
+        // The plot area is ≈ 1.45 times wider than tall (820 × 600 px cell): the same scale on
+        // both axes keeps the circles round and leaves the upper-right corner to the legend.
+        Axis::new("x error", "m").range(-1.45 * lim, 1.45 * lim),
         Axis::new("y error", "m").range(-lim, lim),
     ))
     .with(
@@ -510,14 +512,28 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
         "One run with R₀ = {} m (no impulse while every UAV is within R₀ of its target); R_Q from Eq. C2-thm2 with that run's bounds. Q₀ solid green, Q dashed orange.",
         h(r0, 4)
     );
-    ctx.render(
-        &Figure::row(
-            vec![Chart::D2(plane), Chart::D2(radial)],
-            (640, 600),
-            Some(&caption),
-        ),
-        "fig5",
-    )?;
+    // The plane panel is wider, with the x range widened to match, so the circles stay round.
+    let fig = Figure {
+        size: (1460, 634),
+        cells: vec![
+            Cell {
+                at: (0, 0),
+                size: (820, 600),
+                chart: Chart::D2(plane),
+            },
+            Cell {
+                at: (820, 0),
+                size: (640, 600),
+                chart: Chart::D2(radial),
+            },
+            Cell {
+                at: (0, 600),
+                size: (1460, 34),
+                chart: Chart::Text(vec![caption]),
+            },
+        ],
+    };
+    ctx.render(&fig, "fig5")?;
     meta(
         &dir,
         "fig5",
