@@ -234,7 +234,8 @@ impl RunDir {
     }
 
     /// Ends the run: writes `REPORT.md` (which should name [`RunDir::run`]) last, then removes
-    /// the `INCOMPLETE` marker and releases the lock.
+    /// the `INCOMPLETE` marker and releases the lock (the folder may then be taken by another
+    /// run; this value should not stage anything more).
     ///
     /// # Errors
     /// [`Error::Io`] naming the path; [`Error::Interrupted`] if an interrupt came first.
@@ -278,6 +279,7 @@ impl RunDir {
     /// OS lock goes when the file is closed.
     fn release(&self) {
         let _ = self.lock.set_len(0);
+        let _ = self.lock.unlock();
     }
 }
 

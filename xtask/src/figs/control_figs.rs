@@ -178,7 +178,7 @@ fn errors_and_3d(rows: &[Vec<Panel>], traj: Panel3, caption: &str) -> Figure {
 
 pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig3")?;
+    let dir = ctx.dir("fig3");
     let g = Graph::case_study();
     let a = g.adjacency();
     // Layout: leader on top, followers 2 — 1 — 3 in a row.
@@ -321,7 +321,7 @@ pub fn fig3(ctx: &Ctx) -> JobResult<JobReport> {
 
 pub fn fig4(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig4")?;
+    let dir = ctx.dir("fig4");
     let study = formation_case_study(ctx.seed, 1.0)?;
     write_csv(
         &dir.join("formation.csv"),
@@ -385,7 +385,7 @@ fn tracking_with_r0(
 
 pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig5")?;
+    let dir = ctx.dir("fig5");
     let base = tracking_case_study(ctx.seed, 0.02)?;
     // Q0: the 10 m disk the leader starts in (Section IV-C); the run below uses it as R0, and Q
     // follows from `Eq: C2-thm2` with the sup norms of that same run.
@@ -467,7 +467,9 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     let lim = 1.35 * rq;
     let plane = sets(Panel::new(
         "Leader's tracking error in the plane",
-        Axis::new("x error", "m").range(-lim, lim),
+        // The plot area is ≈ 1.45 times wider than tall (820 × 600 px cell): the same scale on
+        // both axes keeps the circles round and leaves the upper-right corner to the legend.
+        Axis::new("x error", "m").range(-1.45 * lim, 1.45 * lim),
         Axis::new("y error", "m").range(-lim, lim),
     ))
     .with(
@@ -511,14 +513,28 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
         "One run with R₀ = {} m (no impulse while every UAV is within R₀ of its target); R_Q from Eq. C2-thm2 with that run's bounds. Q₀ solid green, Q dashed orange.",
         h(r0, 4)
     );
-    ctx.render(
-        &Figure::row(
-            vec![Chart::D2(plane), Chart::D2(radial)],
-            (640, 600),
-            Some(&caption),
-        ),
-        "fig5",
-    )?;
+    // The plane panel is wider, with the x range widened to match, so the circles stay round.
+    let fig = Figure {
+        size: (1460, 634),
+        cells: vec![
+            Cell {
+                at: (0, 0),
+                size: (820, 600),
+                chart: Chart::D2(plane),
+            },
+            Cell {
+                at: (820, 0),
+                size: (640, 600),
+                chart: Chart::D2(radial),
+            },
+            Cell {
+                at: (0, 600),
+                size: (1460, 34),
+                chart: Chart::Text(vec![caption]),
+            },
+        ],
+    };
+    ctx.render(&fig, "fig5")?;
     meta(
         &dir,
         "fig5",
@@ -549,7 +565,7 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
 
 pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("fig6")?;
+    let dir = ctx.dir("fig6");
     let study = tracking_case_study(ctx.seed, 0.02)?;
     let samples = &study.run.samples;
     write_csv(
