@@ -1,0 +1,14 @@
+from typing import Any, Mapping
+
+from ._uavcomp import (
+    Evaluator as Evaluator,
+    Network as Network,
+    UnsupportedError as UnsupportedError,
+    __version__ as __version__,
+    formation_case_study as formation_case_study,
+    simulate as simulate,
+    tracking_case_study as tracking_case_study,
+)
+
+def to_pandas(columns: Mapping[str, Any]) -> Any:
+    """A pandas DataFrame from a dict of equal-length columns (pandas optional)."""

@@ -1,0 +1,175 @@
+"""The Python bindings against the CLI and against their own promises.
+
+Run from the repository root after `pip install ./crates/python pytest`:
+    UAVCOMP_CLI=target/release/uavcomp python -m pytest crates/python/tests
+"""
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import uavcomp
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+THRESHOLDS_DB = [-10.0, -5.0, 0.0, 5.0, 10.0]
+
+
+def cli_binary():
+    """The `uavcomp` CLI to compare with: $UAVCOMP_CLI, else the workspace's release build."""
+    env = os.environ.get("UAVCOMP_CLI")
+    candidates = [pathlib.Path(env)] if env else []
+    candidates += [ROOT / "target" / "release" / "uavcomp", ROOT / "target" / "debug" / "uavcomp"]
+    for c in candidates:
+        if c.is_file():
+            return str(c)
+    pytest.fail(
+        "no uavcomp CLI binary found (set UAVCOMP_CLI or run `cargo build --release -p uavcomp-cli`)"
+    )
+
+
+def cli_eval(*args):
+    out = subprocess.run(
+        [cli_binary(), "eval", "--json", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def test_analysis_equals_the_cli():
+    net = uavcomp.Network(density_per_km2=16, alpha=3.0, m=1.5, k=2)
+    j = cli_eval(
+        "--alpha", "3", "--lambda", "16", "--m", "1.5", "--scheme", "proposed2",
+        "--variant", "exact", "--drops", "4096", "--thresholds-db", ",".join(map(str, THRESHOLDS_DB)),
+    )
+    ev = net.evaluator("exact")
+    p = ev.coverage(THRESHOLDS_DB)
+    want = [c["p"] for c in j["analysis"]["coverage"]]
+    assert p.tolist() == want  # bit for bit: same code path, exact JSON round trip
+    assert ev.ergodic_rate() == j["analysis"]["ergodic_rate_nats"]
+
+
+def test_simulation_equals_the_cli_byte_for_byte():
+    net = uavcomp.Network(density_per_km2=8, alpha=2.8)
+    sim = uavcomp.simulate(net, scheme="proposed", thresholds_db=THRESHOLDS_DB, drops=20_000, seed=7, threads=2)
+    j = cli_eval(
+        "--alpha", "2.8", "--lambda", "8", "--scheme", "proposed", "--drops", "20000",
+        "--seed", "7", "--thresholds-db", ",".join(map(str, THRESHOLDS_DB)),
+    )["simulation"]
+    assert sim["coverage"].tolist() == [c["p"] for c in j["coverage"]]
+    assert sim["ci95"].tolist() == [c["ci95"] for c in j["coverage"]]
+    assert sim["rate"] == j["ergodic_rate_nats"]
+    assert sim["rate_ci95"] == j["ci95"]
+
+
+def test_simulation_does_not_depend_on_threads():
+    net = uavcomp.Network()
+    a = uavcomp.simulate(net, drops=10_000, seed=3, threads=1)
+    b = uavcomp.simulate(net, drops=10_000, seed=3, threads=2)
+    assert a["coverage"].tolist() == b["coverage"].tolist()
+    assert a["rate"] == b["rate"]
+    assert np.all(a["ci95"] > 0) and np.all(a["ci95"] < 0.05)
+
+
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        (dict(m=0.3), "Nakagami m"),
+        (dict(density_per_km2=0.0), "density"),
+        (dict(density_per_km2=float("nan")), "density"),
+        (dict(k=0), "k"),
+        (dict(k=-3), "k"),
+        (dict(omega=-1.0), "spread"),
+        (dict(heights=(300.0, 50.0)), "Hmax"),
+        (dict(heights="tall"), "heights"),
+        (dict(radius_m=-5.0), "radius"),
+        (dict(alpha=2.0, radius_m=None), "α"),
+    ],
+)
+def test_bad_keywords_raise_value_error(kwargs, word):
+    with pytest.raises(ValueError) as e:
+        uavcomp.Network(**kwargs)
+    assert word in str(e.value)
+
+
+def test_bad_call_arguments_raise_value_error():
+    net = uavcomp.Network()
+    with pytest.raises(ValueError, match="route"):
+        net.evaluator("magic")
+    with pytest.raises(ValueError, match="quantity"):
+        net.evaluator("conditional-gamma").density("noise", [1.0])
+    with pytest.raises(ValueError, match="threshold"):
+        net.evaluator("exact").coverage([float("nan")])
+    for kw, word in [
+        (dict(scheme="best"), "scheme"),
+        (dict(drops=0), "drops"),
+        (dict(threads=0), "threads"),
+        (dict(threads=10**8), "threads"),
+        (dict(thresholds_db=[float("inf")]), "threshold"),
+    ]:
+        with pytest.raises(ValueError, match=word):
+            uavcomp.simulate(net, **kw)
+
+
+def test_any_array_layout_is_accepted():
+    ev = uavcomp.Network().evaluator("conditional-gamma")
+    base = np.array(THRESHOLDS_DB)
+    want = ev.coverage(base)
+    fortran = np.asfortranarray(np.stack([base, base], axis=1))[:, 1]
+    strided = np.array([x for t in THRESHOLDS_DB for x in (t, 99.0)])[::2]
+    reversed_view = base[::-1][::-1]
+    ints = np.array([-10, -5, 0, 5, 10], dtype=np.int32)
+    for arr in [THRESHOLDS_DB, tuple(THRESHOLDS_DB), fortran, strided, reversed_view, ints, base.astype(np.float32)]:
+        got = ev.coverage(arr)
+        assert got.dtype == np.float64 and got.shape == (5,)
+        assert got.tolist() == want.tolist()
+    # coverage decreases in the threshold, as a probability must
+    assert np.all(np.diff(want) < 0) and np.all((want > 0) & (want < 1))
+
+
+def test_case_studies_return_trajectories():
+    f = uavcomp.formation_case_study(seed=1, dt_out=10.0)
+    n = len(f["t"])
+    assert f["x"].shape == (n, 3) and f["v"].shape == (n, 3) and f["uav"].shape == (n,)
+    assert set(np.unique(f["uav"]).tolist()) == set(range(f["offsets"].shape[0] + 1))
+    assert np.isfinite(f["x"]).all()
+    t = uavcomp.tracking_case_study(seed=1, dt_out=0.5)
+    assert t["ue_x"].shape == (len(t["ue_t"]), 2)
+    assert t["impulses"] > 0
+    with pytest.raises(ValueError, match="dt_out"):
+        uavcomp.tracking_case_study(dt_out=0.0)
+
+
+def test_sigint_interrupts_a_long_call_within_a_second():
+    code = (
+        "import time, uavcomp\n"
+        "net = uavcomp.Network()\n"
+        "print('ready', flush=True)\n"
+        "t0 = None\n"
+        "try:\n"
+        "    uavcomp.simulate(net, drops=10**10, threads=1)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(1.0)  # well inside the call
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    try:
+        out, _ = p.communicate(timeout=10)
+    finally:
+        p.kill()
+    elapsed = time.monotonic() - t0
+    assert "interrupted" in out
+    assert elapsed < 1.0, f"took {elapsed:.2f} s to stop"
