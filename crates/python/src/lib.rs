@@ -335,10 +335,38 @@ impl Evaluator {
     }
 }
 
+/// Chunks run between two looks at the cancel flag, per worker thread: long enough to keep the
+/// pool busy (≈ 30 ms of work each at the paper's density), short enough to stop well within a
+/// second of Ctrl-C.
+const CHUNKS_PER_THREAD_PER_BATCH: u64 = 2;
+
+/// `montecarlo::run` in batches of chunks with a look at `cancel` between batches. The engine's
+/// merge is exact and associative, so the result is bit-identical to one `run` (and to the CLI)
+/// whatever the batch size.
+fn run_cancellable(
+    cfg: &RunConfig,
+    cancel: &AtomicBool,
+) -> montecarlo::Result<Vec<montecarlo::Estimate>> {
+    let n = montecarlo::n_chunks(cfg);
+    let batch = (rayon::current_num_threads() as u64 * CHUNKS_PER_THREAD_PER_BATCH).max(1);
+    let mut total = montecarlo::run_chunks(cfg, 0..batch.min(n), &|_, _| {})?;
+    let mut start = batch.min(n);
+    while start < n && !cancel.load(Ordering::Relaxed) {
+        let end = (start + batch).min(n);
+        let part = montecarlo::run_chunks(cfg, start..end, &|_, _| {})?;
+        for (t, p) in total.iter_mut().zip(&part) {
+            t.merge(p)?;
+        }
+        start = end;
+    }
+    Ok(total)
+}
+
 /// Monte Carlo simulation of one scheme on `drops` drops (seed `seed`, `threads` worker threads;
 /// the result does not depend on `threads`). Returns a dict of numpy arrays and numbers:
-/// thresholds_db, coverage, ci95 (Wilson 95 % half-widths), rate (nats), rate_ci95,
-/// short_drop_fraction, drops. Releases the GIL; Ctrl-C stops it within a second.
+/// thresholds_db, coverage, ci95 (Wilson 95 % half-widths), rate (nats) and rate_ci95 (None
+/// with `rate_note` saying why when the rate is undefined), short_drop_fraction (with its
+/// Wilson half-width short_drop_fraction_ci95), drops. Releases the GIL; Ctrl-C stops it within a second.
 #[pyfunction]
 #[pyo3(signature = (net, scheme="proposed", thresholds_db=None, drops=200_000, seed=1, threads=1))]
 fn simulate<'py>(
@@ -387,17 +415,11 @@ fn simulate<'py>(
         .build()
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let est = interruptible(py, move |cancel| {
-        pool.install(|| {
-            montecarlo::run(&cfg, &|_, _| {
-                // The current engine cannot stop mid-run; the waiting call returns at once on
-                // Ctrl-C and this worker finishes in the background.
-                let _ = cancel.load(Ordering::Relaxed);
-            })
-        })
+        pool.install(|| run_cancellable(&cfg, &cancel))
     })?
     .map_err(engine_error)?;
     let e = &est[0];
-    let cov = e.coverage();
+    let cov = e.coverage().map_err(engine_error)?;
     let out = PyDict::new(py);
     out.set_item("thresholds_db", thresholds.into_pyarray(py))?;
     out.set_item(
@@ -411,14 +433,24 @@ fn simulate<'py>(
             .collect::<Vec<_>>()
             .into_pyarray(py),
     )?;
-    let r = e.rate();
-    out.set_item("rate", r.nats)?;
-    out.set_item("rate_ci95", r.ci95)?;
-    out.set_item("drops", e.n)?;
-    out.set_item(
-        "short_drop_fraction",
-        e.short_drops as f64 / (e.n + e.short_drops).max(1) as f64,
-    )?;
+    // An undefined rate (interference can be absent: the mean is infinite) is None with the
+    // engine's reason, never NaN.
+    match e.rate() {
+        Ok(r) => {
+            out.set_item("rate", r.nats)?;
+            out.set_item("rate_ci95", r.ci95)?;
+            out.set_item("rate_note", py.None())?;
+        }
+        Err(err) => {
+            out.set_item("rate", py.None())?;
+            out.set_item("rate_ci95", py.None())?;
+            out.set_item("rate_note", err.to_string())?;
+        }
+    }
+    out.set_item("drops", e.drops())?;
+    let (short, short_ci) = e.short_fraction().map_err(engine_error)?;
+    out.set_item("short_drop_fraction", short)?;
+    out.set_item("short_drop_fraction_ci95", short_ci)?;
     Ok(out)
 }
 

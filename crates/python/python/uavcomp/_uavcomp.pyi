@@ -69,10 +69,12 @@ class SimulationResult(TypedDict):
     thresholds_db: npt.NDArray[np.float64]
     coverage: npt.NDArray[np.float64]
     ci95: npt.NDArray[np.float64]
-    rate: float
-    rate_ci95: float
+    rate: Optional[float]
+    rate_ci95: Optional[float]
+    rate_note: Optional[str]
     drops: int
     short_drop_fraction: float
+    short_drop_fraction_ci95: float
 
 def simulate(
     net: Network,
