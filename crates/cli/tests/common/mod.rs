@@ -1,0 +1,89 @@
+//! Helpers of the cli tests: the built binary with a time bound, scratch folders, small studies.
+#![allow(dead_code, unreachable_pub)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// The `uavcomp` binary built for these tests.
+pub fn uavcomp() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_uavcomp"))
+}
+
+/// A fresh scratch folder under the target's tmp dir.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs `cmd` to completion within `limit` (killed and reported past it).
+pub fn run_bounded(cmd: &mut Command, limit: Duration) -> Output {
+    let what = format!("{cmd:?}");
+    let mut child = cmd
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return child.wait_with_output().unwrap();
+        }
+        if t0.elapsed() > limit {
+            let _ = child.kill();
+            let out = child.wait_with_output().unwrap();
+            panic!(
+                "{what} still running after {limit:?} (killed); stderr: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A small 3-axis study: 2 × 2 × 2 = 8 points of 2 chunks each (4096 + 50 drops), the paper's
+/// analysis (fast) and simulation with rate.
+pub const SMALL_STUDY: &str = r#"
+[fixed]
+radius = 1500.0
+drops = 4146
+seed = 7
+thresholds_db = [-5.0, 0.0, 5.0]
+
+[[axis]]
+name = "alpha"
+values = [2.5, 3.5]
+
+[[axis]]
+name = "lambda"
+range = { from = 8.0, to = 16.0, steps = 2, log = true }
+
+[[axis]]
+name = "k"
+values = [1, 2]
+
+[outputs]
+analysis = ["paper"]
+"#;
+
+/// The final files of a study folder.
+pub const FINAL: [&str; 3] = ["coverage.csv", "rate.csv", "meta.json"];
+
+/// Asserts that `a` and `b` hold byte-identical final files.
+pub fn assert_same_finals(a: &Path, b: &Path) {
+    for f in FINAL {
+        let (x, y) = (std::fs::read(a.join(f)), std::fs::read(b.join(f)));
+        assert!(x.is_ok(), "{} missing", a.join(f).display());
+        assert!(
+            x.unwrap() == y.unwrap_or_default(),
+            "{f} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
