@@ -43,13 +43,25 @@ const SIGNAL_POLL: Duration = Duration::from_millis(50);
 fn model_error(e: stochgeo::Error) -> PyErr {
     match e {
         stochgeo::Error::InvalidParameter { .. } => PyValueError::new_err(e.to_string()),
-        _ if is_unsupported(&e) => UnsupportedError::new_err(e.to_string()),
+        stochgeo::Error::Unsupported { .. } => UnsupportedError::new_err(e.to_string()),
         _ => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
-fn is_unsupported(e: &stochgeo::Error) -> bool {
-    format!("{e:?}").starts_with("Unsupported")
+#[allow(
+    clippy::needless_pass_by_value,
+    clippy::match_wildcard_for_single_variants
+)]
+fn cli_error(e: uavcomp_cli::Error) -> PyErr {
+    use uavcomp_cli::Error as E;
+    match e {
+        E::Model(m) => model_error(m),
+        E::Engine(m) => engine_error(m),
+        E::Invalid { .. } | E::Parse { .. } | E::NonFinite { .. } => {
+            PyValueError::new_err(e.to_string())
+        }
+        _ => PyRuntimeError::new_err(e.to_string()),
+    }
 }
 
 // Engine and facade errors gain variants as the library grows: the wildcard is deliberate.
@@ -231,7 +243,9 @@ impl Network {
     #[pyo3(signature = (route="best"))]
     fn evaluator(&self, route: &str) -> PyResult<Evaluator> {
         let analysis = if route == "best" {
-            self.inner.best_analysis()
+            return Ok(Evaluator {
+                inner: Arc::new(self.inner.best_evaluator().map_err(model_error)?),
+            });
         } else {
             Analysis::parse(route).ok_or_else(|| {
                 PyValueError::new_err(format!(
@@ -244,9 +258,9 @@ impl Network {
                 ))
             })?
         };
+        let inner = self.inner.evaluator(analysis).map_err(model_error)?;
         Ok(Evaluator {
-            net: self.inner.clone(),
-            analysis,
+            inner: Arc::new(inner),
         })
     }
 
@@ -263,11 +277,11 @@ impl Network {
     }
 }
 
-/// One analysis route prepared for one network.
+/// One analysis route prepared for one network (`stochgeo::Evaluator`): built once, every
+/// capability check done at construction.
 #[pyclass(frozen, module = "uavcomp")]
 struct Evaluator {
-    net: RsNetwork,
-    analysis: Analysis,
+    inner: Arc<stochgeo::Evaluator>,
 }
 
 #[pymethods]
@@ -275,7 +289,7 @@ impl Evaluator {
     /// The route's name, e.g. "exact".
     #[getter]
     fn route(&self) -> String {
-        self.analysis.name()
+        self.inner.analysis().name()
     }
 
     // pyo3 hands extracted arguments over by value.
@@ -288,16 +302,15 @@ impl Evaluator {
         thresholds_db: PyArrayLike1<'py, f64, AllowTypeChange>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let lin = db_to_linear(&to_vec(&thresholds_db))?;
-        let (net, a) = (self.net.clone(), self.analysis);
-        let p =
-            interruptible(py, move |_| net.coverage_probability(a, &lin))?.map_err(model_error)?;
+        let ev = Arc::clone(&self.inner);
+        let p = interruptible(py, move |_| ev.coverage(&lin))?.map_err(model_error)?;
         Ok(p.into_pyarray(py))
     }
 
     /// Ergodic rate E[ln(1 + SIR)] in nats — `Eq: ADR`. Releases the GIL.
     fn ergodic_rate(&self, py: Python<'_>) -> PyResult<f64> {
-        let (net, a) = (self.net.clone(), self.analysis);
-        interruptible(py, move |_| net.ergodic_rate(a))?.map_err(model_error)
+        let ev = Arc::clone(&self.inner);
+        interruptible(py, move |_| ev.ergodic_rate())?.map_err(model_error)
     }
 
     #[allow(clippy::needless_pass_by_value)]
@@ -320,18 +333,13 @@ impl Evaluator {
             }
         };
         let xs = to_vec(&x);
-        let (net, a) = (self.net.clone(), self.analysis);
-        let d = interruptible(py, move |_| {
-            xs.iter()
-                .map(|&v| net.density(a, q, v))
-                .collect::<Result<Vec<f64>, _>>()
-        })?
-        .map_err(model_error)?;
+        let ev = Arc::clone(&self.inner);
+        let d = interruptible(py, move |_| ev.density(q, &xs))?.map_err(model_error)?;
         Ok(d.into_pyarray(py))
     }
 
     fn __repr__(&self) -> String {
-        format!("Evaluator(route='{}')", self.analysis.name())
+        format!("Evaluator(route='{}')", self.inner.analysis().name())
     }
 }
 
@@ -550,6 +558,106 @@ fn tracking_case_study(py: Python<'_>, seed: u64, dt_out: f64) -> PyResult<Bound
     Ok(d)
 }
 
+/// Reads a tidy CSV written by a study into columns: numeric columns as float64 arrays (an
+/// empty cell — no analysis for that point's scheme — is NaN, as pandas reads it), the others as
+/// lists of str.
+fn csv_columns<'py>(py: Python<'py>, path: &std::path::Path) -> PyResult<Bound<'py, PyDict>> {
+    let mut rd = csv::Reader::from_path(path)
+        .map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", path.display())))?;
+    let header: Vec<String> = rd
+        .headers()
+        .map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", path.display())))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut cols: Vec<Vec<String>> = vec![Vec::new(); header.len()];
+    for rec in rd.records() {
+        let rec = rec.map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", path.display())))?;
+        for (c, v) in cols.iter_mut().zip(rec.iter()) {
+            c.push(v.to_string());
+        }
+    }
+    let d = PyDict::new(py);
+    for (name, col) in header.iter().zip(cols) {
+        let numeric: Option<Vec<f64>> = col
+            .iter()
+            .map(|v| {
+                if v.is_empty() {
+                    Some(f64::NAN)
+                } else {
+                    v.parse::<f64>().ok()
+                }
+            })
+            .collect();
+        match numeric {
+            Some(x) if col.iter().any(|v| !v.is_empty()) => d.set_item(name, x.into_pyarray(py))?,
+            _ => d.set_item(name, col)?,
+        }
+    }
+    Ok(d)
+}
+
+/// Runs a study — a TOML file's path or the same structure as a dict (schema:
+/// `docs/studies.md`) — into `out` (default: a folder named after the study's id under the
+/// system's temporary directory, so a rerun resumes) and returns its tidy tables as columns:
+/// `{"coverage": {column: array}, "rate": {column: array}, "out": path}`. The same code path as
+/// `uavcomp study`, so the same bytes. Releases the GIL; Ctrl-C returns at once (the parts
+/// already written stay, and a rerun computes only what is missing).
+#[pyfunction]
+#[pyo3(signature = (study, out=None, threads=1))]
+fn study<'py>(
+    py: Python<'py>,
+    study: &Bound<'py, PyAny>,
+    out: Option<std::path::PathBuf>,
+    threads: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use uavcomp_cli::study::{RunOptions, Shard, Study, StudyFile, run_study};
+    let threads = usize::try_from(threads)
+        .ok()
+        .filter(|t| (1..=MAX_THREADS).contains(t))
+        .ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "invalid threads = {threads}: must be in 1..={MAX_THREADS}"
+            ))
+        })?;
+    let plan = if let Ok(dict) = study.cast::<PyDict>() {
+        let json: String = py
+            .import("json")?
+            .call_method1("dumps", (dict,))?
+            .extract()?;
+        let file: StudyFile = serde_json::from_str(&json)
+            .map_err(|e| PyValueError::new_err(format!("invalid study: {e}")))?;
+        Study::new(
+            file,
+            &uavcomp_cli::fnv1a64(json.as_bytes()),
+            std::path::Path::new("<dict>"),
+        )
+        .map_err(cli_error)?
+    } else {
+        let path: std::path::PathBuf = study.extract().map_err(|_| {
+            PyValueError::new_err("invalid study: must be a path to a TOML study file or a dict")
+        })?;
+        Study::from_file(&path).map_err(cli_error)?
+    };
+    let out =
+        out.unwrap_or_else(|| std::env::temp_dir().join(format!("uavcomp-study-{}", plan.id())));
+    let opts = RunOptions {
+        out: out.clone(),
+        shard: Shard::ALL,
+        threads,
+        quiet: true,
+    };
+    interruptible(py, move |_| run_study(&plan, &opts))?.map_err(cli_error)?;
+    let d = PyDict::new(py);
+    d.set_item("coverage", csv_columns(py, &out.join("coverage.csv"))?)?;
+    let rate = out.join("rate.csv");
+    if rate.exists() {
+        d.set_item("rate", csv_columns(py, &rate)?)?;
+    }
+    d.set_item("out", out.display().to_string())?;
+    Ok(d)
+}
+
 /// A pure-CPU wait used by the test suite to check that Ctrl-C interrupts a long call within a
 /// second: spins for `seconds` s (bounded to 600 s) on a worker thread, GIL released.
 #[pyfunction]
@@ -573,6 +681,7 @@ fn _uavcomp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Network>()?;
     m.add_class::<Evaluator>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(formation_case_study, m)?)?;
     m.add_function(wrap_pyfunction!(tracking_case_study, m)?)?;
     m.add_function(wrap_pyfunction!(_busy_wait, m)?)?;

@@ -173,3 +173,30 @@ def test_sigint_interrupts_a_long_call_within_a_second():
     elapsed = time.monotonic() - t0
     assert "interrupted" in out
     assert elapsed < 1.0, f"took {elapsed:.2f} s to stop"
+
+
+def test_study_from_a_dict_equals_the_cli_study(tmp_path):
+    plan = {
+        "fixed": {"radius": 1500.0, "drops": 4146, "thresholds_db": [-5.0, 0.0, 5.0]},
+        "axis": [
+            {"name": "alpha", "values": [2.5, 3.5]},
+            {"name": "scheme", "values": ["proposed2", "without"]},
+        ],
+        "outputs": {"analysis": ["paper"]},
+    }
+    res = uavcomp.study(plan, out=str(tmp_path / "py"), threads=2)
+    cli_out = tmp_path / "cli"
+    r = subprocess.run(
+        [cli_binary(), "study", str(ROOT / "docs" / "studies" / "ci-small.toml"), "--out", str(cli_out)],
+        capture_output=True, text=True, timeout=600, check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    # The same points, thresholds and drops: the same tables, byte for byte.
+    for table in ("coverage.csv", "rate.csv"):
+        assert (tmp_path / "py" / table).read_bytes() == (cli_out / table).read_bytes()
+    cov = res["coverage"]
+    n = len(cov["threshold_db"])
+    assert n == 4 * 3
+    assert all(len(v) == n for v in cov.values())
+    with pytest.raises(ValueError):
+        uavcomp.study({"fixed": {"alpha": -1.0}})

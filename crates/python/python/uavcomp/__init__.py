@@ -17,6 +17,8 @@ and stop within a second on Ctrl-C.
 True
 """
 
+import numpy as _np
+
 from ._uavcomp import (
     Evaluator,
     Network,
@@ -26,6 +28,7 @@ from ._uavcomp import (
     simulate,
     tracking_case_study,
 )
+from ._uavcomp import study as _study
 
 __all__ = [
     "Evaluator",
@@ -34,6 +37,7 @@ __all__ = [
     "__version__",
     "formation_case_study",
     "simulate",
+    "study",
     "tracking_case_study",
     "to_pandas",
 ]
@@ -49,3 +53,22 @@ def to_pandas(columns):
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError("to_pandas needs pandas: pip install pandas") from e
     return pd.DataFrame({k: v for k, v in columns.items()})
+
+
+def study(plan, out=None, threads=1):
+    """Runs a study (a TOML file's path, or the same structure as a dict; see docs/studies.md)
+    and returns its tidy tables as numpy columns: ``{"coverage": {...}, "rate": {...}, "out": path}``.
+
+    Same code path as ``uavcomp study`` (same bytes); resumable (the default ``out`` is a folder
+    named after the study's id in the temporary directory). Numeric columns are float64 arrays
+    (an empty CSV cell, i.e. no analysis for that point's scheme, is NaN); the others are str
+    arrays.
+    """
+    res = _study(plan, out, threads)
+    for table in ("coverage", "rate"):
+        if table in res:
+            res[table] = {
+                k: (v if isinstance(v, _np.ndarray) else _np.asarray(v, dtype=str))
+                for k, v in res[table].items()
+            }
+    return res
