@@ -31,7 +31,7 @@ const HEIGHTS: [f64; 11] = [
 
 pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("channel")?;
+    let dir = ctx.dir("channel");
     let th = thresholds_db();
     let lin: Vec<f64> = th.iter().map(|&t| db_to_lin(t)).collect();
     let drops = ctx.drops(20_000, 400_000);

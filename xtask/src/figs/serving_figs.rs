@@ -43,7 +43,7 @@ fn vline(t: f64, lo: f64, hi: f64) -> Series {
 /// SIR and coverage over time along the zigzag, coverage vs speed and vs τ.
 pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("serving")?;
+    let dir = ctx.dir("serving");
     let net = Network::builder().build()?;
     let zig = ServingConfig::builder(net.clone())
         .motion(Motion::Zigzag { speed: 10.0 })
@@ -397,7 +397,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
 /// The paper's untested claims, each answered by a number.
 pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
-    let dir = ctx.dir("claims")?;
+    let dir = ctx.dir("claims");
     // "Four cooperative entities can almost obtain the largest cooperation gain": coverage and
     // rate vs k at α = 3 (Fig. 9's setting) and α = 2.8.
     let drops = ctx.drops(20_000, 1_000_000);
