@@ -11,7 +11,7 @@
 //! Two generators: a counter-based SplitMix64 hash (vectorises, seekable: the floor) and
 //! `ChaCha8Rng` words (the engine's generator) filling the same buffer. Throughput is in
 //! interferers; the engine's ns per interferer is 1e9 / (drops/s × 452) at the defaults.
-//! See docs/performance-floor.md.
+//! See docs/performance.md, "The floor of the proposed-scheme engine".
 // `inline(always)` is what compiles the helpers inside pulp's target-feature function.
 #![allow(missing_docs, clippy::inline_always)]
 

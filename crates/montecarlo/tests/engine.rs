@@ -213,8 +213,9 @@ fn bounds_are_typed_errors_naming_the_limit() {
     let new = |net: Network, th: Vec<f64>, drops: u64| {
         RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], th, drops, 1)
     };
-    // λπR² = 1e6 · … : R = 1e7 m at 16 /km² is ≈ 5e9 UAVs a drop.
-    let huge = net.to_builder().disk(1e7).build().unwrap();
+    // R = 1e6 m (the model's largest disk) at 16 /km² is ≈ 5e7 UAVs a drop: a valid network
+    // that the engine refuses to simulate.
+    let huge = net.to_builder().disk(1e6).build().unwrap();
     let msg = new(huge, vec![0.0], 10).unwrap_err().to_string();
     assert!(
         msg.contains("MAX_MEAN_UAVS") && msg.contains("1e6"),
