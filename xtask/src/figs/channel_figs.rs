@@ -39,6 +39,7 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
     let mut rows = Vec::new();
     let mut h_rows = Vec::new();
     let (mut cov_series, mut h_series) = (Vec::new(), Vec::new());
+    let mut fails: Vec<String> = Vec::new();
     let mut body = String::from(
         "**Extension (not in the paper).** Al-Hourani et al. (2014) LoS/NLoS environments, SINR with 20 dBm, 2 GHz, 10 MHz, NF 7 dB; λ = 16 /km², k = 4 nearest, 3 km disk, m_LoS = 2, m_NLoS = 1, α = 2 (free space + excess loss). Left: heights U(50, 300) m. Right: every UAV at the same height.\n\n![channel](channel/channel.png)\n\n| environment | max \\|sim − analysis\\| vs threshold | best height (m) | coverage there |\n|---|---|---|---|\n",
     );
@@ -54,24 +55,36 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
         let p = Progress::new("channel", &format!("{env} vs threshold"), drops);
         let est = &run(&cfg, &|d, _| p.set(d))?[0];
         p.finish();
-        let anal = net.coverage_probability(Analysis::Exact, &lin)?;
+        // An analysis that cannot reach its accuracy is left out and named, never drawn wrong.
+        let anal = match net.coverage_probability(Analysis::Exact, &lin) {
+            Ok(a) => Some(a),
+            Err(e) => {
+                fails.push(format!("{env}, coverage vs threshold: {e}"));
+                None
+            }
+        };
         let cov = est.coverage()?;
-        let mut worst = 0.0f64;
-        for (c, a) in cov.iter().zip(&anal) {
-            worst = worst.max((c.p - a).abs());
+        let mut worst: Option<f64> = None;
+        for (i, c) in cov.iter().enumerate() {
+            let a = anal.as_ref().map(|a| a[i]);
+            if let Some(a) = a {
+                worst = Some(worst.unwrap_or(0.0).max((c.p - a).abs()));
+            }
             rows.push(vec![
                 env.to_string(),
                 f(c.threshold_db),
                 f(c.p),
                 f(c.ci95),
-                f(*a),
+                a.map_or(String::new(), f),
             ]);
         }
-        cov_series.push(Series::new(
-            format!("Anal. {env}"),
-            th.iter().copied().zip(anal).collect(),
-            Style::solid(ei),
-        ));
+        if let Some(anal) = anal {
+            cov_series.push(Series::new(
+                format!("Anal. {env}"),
+                th.iter().copied().zip(anal).collect(),
+                Style::solid(ei),
+            ));
+        }
         cov_series.push(
             Series::new(
                 format!("Sim. {env}"),
@@ -80,7 +93,7 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
             )
             .with_errors(cov.iter().map(|c| (c.p - c.ci95, c.p + c.ci95)).collect()),
         );
-        let mut best = (0.0, -1.0);
+        let mut best: Option<(f64, f64)> = None;
         let (mut sim_pts, mut an_pts) = (Vec::new(), Vec::new());
         for (hi, &h) in HEIGHTS.iter().enumerate() {
             let net = network(env, HeightLaw::Fixed(h))?;
@@ -92,25 +105,58 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
                 ctx.seed + 100 * (ei as u64 + 1) + hi as u64,
             )?;
             let c = run(&cfg, &|_, _| {})?[0].coverage()?[0];
-            let a = net.coverage_probability(Analysis::Exact, &[1.0])?[0];
-            if a > best.1 {
-                best = (h, a);
+            let a = match net.coverage_probability(Analysis::Exact, &[1.0]) {
+                Ok(v) => Some(v[0]),
+                Err(e) => {
+                    fails.push(format!("{env}, height {h} m: {e}"));
+                    None
+                }
+            };
+            if let Some(a) = a {
+                if best.is_none_or(|b| a > b.1) {
+                    best = Some((h, a));
+                }
+                an_pts.push((h, a));
             }
-            h_rows.push(vec![env.to_string(), f(h), f(c.p), f(c.ci95), f(a)]);
+            h_rows.push(vec![
+                env.to_string(),
+                f(h),
+                f(c.p),
+                f(c.ci95),
+                a.map_or(String::new(), f),
+            ]);
             sim_pts.push((h, c.p));
-            an_pts.push((h, a));
         }
-        h_series.push(Series::new(
-            format!("Anal. {env}"),
-            an_pts,
-            Style::solid(ei),
-        ));
+        if !an_pts.is_empty() {
+            h_series.push(Series::new(
+                format!("Anal. {env}"),
+                an_pts,
+                Style::solid(ei),
+            ));
+        }
         h_series.push(Series::new(
             format!("Sim. {env}"),
             sim_pts,
             Style::markers(ei, Marker::Circle),
         ));
-        let _ = writeln!(body, "| {env} | {worst:.4} | {} | {:.4} |", best.0, best.1);
+        let _ = writeln!(
+            body,
+            "| {env} | {} | {} | {} |",
+            worst.map_or("—".into(), |w| format!("{w:.4}")),
+            best.map_or("—".into(), |b| f(b.0)),
+            best.map_or("—".into(), |b| format!("{:.4}", b.1)),
+        );
+    }
+    if !fails.is_empty() {
+        let _ = writeln!(
+            body,
+            "\nAnalysis left out (typed errors, not drawn):\n{}",
+            fails
+                .iter()
+                .map(|x| format!("- {x}"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
     }
     write_csv(
         &dir.join("coverage.csv"),
