@@ -45,7 +45,7 @@ pub enum Error {
         reason: String,
     },
     /// A numerical integration failed to meet its tolerance.
-    #[error("quadrature for {what} did not converge (estimate {value}, error {error})")]
+    #[error("quadrature for {what} did not converge ({})", quadrature_detail(*.value, *.error))]
     Quadrature {
         /// What was being integrated.
         what: &'static str,
@@ -54,6 +54,17 @@ pub enum Error {
         /// The error estimate.
         error: f64,
     },
+}
+
+/// "estimate v, error e", leaving out what is not a number (a route without an error estimate
+/// passes NaN): messages never print NaN.
+fn quadrature_detail(value: f64, error: f64) -> String {
+    match (value.is_nan(), error.is_nan()) {
+        (false, false) => format!("estimate {value}, error {error}"),
+        (false, true) => format!("estimate {value}, no error estimate"),
+        (true, false) => format!("no finite estimate, error {error}"),
+        (true, true) => "no finite estimate".to_string(),
+    }
 }
 
 /// Result alias of stochgeo.
