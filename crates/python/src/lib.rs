@@ -48,6 +48,17 @@ fn model_error(e: stochgeo::Error) -> PyErr {
     }
 }
 
+/// Errors of reading and validating a study plan: all bad input (`ValueError`, whatever the
+/// CLI's wrapping — an invalid point comes back as a message naming the point), except an
+/// unreadable file.
+#[allow(clippy::needless_pass_by_value)]
+fn plan_error(e: uavcomp_cli::Error) -> PyErr {
+    match e {
+        uavcomp_cli::Error::Io { .. } => PyRuntimeError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
 #[allow(
     clippy::needless_pass_by_value,
     clippy::match_wildcard_for_single_variants
@@ -632,12 +643,12 @@ fn study<'py>(
             &uavcomp_cli::fnv1a64(json.as_bytes()),
             std::path::Path::new("<dict>"),
         )
-        .map_err(cli_error)?
+        .map_err(plan_error)?
     } else {
         let path: std::path::PathBuf = study.extract().map_err(|_| {
             PyValueError::new_err("invalid study: must be a path to a TOML study file or a dict")
         })?;
-        Study::from_file(&path).map_err(cli_error)?
+        Study::from_file(&path).map_err(plan_error)?
     };
     let out =
         out.unwrap_or_else(|| std::env::temp_dir().join(format!("uavcomp-study-{}", plan.id())));
