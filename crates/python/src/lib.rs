@@ -499,17 +499,24 @@ fn samples_to_dict<'py>(py: Python<'py>, s: &[AgentSample]) -> PyResult<Bound<'p
     Ok(d)
 }
 
+/// The output step of a case study (s): positive and finite.
+fn check_dt_out(dt_out: f64) -> PyResult<()> {
+    if dt_out.is_finite() && dt_out > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "invalid dt_out = {dt_out} s: must be > 0 and finite"
+        )))
+    }
+}
+
 /// The formation case study (Section III-C, 800 s): a dict with the long-format trajectory
 /// (t s, uav index — 0 the leader —, x m, v m/s, ex m, ev m/s as (n, 3) arrays), the follower
-/// offsets (m), Theorem 1's gain bound and the velocity settling time (s).
+/// offsets (m) and the velocity settling time (s).
 #[pyfunction]
 #[pyo3(signature = (seed=1, dt_out=1.0))]
 fn formation_case_study(py: Python<'_>, seed: u64, dt_out: f64) -> PyResult<Bound<'_, PyDict>> {
-    if !(dt_out.is_finite() && dt_out > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "invalid dt_out = {dt_out} s: must be > 0 and finite"
-        )));
-    }
+    check_dt_out(dt_out)?;
     let study = interruptible(py, move |_| {
         uavcomp::scenarios::formation_case_study(seed, dt_out)
     })?
@@ -533,11 +540,7 @@ fn formation_case_study(py: Python<'_>, seed: u64, dt_out: f64) -> PyResult<Boun
 #[pyfunction]
 #[pyo3(signature = (seed=1, dt_out=0.02))]
 fn tracking_case_study(py: Python<'_>, seed: u64, dt_out: f64) -> PyResult<Bound<'_, PyDict>> {
-    if !(dt_out.is_finite() && dt_out > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "invalid dt_out = {dt_out} s: must be > 0 and finite"
-        )));
-    }
+    check_dt_out(dt_out)?;
     let study = interruptible(py, move |_| {
         uavcomp::scenarios::tracking_case_study(seed, dt_out)
     })?
