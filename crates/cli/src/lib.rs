@@ -18,7 +18,6 @@ pub mod study;
 pub use error::{Error, Result, finite};
 pub use scenario::{Params, Scenario, ScenarioArgs};
 
-use std::io::Write as _;
 use std::path::Path;
 
 /// Most threads of a rayon pool: 1024. Results never depend on the thread count; the bound
@@ -52,17 +51,11 @@ pub fn pool(threads: usize) -> Result<rayon::ThreadPool> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let name = path
-        .file_name()
-        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()
-    };
-    write().map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    // One atomic writer for the project: `output`'s (temporary name, fsync, rename).
+    output::write_atomic(path, bytes).map_err(|e| match e {
+        output::Error::Io { path, source, .. } => Error::io(&path, source),
+        other => Error::io(path, std::io::Error::other(other.to_string())),
+    })
 }
 
 /// FNV-1a (64 bit) of `bytes`, as 16 hex digits: the identity of a study file in `meta.json`
