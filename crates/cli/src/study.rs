@@ -1006,18 +1006,20 @@ pub fn missing_shards(study: &Study, out: &Path, count: u64) -> Vec<u64> {
 
 /// Merges part files (any order, any shard layout) into `out`'s `coverage.csv`, `rate.csv`
 /// (if wanted) and `meta.json`, written atomically, then the default plots (`coverage.png|svg`,
-/// `rate.png|svg`, unless `outputs.plots = false`).
+/// `rate.png|svg`, unless `outputs.plots = false`). Returns the study the parts belong to (the
+/// `uavcomp merge` binary uses it to print the recorded analysis errors, as `uavcomp study`
+/// does).
 ///
 /// # Errors
 /// Parts of different studies, gaps, overlaps; I/O.
-pub fn merge(files: &[PathBuf], out: &Path) -> Result<()> {
+pub fn merge(files: &[PathBuf], out: &Path) -> Result<Study> {
     let (study, results) = merged(files)?;
     write_outputs(&study, &results, out)?;
     if study.file.outputs.plots {
         // Drawn from the CSVs just written, so a plot shows exactly what the files hold.
         crate::plot::default_plots(out, &study)?;
     }
-    Ok(())
+    Ok(study)
 }
 
 /// The study folder `out`'s results, in point order: every part of `out/parts` folded as

@@ -6,13 +6,13 @@
 
 mod common;
 
-use common::scratch;
+use common::{assert_same_files, reference_run, run_options, scratch, study_from};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use uavcomp::stochgeo::{Analysis, HeightLaw, Network, Quantity};
 use uavcomp_cli::plot::{Output, PlotSpec, figure};
-use uavcomp_cli::study::{RunOptions, Shard, Study, Task, merge, part_files, run_study};
+use uavcomp_cli::study::{Shard, Study, Task, merge, part_files, run_study};
 
 /// 2 points (α) of 3 chunks each (2 · 4096 + 50 drops), densities on 6 bins per quantity, the
 /// paper's analysis (has densities) and the exact route (has none: empty cells and a note).
@@ -50,46 +50,13 @@ const FINAL: [&str; 7] = [
     "density.svg",
 ];
 
-fn study_from(dir: &Path, text: &str) -> Result<Study, uavcomp_cli::Error> {
-    let plan = dir.join("plan.toml");
-    std::fs::write(&plan, text).unwrap();
-    Study::from_file(&plan)
-}
-
 fn study(dir: &Path) -> Study {
     study_from(dir, DENSITY_STUDY).unwrap()
 }
 
-fn opts(out: &Path, shard: Shard, threads: usize) -> RunOptions {
-    RunOptions {
-        out: out.into(),
-        shard,
-        threads,
-        quiet: true,
-    }
-}
-
 fn reference() -> &'static PathBuf {
     static R: OnceLock<PathBuf> = OnceLock::new();
-    R.get_or_init(|| {
-        let d = scratch("density-reference");
-        let s = study(&d);
-        run_study(&s, &opts(&d.join("out"), Shard::ALL, 2)).unwrap();
-        d.join("out")
-    })
-}
-
-fn assert_same(a: &Path, b: &Path) {
-    for f in FINAL {
-        let x =
-            std::fs::read(a.join(f)).unwrap_or_else(|_| panic!("{f} missing in {}", a.display()));
-        assert!(
-            x == std::fs::read(b.join(f)).unwrap_or_default(),
-            "{f} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
+    R.get_or_init(|| reference_run("density-reference", DENSITY_STUDY))
 }
 
 type Rows = (csv::StringRecord, Vec<csv::StringRecord>);
@@ -219,12 +186,12 @@ fn every_shard_count_gives_the_unsharded_bytes() {
         let s = study(&d);
         let out = d.join("out");
         for i in (0..k).rev() {
-            run_study(&s, &opts(&out, Shard { index: i, count: k }, 1)).unwrap();
+            run_study(&s, &run_options(&out, Shard { index: i, count: k }, 1)).unwrap();
         }
         let mut files = part_files(&out.join("parts")).unwrap();
         files.reverse();
         merge(&files, &out).unwrap();
-        assert_same(reference, &out);
+        assert_same_files(reference, &out, &FINAL);
     }
 }
 
@@ -236,7 +203,7 @@ fn a_resumed_run_recomputes_only_missing_parts_and_gives_the_same_bytes() {
     let out = d.join("out");
     // A run that lost its second point's part (killed before writing it): the same command
     // recomputes that part only.
-    run_study(&s, &opts(&out, Shard::ALL, 2)).unwrap();
+    run_study(&s, &run_options(&out, Shard::ALL, 2)).unwrap();
     let mut before = part_files(&out.join("parts")).unwrap();
     assert_eq!(before.len(), 2);
     std::fs::remove_file(before.pop().unwrap()).unwrap();
@@ -246,7 +213,7 @@ fn a_resumed_run_recomputes_only_missing_parts_and_gives_the_same_bytes() {
         .map(|f| std::fs::metadata(f).unwrap().modified().unwrap())
         .collect();
     std::thread::sleep(std::time::Duration::from_millis(20));
-    run_study(&s, &opts(&out, Shard::ALL, 2)).unwrap();
+    run_study(&s, &run_options(&out, Shard::ALL, 2)).unwrap();
     assert_eq!(part_files(&out.join("parts")).unwrap().len(), 2);
     for (f, t) in before.iter().zip(&stamp) {
         assert_eq!(
@@ -256,7 +223,7 @@ fn a_resumed_run_recomputes_only_missing_parts_and_gives_the_same_bytes() {
             f.display()
         );
     }
-    assert_same(reference, &out);
+    assert_same_files(reference, &out, &FINAL);
 }
 
 #[test]
@@ -296,7 +263,7 @@ fn analysis_only_densities_have_no_simulation_columns() {
     let s = study_from(&d, &text).unwrap();
     assert_eq!(s.total_units(), 2);
     let out = d.join("out");
-    run_study(&s, &opts(&out, Shard::ALL, 1)).unwrap();
+    run_study(&s, &run_options(&out, Shard::ALL, 1)).unwrap();
     let (head, rows) = read_csv(&out.join("density.csv"));
     assert!(!head.iter().any(|h| h.starts_with("sim_")), "{head:?}");
     assert_eq!(rows.len(), 2 * 3 * 6);
@@ -375,7 +342,7 @@ fn the_density_plot_draws_the_csv_rows() {
     let small = scratch("density-plot-bad");
     let s = study_from(&small, common::SMALL_STUDY).unwrap();
     let o = small.join("out");
-    run_study(&s, &opts(&o, Shard::ALL, 2)).unwrap();
+    run_study(&s, &run_options(&o, Shard::ALL, 2)).unwrap();
     let e = figure(&o, &PlotSpec::new(Output::Density)).unwrap_err();
     assert!(e.to_string().contains("outputs.density"), "{e}");
     let mut bad = PlotSpec::new(Output::Density);

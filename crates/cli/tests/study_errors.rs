@@ -4,9 +4,9 @@
 
 mod common;
 
-use common::scratch;
+use common::{run_options, scratch, study_from};
 use std::path::Path;
-use uavcomp_cli::study::{RunOptions, Shard, Study, merge, part_files, run_study};
+use uavcomp_cli::study::{Shard, merge, part_files, run_study};
 
 /// Point 1 has Hmin = 0.1 m < 1e-3 · Hmax: the paper's moment route refuses it (`Unsupported`),
 /// the exact route (k = 1, closed form) answers. 2 chunks per point.
@@ -28,24 +28,14 @@ plots = false
 "#;
 
 fn run(dir: &Path, shards: u64) -> std::path::PathBuf {
-    let plan = dir.join("plan.toml");
-    std::fs::write(&plan, ERROR_STUDY).unwrap();
-    let s = Study::from_file(&plan).unwrap();
+    let s = study_from(dir, ERROR_STUDY).unwrap();
     let out = dir.join("out");
     for i in 0..shards {
-        run_study(
-            &s,
-            &RunOptions {
-                out: out.clone(),
-                shard: Shard {
-                    index: i,
-                    count: shards,
-                },
-                threads: 1,
-                quiet: true,
-            },
-        )
-        .unwrap();
+        let shard = Shard {
+            index: i,
+            count: shards,
+        };
+        run_study(&s, &run_options(&out, shard, 1)).unwrap();
     }
     if shards > 1 {
         let mut files = part_files(&out.join("parts")).unwrap();
@@ -172,14 +162,51 @@ fn the_binary_prints_the_recorded_errors_at_the_end_and_exits_0() {
     assert!(!err.contains("analysis error"), "{err}");
 }
 
+/// `uavcomp merge` of a sharded run prints the same summary as `uavcomp study` (a Slurm merge
+/// job's log is where the errors are read), exit code 0.
+#[test]
+fn the_merge_binary_prints_the_recorded_errors_too() {
+    let dir = scratch("errors-merge-binary");
+    let plan = dir.join("plan.toml");
+    std::fs::write(&plan, ERROR_STUDY).unwrap();
+    let out_dir = dir.join("out");
+    for i in 0..2 {
+        let out = common::run_bounded(
+            common::uavcomp()
+                .arg("study")
+                .arg(&plan)
+                .arg("--out")
+                .arg(&out_dir)
+                .args(["--shard", &format!("{i}/2"), "--threads", "1", "--quiet"]),
+            std::time::Duration::from_mins(5),
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        // A shard has no meta.json yet: no summary before the merge.
+        assert!(!err.contains("analysis error"), "{err}");
+    }
+    let out = common::run_bounded(
+        common::uavcomp().arg("merge").arg(out_dir.join("parts")),
+        std::time::Duration::from_mins(2),
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("1 analysis error recorded at 1 point"),
+        "{err}"
+    );
+    assert_eq!(
+        uavcomp_cli::study::recorded_errors(&out_dir).unwrap().len(),
+        1
+    );
+}
+
 /// The summary spells out the first `ERRORS_SHOWN` errors and counts the rest.
 #[test]
 fn the_summary_shows_the_first_errors_and_counts_the_rest() {
     use uavcomp_cli::study::{ERRORS_SHOWN, RecordedError, errors_summary};
     let dir = scratch("errors-summary");
-    let plan = dir.join("plan.toml");
-    std::fs::write(&plan, ERROR_STUDY).unwrap();
-    let s = Study::from_file(&plan).unwrap();
+    let s = study_from(&dir, ERROR_STUDY).unwrap();
     assert_eq!(errors_summary(&s, &[]), None);
     let n = ERRORS_SHOWN + 2;
     let errors: Vec<RecordedError> = (0..n)

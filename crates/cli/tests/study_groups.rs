@@ -5,12 +5,12 @@
 
 mod common;
 
-use common::scratch;
+use common::{assert_same_files, reference_run, run_options, scratch, study_from};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use uavcomp::montecarlo::{RunConfig, Scheme};
-use uavcomp_cli::study::{RunOptions, Shard, Study, Task, merge, part_files, results, run_study};
+use uavcomp_cli::study::{Shard, Study, Task, merge, part_files, results, run_study};
 
 /// 2 α × 3 schemes on common drops (3 chunks: 2 · 4096 + 50 drops), the paper's analysis
 /// (none for nearest3d2), densities on 4 bins.
@@ -52,46 +52,13 @@ const FINAL: [&str; 9] = [
     "density.png",
 ];
 
-fn study_from(dir: &Path, text: &str) -> Result<Study, uavcomp_cli::Error> {
-    let plan = dir.join("plan.toml");
-    std::fs::write(&plan, text).unwrap();
-    Study::from_file(&plan)
-}
-
 fn study(dir: &Path) -> Study {
     study_from(dir, GROUP_STUDY).unwrap()
 }
 
-fn opts(out: &Path, shard: Shard, threads: usize) -> RunOptions {
-    RunOptions {
-        out: out.into(),
-        shard,
-        threads,
-        quiet: true,
-    }
-}
-
 fn reference() -> &'static PathBuf {
     static R: OnceLock<PathBuf> = OnceLock::new();
-    R.get_or_init(|| {
-        let d = scratch("group-reference");
-        let s = study(&d);
-        run_study(&s, &opts(&d.join("out"), Shard::ALL, 2)).unwrap();
-        d.join("out")
-    })
-}
-
-fn assert_same(a: &Path, b: &Path) {
-    for f in FINAL {
-        let x =
-            std::fs::read(a.join(f)).unwrap_or_else(|_| panic!("{f} missing in {}", a.display()));
-        assert!(
-            x == std::fs::read(b.join(f)).unwrap_or_default(),
-            "{f} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
+    R.get_or_init(|| reference_run("group-reference", GROUP_STUDY))
 }
 
 #[test]
@@ -142,12 +109,12 @@ fn every_shard_count_gives_the_unsharded_bytes() {
         let s = study(&d);
         let out = d.join("out");
         for i in (0..k).rev() {
-            run_study(&s, &opts(&out, Shard { index: i, count: k }, 1)).unwrap();
+            run_study(&s, &run_options(&out, Shard { index: i, count: k }, 1)).unwrap();
         }
         let mut files = part_files(&out.join("parts")).unwrap();
         files.reverse();
         merge(&files, &out).unwrap();
-        assert_same(reference, &out);
+        assert_same_files(reference, &out, &FINAL);
     }
 }
 
@@ -159,22 +126,22 @@ fn a_resumed_group_study_gives_the_same_bytes() {
     let out = d.join("out");
     // Shard 1/3 alone, then the other two: a resumed set of shards; then the whole study's
     // own command after losing the group leader's part.
-    run_study(&s, &opts(&out, Shard { index: 1, count: 3 }, 2)).unwrap();
+    run_study(&s, &run_options(&out, Shard { index: 1, count: 3 }, 2)).unwrap();
     assert!(!out.join("coverage.csv").exists());
     for i in [0, 2] {
-        run_study(&s, &opts(&out, Shard { index: i, count: 3 }, 2)).unwrap();
+        run_study(&s, &run_options(&out, Shard { index: i, count: 3 }, 2)).unwrap();
     }
     merge(&part_files(&out.join("parts")).unwrap(), &out).unwrap();
-    assert_same(reference, &out);
+    assert_same_files(reference, &out, &FINAL);
     let d = scratch("group-resume-all");
     let s = study(&d);
     let out = d.join("out");
-    run_study(&s, &opts(&out, Shard::ALL, 2)).unwrap();
+    run_study(&s, &run_options(&out, Shard::ALL, 2)).unwrap();
     let first = part_files(&out.join("parts")).unwrap().remove(0);
     assert!(first.to_string_lossy().contains("p000000-"));
     std::fs::remove_file(&first).unwrap();
-    run_study(&s, &opts(&out, Shard::ALL, 2)).unwrap();
-    assert_same(reference, &out);
+    run_study(&s, &run_options(&out, Shard::ALL, 2)).unwrap();
+    assert_same_files(reference, &out, &FINAL);
 }
 
 #[test]

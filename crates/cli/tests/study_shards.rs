@@ -3,36 +3,24 @@
 
 mod common;
 
-use common::{SMALL_STUDY, assert_same_finals, scratch};
+use common::{SMALL_STUDY, assert_same_finals, reference_run, run_options, scratch, study_from};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use uavcomp_cli::study::{RunOptions, Shard, Study, Task, merge, part_files, run_study};
 
 fn study(dir: &Path) -> Study {
-    let plan = dir.join("plan.toml");
-    std::fs::write(&plan, SMALL_STUDY).unwrap();
-    Study::from_file(&plan).unwrap()
+    study_from(dir, SMALL_STUDY).unwrap()
 }
 
 fn opts(out: &Path, shard: Shard) -> RunOptions {
-    RunOptions {
-        out: out.into(),
-        shard,
-        threads: 2,
-        quiet: true,
-    }
+    run_options(out, shard, 2)
 }
 
 /// The unsharded run's folder, computed once.
 fn reference() -> &'static PathBuf {
     static R: OnceLock<PathBuf> = OnceLock::new();
-    R.get_or_init(|| {
-        let d = scratch("reference");
-        let s = study(&d);
-        run_study(&s, &opts(&d.join("out"), Shard::ALL)).unwrap();
-        d.join("out")
-    })
+    R.get_or_init(|| reference_run("reference", SMALL_STUDY))
 }
 
 #[test]

@@ -213,7 +213,9 @@ fn merge_cmd(a: &MergeArgs) -> Result<()> {
             .and_then(|d| d.parent())
             .map_or_else(|| PathBuf::from("."), PathBuf::from),
     };
-    merge(&files, &out)
+    let study = merge(&files, &out)?;
+    // A Slurm merge job's log is where a person looks: the same summary as `uavcomp study`.
+    report_errors(&study, &out)
 }
 
 fn plot_cmd(a: &PlotArgs) -> Result<()> {

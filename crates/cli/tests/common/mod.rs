@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use uavcomp_cli::study::{RunOptions, Shard, Study, run_study};
 
 /// The `uavcomp` binary built for these tests.
 pub fn uavcomp() -> Command {
@@ -98,16 +99,47 @@ pub const FINAL: [&str; 7] = [
     "rate.svg",
 ];
 
-/// Asserts that `a` and `b` hold byte-identical final files.
+/// Asserts that `a` and `b` hold byte-identical [`FINAL`] files.
 pub fn assert_same_finals(a: &Path, b: &Path) {
-    for f in FINAL {
-        let (x, y) = (std::fs::read(a.join(f)), std::fs::read(b.join(f)));
-        assert!(x.is_ok(), "{} missing", a.join(f).display());
+    assert_same_files(a, b, &FINAL);
+}
+
+/// Asserts that each of `files` exists in `a` and has the same bytes in `b`.
+pub fn assert_same_files(a: &Path, b: &Path, files: &[&str]) {
+    for f in files {
+        let x =
+            std::fs::read(a.join(f)).unwrap_or_else(|_| panic!("{f} missing in {}", a.display()));
         assert!(
-            x.unwrap() == y.unwrap_or_default(),
+            x == std::fs::read(b.join(f)).unwrap_or_default(),
             "{f} differs between {} and {}",
             a.display(),
             b.display()
         );
     }
+}
+
+/// Writes `text` as `plan.toml` in `dir` and reads it as a study (the way the binary does).
+pub fn study_from(dir: &Path, text: &str) -> uavcomp_cli::Result<Study> {
+    let plan = dir.join("plan.toml");
+    std::fs::write(&plan, text).unwrap();
+    Study::from_file(&plan)
+}
+
+/// Quiet run options: output folder `out`, one shard, `threads` worker threads.
+pub fn run_options(out: &Path, shard: Shard, threads: usize) -> RunOptions {
+    RunOptions {
+        out: out.into(),
+        shard,
+        threads,
+        quiet: true,
+    }
+}
+
+/// The unsharded two-thread run of `text` in the scratch folder `name`: its output folder.
+/// Callers keep it in a `OnceLock`, so each test binary computes its reference once.
+pub fn reference_run(name: &str, text: &str) -> PathBuf {
+    let d = scratch(name);
+    let s = study_from(&d, text).unwrap();
+    run_study(&s, &run_options(&d.join("out"), Shard::ALL, 2)).unwrap();
+    d.join("out")
 }
