@@ -112,6 +112,29 @@ pub fn simulate_study_with(
     Ok((rel, est))
 }
 
+/// A scheme comparison: [`simulate_study_with`] with one axis, `scheme`, over `schemes`, on
+/// common drops (one engine run applies every scheme to each drop, as a figure that compares
+/// schemes wants). The estimates are in the order of `schemes`.
+pub fn simulate_schemes(
+    ctx: &Ctx,
+    name: &str,
+    fixed: uavcomp_cli::ScenarioArgs,
+    schemes: &[uavcomp::montecarlo::Scheme],
+) -> JobResult<(String, Vec<uavcomp::montecarlo::Estimate>)> {
+    let values = schemes
+        .iter()
+        .map(|s| toml::Value::String(s.name()))
+        .collect();
+    simulate_study_with(
+        ctx,
+        name,
+        fixed,
+        vec![("scheme", values)],
+        &["scheme"],
+        None,
+    )
+}
+
 /// Floats as study axis values.
 pub fn floats(xs: &[f64]) -> Vec<toml::Value> {
     xs.iter().map(|&x| toml::Value::Float(x)).collect()

@@ -2,7 +2,7 @@
 //! and the numbers behind the paper's untested claims.
 
 use crate::common::{
-    Ctx, JobReport, JobResult, Meta, Progress, f, floats, simulate_study, simulate_study_with,
+    Ctx, JobReport, JobResult, Meta, Progress, f, floats, simulate_schemes, simulate_study,
     write_csv, write_meta,
 };
 use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
@@ -556,7 +556,7 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
     let ddrops = ctx.drops(20_000, 1_000_000);
     // A study with a scheme axis on common drops (`common_drops`: one engine run applies the three
     // schemes to each drop, as the direct run of the same configuration did before).
-    let (d_study, est) = simulate_study_with(
+    let (d_study, est) = simulate_schemes(
         ctx,
         "claims-delaunay",
         ScenarioArgs {
@@ -566,15 +566,7 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
             seed: Some(ctx.seed + 400),
             ..ScenarioArgs::default()
         },
-        vec![(
-            "scheme",
-            schemes
-                .iter()
-                .map(|s| toml::Value::String(s.name()))
-                .collect(),
-        )],
-        &["scheme"],
-        None,
+        &schemes,
     )?;
     let mut dtable =
         String::from("| CoMP set (α = 3) | −5 dB | 0 dB | 5 dB |\n|---|---|---|---|\n");

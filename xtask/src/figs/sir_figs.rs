@@ -4,8 +4,8 @@
 
 use crate::common::Progress;
 use crate::common::{
-    Ctx, JobReport, JobResult, Meta, db_to_lin, f, floats, h, simulate_study, simulate_study_with,
-    thresholds_db, write_csv, write_meta,
+    Ctx, JobReport, JobResult, Meta, db_to_lin, f, floats, h, simulate_schemes, simulate_study,
+    simulate_study_with, thresholds_db, write_csv, write_meta,
 };
 use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use rayon::prelude::*;
@@ -636,7 +636,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
         // The simulation: a study of the cli per α with a scheme axis whose schemes share their
         // drops (`common_drops`: one engine run applies every scheme to each drop, as the
         // figure compares schemes).
-        let (study, est) = simulate_study_with(
+        let (study, est) = simulate_schemes(
             ctx,
             &format!("fig9-alpha{alpha}"),
             ScenarioArgs {
@@ -647,15 +647,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
                 seed: Some(ctx.seed + 10 + ai as u64),
                 ..ScenarioArgs::default()
             },
-            vec![(
-                "scheme",
-                schemes
-                    .iter()
-                    .map(|s| toml::Value::String(s.name()))
-                    .collect(),
-            )],
-            &["scheme"],
-            None,
+            &schemes,
         )?;
         studies.push(study);
         for (s, e) in schemes.iter().zip(&est) {
