@@ -14,6 +14,7 @@
 
 use crate::{Error, Result, write_atomic};
 use plotters::coord::Shift;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -945,25 +946,60 @@ where
     DB::ErrorType: 'static,
 {
     let ((x0, x1), (y0, y1)) = bounds(p);
+    let (lx, ly) = (|| log_axis(x0, x1), || log_axis(y0, y1));
     match (p.x.log, p.y.log) {
-        (false, false) => panel_with(area, p, &(x0..x1), &(y0..y1)),
-        (true, false) => panel_with(area, p, &(x0..x1).log_scale(), &(y0..y1)),
-        (false, true) => panel_with(area, p, &(x0..x1), &(y0..y1).log_scale()),
-        (true, true) => panel_with(area, p, &(x0..x1).log_scale(), &(y0..y1).log_scale()),
+        (false, false) => panel_with(area, p, || x0..x1, || y0..y1),
+        (true, false) => panel_with(area, p, lx, || y0..y1),
+        (false, true) => panel_with(area, p, || x0..x1, ly),
+        (true, true) => panel_with(area, p, lx, ly),
     }
+}
+
+/// A logarithmic axis over [lo, hi] (lo > 0) whose labelled ticks never crowd: 1, 2, 3, 5 ×
+/// 10ⁿ over at most 1.5 decades, 1, 2, 5 × 10ⁿ up to 3, the decades up to 7, every j-th decade
+/// beyond (≤ 7 labels); grid lines at 1…9 × 10ⁿ up to 7 decades. (plotters' own log key points
+/// label every 1…9 × 10ⁿ on short axes, whose labels overlap near the top of each decade.)
+fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    let decades = (hi / lo).log10();
+    let mantissas: &[f64] = if decades <= 1.5 {
+        &[1.0, 2.0, 3.0, 5.0]
+    } else if decades <= 3.0 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0]
+    };
+    let every = (decades / 7.0).ceil().max(1.0) as i32;
+    let (e0, e1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let inside = |v: f64| v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12);
+    let mut bold = Vec::new();
+    let mut light = Vec::new();
+    // e1 − e0 ≤ 2 + log10(f64::MAX / f64::MIN_POSITIVE) ≈ 620: the loops are bounded.
+    for e in e0..=e1 {
+        let d = 10f64.powi(e);
+        if (e - e0) % every == 0 {
+            bold.extend(mantissas.iter().map(|m| m * d).filter(|&v| inside(v)));
+        }
+        if decades <= 7.0 {
+            light.extend((1..10).map(|m| f64::from(m) * d).filter(|&v| inside(v)));
+        }
+    }
+    (lo..hi)
+        .log_scale()
+        .with_key_points(bold)
+        .with_light_points(light)
 }
 
 fn panel_with<DB, XR, YR>(
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
-    xr: &XR,
-    yr: &YR,
+    xr: impl Fn() -> XR,
+    yr: impl Fn() -> YR,
 ) -> DrawResult<PanelLayout>
 where
     DB: DrawingBackend,
     DB::ErrorType: 'static,
-    XR: AsRangedCoord<Value = f64> + Clone,
-    YR: AsRangedCoord<Value = f64> + Clone,
+    XR: AsRangedCoord<Value = f64>,
+    YR: AsRangedCoord<Value = f64>,
     XR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
     YR::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
@@ -990,7 +1026,7 @@ where
             .margin(10)
             .x_label_area_size(44)
             .y_label_area_size(66)
-            .build_cartesian_2d(xr.clone(), yr.clone())
+            .build_cartesian_2d(xr(), yr())
             .map_err(err)?;
         let (xs, ys) = ch.plotting_area().get_pixel_range();
         let plot = [xs.start, ys.start, xs.end - 1, ys.end - 1];
