@@ -6,13 +6,16 @@
 
 mod common;
 
-use common::{assert_same_files, reference_run, run_options, scratch, study_from};
+use common::{
+    assert_same_files, merge_partition, reference_run, run_options, run_shards_reversed, scratch,
+    study_from, total_units,
+};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use uavcomp::stochgeo::{Analysis, HeightLaw, Network, Quantity};
 use uavcomp_cli::plot::{Output, PlotSpec, figure};
-use uavcomp_cli::study::{Shard, Study, Task, merge, part_files, run_study};
+use uavcomp_cli::study::{Shard, Study, part_files, run_study};
 
 /// 2 points (α) of 3 chunks each (2 · 4096 + 50 drops), densities on 6 bins per quantity, the
 /// paper's analysis (has densities) and the exact route (has none: empty cells and a note).
@@ -185,12 +188,7 @@ fn every_shard_count_gives_the_unsharded_bytes() {
         let d = scratch(&format!("density-k{k}"));
         let s = study(&d);
         let out = d.join("out");
-        for i in (0..k).rev() {
-            run_study(&s, &run_options(&out, Shard { index: i, count: k }, 1)).unwrap();
-        }
-        let mut files = part_files(&out.join("parts")).unwrap();
-        files.reverse();
-        merge(&files, &out).unwrap();
+        run_shards_reversed(&s, &out, k);
         assert_same_files(reference, &out, &FINAL);
     }
 }
@@ -365,28 +363,8 @@ proptest! {
         let d = scratch(&format!("density-partition-{order:x}"));
         let s = study(&d);
         let out = d.join("out");
-        let mut bounds: Vec<u64> = std::iter::once(0).chain(cuts).chain(std::iter::once(UNITS)).collect();
-        bounds.dedup();
-        let mut files = Vec::new();
-        for w in bounds.windows(2) {
-            let mut u = w[0];
-            while u < w[1] {
-                let point = (u / 3) as usize;
-                let end = w[1].min((point as u64 + 1) * 3);
-                let t = Task { point, first: u % 3, end: end - point as u64 * 3 };
-                let part = s.compute(t, &|_| {}).unwrap();
-                let f = out.join("parts").join(t.file_name());
-                uavcomp_cli::write_atomic(&f, toml::to_string(&part).unwrap().as_bytes()).unwrap();
-                files.push(f);
-                u = end;
-            }
-        }
-        let n = files.len();
-        for i in (1..n).rev() {
-            let j = (order.wrapping_mul(6364136223846793005).wrapping_add(i as u64) >> 33) as usize % (i + 1);
-            files.swap(i, j);
-        }
-        merge(&files, &out).unwrap();
+        prop_assert_eq!(total_units(&s), UNITS);
+        merge_partition(&s, &out, cuts, order);
         for f in FINAL {
             prop_assert_eq!(std::fs::read(reference.join(f)).unwrap(), std::fs::read(out.join(f)).unwrap(), "{}", f);
         }

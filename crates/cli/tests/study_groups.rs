@@ -5,12 +5,15 @@
 
 mod common;
 
-use common::{assert_same_files, reference_run, run_options, scratch, study_from};
+use common::{
+    assert_same_files, merge_partition, reference_run, run_options, run_shards_reversed, scratch,
+    study_from, total_units,
+};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use uavcomp::montecarlo::{RunConfig, Scheme};
-use uavcomp_cli::study::{Shard, Study, Task, merge, part_files, results, run_study};
+use uavcomp_cli::study::{Shard, Study, merge, part_files, results, run_study};
 
 /// 2 α × 3 schemes on common drops (3 chunks: 2 · 4096 + 50 drops), the paper's analysis
 /// (none for nearest3d2), densities on 4 bins.
@@ -108,12 +111,7 @@ fn every_shard_count_gives_the_unsharded_bytes() {
         let d = scratch(&format!("group-k{k}"));
         let s = study(&d);
         let out = d.join("out");
-        for i in (0..k).rev() {
-            run_study(&s, &run_options(&out, Shard { index: i, count: k }, 1)).unwrap();
-        }
-        let mut files = part_files(&out.join("parts")).unwrap();
-        files.reverse();
-        merge(&files, &out).unwrap();
+        run_shards_reversed(&s, &out, k);
         assert_same_files(reference, &out, &FINAL);
     }
 }
@@ -177,35 +175,8 @@ proptest! {
         let d = scratch(&format!("group-partition-{order:x}"));
         let s = study(&d);
         let out = d.join("out");
-        // Global unit offsets of the points.
-        let mut offsets = vec![0u64];
-        for p in s.points() {
-            offsets.push(offsets.last().unwrap() + p.units);
-        }
-        let total = *offsets.last().unwrap();
-        prop_assert_eq!(total, 10);
-        let mut bounds: Vec<u64> = std::iter::once(0).chain(cuts).chain(std::iter::once(total)).collect();
-        bounds.dedup();
-        let mut files = Vec::new();
-        for w in bounds.windows(2) {
-            let mut u = w[0];
-            while u < w[1] {
-                let point = offsets.iter().rposition(|&o| o <= u).unwrap();
-                let end = w[1].min(offsets[point + 1]);
-                let t = Task { point, first: u - offsets[point], end: end - offsets[point] };
-                let part = s.compute(t, &|_| {}).unwrap();
-                let f = out.join("parts").join(t.file_name());
-                uavcomp_cli::write_atomic(&f, toml::to_string(&part).unwrap().as_bytes()).unwrap();
-                files.push(f);
-                u = end;
-            }
-        }
-        let n = files.len();
-        for i in (1..n).rev() {
-            let j = (order.wrapping_mul(6364136223846793005).wrapping_add(i as u64) >> 33) as usize % (i + 1);
-            files.swap(i, j);
-        }
-        merge(&files, &out).unwrap();
+        prop_assert_eq!(total_units(&s), 10);
+        merge_partition(&s, &out, cuts, order);
         for f in FINAL {
             prop_assert_eq!(std::fs::read(reference.join(f)).unwrap(), std::fs::read(out.join(f)).unwrap(), "{}", f);
         }

@@ -3,11 +3,14 @@
 
 mod common;
 
-use common::{SMALL_STUDY, assert_same_finals, reference_run, run_options, scratch, study_from};
+use common::{
+    SMALL_STUDY, assert_same_finals, merge_partition, reference_run, run_options, scratch,
+    study_from, total_units,
+};
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use uavcomp_cli::study::{RunOptions, Shard, Study, Task, merge, part_files, run_study};
+use uavcomp_cli::study::{RunOptions, Shard, Study, merge, part_files, run_study};
 
 fn study(dir: &Path) -> Study {
     study_from(dir, SMALL_STUDY).unwrap()
@@ -97,30 +100,8 @@ proptest! {
         let d = scratch(&format!("partition-{order:x}"));
         let s = study(&d);
         let out = d.join("out");
-        let mut bounds: Vec<u64> = std::iter::once(0).chain(cuts).chain(std::iter::once(16)).collect();
-        bounds.dedup();
-        let mut files = Vec::new();
-        for w in bounds.windows(2) {
-            // Split the global units w[0]..w[1] at point boundaries (2 units per point).
-            let mut u = w[0];
-            while u < w[1] {
-                let point = (u / 2) as usize;
-                let end = w[1].min((point as u64 + 1) * 2);
-                let t = Task { point, first: u % 2, end: end - point as u64 * 2 };
-                let part = s.compute(t, &|_| {}).unwrap();
-                let f = out.join("parts").join(t.file_name());
-                uavcomp_cli::write_atomic(&f, toml::to_string(&part).unwrap().as_bytes()).unwrap();
-                files.push(f);
-                u = end;
-            }
-        }
-        // A deterministic shuffle from `order`.
-        let n = files.len();
-        for i in (1..n).rev() {
-            let j = (order.wrapping_mul(6364136223846793005).wrapping_add(i as u64) >> 33) as usize % (i + 1);
-            files.swap(i, j);
-        }
-        merge(&files, &out).unwrap();
+        prop_assert_eq!(total_units(&s), 16);
+        merge_partition(&s, &out, cuts, order);
         for f in common::FINAL {
             prop_assert_eq!(std::fs::read(reference.join(f)).unwrap(), std::fs::read(out.join(f)).unwrap(), "{}", f);
         }

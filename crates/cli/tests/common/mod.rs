@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-use uavcomp_cli::study::{RunOptions, Shard, Study, run_study};
+use uavcomp_cli::study::{RunOptions, Shard, Study, Task, merge, part_files, run_study};
 
 /// The `uavcomp` binary built for these tests.
 pub fn uavcomp() -> Command {
@@ -142,4 +142,68 @@ pub fn reference_run(name: &str, text: &str) -> PathBuf {
     let s = study_from(&d, text).unwrap();
     run_study(&s, &run_options(&d.join("out"), Shard::ALL, 2)).unwrap();
     d.join("out")
+}
+
+/// Runs the `k` shards of `s` into `out` in reverse order, one thread each, then merges the
+/// part files in reverse order (the layout least like the unsharded run's).
+pub fn run_shards_reversed(s: &Study, out: &Path, k: u64) {
+    for i in (0..k).rev() {
+        run_study(s, &run_options(out, Shard { index: i, count: k }, 1)).unwrap();
+    }
+    let mut files = part_files(&out.join("parts")).unwrap();
+    files.reverse();
+    merge(&files, out).unwrap();
+}
+
+/// The number of work units (chunks) of `s`, over all its points.
+pub fn total_units(s: &Study) -> u64 {
+    s.points().iter().map(|p| p.units).sum()
+}
+
+/// Computes `s` as a partition of its global units into contiguous tasks cut at `cuts` (unit
+/// offsets in 1..total; a cut may fall inside a point), writes each task's part into
+/// `out/parts`, shuffles the part files deterministically by `order` and merges them into
+/// `out`.
+pub fn merge_partition(s: &Study, out: &Path, cuts: impl IntoIterator<Item = u64>, order: u64) {
+    // Global unit offsets of the points.
+    let mut offsets = vec![0u64];
+    for p in s.points() {
+        offsets.push(offsets.last().unwrap() + p.units);
+    }
+    let total = *offsets.last().unwrap();
+    let mut bounds: Vec<u64> = std::iter::once(0)
+        .chain(cuts)
+        .chain(std::iter::once(total))
+        .collect();
+    bounds.dedup();
+    let mut files = Vec::new();
+    for w in bounds.windows(2) {
+        let mut u = w[0];
+        // Split w[0]..w[1] at point boundaries: each step ends a task at a point's end or w[1].
+        while u < w[1] {
+            let point = offsets.iter().rposition(|&o| o <= u).unwrap();
+            let end = w[1].min(offsets[point + 1]);
+            let t = Task {
+                point,
+                first: u - offsets[point],
+                end: end - offsets[point],
+            };
+            let part = s.compute(t, &|_| {}).unwrap();
+            let f = out.join("parts").join(t.file_name());
+            uavcomp_cli::write_atomic(&f, toml::to_string(&part).unwrap().as_bytes()).unwrap();
+            files.push(f);
+            u = end;
+        }
+    }
+    // A deterministic shuffle from `order`.
+    let n = files.len();
+    for i in (1..n).rev() {
+        let j = (order
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(i as u64)
+            >> 33) as usize
+            % (i + 1);
+        files.swap(i, j);
+    }
+    merge(&files, out).unwrap();
 }
