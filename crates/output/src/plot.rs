@@ -805,36 +805,8 @@ where
         RGBColor(120, 120, 120).stroke_width(1),
     ))
     .map_err(err)?;
-    for (k, (label, st)) in entries.iter().enumerate() {
-        let y = rect[1] + 5 + ROW * k as i32 + ROW / 2;
-        let x = rect[0] + 8;
-        let c = st.color.plotters();
-        let seg = |a: i32, b: i32| vec![r(a, y), r(b, y)];
-        match st.line {
-            Line::None => {}
-            Line::Solid => area
-                .draw(&PathElement::new(seg(x, x + 26), c.stroke_width(st.width)))
-                .map_err(err)?,
-            Line::Dashed => {
-                for a in [x, x + 10, x + 20] {
-                    area.draw(&PathElement::new(seg(a, a + 6), c.stroke_width(st.width)))
-                        .map_err(err)?;
-                }
-            }
-            Line::Dotted => {
-                for a in (x..x + 26).step_by(5) {
-                    area.draw(&PathElement::new(seg(a, a + 2), c.stroke_width(st.width)))
-                        .map_err(err)?;
-                }
-            }
-        }
-        draw_marker(area, r(x + 13, y), st)?;
-        area.draw(&Text::new(
-            label.clone(),
-            r(x + 34, y - FONT as i32 / 2 - 2),
-            font(),
-        ))
-        .map_err(err)?;
+    for (k, e) in entries.iter().enumerate() {
+        draw_legend_entry(area, (rect[0], rect[1] + ROW * k as i32), e)?;
     }
     Ok(())
 }
@@ -1413,8 +1385,8 @@ fn draw_legend_entry<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    // Reuse the boxed legend's row drawing without its frame: draw a one-row legend whose box
-    // is the row itself, then let the grid frame stand for it.
+    // One legend row whose top-left corner is `at` (absolute px): the boxed legend draws its
+    // rows with it, the grid legend its cells.
     let (label, st) = entry;
     let (bx, by) = area.get_base_pixel();
     let r = |x: i32, y: i32| (x - bx, y - by);
