@@ -204,39 +204,295 @@ fn unit_f32(x: u32) -> f32 {
 /// 1.5·2²³: adding it rounds an f32 of magnitude < 2²² to the nearest integer.
 const ROUND32: f32 = 12_582_912.0;
 
-/// ln x = k·ln 2 + ln(1 + f) for a positive normal f32, split as (k, f, f³·P(f) − f²/2) with
-/// 1 + f ∈ [√2/2, √2) (Cephes `logf`: ln(1 + f) = f + f³P(f) − f²/2, relative error
-/// ≤ 7.6e−8 on [0.5, 2]); branch-free reduction as in musl's `logf`.
-#[inline(always)]
-fn ln_parts_f32(x: f32) -> (f32, f32, f32) {
-    let ix = x.to_bits().wrapping_add(0x3f80_0000 - 0x3f35_04f3);
-    let kf = ((ix >> 23) as i32 - 0x7f) as f32;
-    let m = f32::from_bits((ix & 0x007f_ffff) + 0x3f35_04f3);
-    let f = m - 1.0;
-    let z = f * f;
-    let mut p = 7.037_683_6e-2_f32;
-    for c in [
-        -1.151_461e-1,
-        1.167_699_9e-1,
-        -1.242_014_1e-1,
-        1.424_932_3e-1,
-        -1.666_805_8e-1,
-        2.000_071_4e-1,
-        -2.499_999_4e-1,
-        3.333_333_1e-1,
-    ] {
-        p = p.mul_add(f, c);
-    }
-    (kf, f, (f * z).mul_add(p, -0.5 * z))
+// ---------------------------------------------------------------------------------------------
+// The table logarithm (Issue 15, session 7): x = 2^k·z, z ∈ [√2/2, √2), z in one of 16 cells
+// by its top four mantissa bits; ln z = ln c_i + log1p(r) with r = z·(1/c_i) − 1, |r| < 0.04,
+// and log1p(r) by its Taylor polynomial to r⁵. The dependency chain is the reduction, one
+// lane-wise table lookup (`vpermps` on AVX-512, two `vpermps` + a blend on AVX2, an index on
+// the scalar fallback: the same values) and five fused multiply–adds, where Cephes `logf`'s
+// degree-8 Horner polynomial needed eleven dependent operations (the kernel is latency-bound).
+// Error bound: docs/performance.md, "Session 7"; tests `table_ln_is_within_its_bound` and
+// `log_tables_are_what_their_definition_says`.
+// ---------------------------------------------------------------------------------------------
+
+/// The bits of √2/2 (rounded up): z = x·2^−k has its bits in [LN_OFF, LN_OFF + 2²³), i.e.
+/// z ∈ [√2/2, √2) (musl's `logf` offset), so |log₂ z| ≤ ½.
+const LN_OFF: u32 = 0x3f35_04f3;
+
+/// 1/c_i rounded to f32, c_i the midpoint of cell i (cell i: the bits of z in
+/// [LN_OFF + i·2¹⁹, LN_OFF + (i + 1)·2¹⁹)); exactly 1 for cell 9, which holds z = 1, so that
+/// ln x is computed without cancellation near x = 1. Any value near 1/c_i would do: the
+/// identity ln z = log1p(z·invc − 1) − ln invc is exact, only |r| depends on the choice.
+const LN_INVC: [u32; 16] = [
+    0x3fb1_1b17,
+    0x3fa9_c3f0,
+    0x3fa3_025b,
+    0x3f9c_c52b,
+    0x3f96_fdbc,
+    0x3f91_9f80,
+    0x3f8c_9f9f,
+    0x3f87_f4b6,
+    0x3f83_9693,
+    0x3f80_0000,
+    0x3f6f_2613,
+    0x3f61_f4c2,
+    0x3f56_2494,
+    0x3f4b_80e6,
+    0x3f41_df0e,
+    0x3f39_1c17,
+];
+/// −ln(invc_i) (computed in f64, rounded once to f32: error ≤ 2⁻²⁶ as |·| < ½).
+const LN_LOGC: [u32; 16] = [
+    0xbea6_4153,
+    0xbe90_950b,
+    0xbe77_943a,
+    0xbe4f_9de1,
+    0xbe29_27d2,
+    0xbe04_1641,
+    0xbdc0_a06c,
+    0xbd76_fd78,
+    0xbce2_7bd5,
+    0x0000_0000,
+    0x3d8b_73b6,
+    0x3dff_aa6d,
+    0x3e36_d19c,
+    0x3e6b_0087,
+    0x3e8e_53c5,
+    0x3ea6_014d,
+];
+/// −log₂(invc_i) (computed in f64, rounded once to f32: error ≤ 2⁻²⁶ as |·| < ½).
+const LN_LOG2C: [u32; 16] = [
+    0xbeef_db03,
+    0xbed0_9689,
+    0xbeb2_972c,
+    0xbe95_c388,
+    0xbe74_0a35,
+    0xbe3e_8fa9,
+    0xbe0a_f365,
+    0xbdb2_2a6c,
+    0xbd23_5f9b,
+    0x0000_0000,
+    0x3dc9_2fcc,
+    0x3e38_6c80,
+    0x3e83_e03a,
+    0x3ea9_84a5,
+    0x3ecd_55b5,
+    0x3eef_7ea6,
+];
+
+/// The three tables as f32 values (bits above: exact, checked by a test against their
+/// definition).
+#[derive(Clone, Copy, Debug)]
+struct LnTables {
+    invc: [f32; LANES],
+    logc: [f32; LANES],
+    log2c: [f32; LANES],
 }
 
-/// ln x (f32, Cephes `logf`: k·C₁ exact with C₁ = 0.693359375, the rest of ln 2 in C₂).
+const LN_TABLES: LnTables = LnTables {
+    invc: bits_to_f32(LN_INVC),
+    logc: bits_to_f32(LN_LOGC),
+    log2c: bits_to_f32(LN_LOG2C),
+};
+
+const fn bits_to_f32(b: [u32; 16]) -> [f32; 16] {
+    let mut out = [0.0; 16];
+    let mut i = 0;
+    while i < 16 {
+        out[i] = f32::from_bits(b[i]);
+        i += 1;
+    }
+    out
+}
+
+/// A lane-wise lookup `t[idx[i]]` of a 16-entry table (`idx[i]` < 16), one implementation per
+/// instruction set; all return the same values (a lookup is exact), so the kernel's bits do not
+/// depend on which one runs.
+pub(crate) trait Table16: Copy {
+    /// `out[i] = t[idx[i]]` for the 16 lanes.
+    fn lookup(self, t: &[f32; LANES], idx: &[u32; LANES]) -> [f32; LANES];
+}
+
+/// The scalar fallback: an index per lane.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ScalarTable;
+
+impl Table16 for ScalarTable {
+    #[inline(always)]
+    fn lookup(self, t: &[f32; LANES], idx: &[u32; LANES]) -> [f32; LANES] {
+        let mut out = [0.0; LANES];
+        for (o, &i) in out.iter_mut().zip(idx) {
+            *o = t[(i & 15) as usize];
+        }
+        out
+    }
+}
+
+/// AVX-512: one `vpermps` (the table in one zmm register).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+struct V4Table(pulp::x86::V4);
+
+/// AVX2: two `vpermps` (the table's halves) and a `vblendvps` on bit 3 of the index, per 8 lanes.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+struct V3Table(pulp::x86::V3);
+
+/// Reinterpretations between lane arrays and vector registers (same size, every bit pattern
+/// valid on both sides: sound). The workspace denies `unsafe` code; these are its only uses in
+/// the crate, because pulp's safe casts need bytemuck's `avx512_simd` feature.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod lanes {
+    use core::arch::x86_64::{__m256, __m256i, __m512, __m512i};
+    #[inline(always)]
+    pub(super) fn f32x16(x: [f32; 16]) -> __m512 {
+        // SAFETY: 64 bytes to 64 bytes, any bit pattern is a valid __m512.
+        unsafe { core::mem::transmute::<[f32; 16], __m512>(x) }
+    }
+    #[inline(always)]
+    pub(super) fn u32x16(x: [u32; 16]) -> __m512i {
+        // SAFETY: as above.
+        unsafe { core::mem::transmute::<[u32; 16], __m512i>(x) }
+    }
+    #[inline(always)]
+    pub(super) fn from_f32x16(x: __m512) -> [f32; 16] {
+        // SAFETY: as above; any bit pattern is a valid [f32; 16].
+        unsafe { core::mem::transmute::<__m512, [f32; 16]>(x) }
+    }
+    #[inline(always)]
+    pub(super) fn f32x8x2(x: [f32; 16]) -> [__m256; 2] {
+        // SAFETY: as above.
+        unsafe { core::mem::transmute::<[f32; 16], [__m256; 2]>(x) }
+    }
+    #[inline(always)]
+    pub(super) fn u32x8x2(x: [u32; 16]) -> [__m256i; 2] {
+        // SAFETY: as above.
+        unsafe { core::mem::transmute::<[u32; 16], [__m256i; 2]>(x) }
+    }
+    #[inline(always)]
+    pub(super) fn from_f32x8x2(x: [__m256; 2]) -> [f32; 16] {
+        // SAFETY: as above.
+        unsafe { core::mem::transmute::<[__m256; 2], [f32; 16]>(x) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Table16 for V4Table {
+    #[inline(always)]
+    fn lookup(self, t: &[f32; LANES], idx: &[u32; LANES]) -> [f32; LANES] {
+        let r = self
+            .0
+            .avx512f
+            ._mm512_permutexvar_ps(lanes::u32x16(*idx), lanes::f32x16(*t));
+        lanes::from_f32x16(r)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Table16 for V3Table {
+    #[inline(always)]
+    fn lookup(self, t: &[f32; LANES], idx: &[u32; LANES]) -> [f32; LANES] {
+        let s = self.0;
+        let [lo, hi] = lanes::f32x8x2(*t);
+        let out = lanes::u32x8x2(*idx).map(|i| {
+            let a = s.avx2._mm256_permutevar8x32_ps(lo, i);
+            let b = s.avx2._mm256_permutevar8x32_ps(hi, i);
+            // Bit 3 of the index into the sign bit, which `vblendvps` reads.
+            let m = s.avx._mm256_castsi256_ps(s.avx2._mm256_slli_epi32::<28>(i));
+            s.avx._mm256_blendv_ps(a, b, m)
+        });
+        lanes::from_f32x8x2(out)
+    }
+}
+
+/// The kernel body generic over the lookup, run inside pulp's dispatch with the table of the
+/// instruction set that `pulp::Arch` found.
+trait TableOp {
+    type Output;
+    fn run<T: Table16>(self, t: T) -> Self::Output;
+}
+
+struct WithTable<K, T>(K, T);
+
+impl<K: TableOp, T: Table16> pulp::WithSimd for WithTable<K, T> {
+    type Output = K::Output;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> K::Output {
+        self.0.run(self.1)
+    }
+}
+
+/// Runs `k` on the widest instruction set of `arch`, with that set's table lookup.
 #[inline(always)]
-fn ln_f32(x: f32) -> f32 {
-    const C1: f32 = 0.693_359_4;
-    const C2: f32 = -2.121_944_4e-4;
-    let (kf, f, y) = ln_parts_f32(x);
-    (f + kf.mul_add(C2, y)) + kf * C1
+fn dispatch_with_table<K: TableOp>(arch: pulp::Arch, k: K) -> K::Output {
+    match arch {
+        #[cfg(target_arch = "x86_64")]
+        pulp::Arch::V4(s) => pulp::Simd::vectorize(s, WithTable(k, V4Table(s))),
+        #[cfg(target_arch = "x86_64")]
+        pulp::Arch::V3(s) => pulp::Simd::vectorize(s, WithTable(k, V3Table(s))),
+        // The scalar set (and any set pulp may add: same bits, only slower).
+        _ => pulp::Arch::Scalar.dispatch(WithTable(k, ScalarTable)),
+    }
+}
+
+/// The reduction x = 2^k·z (x a positive normal f32): (k as f32, z, the cell of z).
+#[inline(always)]
+fn ln_reduce(x: f32) -> (f32, f32, u32) {
+    let ix = x.to_bits().wrapping_sub(LN_OFF);
+    // Arithmetic shift: k < 0 for x < √2/2.
+    let k = (ix as i32) >> 23;
+    let z = f32::from_bits(x.to_bits().wrapping_sub((k as u32) << 23));
+    (k as f32, z, (ix >> 19) & 15)
+}
+
+/// log1p(r) for |r| < 0.04 by its Taylor polynomial r − r²/2 + r³/3 − r⁴/4 + r⁵/5 (truncation
+/// error ≤ |r|⁶/(6(1 − |r|)) < 7.2e−10 ≈ 0.012·2⁻²⁴).
+#[inline(always)]
+fn log1p_small(r: f32) -> f32 {
+    let p = 0.2f32
+        .mul_add(r, -0.25)
+        .mul_add(r, 1.0 / 3.0)
+        .mul_add(r, -0.5);
+    (r * r).mul_add(p, r)
+}
+
+/// k·ln 2 split as k·C₁ (exact for |k| < 2¹⁵: C₁ has 9 significant bits) + k·C₂ (Cephes).
+const LN2_C1: f32 = 0.693_359_4;
+const LN2_C2: f32 = -2.121_944_4e-4;
+
+/// ln x of 16 lanes (positive normal f32), by the table (error ≤ 0.82·2⁻²⁴ + 2⁻²⁵·|ln x|).
+#[inline(always)]
+fn ln_lanes<T: Table16>(tab: T, x: &[f32; LANES]) -> [f32; LANES] {
+    let (mut kf, mut z, mut idx) = ([0.0f32; LANES], [0.0f32; LANES], [0u32; LANES]);
+    for i in 0..LANES {
+        (kf[i], z[i], idx[i]) = ln_reduce(x[i]);
+    }
+    let invc = tab.lookup(&LN_TABLES.invc, &idx);
+    let logc = tab.lookup(&LN_TABLES.logc, &idx);
+    let mut out = [0.0f32; LANES];
+    for i in 0..LANES {
+        let y = log1p_small(z[i].mul_add(invc[i], -1.0));
+        out[i] = (kf[i].mul_add(LN2_C2, logc[i]) + y) + kf[i] * LN2_C1;
+    }
+    out
+}
+
+/// (k, log₂ z) of 16 lanes, x = 2^k·z, |log₂ z| ≤ ½ (error of log₂ z ≤ 0.6·2⁻²⁴).
+#[inline(always)]
+fn log2_parts_lanes<T: Table16>(tab: T, x: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
+    let (mut kf, mut z, mut idx) = ([0.0f32; LANES], [0.0f32; LANES], [0u32; LANES]);
+    for i in 0..LANES {
+        (kf[i], z[i], idx[i]) = ln_reduce(x[i]);
+    }
+    let invc = tab.lookup(&LN_TABLES.invc, &idx);
+    let log2c = tab.lookup(&LN_TABLES.log2c, &idx);
+    let mut l = [0.0f32; LANES];
+    for i in 0..LANES {
+        let y = log1p_small(z[i].mul_add(invc[i], -1.0));
+        l[i] = y.mul_add(std::f32::consts::LOG2_E, log2c[i]);
+    }
+    (kf, l)
 }
 
 /// 2^x for x ∈ [−½, ½] (Cephes `exp2f`'s polynomial: relative error ≤ 1.7e−7).
@@ -314,38 +570,78 @@ impl AnnulusLaw {
         )
     }
 
-    /// One interferer's term q^{−α/2}·G from its four words (see the type's docs).
+    /// The terms q^{−α/2}·G of 16 interferers from their words (`w[k][i]`: word k of lane i; see
+    /// the type's docs).
     #[inline(always)]
-    fn term(&self, w: [u32; 4]) -> f32 {
-        let (_, path) = self.path(w[0], w[1]);
-        let u = if self.m2 {
-            unit_f32(w[2]) * unit_f32(w[3])
-        } else {
-            unit_f32(w[2])
-        };
-        path * -ln_f32(u)
+    fn terms<T: Table16>(&self, tab: T, w: &[[u32; LANES]; 4]) -> [f32; LANES] {
+        let (_, path) = self.paths(tab, &w[0], &w[1]);
+        let mut u = [0.0f32; LANES];
+        for i in 0..LANES {
+            u[i] = if self.m2 {
+                unit_f32(w[2][i]) * unit_f32(w[3][i])
+            } else {
+                unit_f32(w[2][i])
+            };
+        }
+        let ln_u = ln_lanes(tab, &u);
+        let mut t = [0.0f32; LANES];
+        for i in 0..LANES {
+            t[i] = path[i] * -ln_u[i];
+        }
+        t
     }
 
-    /// (q, q^{−α/2}) of the interferer whose position and height words are `w0`, `w1`.
-    #[inline(always)]
-    fn path(&self, w0: u32, w1: u32) -> (f32, f32) {
-        let w = [w0, w1];
-        let h = self.h_span.mul_add(unit_f32(w[1]), self.h_min);
-        let q = (h * h).mul_add(self.c, self.b.mul_add(unit_f32(w[0]), self.a));
-        let (kf, f, y) = ln_parts_f32(q);
-        let l = (f + y) * std::f32::consts::LOG2_E; // log₂ of the reduced mantissa, |l| ≤ ½
-        let t1 = self.half_alpha_hi * kf; // exact
-        let n1 = (t1 + ROUND32) - ROUND32;
-        let s = (t1 - n1) + self.half_alpha_lo.mul_add(kf, self.half_alpha * l);
-        let n2 = (s + ROUND32) - ROUND32;
-        let r = s - n2; // exact, in [−½, ½]
-        // q^{−α/2} = 2^{−(n1 + n2)} · 2^{−r}; the power of two by its bits, 0 when it would be
-        // subnormal (the term is then < 2⁻¹²⁵ of the nearest possible interferer's).
-        let e = (-(n1 + n2) + ROUND32).to_bits() as i32 - ROUND32.to_bits() as i32;
-        let pow2 = f32::from_bits(((e + 127).max(0) as u32) << 23);
-        let pow2 = if e >= -125 { pow2 } else { 0.0 };
-        (q, exp2_reduced_f32(-r) * pow2)
+    /// One interferer's term from its four words, by the scalar lookup (for the tests: the
+    /// same operations as [`Self::terms`], hence the same bits).
+    #[cfg(test)]
+    fn term(&self, w: [u32; 4]) -> f32 {
+        self.terms(ScalarTable, &w.map(|x| [x; LANES]))[0]
     }
+
+    /// (q, q^{−α/2}) of 16 interferers whose position and height words are `w0`, `w1`.
+    #[inline(always)]
+    fn paths<T: Table16>(
+        &self,
+        tab: T,
+        w0: &[u32; LANES],
+        w1: &[u32; LANES],
+    ) -> ([f32; LANES], [f32; LANES]) {
+        let mut q = [0.0f32; LANES];
+        for i in 0..LANES {
+            let h = self.h_span.mul_add(unit_f32(w1[i]), self.h_min);
+            q[i] = (h * h).mul_add(self.c, self.b.mul_add(unit_f32(w0[i]), self.a));
+        }
+        let (kf, l) = log2_parts_lanes(tab, &q);
+        let mut path = [0.0f32; LANES];
+        for i in 0..LANES {
+            // l = log₂ of the reduced mantissa, |l| ≤ ½.
+            let t1 = self.half_alpha_hi * kf[i]; // exact
+            let n1 = (t1 + ROUND32) - ROUND32;
+            let s = (t1 - n1) + self.half_alpha_lo.mul_add(kf[i], self.half_alpha * l[i]);
+            let n2 = (s + ROUND32) - ROUND32;
+            let r = s - n2; // exact, in [−½, ½]
+            // q^{−α/2} = 2^{−(n1 + n2)} · 2^{−r}; the power of two by its bits, 0 when it would
+            // be subnormal (the term is then < 2⁻¹²⁵ of the nearest possible interferer's).
+            let e = (-(n1 + n2) + ROUND32).to_bits() as i32 - ROUND32.to_bits() as i32;
+            let pow2 = f32::from_bits(((e + 127).max(0) as u32) << 23);
+            let pow2 = if e >= -125 { pow2 } else { 0.0 };
+            path[i] = exp2_reduced_f32(-r) * pow2;
+        }
+        (q, path)
+    }
+}
+
+/// The 16 Philox blocks of counters (base + i, stream), transposed: `w[k][i]` is word k of lane i.
+#[inline(always)]
+fn blocks(key: &PhiloxKey, base: u32, stream: [u32; 3]) -> [[u32; LANES]; 4] {
+    let mut w = [[0u32; LANES]; 4];
+    for i in 0..LANES {
+        let b = key.block([base + i as u32, stream[0], stream[1], stream[2]]);
+        for k in 0..4 {
+            w[k][i] = b[k];
+        }
+    }
+    w
 }
 
 /// Σ_j q_j^{−α/2}·G_j over the interferers j = 0 … n − 1 of one drop, interferer j drawing the
@@ -353,8 +649,8 @@ impl AnnulusLaw {
 /// lanes (lane i takes j ≡ i mod 16, in order) added up in a fixed tree at the end: the same
 /// bits on every instruction set: the f32 kernel uses explicit fused multiply–adds
 /// (`mul_add`: one correctly rounded IEEE operation, `vfmadd` on AVX2/AVX-512, libm `fmaf` on the
-/// scalar fallback — the same bits everywhere) and otherwise plain operations, which Rust never
-/// contracts.
+/// scalar fallback — the same bits everywhere), exact table lookups, and otherwise plain
+/// operations, which Rust never contracts.
 struct InterferenceKernel<'a> {
     law: &'a AnnulusLaw,
     key: &'a PhiloxKey,
@@ -362,10 +658,10 @@ struct InterferenceKernel<'a> {
     n: u32,
 }
 
-impl pulp::WithSimd for InterferenceKernel<'_> {
+impl TableOp for InterferenceKernel<'_> {
     type Output = f64;
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+    fn run<T: Table16>(self, tab: T) -> f64 {
         let Self {
             law,
             key,
@@ -375,12 +671,7 @@ impl pulp::WithSimd for InterferenceKernel<'_> {
         let mut acc = [0.0f64; LANES];
         let full = n / LANES as u32;
         for b in 0..full {
-            let base = b * LANES as u32;
-            let mut t = [0.0f32; LANES];
-            for (i, t) in t.iter_mut().enumerate() {
-                let j = base + i as u32;
-                *t = law.term(key.block([j, stream[0], stream[1], stream[2]]));
-            }
+            let t = law.terms(tab, &blocks(key, b * LANES as u32, stream));
             for (a, t) in acc.iter_mut().zip(t) {
                 *a += f64::from(t);
             }
@@ -388,14 +679,13 @@ impl pulp::WithSimd for InterferenceKernel<'_> {
         // The last, partial step: the same lanes, terms beyond n masked to +0.
         let base = full * LANES as u32;
         if base < n {
-            let mut t = [0.0f32; LANES];
-            for (i, t) in t.iter_mut().enumerate() {
-                let j = base + i as u32;
-                let x = law.term(key.block([j, stream[0], stream[1], stream[2]]));
-                *t = if j < n { x } else { 0.0 };
-            }
-            for (a, t) in acc.iter_mut().zip(t) {
-                *a += f64::from(t);
+            let t = law.terms(tab, &blocks(key, base, stream));
+            for (i, (a, t)) in acc.iter_mut().zip(t).enumerate() {
+                *a += if base + (i as u32) < n {
+                    f64::from(t)
+                } else {
+                    0.0
+                };
             }
         }
         // A fixed pairwise tree over the 16 lanes.
@@ -419,14 +709,16 @@ pub(crate) fn interference_sum(
     stream: [u32; 3],
     n: u32,
 ) -> f64 {
-    arch.dispatch(InterferenceKernel {
-        law,
-        key,
-        stream,
-        n,
-    })
+    dispatch_with_table(
+        arch,
+        InterferenceKernel {
+            law,
+            key,
+            stream,
+            n,
+        },
+    )
 }
-
 /// Per-UAV outputs of [`annulus_fill`], in the units of [`AnnulusLaw`] (relative to the
 /// nearest possible UAV of the annulus, d₀): entry j is UAV j of the annulus. The buffers are
 /// `n` rounded up to [`LANES`] long; entries from `n` on are padding (+0 terms and powers,
@@ -460,7 +752,7 @@ struct FillKernel<'a> {
 
 impl FillKernel<'_> {
     #[inline(always)]
-    fn run<const M2: bool>(self) -> f64 {
+    fn run_m<T: Table16, const M2: bool>(self, tab: T) -> f64 {
         let Self {
             law,
             key,
@@ -482,43 +774,48 @@ impl FillKernel<'_> {
             .enumerate()
         {
             let base = (b * LANES) as u32;
-            let mut t = [0.0f32; LANES];
-            let mut p = [0.0f32; LANES];
-            let mut r = [0.0f32; LANES];
+            let w = blocks(key, base, stream);
             // m = 2: A's two uniforms for UAVs base + 2i′ and base + 2i′ + 1 are the four words
             // of the block of counter (2³¹ + base/2 + i′, stream) — half a block per UAV.
-            let mut extra = [[0u32; 2]; LANES];
+            let mut extra = [[0u32; LANES]; 2];
             if M2 {
                 let mut v = [[0u32; 4]; LANES / 2];
                 for (i, v) in v.iter_mut().enumerate() {
                     let c = EXTRA_COUNTER + base / 2 + i as u32;
                     *v = key.block([c, stream[0], stream[1], stream[2]]);
                 }
-                for (i, e) in extra.iter_mut().enumerate() {
+                for i in 0..LANES {
                     let v = v[i / 2];
-                    *e = if i % 2 == 0 {
-                        [v[0], v[1]]
+                    let (e0, e1) = if i % 2 == 0 {
+                        (v[0], v[1])
                     } else {
-                        [v[2], v[3]]
+                        (v[2], v[3])
                     };
+                    extra[0][i] = e0;
+                    extra[1][i] = e1;
                 }
             }
+            let (mut g, mut a) = ([0.0f32; LANES], [0.0f32; LANES]);
             for i in 0..LANES {
-                let j = base + i as u32;
-                let w = key.block([j, stream[0], stream[1], stream[2]]);
-                let (g, a) = if M2 {
+                (g[i], a[i]) = if M2 {
                     (
-                        unit_f32(w[2]) * unit_f32(w[3]),
-                        unit_f32(extra[i][0]) * unit_f32(extra[i][1]),
+                        unit_f32(w[2][i]) * unit_f32(w[3][i]),
+                        unit_f32(extra[0][i]) * unit_f32(extra[1][i]),
                     )
                 } else {
-                    (unit_f32(w[2]), unit_f32(w[3]))
+                    (unit_f32(w[2][i]), unit_f32(w[3][i]))
                 };
-                let (qj, path) = law.path(w[0], w[1]);
-                let valid = j < n;
-                t[i] = if valid { path * -ln_f32(g) } else { 0.0 };
-                p[i] = if valid { path * -ln_f32(a) } else { 0.0 };
-                r[i] = if valid { qj } else { f32::INFINITY };
+            }
+            let (qj, path) = law.paths(tab, &w[0], &w[1]);
+            let (ln_g, ln_a) = (ln_lanes(tab, &g), ln_lanes(tab, &a));
+            let mut t = [0.0f32; LANES];
+            let mut p = [0.0f32; LANES];
+            let mut r = [0.0f32; LANES];
+            for i in 0..LANES {
+                let valid = base + (i as u32) < n;
+                t[i] = if valid { path[i] * -ln_g[i] } else { 0.0 };
+                p[i] = if valid { path[i] * -ln_a[i] } else { 0.0 };
+                r[i] = if valid { qj[i] } else { f32::INFINITY };
             }
             for (a, t) in acc.iter_mut().zip(t) {
                 *a += f64::from(t);
@@ -538,14 +835,14 @@ impl FillKernel<'_> {
     }
 }
 
-impl pulp::WithSimd for FillKernel<'_> {
+impl TableOp for FillKernel<'_> {
     type Output = f64;
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+    fn run<T: Table16>(self, tab: T) -> f64 {
         if self.law.m2 {
-            self.run::<true>()
+            self.run_m::<T, true>(tab)
         } else {
-            self.run::<false>()
+            self.run_m::<T, false>(tab)
         }
     }
 }
@@ -566,13 +863,16 @@ pub(crate) fn annulus_fill(
     out.term.resize(len, 0.0);
     out.power.resize(len, 0.0);
     out.q.resize(len, 0.0);
-    arch.dispatch(FillKernel {
-        law,
-        key,
-        stream,
-        n,
-        out,
-    })
+    dispatch_with_table(
+        arch,
+        FillKernel {
+            law,
+            key,
+            stream,
+            n,
+            out,
+        },
+    )
 }
 
 /// The instruction sets the kernel can be run on, for the floor bench and the ISA-equality
@@ -773,6 +1073,93 @@ mod tests {
             let key = PhiloxKey::from_seed(u64::from(k0) | (u64::from(k1) << 32));
             assert_eq!(key.block_rounds::<10>(ctr), out);
         }
+    }
+
+    /// The three log tables against their definition, recomputed here in f64 from the cell
+    /// bounds; and every cell's |r| = |z·invc − 1| < 0.04 (the polynomial's range).
+    #[test]
+    fn log_tables_are_what_their_definition_says() {
+        for i in 0..16u32 {
+            let lo = f64::from(f32::from_bits(LN_OFF + i * (1 << 19)));
+            let hi = f64::from(f32::from_bits(LN_OFF + (i + 1) * (1 << 19)));
+            let invc = if lo <= 1.0 && 1.0 < hi {
+                1.0f32
+            } else {
+                (2.0 / (lo + hi)) as f32
+            };
+            let inv = f64::from(invc);
+            assert_eq!(
+                LN_TABLES.invc[i as usize].to_bits(),
+                invc.to_bits(),
+                "invc {i}"
+            );
+            let logc = (-inv.ln() + 0.0) as f32;
+            let log2c = (-inv.log2() + 0.0) as f32;
+            assert_eq!(
+                LN_TABLES.logc[i as usize].to_bits(),
+                logc.to_bits(),
+                "logc {i}"
+            );
+            assert_eq!(
+                LN_TABLES.log2c[i as usize].to_bits(),
+                log2c.to_bits(),
+                "log2c {i}"
+            );
+            for z in [lo, hi] {
+                assert!(
+                    (z * inv - 1.0).abs() < 0.04,
+                    "cell {i}: r = {}",
+                    z * inv - 1.0
+                );
+            }
+        }
+    }
+
+    /// The table logarithm against std's f64 `ln`/`log2`, within the bounds derived in
+    /// docs/performance.md ("Session 7"): |ln̂ x − ln x| ≤ 0.87u + u·|ln x| and, for the path's
+    /// (k, l) split, |l̂ − (log₂ x − k)| ≤ 0.69u with |l| ≤ ½ (u = 2⁻²⁴); on random normal
+    /// floats of every exponent, near 1, at every cell boundary, and on products of two
+    /// kernel uniforms (the gains' arguments).
+    #[test]
+    fn table_ln_is_within_its_bound() {
+        let u = 1.0 / 16_777_216.0;
+        let mut rng = ChaCha8Rng::seed_from_u64(18);
+        let mut xs: Vec<f32> = (0..200_000)
+            .map(|_| f32::from_bits(rng.random_range(0x0080_0000..0x7f80_0000u32)))
+            .collect();
+        xs.extend((0..20_000).map(|i| 1.0 + (i as f32 - 10_000.0) * 1e-6));
+        for i in 0..=16u32 {
+            for d in -3..=3i32 {
+                let b = (LN_OFF + i * (1 << 19)).wrapping_add_signed(d);
+                xs.extend([
+                    f32::from_bits(b),
+                    f32::from_bits(b) * 1024.0,
+                    f32::from_bits(b) / 1e20,
+                ]);
+            }
+        }
+        xs.extend((0..50_000).map(|_| unit_f32(rng.random()) * unit_f32(rng.random())));
+        xs.extend([1.0, 2.0, 0.5, f32::MIN_POSITIVE, f32::MAX, 1e-20]);
+        xs.resize(xs.len().div_ceil(LANES) * LANES, 1.0);
+        let (mut worst_ln, mut worst_l) = (0.0f64, 0.0f64);
+        for c in xs.chunks_exact(LANES) {
+            let x: [f32; LANES] = std::array::from_fn(|i| c[i]);
+            let ln = ln_lanes(ScalarTable, &x);
+            let (kf, l) = log2_parts_lanes(ScalarTable, &x);
+            for i in 0..LANES {
+                let xf = f64::from(x[i]);
+                let e = (f64::from(ln[i]) - xf.ln()).abs();
+                let bound = 0.87 * u + u * xf.ln().abs();
+                assert!(e <= bound, "ln {:e}: error {e:e} > {bound:e}", x[i]);
+                worst_ln = worst_ln.max(e / bound);
+                let l_ref = xf.log2() - f64::from(kf[i]);
+                assert!(l_ref.abs() <= 0.5 + 1e-7, "x = {:e}: l = {l_ref}", x[i]);
+                let e = (f64::from(l[i]) - l_ref).abs();
+                assert!(e <= 0.69 * u, "log2 {:e}: error {e:e}", x[i]);
+                worst_l = worst_l.max(e / u);
+            }
+        }
+        eprintln!("worst ln error / bound {worst_ln:.3}, worst l error {worst_l:.3} u");
     }
 
     /// Random drop geometries, exponents, height bands and m for the kernel tests.
