@@ -574,7 +574,15 @@ impl AnnulusLaw {
     /// the type's docs).
     #[inline(always)]
     fn terms<T: Table16>(&self, tab: T, w: &[[u32; LANES]; 4]) -> [f32; LANES] {
-        let (_, path) = self.paths(tab, &w[0], &w[1]);
+        let (q, u) = self.prepare(w);
+        self.finish(tab, &q, &u)
+    }
+
+    /// The first stage of [`Self::terms`]: q and the product of the gain's uniforms (no
+    /// logarithm yet).
+    #[inline(always)]
+    fn prepare(&self, w: &[[u32; LANES]; 4]) -> ([f32; LANES], [f32; LANES]) {
+        let q = self.qs(&w[0], &w[1]);
         let mut u = [0.0f32; LANES];
         for i in 0..LANES {
             u[i] = if self.m2 {
@@ -583,7 +591,14 @@ impl AnnulusLaw {
                 unit_f32(w[2][i])
             };
         }
-        let ln_u = ln_lanes(tab, &u);
+        (q, u)
+    }
+
+    /// The second stage of [`Self::terms`]: q^{−α/2}·(−ln Π U).
+    #[inline(always)]
+    fn finish<T: Table16>(&self, tab: T, q: &[f32; LANES], u: &[f32; LANES]) -> [f32; LANES] {
+        let path = self.paths_of_q(tab, q);
+        let ln_u = ln_lanes(tab, u);
         let mut t = [0.0f32; LANES];
         for i in 0..LANES {
             t[i] = path[i] * -ln_u[i];
@@ -598,6 +613,17 @@ impl AnnulusLaw {
         self.terms(ScalarTable, &w.map(|x| [x; LANES]))[0]
     }
 
+    /// q = d²/d₀² of 16 interferers whose position and height words are `w0`, `w1`.
+    #[inline(always)]
+    fn qs(&self, w0: &[u32; LANES], w1: &[u32; LANES]) -> [f32; LANES] {
+        let mut q = [0.0f32; LANES];
+        for i in 0..LANES {
+            let h = self.h_span.mul_add(unit_f32(w1[i]), self.h_min);
+            q[i] = (h * h).mul_add(self.c, self.b.mul_add(unit_f32(w0[i]), self.a));
+        }
+        q
+    }
+
     /// (q, q^{−α/2}) of 16 interferers whose position and height words are `w0`, `w1`.
     #[inline(always)]
     fn paths<T: Table16>(
@@ -606,12 +632,14 @@ impl AnnulusLaw {
         w0: &[u32; LANES],
         w1: &[u32; LANES],
     ) -> ([f32; LANES], [f32; LANES]) {
-        let mut q = [0.0f32; LANES];
-        for i in 0..LANES {
-            let h = self.h_span.mul_add(unit_f32(w1[i]), self.h_min);
-            q[i] = (h * h).mul_add(self.c, self.b.mul_add(unit_f32(w0[i]), self.a));
-        }
-        let (kf, l) = log2_parts_lanes(tab, &q);
+        let q = self.qs(w0, w1);
+        (q, self.paths_of_q(tab, &q))
+    }
+
+    /// q^{−α/2} of 16 interferers.
+    #[inline(always)]
+    fn paths_of_q<T: Table16>(&self, tab: T, q: &[f32; LANES]) -> [f32; LANES] {
+        let (kf, l) = log2_parts_lanes(tab, q);
         let mut path = [0.0f32; LANES];
         for i in 0..LANES {
             // l = log₂ of the reduced mantissa, |l| ≤ ½.
@@ -627,7 +655,7 @@ impl AnnulusLaw {
             let pow2 = if e >= -125 { pow2 } else { 0.0 };
             path[i] = exp2_reduced_f32(-r) * pow2;
         }
-        (q, path)
+        path
     }
 }
 
@@ -670,7 +698,27 @@ impl TableOp for InterferenceKernel<'_> {
         } = self;
         let mut acc = [0.0f64; LANES];
         let full = n / LANES as u32;
-        for b in 0..full {
+        // Blocks of BLOCK steps in two stages — the words, q and Π U of every step first, then
+        // the logarithms and powers — so that the independent dependency chains of a block's
+        // steps follow each other in program order (the loop is latency-bound). Each lane
+        // still adds its terms in the order of j: the same bits as one step at a time.
+        const BLOCK: usize = 4;
+        let n_blocks = full / BLOCK as u32;
+        for bb in 0..n_blocks {
+            let mut q = [[0.0f32; LANES]; BLOCK];
+            let mut u = [[0.0f32; LANES]; BLOCK];
+            for s in 0..BLOCK {
+                let base = (bb * BLOCK as u32 + s as u32) * LANES as u32;
+                (q[s], u[s]) = law.prepare(&blocks(key, base, stream));
+            }
+            for s in 0..BLOCK {
+                let t = law.finish(tab, &q[s], &u[s]);
+                for (a, t) in acc.iter_mut().zip(t) {
+                    *a += f64::from(t);
+                }
+            }
+        }
+        for b in n_blocks * BLOCK as u32..full {
             let t = law.terms(tab, &blocks(key, b * LANES as u32, stream));
             for (a, t) in acc.iter_mut().zip(t) {
                 *a += f64::from(t);
@@ -1315,12 +1363,31 @@ mod tests {
         for (u_k, rest, lambda_pi, h_min, h_span, alpha, m2) in laws(&mut rng) {
             let (law, _) = AnnulusLaw::new(u_k, rest, lambda_pi, h_min, h_span, alpha, m2);
             let key = PhiloxKey::from_seed(rng.random());
-            for n in [0, 1, 15, 16, 17, 448, 1000] {
+            for n in [0, 1, 15, 16, 17, 63, 64, 65, 448, 1000] {
                 let bits: Vec<u64> = sets
                     .iter()
                     .map(|&a| interference_sum(a, &law, &key, [7, 1, 0], n).to_bits())
                     .collect();
                 assert!(bits.iter().all(|&b| b == bits[0]), "n = {n}: {bits:x?}");
+                // One 16-lane step at a time, no blocks: the kernel's two-stage blocks must
+                // give these bits (each lane adds its terms in the order of j).
+                let mut acc = [0.0f64; LANES];
+                for b in 0..n.div_ceil(LANES as u32) {
+                    let t = law.terms(ScalarTable, &blocks(&key, b * LANES as u32, [7, 1, 0]));
+                    for (i, (a, t)) in acc.iter_mut().zip(t).enumerate() {
+                        if b * LANES as u32 + (i as u32) < n {
+                            *a += f64::from(t);
+                        }
+                    }
+                }
+                let mut w = LANES;
+                while w > 1 {
+                    w /= 2;
+                    for i in 0..w {
+                        acc[i] += acc[i + w];
+                    }
+                }
+                assert_eq!(acc[0].to_bits(), bits[0], "n = {n}: blocks vs steps");
             }
         }
     }
