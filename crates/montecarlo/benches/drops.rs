@@ -42,6 +42,31 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
+    // Scaling with twice the chunks (16 × 4096 drops): if 2 threads scale better here than on
+    // the 8 chunks above, the loss there is the load balance of the last chunks
+    // (docs/performance.md, "Session 7").
+    let drops = 16 * 4096;
+    let mut g = c.benchmark_group("scaling");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(drops));
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let cfg = RunConfig::new(
+            net.clone(),
+            vec![Scheme::Proposed { k: 4 }],
+            th.clone(),
+            drops,
+            1,
+        )
+        .unwrap();
+        g.bench_function(format!("proposed_16chunks_{threads}thread"), |b| {
+            b.iter(|| pool.install(|| run(&cfg, &|_, _| {}).unwrap()));
+        });
+    }
+    g.finish();
 }
 
 criterion_group!(benches, bench);
