@@ -461,7 +461,7 @@ fn log1p_small(r: f32) -> f32 {
 const LN2_C1: f32 = 0.693_359_4;
 const LN2_C2: f32 = -2.121_944_4e-4;
 
-/// ln x of 16 lanes (positive normal f32), by the table (error ≤ 0.82·2⁻²⁴ + 2⁻²⁵·|ln x|).
+/// ln x of 16 lanes (positive normal f32), by the table (error ≤ 0.87·2⁻²⁴ + 2⁻²⁴·|ln x|).
 #[inline(always)]
 fn ln_lanes<T: Table16>(tab: T, x: &[f32; LANES]) -> [f32; LANES] {
     let (mut kf, mut z, mut idx) = ([0.0f32; LANES], [0.0f32; LANES], [0u32; LANES]);
@@ -478,7 +478,7 @@ fn ln_lanes<T: Table16>(tab: T, x: &[f32; LANES]) -> [f32; LANES] {
     out
 }
 
-/// (k, log₂ z) of 16 lanes, x = 2^k·z, |log₂ z| ≤ ½ (error of log₂ z ≤ 0.6·2⁻²⁴).
+/// (k, log₂ z) of 16 lanes, x = 2^k·z, |log₂ z| ≤ ½ (error of log₂ z ≤ 0.69·2⁻²⁴).
 #[inline(always)]
 fn log2_parts_lanes<T: Table16>(tab: T, x: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
     let (mut kf, mut z, mut idx) = ([0.0f32; LANES], [0.0f32; LANES], [0u32; LANES]);
