@@ -338,42 +338,36 @@ struct V4Table(pulp::x86::V4);
 #[derive(Clone, Copy, Debug)]
 struct V3Table(pulp::x86::V3);
 
-/// Reinterpretations between lane arrays and vector registers (same size, every bit pattern
-/// valid on both sides: sound). The workspace denies `unsafe` code; these are its only uses in
-/// the crate, because pulp's safe casts need bytemuck's `avx512_simd` feature.
+/// Reinterpretations between lane arrays and vector registers: `bytemuck::cast` (both sides
+/// `Pod` and of the same size, checked at compile time; `__m512*` with bytemuck's `avx512_simd`
+/// feature), so the crate needs no `unsafe`.
 #[cfg(target_arch = "x86_64")]
-#[allow(unsafe_code)]
 mod lanes {
+    use bytemuck::cast;
     use core::arch::x86_64::{__m256, __m256i, __m512, __m512i};
     #[inline(always)]
     pub(super) fn f32x16(x: [f32; 16]) -> __m512 {
-        // SAFETY: 64 bytes to 64 bytes, any bit pattern is a valid __m512.
-        unsafe { core::mem::transmute::<[f32; 16], __m512>(x) }
+        cast(x)
     }
     #[inline(always)]
     pub(super) fn u32x16(x: [u32; 16]) -> __m512i {
-        // SAFETY: as above.
-        unsafe { core::mem::transmute::<[u32; 16], __m512i>(x) }
+        cast(x)
     }
     #[inline(always)]
     pub(super) fn from_f32x16(x: __m512) -> [f32; 16] {
-        // SAFETY: as above; any bit pattern is a valid [f32; 16].
-        unsafe { core::mem::transmute::<__m512, [f32; 16]>(x) }
+        cast(x)
     }
     #[inline(always)]
     pub(super) fn f32x8x2(x: [f32; 16]) -> [__m256; 2] {
-        // SAFETY: as above.
-        unsafe { core::mem::transmute::<[f32; 16], [__m256; 2]>(x) }
+        cast(x)
     }
     #[inline(always)]
     pub(super) fn u32x8x2(x: [u32; 16]) -> [__m256i; 2] {
-        // SAFETY: as above.
-        unsafe { core::mem::transmute::<[u32; 16], [__m256i; 2]>(x) }
+        cast(x)
     }
     #[inline(always)]
     pub(super) fn from_f32x8x2(x: [__m256; 2]) -> [f32; 16] {
-        // SAFETY: as above.
-        unsafe { core::mem::transmute::<[__m256; 2], [f32; 16]>(x) }
+        cast(x)
     }
 }
 
