@@ -3,7 +3,7 @@
 //! numerical convolution; the coverage probability of the k-UAV CoMP scheme.
 
 use crate::distance::unit_gamma_density;
-use crate::network::Network;
+use crate::network::{HeightLaw, Network};
 use crate::numerics::{
     EULER_POINTS, GaussLegendre, euler_abscissae, euler_combine, euler_max_abs_s, gamma_p, ln_gamma,
 };
@@ -412,8 +412,13 @@ fn gauss_legendre(n: usize) -> &'static GaussLegendre {
     RULES[n].get_or_init(|| GaussLegendre::new(n))
 }
 
-/// Gauss–Legendre nodes in v ∈ [0, u_k] for the k − 1 inner UAVs' amplitude mixture.
+/// Gauss–Legendre nodes in v ∈ [0, u_k] for the k − 1 inner UAVs' amplitude mixture (the
+/// product rule, [`Network::inner_scales_product`]).
 const INNER_POINTS: usize = 32;
+
+/// Gauss–Legendre nodes per panel of the inner UAV's rule in the law of w = v + λπh²
+/// ([`Network::inner_scales_by_w`]).
+const W_POINTS: usize = 10;
 
 /// Grid sizes of the exact route (accuracy in the tests: ~1e-6 against the k = 1 closed
 /// route; see `Network::exact_coverage_curve`).
@@ -867,6 +872,17 @@ const RATE_TRUNCATION_TOLERANCE: f64 = 1e-6;
 /// A scale mixture: (amplitude scale c, weight) per node.
 pub(crate) type Scales = Vec<(f64, f64)>;
 
+/// Which rule the inner UAVs' scale mixture uses (the product rule only as the tests'
+/// reference).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum InnerRule {
+    /// [`Network::signal_scales`]: the rule in w where it applies.
+    Best,
+    /// [`Network::inner_scales_product`].
+    #[cfg_attr(not(test), allow(dead_code))]
+    Product,
+}
+
 /// What one u_k node of the exact route computes.
 #[derive(Clone, Copy)]
 enum Want<'a> {
@@ -937,7 +953,12 @@ impl Network {
     /// [`Error::Quadrature`] when the grid cannot resolve the densities or the truncation
     /// bound fails; the interference table's errors.
     pub(crate) fn exact_coverage_curve(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
-        let total = self.exact_over_uk(Want::Coverage(thresholds), thresholds.len())?;
+        let total = self.exact_over_uk(
+            Want::Coverage(thresholds),
+            thresholds.len(),
+            InnerRule::Best,
+            &self.exact_u_rule(),
+        )?;
         Ok(total.into_iter().map(|x| x.clamp(0.0, 1.0)).collect())
     }
 
@@ -963,19 +984,29 @@ impl Network {
     /// # Errors
     /// As [`Self::exact_coverage_curve`].
     pub(crate) fn exact_rate_truncated(&self, x_max: f64) -> Result<(f64, f64)> {
-        let total = self.exact_over_uk(Want::Rate { x_max }, 2)?;
+        let total = self.exact_over_uk(
+            Want::Rate { x_max },
+            2,
+            InnerRule::Best,
+            &self.exact_u_rule(),
+        )?;
         Ok((total[0].max(0.0), total[1].clamp(0.0, 1.0)))
     }
 
     /// Σ over the u_k nodes of weight × the per-node values of `want` (`len` of them).
-    fn exact_over_uk(&self, want: Want<'_>, len: usize) -> Result<Vec<f64>> {
-        let u_nodes = self.exact_u_rule();
+    fn exact_over_uk(
+        &self,
+        want: Want<'_>,
+        len: usize,
+        rule: InnerRule,
+        u_nodes: &[(f64, f64)],
+    ) -> Result<Vec<f64>> {
         let tabs = GridTables::new(T_GRID, self.fading().m);
         // The u_k nodes are independent: rayon on the caller's pool, results summed in node
         // order so that the value does not depend on the thread count.
         let per_node: Vec<Result<Vec<f64>>> = u_nodes
             .par_iter()
-            .map(|&(u, _)| self.exact_conditional(u, want, &tabs))
+            .map(|&(u, _)| self.exact_conditional(u, want, &tabs, rule))
             .collect();
         let mut total = vec![0.0; len];
         for (&(_, w), c) in u_nodes.iter().zip(per_node) {
@@ -1034,13 +1065,19 @@ impl Network {
         thresholds: &[f64],
     ) -> Result<Vec<f64>> {
         let tabs = GridTables::new(T_GRID, self.fading().m);
-        self.exact_conditional(u, Want::Coverage(thresholds), &tabs)
+        self.exact_conditional(u, Want::Coverage(thresholds), &tabs, InnerRule::Best)
     }
 
     /// The amplitude scales c = (λπ)^{α/4}(v + λπh²)^{−α/4} (dimensionless: T in units of
     /// the scale at u = 1, h = 0) given u_k = u, as (c, weight): of the k-th UAV (v = u, one
-    /// per height node) and of one inner UAV (v uniform on [0, u]: [`INNER_POINTS`]
-    /// Gauss–Legendre nodes × the height nodes; empty at k = 1).
+    /// per height node) and of one inner UAV (v uniform on [0, u]; empty at k = 1).
+    ///
+    /// The inner UAV's scale depends on (v, h) only through w = v + λπh², so its rule is a
+    /// rule for the one-dimensional law of w: for a uniform height law with Hmin > 0,
+    /// [`Self::inner_scales_by_w`] (≈ 40–120 nodes); otherwise (fixed or tabulated heights,
+    /// Hmin = 0, or a w law too wide for fewer nodes) the product rule
+    /// [`Self::inner_scales_product`] ([`INNER_POINTS`] Gauss–Legendre nodes in v × the
+    /// height nodes).
     pub(crate) fn signal_scales(&self, u: f64) -> (Scales, Scales) {
         let lp = self.lambda_pi();
         let a = self.alpha();
@@ -1048,18 +1085,125 @@ impl Network {
         let c_of = |v: f64, h: f64| lp.powf(a / 4.0) * (v + lp * h * h).powf(-a / 4.0);
         let kth = nodes.iter().map(|&(h, w)| (c_of(u, h), w)).collect();
         let inner = if self.k() > 1 {
-            gauss_legendre(INNER_POINTS)
-                .on(0.0, u)
-                .flat_map(|(v, wv)| nodes.iter().map(move |&(h, wh)| (v, h, wv / u * wh)))
-                .map(|(v, h, w)| (c_of(v, h), w))
-                .collect()
+            self.inner_scales_by_w(u)
+                .unwrap_or_else(|| self.inner_scales_product(u))
         } else {
             Vec::new()
         };
         (kth, inner)
     }
 
-    fn exact_conditional(&self, u: f64, want: Want<'_>, tabs: &GridTables) -> Result<Vec<f64>> {
+    /// The inner UAV's scale mixture by the product rule: [`INNER_POINTS`] Gauss–Legendre
+    /// nodes in v ∈ [0, u] × the height law's nodes (the route's rule before Issue 15
+    /// session 7; the reference of the tests of [`Self::inner_scales_by_w`]).
+    pub(crate) fn inner_scales_product(&self, u: f64) -> Scales {
+        let lp = self.lambda_pi();
+        let a = self.alpha();
+        let nodes = self.heights().nodes();
+        let c_of = |v: f64, h: f64| lp.powf(a / 4.0) * (v + lp * h * h).powf(-a / 4.0);
+        gauss_legendre(INNER_POINTS)
+            .on(0.0, u)
+            .flat_map(|(v, wv)| nodes.iter().map(move |&(h, wh)| (v, h, wv / u * wh)))
+            .map(|(v, h, w)| (c_of(v, h), w))
+            .collect()
+    }
+
+    /// The inner UAV's scale mixture as a Gauss rule for the law of w = v + λπh²
+    /// (v ~ U[0, u], h ~ U[a, b], 0 < a < b), or `None` for other height laws (or when the rule
+    /// would need more nodes than the product rule).
+    ///
+    /// Method. With L = λπ and F(x) = clamp((x − a)/(b − a), 0, 1) the height CDF, w has the
+    /// density p(w) = [F(√(w/L)) − F(√((w − u)⁺/L))]/u on [La², Lb² + u], continuous with
+    /// kinks at La², Lb², La² + u, Lb² + u. Between consecutive kinks p is analytic: below
+    /// La² + u the second term is 0 and the first is affine in √w, so in x = ln w the
+    /// integrand p(w)·w·g(w) has no singularity at finite x; at and above La² + u the
+    /// variable is x = ln(w − u), where √(w − u) = e^{x/2} is entire and √w = √(u + e^x) has
+    /// its branch points at Im x = ±π (the √(w − u) branch point, which may lie within
+    /// La² of the piece, is moved to x = −∞). Each piece is cut into panels of width
+    /// H = min(1, 2.5·σ) in x with [`W_POINTS`] Gauss–Legendre nodes, σ = (4/α)·sd(ln‖h‖) ≈
+    /// (2/α)·√(1/m + 1/(2m²)) the width in ln w over which a Nakagami amplitude density
+    /// f_c(t) changes at fixed t (c ∝ w^{−α/4}; the bound ψ′(m) ≤ 1/m + 1/(2m²) + 1/(6m³)
+    /// without the last term, a sizing rule only). The integrands g(w) = f_{c(w)}(t) are then
+    /// analytic in a strip of half-width ~σ around each panel, so the rule converges
+    /// geometrically; its error is measured, not assumed: the tests compare the coverage and
+    /// the rate with the product rule (≤ 1e-7, ≤ 1e-6 nats), the mixture's moments E[c^p]
+    /// with a 256 × 96-node product rule, and the total weight with 1 (1e-13).
+    fn inner_scales_by_w(&self, u: f64) -> Option<Scales> {
+        let HeightLaw::Uniform { min: a, max: b } = *self.heights() else {
+            return None;
+        };
+        if !(a > 0.0 && b > a && u > 0.0) {
+            return None;
+        }
+        let l = self.lambda_pi();
+        let alpha = self.alpha();
+        let m = self.fading().m;
+        let c_of = |w: f64| l.powf(alpha / 4.0) * w.powf(-alpha / 4.0);
+        let cdf_h = |h2: f64| ((h2 / l).sqrt() - a) / (b - a);
+        let big_f = |h2: f64| cdf_h(h2).clamp(0.0, 1.0);
+        // F(√((e + u)/L)) − F(√(e/L)) without cancellation when u ≪ e and neither end is
+        // clamped: √x − √y = (x − y)/(√x + √y) (the subtraction lost up to e/u of relative
+        // precision: 1e-12 of the total weight at u_k = 1e-3 in a dense network).
+        let big_f_diff = |e: f64| {
+            let (hi, lo) = (cdf_h(e + u), cdf_h(e));
+            if hi <= 1.0 && lo >= 0.0 {
+                (u / l) / (((e + u) / l).sqrt() + (e / l).sqrt()) / (b - a)
+            } else {
+                hi.clamp(0.0, 1.0) - lo.clamp(0.0, 1.0)
+            }
+        };
+        let (wa, wb) = (l * a * a, l * b * b);
+        let mut kinks = [wa, wb, wa + u, wb + u];
+        kinks.sort_by(f64::total_cmp);
+        let sigma = (2.0 / alpha) * (1.0 / m + 0.5 / (m * m)).sqrt();
+        let width = (2.5 * sigma).min(1.0);
+        let gl = gauss_legendre(W_POINTS);
+        let cap = INNER_POINTS * self.heights().nodes().len();
+        let mut out = Vec::new();
+        for pair in kinks.windows(2) {
+            let (lo, hi) = (pair[0], pair[1]);
+            if hi <= lo {
+                continue;
+            }
+            // Below La² + u: x = ln w (the second term of p is 0); above: x = ln(w − u).
+            let shifted = lo >= wa + u;
+            let (x_lo, x_hi) = if shifted {
+                ((lo - u).max(wa).ln(), (hi - u).ln())
+            } else {
+                (lo.ln(), hi.ln())
+            };
+            if x_hi <= x_lo {
+                continue;
+            }
+            let panels = ((x_hi - x_lo) / width).ceil().max(1.0) as usize;
+            if out.len() + panels * W_POINTS > cap {
+                return None;
+            }
+            let h = (x_hi - x_lo) / panels as f64;
+            for k in 0..panels {
+                let p_lo = x_lo + k as f64 * h;
+                for (x, gw) in gl.on(p_lo, p_lo + h) {
+                    let e = x.exp();
+                    let (w, dens) = if shifted {
+                        (u + e, big_f_diff(e) / u)
+                    } else {
+                        (e, big_f(e) / u)
+                    };
+                    // dw = e^x dx in both variables.
+                    out.push((c_of(w), gw * e * dens));
+                }
+            }
+        }
+        Some(out)
+    }
+
+    fn exact_conditional(
+        &self,
+        u: f64,
+        want: Want<'_>,
+        tabs: &GridTables,
+        rule: InnerRule,
+    ) -> Result<Vec<f64>> {
         let (gmin, gmax) = match want {
             Want::Coverage(thresholds) => {
                 let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
@@ -1072,7 +1216,18 @@ impl Network {
             }
             Want::Rate { x_max } => (RATE_LOW_THRESHOLD, x_max),
         };
-        let (kth, inner) = self.signal_scales(u);
+        let (kth, inner) = match rule {
+            InnerRule::Best => self.signal_scales(u),
+            InnerRule::Product => {
+                let (kth, _) = self.signal_scales(u);
+                let inner = if self.k() > 1 {
+                    self.inner_scales_product(u)
+                } else {
+                    Vec::new()
+                };
+                (kth, inner)
+            }
+        };
         let (mean, var) = self.grid_signal_moments(&kth, &inner);
         let t_mom = mean + 14.0 * var.max(0.0).sqrt();
         let y_q = self.interference_upper_point(u)?;
@@ -1391,6 +1546,155 @@ mod tests {
     use super::*;
     use crate::HeightLaw;
     use crate::numerics::euler_inversion;
+
+    /// Networks for the inner-rule tests: the paper's, heavy tails (α = 2.1), a narrow
+    /// amplitude law (m = 50, α = 6), a low Hmin, a dense network.
+    fn inner_rule_networks() -> Vec<Network> {
+        vec![
+            Network::builder().build().unwrap(),
+            Network::builder().alpha(2.1).build().unwrap(),
+            Network::builder()
+                .nakagami(50.0, 1.0)
+                .alpha(6.0)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .nakagami(0.6, 1.0)
+                .heights(HeightLaw::Uniform {
+                    min: 1.0,
+                    max: 120.0,
+                })
+                .build()
+                .unwrap(),
+            Network::builder()
+                .density_per_km2(100.0)
+                .alpha(4.0)
+                .build()
+                .unwrap(),
+        ]
+    }
+
+    #[test]
+    fn inner_rule_in_w_matches_a_fine_product_rule() {
+        // The rule in w against an independent product rule in (h, v): composite
+        // Gauss–Legendre in ln h (24 panels × 12) and, per h, in y = ln(v + λπh²) (32 panels
+        // × 12; in these variables the integrand has no nearby singularity even at a low Hmin,
+        // where the plain (v, h) product rule converges slowly), compared for the total
+        // weight, the moments E[c^p] and the mixture density Σ w·f_c(t) at fixed t (the values
+        // the T grid takes), relative to the mixture's peak.
+        let gl = GaussLegendre::new(12);
+        let composite = |lo: f64, hi: f64, panels: usize| -> Vec<(f64, f64)> {
+            let h = (hi - lo) / panels as f64;
+            (0..panels)
+                .flat_map(|i| {
+                    gl.on(lo + i as f64 * h, lo + (i + 1) as f64 * h)
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        };
+        let mut worst_moment: f64 = 0.0;
+        let mut worst_density: f64 = 0.0;
+        for net in inner_rule_networks() {
+            let HeightLaw::Uniform { min, max } = *net.heights() else {
+                unreachable!()
+            };
+            let (l, a) = (net.lambda_pi(), net.alpha());
+            let f = net.fading();
+            let (m, omega) = (f.m, f.omega);
+            let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m) - m * omega.ln();
+            let dens = |sc: &[(f64, f64)], t: f64| -> f64 {
+                sc.iter()
+                    .map(|&(c, w)| {
+                        let x = t / c;
+                        w * (ln_norm + (2.0 * m - 1.0) * x.ln() - m * x * x / omega - c.ln()).exp()
+                    })
+                    .sum()
+            };
+            for u in [1e-3, 0.05, 1.0, 4.0, 20.0] {
+                let mut fine = Vec::new();
+                for (s, ws) in composite(min.ln(), max.ln(), 24) {
+                    let h = s.exp();
+                    let w0 = l * h * h;
+                    for (y, wy) in composite(w0.ln(), (w0 + u).ln(), 32) {
+                        let w = y.exp();
+                        // dh = h ds, dv = w dy; densities 1/(max − min) and 1/u.
+                        let wt = ws * h / (max - min) * wy * w / u;
+                        fine.push((l.powf(a / 4.0) * w.powf(-a / 4.0), wt));
+                    }
+                }
+                let by_w = net.inner_scales_by_w(u).expect("uniform heights, Hmin > 0");
+                assert!(by_w.len() < INNER_POINTS * 24, "{}", by_w.len());
+                let mass: f64 = by_w.iter().map(|&(_, w)| w).sum();
+                assert!((mass - 1.0).abs() < 1e-13, "mass {mass} at u = {u}");
+                for p in [-2.0, -1.0, 1.0, 2.0, 4.0] {
+                    let mom =
+                        |sc: &[(f64, f64)]| sc.iter().map(|&(c, w)| w * c.powf(p)).sum::<f64>();
+                    let (x, y) = (mom(&by_w), mom(&fine));
+                    worst_moment = worst_moment.max((x / y - 1.0).abs());
+                }
+                let mean: f64 = fine.iter().map(|&(c, w)| w * c).sum::<f64>() * f.mean_amplitude();
+                let ts: Vec<f64> = (1..60).map(|i| mean * f64::from(i) / 20.0).collect();
+                let peak = ts.iter().map(|&t| dens(&fine, t)).fold(0.0, f64::max);
+                for &t in &ts {
+                    worst_density =
+                        worst_density.max((dens(&by_w, t) - dens(&fine, t)).abs() / peak);
+                }
+                eprintln!(
+                    "α = {a}, m = {m}, H ≥ {min}, u = {u}: {} nodes (worst so far: moments {worst_moment:e}, density {worst_density:e})",
+                    by_w.len()
+                );
+            }
+        }
+        eprintln!("rule in w: worst moment {worst_moment:e}, worst density {worst_density:e}");
+        assert!(worst_moment < 1e-10, "{worst_moment}");
+        assert!(worst_density < 1e-9, "{worst_density}");
+    }
+
+    #[test]
+    fn inner_rule_in_w_keeps_the_coverage_and_the_rate_of_the_product_rule() {
+        // The route with the rule in w against the same route with the product rule it
+        // replaced: the paper's k = 4 curve and rate, heavy tails at k = 2.
+        let th: Vec<f64> = (0..16)
+            .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
+            .collect();
+        let nets = [
+            Network::builder().build().unwrap(),
+            Network::builder()
+                .alpha(2.1)
+                .comp_size(2)
+                .nakagami(1.5, 1.0)
+                .build()
+                .unwrap(),
+        ];
+        let mut worst_cov: f64 = 0.0;
+        let mut worst_rate: f64 = 0.0;
+        for net in &nets {
+            let u_nodes = net.exact_u_rule();
+            let want = Want::Coverage(&th);
+            let a = net
+                .exact_over_uk(want, th.len(), InnerRule::Best, &u_nodes)
+                .unwrap();
+            let b = net
+                .exact_over_uk(want, th.len(), InnerRule::Product, &u_nodes)
+                .unwrap();
+            for (x, y) in a.iter().zip(&b) {
+                worst_cov = worst_cov.max((x - y).abs());
+            }
+            let want = Want::Rate {
+                x_max: 14f64.exp_m1(),
+            };
+            let a = net
+                .exact_over_uk(want, 2, InnerRule::Best, &u_nodes)
+                .unwrap();
+            let b = net
+                .exact_over_uk(want, 2, InnerRule::Product, &u_nodes)
+                .unwrap();
+            worst_rate = worst_rate.max((a[0] - b[0]).abs());
+        }
+        eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
+        assert!(worst_cov < 1e-7, "{worst_cov}");
+        assert!(worst_rate < 1e-6, "{worst_rate}");
+    }
 
     #[test]
     fn batched_euler_cdf_matches_per_point_inversion() {

@@ -325,8 +325,12 @@ impl HeightLaw {
     /// Gauss–Legendre nodes of the law: E[g(H)] ≈ Σ w g(h). 24 nodes per panel: exact for
     /// polynomials of degree 47; for the smooth integrands of the analysis (≥ 1e-13 relative
     /// when Hmin ≥ 10 m, see the tests).
+    ///
+    /// The 24-point rule is built once per process (bilby finds its nodes by Newton iteration:
+    /// ≈ 2 % of the exact route when every call rebuilt it); the nodes are the same values.
     pub(crate) fn nodes(&self) -> HeightNodes {
-        let gl = GaussLegendre::new(24);
+        static RULE: std::sync::OnceLock<GaussLegendre> = std::sync::OnceLock::new();
+        let gl = RULE.get_or_init(|| GaussLegendre::new(24));
         match self {
             Self::Uniform { min, max } if max > min => gl
                 .on(*min, *max)
