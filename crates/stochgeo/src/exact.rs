@@ -872,14 +872,12 @@ const RATE_TRUNCATION_TOLERANCE: f64 = 1e-6;
 /// A scale mixture: (amplitude scale c, weight) per node.
 pub(crate) type Scales = Vec<(f64, f64)>;
 
-/// Which rule the inner UAVs' scale mixture uses (the product rule only as the tests'
-/// reference).
+/// Which rule the inner UAVs' scale mixture uses.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum InnerRule {
     /// [`Network::signal_scales`]: the rule in w where it applies.
     Best,
-    /// [`Network::inner_scales_product`].
-    #[cfg_attr(not(test), allow(dead_code))]
+    /// [`Network::inner_scales_product`] (the rate's rule, see `exact_rate_truncated`).
     Product,
 }
 
@@ -984,10 +982,18 @@ impl Network {
     /// # Errors
     /// As [`Self::exact_coverage_curve`].
     pub(crate) fn exact_rate_truncated(&self, x_max: f64) -> Result<(f64, f64)> {
+        // The rate keeps the product rule for the inner UAVs (Issue 15 session 7): with the
+        // rule in w, one u_k node of fig8's α = 3.6, λ = 8 /km² point took a grid widened
+        // twice (t_max = 4 × (mean + 14 sd)) and gave a conditional rate 1.0e-4 nats below
+        // the integral of the same node's coverage over thresholds (on which both rules agree
+        // to 2e-7); the product rule's grid (widened once) agrees with that integral. The
+        // cause is in the rate's acceptance of that grid, not in the rule (see
+        // docs/performance.md, "Issue 15 item 3, session 7"); until it is found the rate stays
+        // on the rule whose values were validated.
         let total = self.exact_over_uk(
             Want::Rate { x_max },
             2,
-            InnerRule::Best,
+            InnerRule::Product,
             &self.exact_u_rule(),
         )?;
         Ok((total[0].max(0.0), total[1].clamp(0.0, 1.0)))
@@ -1651,9 +1657,10 @@ mod tests {
     }
 
     #[test]
-    fn inner_rule_in_w_keeps_the_coverage_and_the_rate_of_the_product_rule() {
+    fn inner_rule_in_w_keeps_the_coverage_of_the_product_rule() {
         // The route with the rule in w against the same route with the product rule it
-        // replaced: the paper's k = 4 curve and rate, heavy tails at k = 2.
+        // replaced: the paper's k = 4 curve, heavy tails at k = 2, a large α at a low density
+        // (the fig8 point whose rate stays on the product rule, see `exact_rate_truncated`).
         let th: Vec<f64> = (0..16)
             .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
             .collect();
@@ -1665,9 +1672,13 @@ mod tests {
                 .nakagami(1.5, 1.0)
                 .build()
                 .unwrap(),
+            Network::builder()
+                .alpha(3.6)
+                .density_per_km2(8.0)
+                .build()
+                .unwrap(),
         ];
         let mut worst_cov: f64 = 0.0;
-        let mut worst_rate: f64 = 0.0;
         for net in &nets {
             let u_nodes = net.exact_u_rule();
             let want = Want::Coverage(&th);
@@ -1680,20 +1691,9 @@ mod tests {
             for (x, y) in a.iter().zip(&b) {
                 worst_cov = worst_cov.max((x - y).abs());
             }
-            let want = Want::Rate {
-                x_max: 14f64.exp_m1(),
-            };
-            let a = net
-                .exact_over_uk(want, 2, InnerRule::Best, &u_nodes)
-                .unwrap();
-            let b = net
-                .exact_over_uk(want, 2, InnerRule::Product, &u_nodes)
-                .unwrap();
-            worst_rate = worst_rate.max((a[0] - b[0]).abs());
         }
-        eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
+        eprintln!("rule in w vs product: coverage {worst_cov:e}");
         assert!(worst_cov < 1e-7, "{worst_cov}");
-        assert!(worst_rate < 1e-6, "{worst_rate}");
     }
 
     #[test]
