@@ -1,7 +1,9 @@
 //! The larger sweep of the randomized analysis-against-simulation cross-check (Issue 10):
-//! `cargo run --release -p uavcomp-tests --example analysis_sweep [scenarios] [drops]`
-//! (defaults 200 scenarios, 40 000 drops each). Prints one line per scenario and a summary
-//! table for docs/reproduction.md. Deterministic: scenario i uses seed 1000 + i.
+//! `cargo run --release -p uavcomp-tests --example analysis_sweep [scenarios] [drops] [first]`
+//! (defaults 200 scenarios, 40 000 drops each, from scenario 0; `first` runs the window
+//! first..first + scenarios, e.g. to time one slow scenario). Prints one line per scenario and
+//! a summary table for docs/reproduction.md. Deterministic: scenario i uses seed 1000 + i
+//! whatever the window.
 #![allow(missing_docs)]
 
 use rand::SeedableRng;
@@ -15,12 +17,13 @@ fn main() {
         .collect();
     let scenarios = args.first().copied().unwrap_or(200);
     let drops = args.get(1).copied().unwrap_or(40_000);
+    let first = args.get(2).copied().unwrap_or(0);
     let th = [-10.0, -5.0, 0.0, 5.0, 10.0, 20.0];
     let (mut ok, mut errors) = (0u64, Vec::new());
     let (mut worst_sigma, mut worst_abs, mut worst_time) = (0.0f64, 0.0f64, 0.0f64);
     let mut beyond_4sigma = 0u64;
     let mut worst_line = String::new();
-    for i in 0..scenarios {
+    for i in first..first + scenarios {
         let mut rng = ChaCha8Rng::seed_from_u64(1000 + i);
         let net = random_network(&mut rng);
         let desc = format!(

@@ -32,14 +32,22 @@
 //!   Against the closed k = 1 form the accepted values are within 6e-8
 //!   (`tests::matches_the_closed_k1_form_where_scales_spread`).
 //!
-//! Cost per u_k node: (k − 1) + 1 products of an N-vector with an N × N interpolation pattern
-//! per threshold and grid (N = ln(t_hi/t_lo)/h ≤ [`MAX_LOGT_POINTS`]), plus the mixtures'
-//! incomplete gamma functions at ≤ N nodes per component.
+//! Cost per u_k node: (k − 1) applications of the inner UAVs' shift operator per threshold
+//! and grid (N = ln(t_hi/t_lo)/h ≤ [`MAX_LOGT_POINTS`] nodes): the band |i − j| < d0 ≈
+//! ln(1/h)/h directly and the far pairs (interpolated from node max(i, j) itself) as FFT
+//! convolutions, O(N·d0 + N log N) instead of O(N²) ([`Grid::apply_fast`], equal to the
+//! direct sum to ≤ 1e-14); the mixtures' partial moments by interpolation of one table of
+//! incomplete gamma functions per order (≤ 7e-14 from `gamma_p`, [`Law::p`]); the F_I table's
+//! inversions by the one-pass [`InterferenceTable::cdf`] (≤ 1e-10 from the per-s inversion),
+//! now the largest part (~300 inversions at heights near 0).
 
 use crate::exact::InterferenceTable;
 use crate::network::Network;
-use crate::numerics::{euler_inversion, euler_max_abs_s, gamma_p, gamma_q, ln_gamma};
+use crate::numerics::{euler_max_abs_s, gamma_p, gamma_q, ln_gamma};
 use crate::{Error, Result};
+use num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
 
 /// The largest accepted a-posteriori error estimate of P(SIR > γ | u_k): the two grids'
 /// |fine − coarse|/[`RICHARDSON_DIVISOR`] (see the module documentation).
@@ -206,13 +214,16 @@ fn two_grids(
         let grid = Grid::new(ln_t_lo, h * stride as f64, (n - 2) / stride + 2);
         let wk = pk.weights(&grid, stride);
         let wi = pi.as_ref().map(|p| p.weights(&grid, stride));
+        // The far part of the inner UAVs' shift operator, prepared once for every threshold
+        // and every one of the k − 1 applications.
+        let shift = wi.as_ref().map(|w| grid.prepare(w));
         let cover = pos
             .iter()
             .map(|&g| {
                 let mut phi = grid.phi0(&fi, stride, g);
-                if let Some(wi) = &wi {
+                if let Some(shift) = &shift {
                     for _ in 1..net.k() {
-                        phi = grid.apply(&phi, wi);
+                        phi = grid.apply_fast(&phi, shift);
                     }
                 }
                 wk.expect(&phi)
@@ -245,7 +256,7 @@ fn far_upper_point(net: &Network, u: f64) -> Result<Option<f64>> {
     let table = InterferenceTable::new(net, u, euler_max_abs_s(y0))?;
     let mut y = y0;
     for _ in 0..MAX_UPPER_DOUBLINGS {
-        let cdf = euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y);
+        let cdf = table.cdf(y);
         if 1.0 - cdf <= 2e-8 {
             return Ok(Some(y));
         }
@@ -268,7 +279,31 @@ struct Law {
     ln_gamma_next: [f64; 3],
     /// Above this z = mA²/Ω every P(m + r/2, z) (r ≤ 2) is 1 within 1e-17 (relative).
     z_big: f64,
+    /// P(m + r/2, e^x) for r = 0, 1, 2 on the uniform grid x_j = [`P_TABLE_X0`] +
+    /// (j − [`P_TABLE_PAD`])·`step`, j = 0.., up to [`P_TABLE_PAD`] points beyond
+    /// ln z_big: the partial moments' values between z = 1e-8 and z_big by interpolation
+    /// (see [`Law::p`]).
+    table: [Vec<f64>; 3],
+    /// The table's step in x = ln z: [`P_TABLE_STEP`]/max(1, √(m/25)).
+    step: f64,
 }
+
+/// Lower end (ln z = ln 1e-8) of the tabulated P(m + r/2, e^x): below it the series of
+/// [`Law::p`] is used.
+const P_TABLE_X0: f64 = -18.420_680_743_952_367;
+
+/// Step in x = ln z of the tabulated P(m + r/2, e^x) for m ≤ 25, divided by √(m/25) above.
+/// The 6-point Lagrange error is ∝ δ⁶·max|∂⁶ₓP|, with ∂ₓP = e^{sx − e^x}/Γ(s) the log-gamma
+/// density, whose width in x is ~1/√s: so it scales as (δ√s)⁶, and the step shrinks as
+/// 1/√m to keep it. Measured against gamma_p over the window
+/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`): ≤ 3e-15 for m ≤ 2, ≤ 3e-14 at
+/// m = 9.5 and 28 (gamma_p's own ~1e-14 relative), 7e-13 at m = 100 with a fixed 1/512,
+/// hence the scaling (with it ≤ 7e-14 for every m tested, up to 100).
+const P_TABLE_STEP: f64 = 1.0 / 512.0;
+
+/// Extra table points at each end, so that every 6-point stencil inside [x0, ln z_big] is
+/// made of exact values.
+const P_TABLE_PAD: usize = 3;
 
 impl Law {
     fn new(m: f64, omega: f64) -> Self {
@@ -285,19 +320,55 @@ impl Law {
             }
             z_big *= 1.1;
         }
+        // One table of the exact gamma_p per order, shared by every component and node of
+        // this u_k node's partial moments: ~3·11 000 calls instead of ~3 per (component,
+        // node) (≈ 10⁶ for the 768 inner components).
+        let step = P_TABLE_STEP / (m / 25.0).sqrt().max(1.0);
+        let len = ((z_big.ln() - P_TABLE_X0) / step).ceil().max(0.0) as usize + 2 * P_TABLE_PAD + 1;
+        let table = [0, 1, 2].map(|r| {
+            (0..len)
+                .map(|j| {
+                    let x = P_TABLE_X0 + (j as f64 - P_TABLE_PAD as f64) * step;
+                    gamma_p(s(r), x.exp())
+                })
+                .collect()
+        });
         Self {
             m,
             omega,
             moments,
             ln_gamma_next,
             z_big,
+            table,
+            step,
         }
     }
 
     /// P(m + r/2, z): the leading two terms of its series below z = 1e-8 (relative error
     /// < z² ≤ 1e-16, and no underflow before the exponential), 1 above `z_big`, else
-    /// [`gamma_p`].
+    /// 6-point Lagrange interpolation in x = ln z of the table of exact [`gamma_p`] values
+    /// (absolute error ≤ 7e-14 measured, see [`P_TABLE_STEP`]; the direct [`Law::p_direct`]
+    /// is the tests' reference).
     fn p(&self, r: usize, z: f64, ln_z: f64) -> f64 {
+        let s = self.m + 0.5 * r as f64;
+        if z < 1e-8 {
+            (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+        } else if z >= self.z_big {
+            1.0
+        } else {
+            let tab = &self.table[r];
+            let q = (ln_z - P_TABLE_X0) / self.step + P_TABLE_PAD as f64;
+            // Stencil b − 2 … b + 3 around q ∈ [b, b + 1), inside the table (the pads).
+            let b = (q.floor().max(2.0) as usize).min(tab.len() - 4);
+            let l = lagrange6(q - b as f64);
+            let v: f64 = (0..6).map(|i| l[i] * tab[b + i - 2]).sum();
+            v.clamp(0.0, 1.0)
+        }
+    }
+
+    /// P(m + r/2, z) as [`Law::p`] but by [`gamma_p`] itself between 1e-8 and `z_big`.
+    #[cfg(test)]
+    fn p_direct(&self, r: usize, z: f64, ln_z: f64) -> f64 {
         let s = self.m + 0.5 * r as f64;
         if z < 1e-8 {
             (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
@@ -419,6 +490,22 @@ struct Grid {
     lag: Vec<[f64; 4]>,
 }
 
+/// 6-point Lagrange weights at fraction x ∈ [0, 1) for the nodes −2, −1, 0, 1, 2, 3.
+fn lagrange6(x: f64) -> [f64; 6] {
+    let d = [x + 2.0, x + 1.0, x, x - 1.0, x - 2.0, x - 3.0];
+    // Denominators Π_{j≠i}(i − j) for i = −2..=3.
+    const DEN: [f64; 6] = [-120.0, 24.0, -12.0, 12.0, -24.0, 120.0];
+    std::array::from_fn(|i| {
+        let mut prod = 1.0;
+        for (j, &dj) in d.iter().enumerate() {
+            if j != i {
+                prod *= dj;
+            }
+        }
+        prod / DEN[i]
+    })
+}
+
 /// 4-point Lagrange weights at fraction x ∈ [0, 1) for the nodes −1, 0, 1, 2.
 fn lagrange4(x: f64) -> [f64; 4] {
     [
@@ -496,7 +583,9 @@ impl Grid {
         l[0] * ext[b] + l[1] * ext[b + 1] + l[2] * ext[b + 2] + l[3] * ext[b + 3]
     }
 
-    /// (Kφ)(t_i) = E φ(t_i + Y) at every node, Y the mixture of `wt`.
+    /// (Kφ)(t_i) = E φ(t_i + Y) at every node, Y the mixture of `wt`: the direct O(N²) sum,
+    /// the tests' reference for [`Grid::apply_fast`].
+    #[cfg(test)]
     fn apply(&self, phi: &[f64], wt: &Weights) -> Vec<f64> {
         let ext = self.extend(phi);
         (0..self.n)
@@ -518,6 +607,151 @@ impl Grid {
     }
 }
 
+impl Grid {
+    /// The inner mixture's shift operator split at the distance `d0` beyond which the
+    /// interpolation pattern of t_i + t_j is node max(i, j) itself (`base[d]` = 0: ln(1 +
+    /// e^{−dh}) < h, d ≳ ln(1/h)/h): for those pairs φ(t_i + t_j) = Σ_r lag_r[d]·ext[max + r]
+    /// (r = 0..3), so over j < i − d0 the sum is Σ_r ext[i + r]·(w ∗ lag_r)(i) — convolutions
+    /// that do not depend on φ, done once here — and over j > i + d0 it is a correlation of
+    /// (w_j·ext[j + r]) with lag_r, done by FFT in [`Grid::apply_fast`]. The band |i − j| < d0
+    /// stays a direct sum.
+    fn prepare<'a>(&self, wt: &'a Weights) -> Shift<'a> {
+        let n = self.n;
+        let d0 = self.base.iter().position(|&b| b == 0).unwrap_or(n).max(1);
+        let len = (2 * n).next_power_of_two();
+        let (fwd, inv) = FFT_PLANNER.with(|p| {
+            let mut p = p.borrow_mut();
+            (p.plan_fft_forward(len), p.plan_fft_inverse(len))
+        });
+        // w′: the weights of the nodes j ≥ 1 (node 0, t = 0, is φ itself).
+        let mut wp = vec![Complex64::new(0.0, 0.0); len];
+        for j in wt.lo.max(1)..wt.hi {
+            wp[j] = Complex64::new(wt.w[j], 0.0);
+        }
+        fwd.process(&mut wp);
+        let norm = 1.0 / len as f64;
+        let mut below = Vec::with_capacity(4);
+        let mut k_hat = Vec::with_capacity(4);
+        for r in 0..4 {
+            let mut k = vec![Complex64::new(0.0, 0.0); len];
+            for (d, slot) in k.iter_mut().enumerate().take(n).skip(d0) {
+                *slot = Complex64::new(self.lag[d][r], 0.0);
+            }
+            fwd.process(&mut k);
+            let mut a: Vec<Complex64> = wp.iter().zip(&k).map(|(x, y)| x * y).collect();
+            inv.process(&mut a);
+            below.push(a[..n].iter().map(|z| z.re * norm).collect::<Vec<f64>>());
+            k_hat.push(k);
+        }
+        // At i = n − 1 every far pair is beyond the grid (value 1): Σ_{1 ≤ j ≤ n−1−d0} w_j.
+        let below_top = (wt.lo.max(1)..wt.hi)
+            .filter(|&j| j + d0 < n)
+            .map(|j| wt.w[j])
+            .sum();
+        Shift {
+            wt,
+            d0,
+            len,
+            below,
+            below_top,
+            k_hat,
+            fwd,
+            inv,
+        }
+    }
+
+    /// (Kφ)(t_i) = E φ(t_i + Y) at every node, Y the mixture of `shift`: the same sum as the
+    /// direct [`Grid::apply`] (node 0 and the band |i − j| < d0 directly, the far pairs by
+    /// the convolutions of [`Grid::prepare`]), O(N·d0 + N log N) instead of O(N²); equal to
+    /// rounding (FFT: ~1e-16 × log N of Σ|w|; measured ≤ 1e-14,
+    /// `tests::fast_shift_operator_matches_the_direct_sum`).
+    fn apply_fast(&self, phi: &[f64], shift: &Shift<'_>) -> Vec<f64> {
+        let n = self.n;
+        let wt = shift.wt;
+        let d0 = shift.d0;
+        let ext = self.extend(phi);
+        let jlo = wt.lo.max(1);
+        // The far pairs above: B(i) = Σ_r Σ_{j ≥ i + d0, j < n − 1} w_j·ext[j + r]·lag_r[j − i]
+        // = Σ_r (ũ_r ∗ lag_r)(n − 1 − i) with ũ_r[p] = w_{n−1−p}·ext[n − 1 − p + r] (the
+        // node n − 1 itself has value 1: added below).
+        let mut acc = vec![Complex64::new(0.0, 0.0); shift.len];
+        let mut u = vec![Complex64::new(0.0, 0.0); shift.len];
+        for r in 0..4 {
+            u.fill(Complex64::new(0.0, 0.0));
+            for j in jlo..wt.hi.min(n - 1) {
+                u[n - 1 - j] = Complex64::new(wt.w[j] * ext[j + r], 0.0);
+            }
+            shift.fwd.process(&mut u);
+            for (a, (x, k)) in acc.iter_mut().zip(u.iter().zip(&shift.k_hat[r])) {
+                *a += x * k;
+            }
+        }
+        shift.inv.process(&mut acc);
+        let norm = 1.0 / shift.len as f64;
+        let last = if wt.hi == n && n > jlo {
+            wt.w[n - 1]
+        } else {
+            0.0
+        };
+        (0..n)
+            .map(|i| {
+                let mut s = wt.top;
+                if i == 0 {
+                    for j in wt.lo..wt.hi {
+                        s += wt.w[j] * phi[j];
+                    }
+                    return s;
+                }
+                if wt.lo == 0 {
+                    s += wt.w[0] * phi[i];
+                }
+                // The band.
+                let (a, b) = ((i + 1).saturating_sub(d0).max(jlo), (i + d0).min(wt.hi));
+                for j in a..b {
+                    s += wt.w[j] * self.shifted(&ext, i, j);
+                }
+                // Far below.
+                if i + 1 >= n {
+                    s += shift.below_top;
+                } else {
+                    for r in 0..4 {
+                        s += ext[i + r] * shift.below[r][i];
+                    }
+                }
+                // Far above.
+                s += acc[n - 1 - i].re * norm;
+                if i + d0 < n {
+                    s += last;
+                }
+                s
+            })
+            .collect()
+    }
+}
+
+/// The far part of one mixture's shift operator on one grid ([`Grid::prepare`]).
+struct Shift<'a> {
+    wt: &'a Weights,
+    /// Pairs with |i − j| ≥ d0 interpolate from node max(i, j) itself.
+    d0: usize,
+    /// FFT length (≥ 2N − 1: linear, not circular, convolutions).
+    len: usize,
+    /// Per tap r: (w ∗ lag_r)(i), the far pairs j ≤ i − d0.
+    below: Vec<Vec<f64>>,
+    /// Σ_{1 ≤ j ≤ N−1−d0} w_j: the far pairs below at i = N − 1 (value 1).
+    below_top: f64,
+    /// Per tap r: the spectrum of lag_r[d] for d ≥ d0 (0 below).
+    k_hat: Vec<Vec<Complex64>>,
+    fwd: Arc<dyn Fft<f64>>,
+    inv: Arc<dyn Fft<f64>>,
+}
+
+thread_local! {
+    /// One FFT planner per thread (plans are cached by length; the same plan, the same bits).
+    static FFT_PLANNER: std::cell::RefCell<FftPlanner<f64>> =
+        std::cell::RefCell::new(FftPlanner::new());
+}
+
 /// F_I(y | u_k) on the grid ln y_j = ln y_q − j·Δy (value 1 at and above y_q; the inversion
 /// below, down to the first two values below [`CDF_FLOOR`] or to ln y_min).
 struct FiTable {
@@ -536,8 +770,12 @@ impl FiTable {
         let mut below = 0;
         for j in 1..=count {
             let y = (ln_top - j as f64 * dy).exp();
-            let v =
-                euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y).clamp(0.0, 1.0);
+            // The one-pass Euler inversion (Ψ at every abscissa in one sweep of the table):
+            // the same inversion as `euler_inversion` of e^{−Ψ(s)}/s with the per-s
+            // `log_laplace_complex`, to ≤ 1e-10 (`exact::tests::batched_euler_cdf_matches_per_point_inversion`),
+            // at a fraction of the cost for non-integer m (one complex log per node and k
+            // either way, but no per-s cut searches and a vectorised integer-m path).
+            let v = table.cdf(y).clamp(0.0, 1.0);
             vals.push(v);
             below = if v < CDF_FLOOR { below + 1 } else { 0 };
             if below >= 2 {
@@ -623,6 +861,139 @@ mod tests {
 
     fn thresholds() -> Vec<f64> {
         [-10.0, -5.0, 0.0, 5.0, 10.0, 20.0].map(db).to_vec()
+    }
+
+    #[test]
+    fn fast_shift_operator_matches_the_direct_sum() {
+        // `apply_fast` (band + FFT convolutions) against the direct O(N²) `apply`, on the real
+        // weights of a spread-scale node (heights from 1 m, m < 1, k = 3) and of the paper's
+        // network, both grids (h and 2h), φ₀ of three thresholds, two applications.
+        let mut worst: f64 = 0.0;
+        for (net, u) in [
+            (
+                net(
+                    4.79,
+                    19.4,
+                    0.75,
+                    3,
+                    HeightLaw::Uniform {
+                        min: 1.0,
+                        max: 150.0,
+                    },
+                    2214.0,
+                ),
+                0.01,
+            ),
+            (Network::builder().build().unwrap(), 2.5),
+        ] {
+            let (kth, inner) = net.signal_scales(u);
+            let yq = match net.interference_upper_point(u).unwrap() {
+                y if y.is_finite() => y,
+                _ => far_upper_point(&net, u).unwrap().unwrap(),
+            };
+            let f = net.fading();
+            let law = Law::new(f.m, f.omega);
+            let c_min = kth
+                .iter()
+                .chain(&inner)
+                .map(|&(c, _)| c)
+                .fold(f64::INFINITY, f64::min);
+            let t_lo = c_min * 1e-3;
+            let t_hi = (db(20.0) * yq).sqrt();
+            let h = LOGT_STEP;
+            let cells = ((t_hi / t_lo).ln() / h / 4.0).ceil() as usize * 4;
+            let n = cells + 2;
+            let fi =
+                FiTable::new(&net, u, yq, 2.0 * t_lo.ln() - db(20.0).ln(), LOGT_Y_STEP).unwrap();
+            let pi = PartialMoments::new(&law, &inner, t_lo.ln(), h, n);
+            for stride in [1usize, 2] {
+                let grid = Grid::new(t_lo.ln(), h * stride as f64, (n - 2) / stride + 2);
+                let wi = pi.weights(&grid, stride);
+                let shift = grid.prepare(&wi);
+                for g in [db(-10.0), db(0.0), db(20.0)] {
+                    let (mut a, mut b) = (grid.phi0(&fi, stride, g), grid.phi0(&fi, stride, g));
+                    for _ in 0..2 {
+                        a = grid.apply(&a, &wi);
+                        b = grid.apply_fast(&b, &shift);
+                        let d = a
+                            .iter()
+                            .zip(&b)
+                            .map(|(x, y)| (x - y).abs())
+                            .fold(0.0, f64::max);
+                        worst = worst.max(d);
+                    }
+                }
+            }
+        }
+        eprintln!("worst |fast − direct| = {worst:e}");
+        assert!(worst < 1e-13, "{worst}");
+    }
+
+    #[test]
+    fn tabulated_incomplete_gamma_matches_gamma_p() {
+        // The interpolated P(m + r/2, z) of the partial moments against gamma_p itself, over
+        // the whole tabulated window (z from 1e-8 to z_big, off the table's nodes) and the
+        // m range of the model, including m < 1, non-integers and m = 100.
+        let mut worst: f64 = 0.0;
+        for m in [0.5, 0.75, 1.0, 2.0, 9.54, 28.06, 50.0, 100.0] {
+            let law = Law::new(m, 1.0);
+            let mut worst_m: f64 = 0.0;
+            let (a, b) = (1e-8f64.ln(), law.z_big.ln());
+            for i in 0..20_011 {
+                let ln_z = a + (b - a) * (f64::from(i) + 0.37) / 20_011.0;
+                let z = ln_z.exp();
+                for r in 0..3 {
+                    let d = (law.p(r, z, ln_z) - law.p_direct(r, z, ln_z)).abs();
+                    worst = worst.max(d);
+                    worst_m = worst_m.max(d);
+                }
+            }
+            eprintln!("m = {m}: worst {worst_m:e}");
+        }
+        eprintln!("worst |interpolated − gamma_p| = {worst:e}");
+        assert!(worst < 1e-13, "{worst}");
+    }
+
+    /// Timing of the slowest sweep scenario (13 of `analysis_sweep`: every u_k node refused
+    /// by the uniform grid): per node the uniform route (with its fallback) and the fallback
+    /// alone. Not a check: `cargo test --release -p uavcomp-stochgeo -- --ignored
+    /// slow_scenario_timing --nocapture`.
+    #[test]
+    #[ignore = "timing harness"]
+    fn slow_scenario_timing() {
+        let net = net(
+            4.79,
+            19.4,
+            0.75,
+            3,
+            HeightLaw::Uniform {
+                min: 1.0,
+                max: 150.0,
+            },
+            2214.0,
+        );
+        let th = thresholds();
+        let (mut t_all, mut t_fb) = (0.0, 0.0);
+        for &(u, _) in &net.exact_u_rule() {
+            let t0 = std::time::Instant::now();
+            let a = net.uniform_conditional_coverage(u, &th);
+            let t1 = t0.elapsed().as_secs_f64();
+            let (kth, inner) = net.signal_scales(u);
+            let yq = net.interference_upper_point(u).unwrap();
+            let t0 = std::time::Instant::now();
+            let b = coverage_given_uk(&net, u, &th, &kth, &inner, yq);
+            let t2 = t0.elapsed().as_secs_f64();
+            t_all += t1;
+            t_fb += t2;
+            eprintln!(
+                "u = {u:.4}: route {t1:.3} s, fallback {t2:.3} s, same {}",
+                a.as_ref().ok() == b.as_ref().ok()
+            );
+        }
+        eprintln!("total: route {t_all:.2} s, fallback alone {t_fb:.2} s");
+        let t0 = std::time::Instant::now();
+        let v = net.exact_coverage_curve(&th).unwrap();
+        eprintln!("curve {v:?} in {:.2} s", t0.elapsed().as_secs_f64());
     }
 
     #[test]
