@@ -1104,11 +1104,16 @@ impl Network {
                 }
                 outcome => {
                     // The uniform grid refuses: the grid in ln t where it reaches its accuracy
-                    // (`exact_logt`), else this typed error.
-                    if let Want::Coverage(th) = want
-                        && let Ok(v) =
+                    // (`exact_logt`, coverage and rate), else this typed error.
+                    let fallback = match want {
+                        Want::Coverage(th) => {
                             crate::exact_logt::coverage_given_uk(self, u, th, &kth, &inner, y_q)
-                    {
+                        }
+                        Want::Rate { x_max } => {
+                            crate::exact_logt::rate_given_uk(self, u, x_max, &kth, &inner, y_q)
+                        }
+                    };
+                    if let Ok(v) = fallback {
                         return Ok(v);
                     }
                     return Err(Error::Quadrature {

@@ -1,4 +1,5 @@
-//! The exact route's fallback where its uniform T grid refuses: P(SIR > γ | u_k) on a grid in
+//! The exact route's fallback where its uniform T grid refuses: P(SIR > γ | u_k) (and the
+//! truncated ergodic rate, [`rate_given_uk`]: the same method with the rate's test function) on a grid in
 //! x = ln t, which holds T's heavy tail (heights near 0, large α) and the rise of the coverage
 //! functional near t = 0 at once, for any m ≥ 0.5 and any spread of the amplitude scales.
 //!
@@ -100,18 +101,116 @@ pub(crate) fn coverage_given_uk(
     inner: &[(f64, f64)],
     y_q: f64,
 ) -> Result<Vec<f64>> {
-    let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
+    let pos: Vec<Test> = thresholds
+        .iter()
+        .copied()
+        .filter(|&g| g > 0.0)
+        .map(Test::Coverage)
+        .collect();
     if pos.is_empty() {
         return Ok(vec![1.0; thresholds.len()]);
     }
-    let gmax = pos.iter().copied().fold(0.0f64, f64::max);
+    let Some(fine) = solve(net, u, &pos, (kth, inner), y_q)? else {
+        // No interferer beyond r_k: SIR = ∞, every threshold is covered.
+        return Ok(vec![1.0; thresholds.len()]);
+    };
+    let mut next = 0;
+    let mut out = Vec::with_capacity(thresholds.len());
+    for &g in thresholds {
+        if g > 0.0 {
+            out.push(fine[next].clamp(0.0, 1.0));
+            next += 1;
+        } else {
+            out.push(1.0);
+        }
+    }
+    Ok(out)
+}
+
+/// E[ln(1 + min(SIR, x_max)) | u_k] (nats) and P(SIR > x_max | u_k) on the grid in ln t, for
+/// the mixtures and `y_q` of [`coverage_given_uk`], x_max > 0 (linear).
+///
+/// Method: the same test-function convolution with φ₀(t) = G(ln t²)/ln(1 + x_max), G the
+/// uniform route's logistic convolution of F_I (`Network::exact_rate_truncated`):
+/// E[ln(1 + min(t²/I, x_max))] = ∫_{a − ln x_max}^{∞} F_I(e^v)·σ(a − v) dv = G(a), a = ln t²
+/// (by parts in v = ln I; σ the logistic function). φ₀ rises from F_I(0)·… at t = 0 to 1 at
+/// t_hi = √(x_max·y_q) (within 2e-8), as the coverage's φ₀ does, so the grid, the moment
+/// rule and the acceptance are those of the coverage ([`GTable`] for G). P(SIR > x_max | u_k)
+/// is the coverage test function at γ = x_max, on the same grids.
+///
+/// Accuracy: both values accepted when Richardson's |fine − coarse|/7 is ≤
+/// [`LOGT_TOLERANCE`] (the rate in nats: ≤ 5e-6 nats, the uniform route's rate is ~1e-5).
+///
+/// # Errors
+/// As [`coverage_given_uk`].
+pub(crate) fn rate_given_uk(
+    net: &Network,
+    u: f64,
+    x_max: f64,
+    kth: &[(f64, f64)],
+    inner: &[(f64, f64)],
+    y_q: f64,
+) -> Result<Vec<f64>> {
+    if !(x_max > 0.0 && x_max.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "rate truncation x_max (linear SIR)",
+            value: x_max,
+            valid: "finite and > 0",
+        });
+    }
+    let tests = [Test::Rate(x_max), Test::Coverage(x_max)];
+    match solve(net, u, &tests, (kth, inner), y_q)? {
+        Some(v) => Ok(vec![v[0].max(0.0), v[1].clamp(0.0, 1.0)]),
+        // No interferer beyond r_k: SIR = ∞, min(SIR, x_max) = x_max.
+        None => Ok(vec![x_max.ln_1p(), 1.0]),
+    }
+}
+
+/// What one test function on the ln t grid computes.
+#[derive(Clone, Copy, Debug)]
+enum Test {
+    /// P(SIR > γ | u_k): φ₀(t) = F_I(t²/γ).
+    Coverage(f64),
+    /// E[ln(1 + min(SIR, x_max)) | u_k] (nats): φ₀(t) = G(ln t²)/ln(1 + x_max).
+    Rate(f64),
+}
+
+impl Test {
+    /// The threshold that sets the grid's top t_hi = √(γ·y_q).
+    fn top(self) -> f64 {
+        match self {
+            Test::Coverage(g) | Test::Rate(g) => g,
+        }
+    }
+
+    /// The factor from E φ_{k−1}(X) to the value (1; ln(1 + x_max) nats for the rate).
+    fn scale(self) -> f64 {
+        match self {
+            Test::Coverage(_) => 1.0,
+            Test::Rate(x) => x.ln_1p(),
+        }
+    }
+}
+
+/// The accepted fine values of `tests` (positive thresholds) at u_k = u, or `None` when there
+/// is no interferer beyond r_k.
+///
+/// # Errors
+/// As [`coverage_given_uk`].
+fn solve(
+    net: &Network,
+    u: f64,
+    tests: &[Test],
+    (kth, inner): (Mixture<'_>, Mixture<'_>),
+    y_q: f64,
+) -> Result<Option<Vec<f64>>> {
+    let gmax = tests.iter().map(|t| t.top()).fold(0.0f64, f64::max);
     let y_q = if y_q.is_finite() && y_q > 0.0 {
         y_q
     } else {
         match far_upper_point(net, u)? {
             Some(y) => y,
-            // No interferer beyond r_k: SIR = ∞, every threshold is covered.
-            None => return Ok(vec![1.0; thresholds.len()]),
+            None => return Ok(None),
         }
     };
     let f = net.fading();
@@ -141,7 +240,7 @@ pub(crate) fn coverage_given_uk(
         let values = two_grids(
             net,
             u,
-            (&pos, y_q, t_lo),
+            (tests, y_q, t_lo),
             (kth, inner, &law),
             LOGT_STEP * scale,
             LOGT_Y_STEP * scale,
@@ -156,18 +255,7 @@ pub(crate) fn coverage_given_uk(
             .map(|(a, b)| (a - b).abs() / RICHARDSON_DIVISOR)
             .fold(0.0, f64::max);
         if worst.is_finite() && worst <= LOGT_TOLERANCE {
-            let fine = &values[0];
-            let mut next = 0;
-            let mut out = Vec::with_capacity(thresholds.len());
-            for &g in thresholds {
-                if g > 0.0 {
-                    out.push(fine[next].clamp(0.0, 1.0));
-                    next += 1;
-                } else {
-                    out.push(1.0);
-                }
-            }
-            return Ok(out);
+            return Ok(Some(values[0].clone()));
         }
     }
     Err(Error::Quadrature {
@@ -177,7 +265,7 @@ pub(crate) fn coverage_given_uk(
     })
 }
 
-/// P(SIR > γ | u_k) at the positive thresholds `pos` on the fine grid (step h in ln t, F_I
+/// The values of `tests` (positive thresholds) on the fine grid (step h in ln t, F_I
 /// table step dy in ln y) and on the coarse one (2h, 2dy): [fine, coarse].
 ///
 /// # Errors
@@ -186,12 +274,12 @@ pub(crate) fn coverage_given_uk(
 fn two_grids(
     net: &Network,
     u: f64,
-    (pos, y_q, t_lo): (&[f64], f64, f64),
+    (tests, y_q, t_lo): (&[Test], f64, f64),
     (kth, inner, law): (Mixture<'_>, Mixture<'_>, &Law),
     h: f64,
     dy: f64,
 ) -> Result<Vec<Vec<f64>>> {
-    let gmax = pos.iter().copied().fold(0.0f64, f64::max);
+    let gmax = tests.iter().map(|t| t.top()).fold(0.0f64, f64::max);
     let t_hi = (gmax * y_q).sqrt();
     // Fine grid: nodes 0 (t = 0) and 1..=cells + 1 with `cells` a multiple of 4, so that
     // both the fine and the coarse grid (every other node) are made of whole double cells.
@@ -217,16 +305,28 @@ fn two_grids(
         // The far part of the inner UAVs' shift operator, prepared once for every threshold
         // and every one of the k − 1 applications.
         let shift = wi.as_ref().map(|w| grid.prepare(w));
-        let cover = pos
+        // G of the rate test functions on this grid's F_I table (every `stride`-th value).
+        let gs: Vec<Option<GTable>> = tests
             .iter()
-            .map(|&g| {
-                let mut phi = grid.phi0(&fi, stride, g);
+            .map(|&t| match t {
+                Test::Rate(x) => Some(GTable::new(&fi, stride, x, ln_t_lo)),
+                Test::Coverage(_) => None,
+            })
+            .collect();
+        let cover = tests
+            .iter()
+            .zip(&gs)
+            .map(|(&t, gt)| {
+                let mut phi = match (t, gt) {
+                    (Test::Rate(_), Some(gt)) => grid.phi0_rate(gt),
+                    (Test::Coverage(g), _) | (Test::Rate(g), None) => grid.phi0(&fi, stride, g),
+                };
                 if let Some(shift) = &shift {
                     for _ in 1..net.k() {
                         phi = grid.apply_fast(&phi, shift);
                     }
                 }
-                wk.expect(&phi)
+                wk.expect(&phi) * t.scale()
             })
             .collect::<Vec<f64>>();
         values.push(cover);
@@ -752,6 +852,130 @@ thread_local! {
         std::cell::RefCell::new(FftPlanner::new());
 }
 
+/// The rate's test function before scaling, G(a) = ∫_{a − ln x_max}^{∞} F_I(e^v)·σ(a − v) dv
+/// (a = ln t², nats), divided by ln(1 + x_max), on the grid a_j = ln y_q + ln x_max − j·Δ
+/// (Δ the F_I table's step at the grid's stride), j = 0..: the lower limit of a_j is the
+/// table node v_j = ln y_q − j·Δ itself.
+///
+/// Method: Gregory's fourth-order end-corrected trapezoid rule (weights 3/8, 7/6, 23/24 at
+/// both ends) over the table nodes from v_j up to v_{−P} = ln y_q + P·Δ, where F_I = 1
+/// (within 2e-8) above y_q and P·Δ ≥ ln x_max + 40 makes σ(a − v_{−P}) ≤ e^{−40}; the part
+/// beyond v_{−P} exactly, ∫ σ(a − v) dv = ln(1 + e^{a − v_{−P}}). Where the lower limit lies
+/// below the table's bottom (F_I ≤ its bottom value there, ≤ [`CDF_FLOOR`] or P(I = 0)), that
+/// part is bottom·[ln(1 + x_max) − ln(1 + e^{a − v_bottom})] exactly. O(Δ⁴) (the integrand
+/// is smooth on [v_j, ∞): the kink of min(·, x_max) is the lower limit itself).
+struct GTable {
+    a0: f64,
+    da: f64,
+    /// ψ_j = G(a_j)/ln(1 + x_max), j = 0.. (ψ_0 = 1).
+    psi: Vec<f64>,
+    /// F_I at t = 0 (the table's bottom value): ψ(0).
+    bottom: f64,
+}
+
+impl GTable {
+    fn new(fi: &FiTable, stride: usize, x_max: f64, ln_t_lo: f64) -> Self {
+        let ds = fi.dy * stride as f64;
+        let len = (fi.vals.len() - 1) / stride + 1;
+        let ln_x = x_max.ln();
+        let cap = x_max.ln_1p();
+        let bottom = fi.bottom();
+        let a0 = fi.ln_top + ln_x;
+        // Down to 2 ln t_lo with room for the interpolation stencil.
+        let big_j = (((a0 - 2.0 * ln_t_lo) / ds).ceil().max(0.0) as usize + 4).max(len + 4);
+        let p = ((ln_x.max(0.0) + 40.0) / ds).ceil() as usize;
+        // F at table index l (v_l = ln_top − l·Δ): 1 above the top, the bottom value below.
+        let f_at = |l: isize| -> f64 {
+            if l < 0 {
+                1.0
+            } else if (l as usize) < len {
+                fi.vals[l as usize * stride]
+            } else {
+                bottom
+            }
+        };
+        // σ(a_j − v_l) = σ(ln x_max − q·Δ), q = j − l ∈ [0, big_j + p].
+        let sig: Vec<f64> = (0..=big_j + p)
+            .map(|q| {
+                let x = ln_x - q as f64 * ds;
+                1.0 / (1.0 + (-x).exp())
+            })
+            .collect();
+        let gregory = |idx: usize, count: usize| -> f64 {
+            // Weight of the idx-th of `count` equally spaced nodes (count ≥ 6).
+            let e = idx.min(count - 1 - idx);
+            match e {
+                0 => 3.0 / 8.0,
+                1 => 7.0 / 6.0,
+                2 => 23.0 / 24.0,
+                _ => 1.0,
+            }
+        };
+        let mut psi = Vec::with_capacity(big_j + 1);
+        for j in 0..=big_j {
+            // Lower node: the table node v_j, or the bottom node when v_j is below it.
+            let l0 = j.min(len - 1);
+            let count = l0 + p + 1; // nodes l = −P..=l0
+            let mut sum = 0.0;
+            for (idx, l) in (-(p as isize)..=l0 as isize).enumerate() {
+                let q = (j as isize - l) as usize;
+                sum += gregory(idx, count) * f_at(l) * sig[q];
+            }
+            let a = a0 - j as f64 * ds;
+            let v_top = fi.ln_top + p as f64 * ds;
+            let mut g = sum * ds + (a - v_top).exp().ln_1p();
+            if j > l0 {
+                let v_bottom = fi.ln_top - l0 as f64 * ds;
+                g += bottom * (cap - (a - v_bottom).exp().ln_1p());
+            }
+            psi.push((g / cap).clamp(0.0, 1.0));
+        }
+        psi[0] = 1.0;
+        Self {
+            a0,
+            da: ds,
+            psi,
+            bottom,
+        }
+    }
+
+    /// ψ(a) by 4-point Lagrange in a (1 at and above a_0; the stencil clamped at the lower
+    /// end, which lies below every grid node).
+    fn eval(&self, a: f64) -> f64 {
+        let p = (self.a0 - a) / self.da;
+        if p <= 0.0 {
+            return 1.0;
+        }
+        let last = self.psi.len() - 1;
+        let b = (p.floor() as usize).min(last - 2);
+        let l = lagrange4(p - b as f64);
+        let at = |k: isize| {
+            let idx = b as isize + k;
+            if idx < 0 {
+                1.0
+            } else {
+                self.psi[(idx as usize).min(last)]
+            }
+        };
+        (l[0] * at(-1) + l[1] * at(0) + l[2] * at(1) + l[3] * at(2)).clamp(0.0, 1.0)
+    }
+}
+
+impl Grid {
+    /// The rate's φ₀(t_i) = G(ln t_i²)/ln(1 + x_max) at every node (t = 0: F_I(0)).
+    fn phi0_rate(&self, gt: &GTable) -> Vec<f64> {
+        (0..self.n)
+            .map(|i| {
+                if i == 0 {
+                    gt.bottom
+                } else {
+                    gt.eval(2.0 * (self.ln_t_lo + (i - 1) as f64 * self.h))
+                }
+            })
+            .collect()
+    }
+}
+
 /// F_I(y | u_k) on the grid ln y_j = ln y_q − j·Δy (value 1 at and above y_q; the inversion
 /// below, down to the first two values below [`CDF_FLOOR`] or to ln y_min).
 struct FiTable {
@@ -861,6 +1085,151 @@ mod tests {
 
     fn thresholds() -> Vec<f64> {
         [-10.0, -5.0, 0.0, 5.0, 10.0, 20.0].map(db).to_vec()
+    }
+
+    /// The truncated rate E[ln(1 + min(SIR, x_max))] (nats) and P(SIR > x_max) with the ln t
+    /// grid at every u_k node.
+    fn logt_rate_curve(net: &Network, x_max: f64) -> Result<(f64, f64)> {
+        let per: Vec<Result<Vec<f64>>> = net
+            .exact_u_rule()
+            .par_iter()
+            .map(|&(u, _)| {
+                let (kth, inner) = net.signal_scales(u);
+                let yq = net.interference_upper_point(u)?;
+                rate_given_uk(net, u, x_max, &kth, &inner, yq)
+            })
+            .collect();
+        let (mut rate, mut end) = (0.0, 0.0);
+        for (&(_, w), v) in net.exact_u_rule().iter().zip(per) {
+            let v = v?;
+            rate += w * v[0];
+            end += w * v[1];
+        }
+        Ok((rate, end))
+    }
+
+    /// Gauss–Legendre nodes (τ, weight) of ∫₀^{τ_end} dτ on panels graded towards τ = 0 (the
+    /// evaluator's `rate_by_thresholds` panels): E[ln(1 + min(SIR, e^{τ_end} − 1))] =
+    /// ∫₀^{τ_end} P(SIR > e^τ − 1) dτ.
+    fn tau_nodes(tau_end: u32) -> Vec<(f64, f64)> {
+        let gl = GaussLegendre::new(8);
+        let mut edges = vec![
+            0.0, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0,
+        ];
+        edges.extend((2..=tau_end).map(f64::from));
+        edges
+            .windows(2)
+            .flat_map(|w| gl.on(w[0], w[1]).collect::<Vec<_>>())
+            .collect()
+    }
+
+    #[test]
+    fn rate_matches_the_closed_k1_form_where_scales_spread() {
+        // k = 1, heights from 0 at α = 5.73 (the uniform grid refuses its small-u_k nodes):
+        // the ln t grid's rate at every u_k node against the threshold integral of the closed
+        // k = 1 coverage (exact Laplace derivatives, no grid, no inversion), x_max = e^14 − 1.
+        let x_max = 14f64.exp_m1();
+        for (alpha, lambda, m, heights, r) in [
+            (
+                5.73,
+                5.4,
+                1u32,
+                HeightLaw::Uniform {
+                    min: 0.0,
+                    max: 200.0,
+                },
+                2617.0,
+            ),
+            (6.0, 20.0, 2, HeightLaw::Fixed(1e-3), 1500.0),
+        ] {
+            let net = net(alpha, lambda, f64::from(m), 1, heights, r);
+            let t0 = std::time::Instant::now();
+            let (rate, end) = logt_rate_curve(&net, x_max).unwrap();
+            let secs = t0.elapsed().as_secs_f64();
+            let nodes = tau_nodes(14);
+            let closed: f64 = nodes
+                .iter()
+                .map(|&(t, w)| w * net.exact_coverage_k1(m, t.exp_m1()).unwrap())
+                .sum();
+            let closed_end = net.exact_coverage_k1(m, x_max).unwrap();
+            eprintln!(
+                "α = {alpha}, m = {m}: ln t rate {rate} closed {closed} (|Δ| = {:e}), end {end:e} vs {closed_end:e} ({secs:.2} s)",
+                (rate - closed).abs()
+            );
+            // Measured: rate 6.0e-8 and 4.1e-8 nats from the closed form; P(SIR > x_max) at
+            // 61 dB 1.7e-7 and 1.0e-6 (the coverage's accepted tolerance is 5e-6).
+            assert!((rate - closed).abs() < 1e-5, "{rate} vs {closed}");
+            assert!(
+                (end - closed_end).abs() < LOGT_TOLERANCE,
+                "{end} vs {closed_end}"
+            );
+        }
+    }
+
+    #[test]
+    fn rate_matches_the_threshold_integral_of_its_own_coverage() {
+        // k > 1 per u_k node (m < 1 with heights from 1 m, where the uniform grid refuses;
+        // the paper's network): the rate's test function G against ∫ P(SIR > e^τ − 1 | u_k) dτ
+        // of this module's coverage at the panels' thresholds (each within 5e-6).
+        let x_max = 14f64.exp_m1();
+        let nodes = tau_nodes(14);
+        let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
+        for (net, u) in [
+            (
+                net(
+                    4.79,
+                    19.4,
+                    0.75,
+                    3,
+                    HeightLaw::Uniform {
+                        min: 1.0,
+                        max: 150.0,
+                    },
+                    2214.0,
+                ),
+                0.01,
+            ),
+            (Network::builder().build().unwrap(), 2.5),
+        ] {
+            let (kth, inner) = net.signal_scales(u);
+            let yq = net.interference_upper_point(u).unwrap();
+            let v = rate_given_uk(&net, u, x_max, &kth, &inner, yq).unwrap();
+            let cov = coverage_given_uk(&net, u, &th, &kth, &inner, yq).unwrap();
+            let integral: f64 = nodes.iter().zip(&cov).map(|(&(_, w), p)| w * p).sum();
+            let end = coverage_given_uk(&net, u, &[x_max], &kth, &inner, yq).unwrap()[0];
+            eprintln!(
+                "k = {}, u = {u}: rate {} integral {integral} (|Δ| = {:e}); end {:e} vs {end:e}",
+                net.k(),
+                v[0],
+                (v[0] - integral).abs(),
+                v[1]
+            );
+            // Measured: 1.9e-9 (k = 3, u_k = 0.01) and 1.9e-8 nats (k = 4, u_k = 2.5).
+            assert!((v[0] - integral).abs() < 2e-5, "{} vs {integral}", v[0]);
+            assert!((v[1] - end).abs() < 1e-6, "{} vs {end}", v[1]);
+        }
+    }
+
+    #[test]
+    fn rate_matches_the_uniform_grid_where_both_answer() {
+        // The uniform route's one-sweep rate (its own T density and logistic convolution,
+        // ~1e-5 nats) against the ln t grid at every u_k node, x_max = e^14 − 1.
+        let x_max = 14f64.exp_m1();
+        for net in [
+            Network::builder().build().unwrap(),
+            net(3.5, 20.0, 1.5, 2, HeightLaw::Fixed(100.0), 3000.0),
+        ] {
+            let (uniform, uend) = net.exact_rate_truncated(x_max).unwrap();
+            let (logt, lend) = logt_rate_curve(&net, x_max).unwrap();
+            eprintln!(
+                "k = {}: rate uniform {uniform} ln t {logt} (|Δ| = {:e}), end {uend:e} {lend:e}",
+                net.k(),
+                (uniform - logt).abs()
+            );
+            // Measured: 5.8e-8 (the paper's network) and 5.2e-9 nats.
+            assert!((uniform - logt).abs() < 1e-5, "{uniform} vs {logt}");
+            assert!((uend - lend).abs() < 1e-6);
+        }
     }
 
     #[test]
