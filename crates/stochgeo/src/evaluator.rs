@@ -572,13 +572,20 @@ mod tests {
 
     #[test]
     fn rate_by_convolution_matches_the_threshold_integral() {
-        // k = 4 (the paper's defaults) and a non-integer m at k = 2: the one-sweep rate against
-        // ∫ P(SIR > e^t − 1) dt over the same route's coverage curve.
+        // k = 4 (the paper's defaults), a non-integer m at k = 2, and fig8's α = 4 at
+        // λ = 8 /km² (where the rate's widenings at a fixed grid size once put it 9.3e-5 nats
+        // below this integral): the one-sweep rate against ∫ P(SIR > e^t − 1) dt over the same
+        // route's coverage curve.
         for net in [
             Network::builder().build().unwrap(),
             Network::builder()
                 .comp_size(2)
                 .nakagami(1.5, 1.0)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .alpha(4.0)
+                .density_per_km2(8.0)
                 .build()
                 .unwrap(),
         ] {

@@ -877,7 +877,8 @@ pub(crate) type Scales = Vec<(f64, f64)>;
 enum InnerRule {
     /// [`Network::signal_scales`]: the rule in w where it applies.
     Best,
-    /// [`Network::inner_scales_product`] (the rate's rule, see `exact_rate_truncated`).
+    /// [`Network::inner_scales_product`] (the tests' reference).
+    #[cfg_attr(not(test), allow(dead_code))]
     Product,
 }
 
@@ -982,18 +983,15 @@ impl Network {
     /// # Errors
     /// As [`Self::exact_coverage_curve`].
     pub(crate) fn exact_rate_truncated(&self, x_max: f64) -> Result<(f64, f64)> {
-        // The rate keeps the product rule for the inner UAVs (Issue 15 session 7): with the
-        // rule in w, one u_k node of fig8's α = 3.6, λ = 8 /km² point took a grid widened
-        // twice (t_max = 4 × (mean + 14 sd)) and gave a conditional rate 1.0e-4 nats below
-        // the integral of the same node's coverage over thresholds (on which both rules agree
-        // to 2e-7); the product rule's grid (widened once) agrees with that integral. The
-        // cause is in the rate's acceptance of that grid, not in the rule (see
-        // docs/performance.md, "Issue 15 item 3, session 7"); until it is found the rate stays
-        // on the rule whose values were validated.
+        // With the rule in w, one u_k node of fig8's α = 3.6, λ = 8 /km² point once took a
+        // grid widened twice at a fixed n and gave a conditional rate 1.0e-4 nats below the
+        // integral of the same node's coverage over thresholds: the rate's widenings now keep
+        // the cell width (`exact_conditional`), and both rules agree (test
+        // `inner_rule_in_w_keeps_the_coverage_and_the_rate_of_the_product_rule`).
         let total = self.exact_over_uk(
             Want::Rate { x_max },
             2,
-            InnerRule::Product,
+            InnerRule::Best,
             &self.exact_u_rule(),
         )?;
         Ok((total[0].max(0.0), total[1].clamp(0.0, 1.0)))
@@ -1259,9 +1257,22 @@ impl Network {
                     n *= 2;
                     refined += 1;
                 }
-                GridOutcome::Widen if t_max < t_cover && widened < 8 => {
+                GridOutcome::Widen
+                    if t_max < t_cover
+                        && widened < 8
+                        && (matches!(want, Want::Coverage(_)) || n < MAX_T_GRID) =>
+                {
                     t_max = (2.0 * t_max).min(t_cover);
                     widened += 1;
+                    // The rate widens at a constant cell width: its sums have no check like
+                    // the coverage's `LOW_CELLS` test of narrow components (held as moments,
+                    // exact only to second order in dt) where the functional varies, so a
+                    // coarser grid is not accepted silently (a twice-widened grid at fixed n
+                    // once gave a node 1.0e-4 nats off its own coverage integral). Beyond
+                    // [`MAX_T_GRID`] the node goes to the ln t grid (`exact_logt`).
+                    if matches!(want, Want::Rate { .. }) {
+                        n *= 2;
+                    }
                 }
                 outcome => {
                     // The uniform grid refuses: the grid in ln t where it reaches its accuracy
@@ -1662,7 +1673,7 @@ mod tests {
     }
 
     #[test]
-    fn inner_rule_in_w_keeps_the_coverage_of_the_product_rule() {
+    fn inner_rule_in_w_keeps_the_coverage_and_the_rate_of_the_product_rule() {
         // The route with the rule in w against the same route with the product rule it
         // replaced: the paper's k = 4 curve, heavy tails at k = 2, a large α at a low density
         // (the fig8 point whose rate stays on the product rule, see `exact_rate_truncated`).
@@ -1684,6 +1695,7 @@ mod tests {
                 .unwrap(),
         ];
         let mut worst_cov: f64 = 0.0;
+        let mut worst_rate: f64 = 0.0;
         for net in &nets {
             let u_nodes = net.exact_u_rule();
             let want = Want::Coverage(&th);
@@ -1696,9 +1708,20 @@ mod tests {
             for (x, y) in a.iter().zip(&b) {
                 worst_cov = worst_cov.max((x - y).abs());
             }
+            let want = Want::Rate {
+                x_max: 14f64.exp_m1(),
+            };
+            let a = net
+                .exact_over_uk(want, 2, InnerRule::Best, &u_nodes)
+                .unwrap();
+            let b = net
+                .exact_over_uk(want, 2, InnerRule::Product, &u_nodes)
+                .unwrap();
+            worst_rate = worst_rate.max((a[0] - b[0]).abs());
         }
-        eprintln!("rule in w vs product: coverage {worst_cov:e}");
+        eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
         assert!(worst_cov < 1e-7, "{worst_cov}");
+        assert!(worst_rate < 1e-6, "{worst_rate}");
     }
 
     #[test]
