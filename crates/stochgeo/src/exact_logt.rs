@@ -1166,6 +1166,20 @@ mod tests {
         }
     }
 
+    /// Two u_k nodes for the per-node checks: a spread-scale node the uniform grid refuses
+    /// (sweep scenario 13: m < 1, heights from 1 m, k = 3, u_k = 0.01) and a node of the
+    /// paper's network (k = 4, u_k = 2.5).
+    fn two_nodes() -> [(Network, f64); 2] {
+        let spread = HeightLaw::Uniform {
+            min: 1.0,
+            max: 150.0,
+        };
+        [
+            (net(4.79, 19.4, 0.75, 3, spread, 2214.0), 0.01),
+            (Network::builder().build().unwrap(), 2.5),
+        ]
+    }
+
     #[test]
     fn rate_matches_the_threshold_integral_of_its_own_coverage() {
         // k > 1 per u_k node (m < 1 with heights from 1 m, where the uniform grid refuses;
@@ -1174,23 +1188,7 @@ mod tests {
         let x_max = 14f64.exp_m1();
         let nodes = tau_nodes(14);
         let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
-        for (net, u) in [
-            (
-                net(
-                    4.79,
-                    19.4,
-                    0.75,
-                    3,
-                    HeightLaw::Uniform {
-                        min: 1.0,
-                        max: 150.0,
-                    },
-                    2214.0,
-                ),
-                0.01,
-            ),
-            (Network::builder().build().unwrap(), 2.5),
-        ] {
+        for (net, u) in two_nodes() {
             let (kth, inner) = net.signal_scales(u);
             let yq = net.interference_upper_point(u).unwrap();
             let v = rate_given_uk(&net, u, x_max, &kth, &inner, yq).unwrap();
@@ -1238,23 +1236,7 @@ mod tests {
         // weights of a spread-scale node (heights from 1 m, m < 1, k = 3) and of the paper's
         // network, both grids (h and 2h), φ₀ of three thresholds, two applications.
         let mut worst: f64 = 0.0;
-        for (net, u) in [
-            (
-                net(
-                    4.79,
-                    19.4,
-                    0.75,
-                    3,
-                    HeightLaw::Uniform {
-                        min: 1.0,
-                        max: 150.0,
-                    },
-                    2214.0,
-                ),
-                0.01,
-            ),
-            (Network::builder().build().unwrap(), 2.5),
-        ] {
+        for (net, u) in two_nodes() {
             let (kth, inner) = net.signal_scales(u);
             let yq = match net.interference_upper_point(u).unwrap() {
                 y if y.is_finite() => y,
