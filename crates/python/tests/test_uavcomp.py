@@ -152,8 +152,12 @@ def test_case_studies_return_trajectories():
 
 
 def test_sigint_interrupts_a_long_call_within_a_second():
+    # The child gets Python's default Ctrl-C handler explicitly: a child of a shell's background
+    # job inherits SIGINT as ignored, and Python then installs no KeyboardInterrupt handler (a
+    # CI run started with `… &` failed here by timeout, not by the code under test).
     code = (
-        "import time, uavcomp\n"
+        "import signal, time, uavcomp\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "net = uavcomp.Network()\n"
         "print('ready', flush=True)\n"
         "t0 = None\n"
