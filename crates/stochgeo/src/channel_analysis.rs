@@ -23,12 +23,14 @@
 //!    Ψ(s) = πλ Σ_ξ E_h ∫ P_ξ(w, h)[1 − (1 + sΩG_ξ(w)/m_ξ)^{−m_ξ}] dw over the interferers' w
 //!    range (w = r² + h²), P_ξ the LoS/NLoS probabilities at θ = atan(h/r) (links independent).
 //!    Tabulated per height node and state (Gauss–Legendre in ln w); nodes with |s|p < 1e-6 are
-//!    summed through the two-term expansion from suffix sums.
+//!    summed through the two-term expansion from suffix sums; the 27 Euler abscissae of one y
+//!    are evaluated in one pass over the table (`Table::psi_euler`).
 //! 4. P(SINR > γ | ·) = E_T F_I(T²/γ − σ²) with F_I by Euler inversion of e^{−Ψ(s)}/s on a log
 //!    grid (cubic Hermite in between); F_I(y) = 0 for y ≤ 0, and the void probability
 //!    e^{−Ψ(∞)} below the grid (within 1e-9·E[I] of 0). E_T on T's grids of n = 8 192 and 2n
 //!    cells: the error is O(dt²) (each term rounded to its cell's midpoint), so the value is the
-//!    Richardson extrapolation c₂ₙ + (c₂ₙ − cₙ)/3.
+//!    Richardson extrapolation c₂ₙ + (c₂ₙ − cₙ)/3. The cells where F_I is constant (0, the
+//!    void probability, the grid's clamped ends) are summed from prefix sums of the masses.
 //!
 //! Accuracy (conditional coverage, absolute): ~1e-6, dominated by the grids; self-checks
 //! refuse (typed `Quadrature` errors) when T's cell masses miss more than 1e-7 of its law or the
@@ -41,9 +43,12 @@
 
 use crate::channel::{Association, LinkState, Propagation};
 use crate::coverage::Analysis;
-use crate::exact::interp;
+use crate::exact::Hermite;
 use crate::network::{HeightLaw, Network, Region};
-use crate::numerics::{GaussLegendre, euler_inversion, ln_gamma};
+use crate::numerics::{
+    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms, euler_abscissae, euler_combine,
+    ln_gamma,
+};
 use crate::{Error, Result};
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -141,7 +146,8 @@ impl Table {
         self.suffix[0].0
     }
 
-    /// Ψ(s), complex s with Re s > 0.
+    /// Ψ(s), complex s with Re s > 0 (per s: the reference of [`Self::psi_euler`]'s test).
+    #[cfg_attr(not(test), allow(dead_code))]
     fn psi(&self, s: Complex64) -> Complex64 {
         let one = Complex64::new(1.0, 0.0);
         let cut = SMALL_SP / s.norm();
@@ -172,12 +178,58 @@ impl Table {
         acc + s * s1 - s * s * s2
     }
 
-    /// F_I(y) = P(I ≤ y) for y > 0 (Euler inversion, ~1e-8 absolute).
+    /// Ψ(s_k) at every abscissa s_k of [`euler_abscissae`]`(y)` in one pass: the sums of
+    /// [`Self::psi`] at each s_k, with the work that does not depend on k shared. Nodes of
+    /// integer m ≤ 20 go through [`add_integer_m_euler_terms`] (vectorised over k), explicit for
+    /// every k down to the cut of the largest |s_k| (a superset of each s_k's own explicit
+    /// nodes; the rest keep the two-term expansion, relative error < 1e-12, as in `psi`); other
+    /// m keep each s_k's own cut (their explicit terms cost transcendentals), and their nodes
+    /// between that cut and the common one are added through the same expansion.
+    fn psi_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {
+        const K: usize = EULER_POINTS;
+        let s = euler_abscissae(y);
+        let (x, h) = (s[0].re, std::f64::consts::PI / y);
+        let n_all = self
+            .nodes
+            .partition_point(|&(_, p, _)| p >= SMALL_SP / s[K - 1].norm());
+        let (mut re, mut im) = ([0.0f64; K], [0.0f64; K]);
+        let one = Complex64::new(1.0, 0.0);
+        let mut other = [Complex64::new(0.0, 0.0); K];
+        for &(jac, p, m) in &self.nodes[..n_all] {
+            if m.fract() == 0.0 && m <= 20.0 {
+                add_integer_m_euler_terms((&mut re, &mut im), (x, h), (jac, p), m as u32);
+                continue;
+            }
+            for (k, acc) in other.iter_mut().enumerate() {
+                let sk = s[k];
+                if p * sk.norm() >= SMALL_SP {
+                    let l = (one + sk * p).ln() * -m;
+                    let e = Complex64::new(
+                        l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
+                        l.re.exp() * l.im.sin(),
+                    );
+                    *acc -= e * jac;
+                } else {
+                    *acc += sk * (jac * m * p) - sk * sk * (jac * 0.5 * m * (m + 1.0) * p * p);
+                }
+            }
+        }
+        let (s1, s2) = self.suffix[n_all];
+        std::array::from_fn(|k| {
+            Complex64::new(re[k], im[k]) + other[k] + s[k] * s1 - s[k] * s[k] * s2
+        })
+    }
+
+    /// F_I(y) = P(I ≤ y) for y > 0: the Euler inversion of e^{−Ψ(s)}/s ([`euler_combine`] of
+    /// [`Self::psi_euler`]; ~1e-8 absolute, that of the inversion).
     fn cdf(&self, y: f64) -> f64 {
         if self.nodes.is_empty() {
             return 1.0;
         }
-        euler_inversion(|s| (-self.psi(s)).exp() / s, y).clamp(0.0, 1.0)
+        let s = euler_abscissae(y);
+        let psi = self.psi_euler(y);
+        let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
+        euler_combine(&re, y).clamp(0.0, 1.0)
     }
 }
 
@@ -935,40 +987,73 @@ impl Prepared<'_> {
         } else {
             vec![1.0; ny]
         };
-        let f_i = |y: f64| {
-            if y <= 0.0 {
-                0.0
-            } else if e_i <= 0.0 {
-                1.0
-            } else if y < y_floor {
-                void
-            } else {
-                interp(ly_lo, dy, &cdf, y.ln()).clamp(0.0, 1.0)
-            }
-        };
-        let sum = |pieces: &[Piece], g: f64| -> f64 {
+        // E_T F_I(T²/g − σ²) per piece. y_j = t_j²/g − σ² increases with j, so the cells split
+        // into runs where F_I is one constant — 0 (y ≤ 0), the void probability (y < y_floor),
+        // the clamped ends of the grid — summed from prefix sums of the masses, and the run
+        // inside the grid, the only one that needs the interpolant (cubic Hermite with the
+        // slopes computed once: the values of `interp`, to rounding).
+        let cdf_at = Hermite::new(ly_lo, dy, &cdf);
+        let (below, above) = (cdf[0], cdf[ny - 1]);
+        let prefix: Vec<Vec<f64>> = [&coarse, &fine]
+            .iter()
+            .flat_map(|ps| ps.iter())
+            .map(|p| {
+                let mut acc = 0.0;
+                std::iter::once(0.0)
+                    .chain(p.masses.iter().map(|&m| {
+                        acc += m;
+                        acc
+                    }))
+                    .collect()
+            })
+            .collect();
+        let sum = |pieces: &[Piece], pre: &[Vec<f64>], g: f64| -> f64 {
             pieces
                 .iter()
-                .map(|p| {
-                    let j0 = first(p);
-                    p.masses[j0..]
-                        .iter()
-                        .enumerate()
-                        .map(|(j, &m)| {
-                            let t = ((j + j0) as f64 + half_k) * p.dt;
-                            m * f_i(t * t / g - sigma2)
-                        })
-                        .sum::<f64>()
+                .zip(pre)
+                .map(|(p, pre)| {
+                    let y_of = |j: usize| {
+                        let t = (j as f64 + half_k) * p.dt;
+                        t * t / g - sigma2
+                    };
+                    let n = p.masses.len();
+                    // The first cell at or after `from` where `reached(y_j)` holds (y_j
+                    // increases with j, so `reached` switches once).
+                    let first_at = |from: usize, reached: &dyn Fn(f64) -> bool| {
+                        let (mut lo, mut hi) = (from, n);
+                        while lo < hi {
+                            let mid = lo + (hi - lo) / 2;
+                            if reached(y_of(mid)) {
+                                hi = mid;
+                            } else {
+                                lo = mid + 1;
+                            }
+                        }
+                        lo
+                    };
+                    let a = first_at(first(p), &|y| y > 0.0);
+                    if e_i <= 0.0 {
+                        return pre[n] - pre[a];
+                    }
+                    let b = first_at(a, &|y| y >= y_floor);
+                    let c = first_at(b, &|y| y >= y_lo);
+                    let d = first_at(c, &|y| y >= y_hi);
+                    let run = |lo: usize, hi: usize| pre[hi] - pre[lo];
+                    let inside: f64 = (c..d)
+                        .map(|j| p.masses[j] * cdf_at.eval(y_of(j).ln()).clamp(0.0, 1.0))
+                        .sum();
+                    void * run(a, b) + below * run(b, c) + inside + above * run(d, n)
                 })
                 .sum()
         };
+        let (pre_coarse, pre_fine) = prefix.split_at(coarse.len());
         thresholds
             .iter()
             .map(|&g| {
                 if g <= 0.0 {
                     return Ok(1.0);
                 }
-                let (c1, c2) = (sum(&coarse, g), sum(&fine, g));
+                let (c1, c2) = (sum(&coarse, pre_coarse, g), sum(&fine, pre_fine, g));
                 let err = (c2 - c1).abs() / 3.0;
                 if err > MAX_GRID_ERROR {
                     return Err(Error::Quadrature {
@@ -1177,6 +1262,57 @@ impl Network {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-pass Ψ at all Euler abscissae against the per-s sum, on a table mixing integer
+    /// (LoS m = 2, NLoS m = 1, m = 20) and non-integer (m = 1.5, 0.7) nodes whose s·p spans
+    /// the explicit terms, the common cut and the expansion, from y far below to far above the
+    /// table's scale.
+    #[test]
+    fn psi_at_all_euler_abscissae_matches_the_per_s_sum() {
+        let ms = [2.0, 1.0, 1.5, 20.0, 0.7];
+        let nodes: Vec<(f64, f64, f64)> = (0..400)
+            .map(|i| {
+                let x = f64::from(i) / 399.0;
+                (
+                    0.3 + x,
+                    10f64.powf(4.0 - 16.0 * x),
+                    ms[i as usize % ms.len()],
+                )
+            })
+            .collect();
+        let table = Table::new(nodes);
+        let (mut worst, mut compared) = (0.0f64, 0);
+        for y in [1e-6, 1e-3, 0.1, 1.0, 37.0, 1e4, 1e8] {
+            let one_pass = table.psi_euler(y);
+            assert!(
+                one_pass
+                    .iter()
+                    .all(|z| z.re.is_finite() && z.im.is_finite())
+            );
+            assert!(table.cdf(y).is_finite());
+            let direct: Vec<Complex64> = euler_abscissae(y).map(|s| table.psi(s)).to_vec();
+            // Where |1 + z|^20 passes 1e154 (|z| ≳ 5e7, the small y here) the per-s sum's
+            // complex division (1 + z)^m squares it and gives NaN; the one pass divides by
+            // |1 + z|² only (see `add_integer_m_euler_terms`). Compared where it is finite.
+            if direct
+                .iter()
+                .any(|z| !z.re.is_finite() || !z.im.is_finite())
+            {
+                continue;
+            }
+            compared += 1;
+            for (a, b) in one_pass.iter().zip(&direct) {
+                worst = worst.max((a - b).norm() / b.norm());
+            }
+            let direct_cdf =
+                crate::numerics::euler_inversion(|s| (-table.psi(s)).exp() / s, y).clamp(0.0, 1.0);
+            assert!((table.cdf(y) - direct_cdf).abs() < 1e-12, "F_I({y})");
+        }
+        assert!(compared >= 4, "only {compared} ordinates compared");
+        // The two differ in the order of products and where a node's expansion replaces its
+        // explicit term (relative < 1e-12 by the expansion's bound).
+        assert!(worst < 1e-12, "relative difference {worst:e}");
+    }
 
     /// The channel route forced onto the paper's channel against `exact.rs`'s route
     /// (`Network::exact_coverage_curve`), which folds heights into one step density and uses

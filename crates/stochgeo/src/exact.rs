@@ -479,7 +479,7 @@ fn hermite_slope(f: &[f64], j: usize) -> f64 {
 /// (the same values) and the cell found by one multiplication and a truncation (s > 0 there,
 /// so truncation is the floor). Agrees with [`interp`] to rounding (the cell coordinate is
 /// (x − x0)·(1/dx) instead of (x − x0)/dx: ~1e-16 relative).
-struct Hermite<'a> {
+pub(crate) struct Hermite<'a> {
     x0: f64,
     inv_dx: f64,
     f: &'a [f64],
@@ -487,7 +487,7 @@ struct Hermite<'a> {
 }
 
 impl<'a> Hermite<'a> {
-    fn new(x0: f64, dx: f64, f: &'a [f64]) -> Self {
+    pub(crate) fn new(x0: f64, dx: f64, f: &'a [f64]) -> Self {
         let n = f.len();
         let slope = (0..n).map(|j| hermite_slope(f, j)).collect();
         Self {
@@ -498,7 +498,7 @@ impl<'a> Hermite<'a> {
         }
     }
 
-    fn eval(&self, x: f64) -> f64 {
+    pub(crate) fn eval(&self, x: f64) -> f64 {
         let f = self.f;
         let n = f.len();
         let s = (x - self.x0) * self.inv_dx;

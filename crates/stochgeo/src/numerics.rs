@@ -822,6 +822,83 @@ pub fn euler_combine(re_fhat: &[f64; EULER_POINTS], t: f64) -> f64 {
     (A / 2.0).exp() / t * avg
 }
 
+/// 1 − (1 + z)^{−m} for integer m ≥ 1 and Re z ≥ 0 as z·r·Σ_{j<m} r^j, r = 1/(1 + z):
+/// |r| ≤ 1 and |z·r| ≤ 1, no cancellation (the sum is ≈ m for small z, ≈ 1 for large z),
+/// relative rounding ≈ m·ε; |1 + z|² is scaled first beyond 1e300 (|z| ≳ 1e150). The
+/// Nakagami-m interferer's term of the log-Laplace functional of a PPP, Ψ(s) = Σ jac·this(s·p).
+pub(crate) fn integer_m_term(z: Complex64, mi: u32) -> Complex64 {
+    let one = Complex64::new(1.0, 0.0);
+    let d = one + z;
+    let n2 = d.norm_sqr();
+    let r = if n2 < 1e300 {
+        d.conj() / n2
+    } else {
+        let a = d.norm().recip();
+        d.conj() * a * a
+    };
+    let mut geo = one;
+    let mut pow = one;
+    for _ in 1..mi {
+        pow *= r;
+        geo += pow;
+    }
+    z * r * geo
+}
+
+/// Adds jac·[`integer_m_term`](s_k·p, m) to (`re`[k], `im`[k]) at every Euler abscissa
+/// s_k = x + i·k·h ([`euler_abscissae`]: x = A/2t, h = π/t) in one pass: z_k = s_k·p is affine
+/// in k, so r_k = 1/(1 + z_k) = (a − i·b·k)/(a² + b²k²) with a = 1 + x·p, b = h·p, and the
+/// k-loops are straight-line arithmetic over arrays (vectorised by the compiler). The same
+/// sums as [`integer_m_term`] per k up to the order of a few products (relative ~1e-15); a node
+/// whose |1 + z_k|² could reach 1e300 is done per k by [`integer_m_term`] (its scaling).
+pub(crate) fn add_integer_m_euler_terms(
+    (re, im): (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+    (x, h): (f64, f64),
+    (jac, p): (f64, f64),
+    mi: u32,
+) {
+    const K: usize = EULER_POINTS;
+    let zr = x * p;
+    let a = 1.0 + zr;
+    let b = h * p;
+    let top = b * (K - 1) as f64;
+    if a * a + top * top >= 1e300 {
+        for k in 0..K {
+            let v = integer_m_term(Complex64::new(x, h * k as f64) * p, mi) * jac;
+            re[k] += v.re;
+            im[k] += v.im;
+        }
+        return;
+    }
+    let kf: [f64; K] = std::array::from_fn(|k| k as f64);
+    let (mut rr, mut ri) = ([0.0f64; K], [0.0f64; K]);
+    for k in 0..K {
+        let bk = b * kf[k];
+        let inv = 1.0 / (a * a + bk * bk);
+        rr[k] = a * inv;
+        ri[k] = -bk * inv;
+    }
+    // geo_k = Σ_{j<m} r_k^j.
+    let (mut gr, mut gi) = ([1.0f64; K], [0.0f64; K]);
+    let (mut pr, mut pi) = ([1.0f64; K], [0.0f64; K]);
+    for _ in 1..mi {
+        for k in 0..K {
+            let (nr, ni) = (pr[k] * rr[k] - pi[k] * ri[k], pr[k] * ri[k] + pi[k] * rr[k]);
+            pr[k] = nr;
+            pi[k] = ni;
+            gr[k] += nr;
+            gi[k] += ni;
+        }
+    }
+    // += jac·(z_k·r_k)·geo_k.
+    for k in 0..K {
+        let zi = b * kf[k];
+        let (qr, qi) = (zr * rr[k] - zi * ri[k], zr * ri[k] + zi * rr[k]);
+        re[k] += (qr * gr[k] - qi * gi[k]) * jac;
+        im[k] += (qr * gi[k] + qi * gr[k]) * jac;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
