@@ -62,6 +62,23 @@ impl ChannelArgs {
         *self == Self::default()
     }
 
+    /// The keys set, as `key=value` pairs joined by `;` in alphabetical order of the keys
+    /// (strings unquoted, numbers as TOML writes them), or "" for the paper's channel: the
+    /// study CSVs' `channel` column, one canonical text per channel.
+    pub fn summary(&self) -> String {
+        let Ok(t) = toml::Table::try_from(self) else {
+            // Every field is an optional string, number or integer: serialising cannot fail.
+            return String::new();
+        };
+        t.iter()
+            .map(|(k, v)| match v {
+                toml::Value::String(s) => format!("{k}={s}"),
+                other => format!("{k}={other}"),
+            })
+            .collect::<Vec<_>>()
+            .join(";")
+    }
+
     /// The validated channel (the network's builder validates it again against the region).
     ///
     /// # Errors

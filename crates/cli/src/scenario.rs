@@ -125,6 +125,11 @@ pub struct Params {
     pub drops: u64,
     /// Seed.
     pub seed: u64,
+    /// The channel's keys ([`crate::channel_args::ChannelArgs::summary`]: `key=value;…`), ""
+    /// for the paper's channel (then not serialised, so outputs of paper-channel scenarios keep
+    /// their bytes).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub channel: String,
 }
 
 /// A validated scenario: everything needed to compute, checked before any work starts.
@@ -342,6 +347,7 @@ impl ScenarioArgs {
                 k,
                 drops,
                 seed,
+                channel: self.channel.summary(),
             },
             network,
             scheme,

@@ -41,7 +41,8 @@ pub struct StudyFile {
 #[serde(deny_unknown_fields)]
 pub struct Axis {
     /// A key of [`ScenarioArgs`] (alpha, lambda, m, omega, hmin, hmax, height, radius, scheme,
-    /// k, drops, seed, thresholds_db, variant, channel).
+    /// k, drops, seed, thresholds_db, variant, channel), or `channel.<key>` for one key of the
+    /// `[channel]` table (e.g. `channel.environment`, `channel.tx_power_dbm`).
     pub name: String,
     /// The values, in order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -513,6 +514,37 @@ pub struct Part {
     pub runs: Vec<Run>,
 }
 
+/// Sets an axis value in one point's scenario table: `name` is a key of [`ScenarioArgs`], or
+/// `channel.<key>` for one key of its `[channel]` table (the other keys as `[fixed.channel]`
+/// sets them). Unknown keys are refused when the table is parsed, naming the key.
+fn set_axis_value(t: &mut toml::Table, name: &str, v: toml::Value) -> Result<()> {
+    let Some((table, key)) = name.split_once('.') else {
+        t.insert(name.into(), v);
+        return Ok(());
+    };
+    if table != "channel" || key.is_empty() || key.contains('.') {
+        return Err(Error::invalid(
+            "axis name",
+            name,
+            "a key of the scenario, or channel.<key> for a key of the [channel] table",
+        ));
+    }
+    match t
+        .entry("channel")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+    {
+        toml::Value::Table(ch) => {
+            ch.insert(key.into(), v);
+            Ok(())
+        }
+        other => Err(Error::invalid(
+            "channel",
+            other.to_string(),
+            "a table (the [fixed.channel] keys)",
+        )),
+    }
+}
+
 fn axis_values(a: &Axis) -> Result<Vec<toml::Value>> {
     let name = format!("axis {}", a.name);
     match (&a.values, &a.range) {
@@ -602,6 +634,17 @@ impl Study {
         })?;
         let values: Vec<Vec<toml::Value>> =
             file.axes.iter().map(axis_values).collect::<Result<_>>()?;
+        // A whole-table `channel` axis would replace (or be merged into, by the axes' order)
+        // the tables that `channel.<key>` axes set: refused rather than either.
+        if file.axes.iter().any(|a| a.name == "channel")
+            && let Some(a) = file.axes.iter().find(|a| a.name.starts_with("channel."))
+        {
+            return Err(Error::invalid(
+                "axis name",
+                &a.name,
+                "not together with an axis named channel (sweep the whole [channel] table or single keys of it)",
+            ));
+        }
         let mut n: usize = 1;
         for v in &values {
             n = n
@@ -637,7 +680,7 @@ impl Study {
             for (axis, vals) in file.axes.iter().zip(&values).rev() {
                 let v = &vals[rest % vals.len()];
                 rest /= vals.len();
-                t.insert(axis.name.clone(), v.clone());
+                set_axis_value(&mut t, &axis.name, v.clone())?;
                 let _ = write!(label, " {}={v}", axis.name);
             }
             let args = ScenarioArgs::from_table(t, origin)?;
@@ -1179,10 +1222,11 @@ fn param_cells(p: &Params) -> Vec<String> {
         p.k.to_string(),
         p.drops.to_string(),
         p.seed.to_string(),
+        p.channel.clone(),
     ]
 }
 
-const PARAM_COLUMNS: [&str; 11] = [
+const PARAM_COLUMNS: [&str; 12] = [
     "alpha",
     "lambda_per_km2",
     "m",
@@ -1194,6 +1238,7 @@ const PARAM_COLUMNS: [&str; 11] = [
     "k",
     "drops",
     "seed",
+    "channel",
 ];
 
 fn csv_bytes(rows: &[Vec<String>]) -> Result<Vec<u8>> {
