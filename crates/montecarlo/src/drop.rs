@@ -161,10 +161,11 @@ pub(crate) struct Samplers {
     gamma: Gamma<f64>,
     scale: f64,
     alpha4: bool,
-    alpha: f64,
     /// The interferer heights (min, span) (m) and m = 2 (else 1) when the counter-based f32
     /// kernel applies (uniform or fixed heights, m ∈ {1, 2}); `None`: the f64 route.
     kernel: Option<(f64, f64, bool)>,
+    /// α/2 split for the f32 kernel's exponent (depends on α only: computed once per run).
+    half_alpha_split: fastmath::HalfAlphaSplit,
     /// The instruction set the batched ln/exp run on (detected once).
     arch: pulp::Arch,
 }
@@ -205,7 +206,6 @@ impl Samplers {
             gamma,
             scale: f.omega / f.m,
             alpha4: net.alpha() == 4.0,
-            alpha: net.alpha(),
             kernel: match (net.heights(), int_m) {
                 (&HeightLaw::Uniform { min, max }, Some(m @ (1 | 2))) => {
                     Some((min, max - min, m == 2))
@@ -213,6 +213,7 @@ impl Samplers {
                 (&HeightLaw::Fixed(h), Some(m @ (1 | 2))) => Some((h, 0.0, m == 2)),
                 _ => None,
             },
+            half_alpha_split: fastmath::HalfAlphaSplit::new(net.alpha()),
             arch: pulp::Arch::new(),
         })
     }
@@ -344,6 +345,30 @@ impl Samplers {
         stream: [u32; 3],
         buf: &mut FastBuffers,
     ) -> Option<DropSample> {
+        let sv = self.proposed_serving(rng, k)?;
+        Some(match self.kernel {
+            Some(kernel) => self.proposed_kernel_sample(FastKernel(kernel), &sv, key, stream),
+            None => DropSample {
+                signal: sv.t * sv.t,
+                interference: self.annulus_f64(rng, sv.u, sv.rest, sv.n as usize, buf),
+            },
+        })
+    }
+
+    /// The f32 kernel of the fast path, when it applies (uniform or fixed heights, m ∈ {1, 2}):
+    /// a drop is then [`Self::proposed_serving`] (the chunk's ChaCha8 stream, in drop order)
+    /// followed by [`Self::proposed_kernel_sample`] (counter-based: in any order).
+    pub(crate) fn fast_kernel(&self) -> Option<FastKernel> {
+        self.kernel.map(FastKernel)
+    }
+
+    /// The part of a fast-path drop drawn from `rng` (the chunk's ChaCha8 stream): the k
+    /// serving UAVs and the interferer count. `None` when the disk holds fewer than k UAVs.
+    pub(crate) fn proposed_serving<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        k: usize,
+    ) -> Option<Serving> {
         let mut u = 0.0;
         let mut t = 0.0;
         for _ in 0..k {
@@ -356,28 +381,34 @@ impl Samplers {
         }
         let rest = self.u_max - u;
         let n: f64 = Poisson::new(rest).map_or(0.0, |p| p.sample(rng));
-        let interference = match self.kernel {
-            Some((h_min, h_span, m2)) => {
-                let (law, d0sq) = fastmath::AnnulusLaw::new(
-                    u,
-                    rest,
-                    self.lambda_pi,
-                    h_min,
-                    h_span,
-                    self.alpha,
-                    m2,
-                );
-                // n ≤ λπR² + 10⁴σ ≪ 2³¹ for λπR² ≤ MAX_MEAN_UAVS (the min is never reached).
-                let n = n.min(f64::from(u32::MAX / 2)) as u32;
-                let sum = fastmath::interference_sum(self.arch, &law, key, stream, n);
-                sum * (-self.half_alpha * d0sq.ln()).exp() * self.scale
-            }
-            None => self.annulus_f64(rng, u, rest, n as usize, buf),
-        };
-        Some(DropSample {
-            signal: t * t,
-            interference,
-        })
+        Some(Serving { t, u, rest, n })
+    }
+
+    /// The drop's sample from its serving part `sv` and the f32 kernel over its interferers,
+    /// the Philox words of counters (j, `stream`): a function of (`sv`, `stream`) alone.
+    pub(crate) fn proposed_kernel_sample(
+        &self,
+        FastKernel((h_min, h_span, m2)): FastKernel,
+        sv: &Serving,
+        key: &fastmath::PhiloxKey,
+        stream: [u32; 3],
+    ) -> DropSample {
+        let (law, d0sq) = fastmath::AnnulusLaw::with_split(
+            sv.u,
+            sv.rest,
+            self.lambda_pi,
+            h_min,
+            h_span,
+            self.half_alpha_split,
+            m2,
+        );
+        // n ≤ λπR² + 10⁴σ ≪ 2³¹ for λπR² ≤ MAX_MEAN_UAVS (the min is never reached).
+        let n = sv.n.min(f64::from(u32::MAX / 2)) as u32;
+        let sum = fastmath::interference_sum(self.arch, &law, key, stream, n);
+        DropSample {
+            signal: sv.t * sv.t,
+            interference: sum * (-self.half_alpha * d0sq.ln()).exp() * self.scale,
+        }
     }
 
     /// I of `n` interferers on the annulus u ∈ (u_k, u_k + rest] from `rng`, in f64 (any height
@@ -482,8 +513,15 @@ impl Samplers {
         let (n_ann, ann_total, c, d0sq) = if w.near.len() == k_near {
             let rest = self.u_max - u;
             let n: f64 = Poisson::new(rest).map_or(0.0, |p| p.sample(rng));
-            let (law, d0sq) =
-                fastmath::AnnulusLaw::new(u, rest, self.lambda_pi, h_min, h_span, self.alpha, m2);
+            let (law, d0sq) = fastmath::AnnulusLaw::with_split(
+                u,
+                rest,
+                self.lambda_pi,
+                h_min,
+                h_span,
+                self.half_alpha_split,
+                m2,
+            );
             // n ≤ λπR² + 10⁴σ ≪ 2³⁰ for λπR² ≤ MAX_MEAN_UAVS (the min is never reached).
             let n = n.min(f64::from(1u32 << 30)) as u32;
             let total = fastmath::annulus_fill(self.arch, &law, key, stream, n, &mut w.ann);
@@ -667,6 +705,24 @@ fn ranked_sample(w: &KernelWork, set: &[(f64, usize)], total: f64, c: f64) -> Dr
         signal: t * t,
         interference,
     }
+}
+
+/// The heights (min, span) (m) and m = 2 (else 1) of the fast path's f32 kernel
+/// ([`Samplers::fast_kernel`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FastKernel((f64, f64, bool));
+
+/// The serving part of one fast-path drop ([`Samplers::proposed_serving`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Serving {
+    /// Σ √(path gain · power gain) over the k serving UAVs (√W: S = t²).
+    t: f64,
+    /// u_k = λπ r_k² of the k-th serving UAV (dimensionless).
+    u: f64,
+    /// λπR² − u_k: the annulus' mean UAV count (dimensionless).
+    rest: f64,
+    /// The interferer count, Poisson(rest) (an integer, as f64).
+    n: f64,
 }
 
 /// A uniform on (0, 1) from 32 random bits: the midpoints (j + ½)·2⁻³², never 0 or 1.

@@ -529,6 +529,33 @@ pub(crate) struct AnnulusLaw {
     m2: bool,
 }
 
+/// The exponent α/2 of an [`AnnulusLaw`] split as α/2 = a_hi + a_lo (f32 each, a_hi with 12
+/// significant bits so that a_hi·k is exact for |k| < 2¹²): it depends on α only, so a run
+/// computes it once ([`HalfAlphaSplit::new`]) instead of once per drop (its `log2`, `floor`,
+/// `exp2` and `round` were ≈ 1 % of a drop). Same values as computed per drop before.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct HalfAlphaSplit {
+    half_alpha: f32,
+    hi: f32,
+    lo: f32,
+}
+
+impl HalfAlphaSplit {
+    /// The split of α/2 for the path-loss exponent `alpha` (> 0, finite; dimensionless).
+    pub(crate) fn new(alpha: f64) -> Self {
+        let half_alpha = alpha / 2.0;
+        // 12 significant bits: a_hi·k is exact in f32 for |k| < 2¹².
+        let e = half_alpha.log2().floor();
+        let quantum = (e - 11.0).exp2();
+        let hi = (half_alpha / quantum).round() * quantum;
+        Self {
+            half_alpha: half_alpha as f32,
+            hi: hi as f32,
+            lo: (half_alpha - hi) as f32,
+        }
+    }
+}
+
 impl AnnulusLaw {
     /// The law of the interferers on u ∈ (u_k, u_k + rest] (u = λπr², dimensionless) with
     /// heights U(h_min, h_min + h_span) (m), path-loss exponent α, Gamma(m, 1) gains for
@@ -542,12 +569,29 @@ impl AnnulusLaw {
         alpha: f64,
         m2: bool,
     ) -> (Self, f64) {
+        Self::with_split(
+            u_k,
+            rest,
+            lambda_pi,
+            h_min,
+            h_span,
+            HalfAlphaSplit::new(alpha),
+            m2,
+        )
+    }
+
+    /// [`Self::new`] with α/2 already split (computed once per run by [`HalfAlphaSplit::new`]).
+    #[inline]
+    pub(crate) fn with_split(
+        u_k: f64,
+        rest: f64,
+        lambda_pi: f64,
+        h_min: f64,
+        h_span: f64,
+        split: HalfAlphaSplit,
+        m2: bool,
+    ) -> (Self, f64) {
         let d0sq = u_k / lambda_pi + h_min * h_min;
-        let half_alpha = alpha / 2.0;
-        // 12 significant bits: a_hi·k is exact in f32 for |k| < 2¹².
-        let e = half_alpha.log2().floor();
-        let quantum = (e - 11.0).exp2();
-        let hi = (half_alpha / quantum).round() * quantum;
         (
             Self {
                 a: (u_k / lambda_pi / d0sq) as f32,
@@ -555,9 +599,9 @@ impl AnnulusLaw {
                 c: (1.0 / d0sq) as f32,
                 h_min: h_min as f32,
                 h_span: h_span as f32,
-                half_alpha: half_alpha as f32,
-                half_alpha_hi: hi as f32,
-                half_alpha_lo: (half_alpha - hi) as f32,
+                half_alpha: split.half_alpha,
+                half_alpha_hi: split.hi,
+                half_alpha_lo: split.lo,
                 m2,
             },
             d0sq,

@@ -10,7 +10,8 @@ use stochgeo::Network;
 
 use crate::channel_drop::{ChannelSamplers, ChannelWork};
 use crate::drop::{
-    FastBuffers, KernelWork, MAX_COMP_SIZE, Realisation, Samplers, Scratch, evaluate_all,
+    FastBuffers, FastKernel, KernelWork, MAX_COMP_SIZE, Realisation, Samplers, Scratch, Serving,
+    evaluate_all,
 };
 use crate::estimate::validate_thresholds;
 use crate::fastmath::PhiloxKey;
@@ -205,9 +206,19 @@ struct Work {
     fast: FastBuffers,
     kernel: KernelWork,
     channel: ChannelWork,
+    /// The serving parts of a chunk's fast-path drops, in drop order.
+    serving: Vec<Option<Serving>>,
 }
 
-/// Adds chunk `c`'s drops to `est`.
+/// Fewest drops of one parallel task of a chunk's kernel stage: an estimate's clone and merge
+/// (≈ 1–2 µs) stay below 1 % of the task (64 drops ≈ 150 µs at 450 k drops/s).
+const KERNEL_TASK_MIN_DROPS: usize = 64;
+
+/// Adds chunk `c`'s drops to `est` (`empty`: empty estimates, the identity of the merge).
+///
+/// # Errors
+/// A merge of the chunk's parts failing (never for parts of one configuration).
+#[allow(clippy::too_many_arguments)]
 fn simulate_chunk(
     cfg: &RunConfig,
     s: &Samplers,
@@ -215,8 +226,9 @@ fn simulate_chunk(
     key: &PhiloxKey,
     c: u64,
     est: &mut [Estimate],
+    empty: &[Estimate],
     w: &mut Work,
-) {
+) -> Result<()> {
     let mut rng = chunk_rng(cfg.seed, c);
     // The fast path's interferers: Philox counters (j, drop within the chunk, chunk).
     let stream = |d: u64| [d as u32, c as u32, (c >> 32) as u32];
@@ -228,7 +240,22 @@ fn simulate_chunk(
             est,
             &mut w.channel,
         );
-        return;
+        return Ok(());
+    }
+    if let (Path::Fast { k }, Some(kernel)) = (path, s.fast_kernel()) {
+        // Two stages with the same draws as one drop at a time: the serving parts from the
+        // chunk's ChaCha8 stream in drop order (≈ 15 % of the work), then the kernel, which
+        // depends on (serving part, counter) alone, as parallel tasks of ≥ 64 drops. The
+        // estimates merge exactly (integer counts, exact sums), so the bits do not depend on
+        // how the tasks are split; the finer tasks let two threads share a run's last chunks
+        // instead of one thread finishing a whole chunk alone.
+        w.serving.clear();
+        for _ in 0..cfg.chunk_drops(c) {
+            let sv = s.proposed_serving(&mut rng, k);
+            w.serving.push(sv);
+        }
+        let part = kernel_stage(s, kernel, key, &w.serving, &stream, empty)?;
+        return merge_into(est, &part);
     }
     for d in 0..cfg.chunk_drops(c) {
         match path {
@@ -252,6 +279,40 @@ fn simulate_chunk(
             }
         }
     }
+    Ok(())
+}
+
+/// The fast path's kernel stage of one chunk: the estimate (one scheme) of the drops whose
+/// serving parts are `serving` (drop d of the chunk at index d, Philox counters `stream(d)`),
+/// on the current rayon pool in tasks of ≥ [`KERNEL_TASK_MIN_DROPS`] drops.
+fn kernel_stage(
+    s: &Samplers,
+    kernel: FastKernel,
+    key: &PhiloxKey,
+    serving: &[Option<Serving>],
+    stream: &(dyn Fn(u64) -> [u32; 3] + Sync),
+    empty: &[Estimate],
+) -> Result<Vec<Estimate>> {
+    serving
+        .par_iter()
+        .enumerate()
+        .with_min_len(KERNEL_TASK_MIN_DROPS)
+        .fold(
+            || empty.to_vec(),
+            |mut est, (d, sv)| {
+                let x = sv.map(|sv| s.proposed_kernel_sample(kernel, &sv, key, stream(d as u64)));
+                est[0].add(x);
+                est
+            },
+        )
+        .map(Ok)
+        .try_reduce(
+            || empty.to_vec(),
+            |mut a, b| {
+                merge_into(&mut a, &b)?;
+                Ok(a)
+            },
+        )
 }
 
 fn merge_into(a: &mut [Estimate], b: &[Estimate]) -> Result<()> {
@@ -302,15 +363,18 @@ pub fn run_chunks(
     chunks
         .into_par_iter()
         .fold(
-            || (empty.clone(), Work::default()),
-            |(mut est, mut work), c| {
-                simulate_chunk(cfg, &s, path, &key, c, &mut est, &mut work);
+            || (Ok(empty.clone()), Work::default()),
+            |(est, mut work), c| {
+                let est = est.and_then(|mut est| {
+                    simulate_chunk(cfg, &s, path, &key, c, &mut est, &empty, &mut work)?;
+                    Ok(est)
+                });
                 let d = cfg.chunk_drops(c);
                 progress(done.fetch_add(d, Ordering::Relaxed) + d, total);
                 (est, work)
             },
         )
-        .map(|(est, _)| Ok(est))
+        .map(|(est, _)| est)
         .try_reduce(
             || empty.clone(),
             |mut a, b| {
