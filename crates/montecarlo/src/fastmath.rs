@@ -610,6 +610,7 @@ impl AnnulusLaw {
 
     /// The terms q^{−α/2}·G of 16 interferers from their words (`w[k][i]`: word k of lane i; see
     /// the type's docs).
+    #[cfg(test)]
     #[inline(always)]
     fn terms<T: Table16>(&self, tab: T, w: &[[u32; LANES]; 4]) -> [f32; LANES] {
         let (q, u) = self.prepare(w);
@@ -756,22 +757,29 @@ impl TableOp for InterferenceKernel<'_> {
                 }
             }
         }
-        for b in n_blocks * BLOCK as u32..full {
-            let t = law.terms(tab, &blocks(key, b * LANES as u32, stream));
-            for (a, t) in acc.iter_mut().zip(t) {
-                *a += f64::from(t);
+        // The tail: the 0–3 full steps left and the last, partial one (≤ BLOCK steps in all),
+        // as one more two-stage block of that many steps (one step at a time, the tail ran
+        // its chains back to back: ≈ 2.5 of a drop's ≈ 28 steps). Terms beyond n are masked
+        // to +0, which leaves a lane's sum unchanged (the sums are ≥ +0): the same bits.
+        let first = n_blocks * BLOCK as u32;
+        let steps = (n.div_ceil(LANES as u32) - first) as usize;
+        if steps > 0 {
+            let mut q = [[0.0f32; LANES]; BLOCK];
+            let mut u = [[0.0f32; LANES]; BLOCK];
+            for s in 0..steps {
+                let base = (first + s as u32) * LANES as u32;
+                (q[s], u[s]) = law.prepare(&blocks(key, base, stream));
             }
-        }
-        // The last, partial step: the same lanes, terms beyond n masked to +0.
-        let base = full * LANES as u32;
-        if base < n {
-            let t = law.terms(tab, &blocks(key, base, stream));
-            for (i, (a, t)) in acc.iter_mut().zip(t).enumerate() {
-                *a += if base + (i as u32) < n {
-                    f64::from(t)
-                } else {
-                    0.0
-                };
+            for s in 0..steps {
+                let base = (first + s as u32) * LANES as u32;
+                let t = law.finish(tab, &q[s], &u[s]);
+                for (i, (a, t)) in acc.iter_mut().zip(t).enumerate() {
+                    *a += if base + (i as u32) < n {
+                        f64::from(t)
+                    } else {
+                        0.0
+                    };
+                }
             }
         }
         // A fixed pairwise tree over the 16 lanes.
@@ -1401,7 +1409,10 @@ mod tests {
         for (u_k, rest, lambda_pi, h_min, h_span, alpha, m2) in laws(&mut rng) {
             let (law, _) = AnnulusLaw::new(u_k, rest, lambda_pi, h_min, h_span, alpha, m2);
             let key = PhiloxKey::from_seed(rng.random());
-            for n in [0, 1, 15, 16, 17, 63, 64, 65, 448, 1000] {
+            // Every tail length: 0–3 full steps after the blocks, with and without a partial one.
+            for n in [
+                0, 1, 15, 16, 17, 31, 32, 47, 48, 63, 64, 65, 79, 111, 127, 448, 449, 1000,
+            ] {
                 let bits: Vec<u64> = sets
                     .iter()
                     .map(|&a| interference_sum(a, &law, &key, [7, 1, 0], n).to_bits())
