@@ -392,3 +392,57 @@ pub fn run_chunks(
 pub fn run(cfg: &RunConfig, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<Vec<Estimate>> {
     run_chunks(cfg, 0..n_chunks(cfg), progress)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The two-stage chunk (serving parts, then the kernel as parallel tasks) gives the bytes
+    /// of drawing each drop whole, one after the other ([`Samplers::proposed_fast`]: serving
+    /// set, count and kernel of drop d before drop d + 1), on 1 and 2 threads, for a run whose
+    /// last chunk is partial, with short drops (sparse network) and without.
+    #[test]
+    fn two_stage_chunks_give_the_bytes_of_one_drop_at_a_time() {
+        let dense = Network::builder().build().unwrap();
+        let sparse = Network::builder()
+            .density_per_km2(2.0)
+            .disk(800.0)
+            .build()
+            .unwrap();
+        for (net, k) in [(dense, 4), (sparse, 3)] {
+            let cfg = RunConfig::new(
+                net,
+                vec![Scheme::Proposed { k }],
+                vec![-5.0, 0.0, 5.0],
+                2 * CHUNK + 1000,
+                11,
+            )
+            .unwrap();
+            let s = Samplers::new(&cfg.network).unwrap();
+            assert!(s.fast_kernel().is_some(), "the two stages must apply");
+            let key = PhiloxKey::from_seed(cfg.seed);
+            let mut reference = cfg.empty().unwrap();
+            let mut buf = FastBuffers::default();
+            for c in 0..n_chunks(&cfg) {
+                let mut rng = chunk_rng(cfg.seed, c);
+                for d in 0..cfg.chunk_drops(c) {
+                    let stream = [d as u32, c as u32, (c >> 32) as u32];
+                    reference[0].add(s.proposed_fast(&mut rng, k, &key, stream, &mut buf));
+                }
+            }
+            let reference = serde_json::to_string(&reference).unwrap();
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let out = pool.install(|| run(&cfg, &|_, _| {})).unwrap();
+                assert_eq!(
+                    serde_json::to_string(&out).unwrap(),
+                    reference,
+                    "k = {k}, {threads} threads"
+                );
+            }
+        }
+    }
+}
