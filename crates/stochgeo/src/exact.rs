@@ -14,17 +14,21 @@ use std::sync::OnceLock;
 
 /// The interference beyond r_k = √(u_k/λπ) tabulated for its log-Laplace transform
 /// Ψ(s) = πλ·E_h∫_{w₀}^{W} [1 − (1 + s·p(w))^{−m}] dw, p(w) = Ω w^{−α/2}/m, w = r² + h², and its
-/// derivatives, for every |s| ≤ s_max at once. The height average is folded into a step
-/// density ρ(w) (the share of height nodes whose range [w₀(h), W(h)] covers w), so one sweep
-/// in x = ln w serves every height: composite Gauss–Legendre between consecutive steps
-/// (panels of width ≤ 1, 4–12 points by width) up to the point where s_max·p < 1e-6, beyond
-/// which the integrand is replaced by its two-term expansion in s·p, integrated in closed form
-/// (relative error < 1e-12). The powers w^{−α/2} are computed once per table, not once per s.
+/// derivatives, for every |s| ≤ s_max at once. The height average is folded into one density
+/// ρ(w) (the share of heights whose range [w₀(h), W(h)] covers w), so one sweep over w serves
+/// every height: for a uniform height law with Hmin > 0 the exact ρ in closed form, piecewise
+/// analytic between four kinks ([`Self::uniform_height_nodes`]); for other laws the step
+/// function of the height law's quadrature nodes, composite Gauss–Legendre in x = ln w between
+/// consecutive steps ([`Self::step_nodes`]; panels of width ≤ 1, 4–12 points by width). Either
+/// up to the point where s_max·p < 1e-6, beyond which the integrand is replaced by its
+/// two-term expansion in s·p, integrated in closed form (relative error < 1e-12). The powers
+/// w^{−α/2} are computed once per table, not once per s.
 pub(crate) struct InterferenceTable {
     /// (πλ·ρ·weight·dw, p) per node, in increasing w (so p decreasing).
     nodes: Vec<(f64, f64)>,
-    /// Suffix sums of jac·p and jac·p² (for the small-|s·p| expansion).
-    suffix: Vec<(f64, f64)>,
+    /// Suffix sums Σ_{i ≥ n} jac_i·p_i^j, j = 1..=[`SERIES_TERMS`] (for the small-|s·p|
+    /// expansions: two terms per s in [`Self::log_laplace_complex`], four in [`Self::cdf`]).
+    suffix: Vec<[f64; SERIES_TERMS]>,
     /// Per height node: (weight, w_c, W) of the analytic tail, if any.
     tails: Vec<(f64, f64, f64)>,
     /// The analytic tails summed over the height nodes, which do not depend on s:
@@ -39,17 +43,75 @@ pub(crate) struct InterferenceTable {
 }
 
 impl InterferenceTable {
+    /// The table for u_1 = λπr_k² (dimensionless) and every |s| ≤ s_max (1/W).
+    ///
+    /// # Errors
+    /// [`Error::Divergent`] when an interferer can sit at zero distance (r_k = 0 with a zero
+    /// height).
     pub(crate) fn new(net: &Network, u_1: f64, s_max: f64) -> Result<Self> {
+        Self::build(net, u_1, s_max, true)
+    }
+
+    /// [`Self::new`]; `closed_rho` = false forces the step density of the height law's
+    /// quadrature nodes also for uniform heights (the tests' comparison).
+    fn build(net: &Network, u_1: f64, s_max: f64, closed_rho: bool) -> Result<Self> {
         let f = net.fading();
         let (m, omega, alpha) = (f.m, f.omega, net.alpha());
         let pil = std::f64::consts::PI * net.lambda();
         let r0sq = u_1 / net.lambda_pi();
-        let big = net.radius();
         // s_max·Ω·w^{−α/2}/m = 1e-6  ⇔  w = (1e6·s_max·Ω/m)^{2/α}.
         let w_cut = (1e6 * s_max * omega / m).powf(2.0 / alpha);
-        // The heights enter only through where each height's range [w₀(h), W(h)] starts and
-        // ends: Ψ = πλ∫ g(w)·ρ(w) dw with ρ the step function Σ_h wt_h·1{w₀(h) ≤ w < W(h)}.
-        // One sweep in x = ln w over the sorted steps integrates g once for all heights.
+        let closed = if closed_rho {
+            Self::uniform_height_nodes(net, r0sq, w_cut, (pil, omega, m, alpha))
+        } else {
+            None
+        };
+        let (nodes, tails) = match closed {
+            Some(v) => v,
+            None => Self::step_nodes(net, r0sq, w_cut, (pil, omega, m, alpha))?,
+        };
+        let mut suffix = vec![[0.0; SERIES_TERMS]; nodes.len()];
+        let mut acc = [0.0; SERIES_TERMS];
+        for i in (0..nodes.len()).rev() {
+            let (jac, p) = nodes[i];
+            let mut pj = jac;
+            for a in &mut acc {
+                pj *= p;
+                *a += pj;
+            }
+            suffix[i] = acc;
+        }
+        let (mut tail_lin, mut tail_quad) = (0.0, 0.0);
+        for &(wt, wc, wend) in &tails {
+            tail_lin += pil * wt * Self::power_integral(alpha / 2.0, wc, wend);
+            tail_quad += pil * wt * ((m + 1.0) / (2.0 * m)) * Self::power_integral(alpha, wc, wend);
+        }
+        Ok(Self {
+            nodes,
+            suffix,
+            tails,
+            tail_lin,
+            tail_quad,
+            m,
+            omega,
+            alpha,
+            pil,
+        })
+    }
+
+    /// The nodes (πλ·ρ·weight·dw, p) and analytic tails (weight, w_c, W) of the table for any
+    /// height law: ρ is the step function Σ_h wt_h·1{w₀(h) ≤ w < W(h)} of the height law's
+    /// quadrature nodes (the heights enter only through where each height's range
+    /// [w₀(h), W(h)] starts and ends); one sweep in x = ln w over the sorted steps integrates g
+    /// once for all heights.
+    #[allow(clippy::type_complexity)]
+    fn step_nodes(
+        net: &Network,
+        r0sq: f64,
+        w_cut: f64,
+        (pil, omega, m, alpha): (f64, f64, f64, f64),
+    ) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64, f64)>)> {
+        let big = net.radius();
         let mut steps: Vec<(f64, f64)> = Vec::new();
         let mut tails = Vec::new();
         for (h, wt) in net.heights().nodes() {
@@ -109,30 +171,151 @@ impl InterferenceTable {
                 }
             }
         }
-        let mut suffix = vec![(0.0, 0.0); nodes.len()];
-        let (mut s1, mut s2) = (0.0, 0.0);
-        for i in (0..nodes.len()).rev() {
-            let (jac, p) = nodes[i];
-            s1 += jac * p;
-            s2 += jac * p * p;
-            suffix[i] = (s1, s2);
+        Ok((nodes, tails))
+    }
+
+    /// The nodes and analytic tails of the table for a uniform height law on [a, b],
+    /// 0 < a < b, or `None` for any other law (which keeps [`Self::step_nodes`]).
+    ///
+    /// Method. With F(h) = clamp((h − a)/(b − a), 0, 1) the height CDF, the share of heights
+    /// whose range [r₀² + h², R² + h²] covers w is, in closed form,
+    /// ρ(w) = F(√(w − r₀²)) − F(√(w − R²)) (the second term 0 below R², and on the plane):
+    /// continuous, analytic between the kinks r₀² + a², r₀² + b², R² + a², R² + b². Between
+    /// consecutive kinks (and the cut w_c, beyond which the two-term expansion is integrated)
+    /// the piece is cut into panels in ln w (where ρ = 1 the step table's rule: width ≤ 1,
+    /// 4–12 Gauss–Legendre points by width; on a ramp width ≤ ½, 12 points, 8 below 0.05),
+    /// integrated in v = √(w − c) on a ramp (c = R² on
+    /// [R² + a², …), c = r₀² on [r₀² + a², r₀² + b²): w = c + v², dw = 2v dv, and the ramp's
+    /// √(w − c) = v is linear, so its branch point at w = c, a² from the piece's start, is
+    /// gone; what remains are g's singularities, w = 0 (v = ±i√c) and the poles where
+    /// 1 + s·p(w) = 0, as far in the panel's scale as in ln w) and in x = ln w where ρ = 1.
+    /// This replaces the 24-node height rule (2 × 24 steps, between which the panels are short:
+    /// 232–284 nodes at the paper's defaults) by the exact height average (68–152 nodes);
+    /// pieces beyond w_c with ρ = 1 are analytic tails, the others stay nodes (beyond every
+    /// s's cut: summed by the suffix sums). The error is measured, not assumed (test
+    /// `uniform_height_table_matches_a_direct_double_quadrature`: ≤ 2.1e-15 relative at
+    /// α = 2.8, 7.7e-12 at α = 5 where the step table had 2.0e-11).
+    #[allow(clippy::type_complexity)]
+    fn uniform_height_nodes(
+        net: &Network,
+        r0sq: f64,
+        w_cut: f64,
+        (pil, omega, m, alpha): (f64, f64, f64, f64),
+    ) -> Option<(Vec<(f64, f64)>, Vec<(f64, f64, f64)>)> {
+        let HeightLaw::Uniform { min: a, max: b } = *net.heights() else {
+            return None;
+        };
+        if !(a > 0.0 && b > a && r0sq >= 0.0) {
+            return None;
         }
-        let (mut tail_lin, mut tail_quad) = (0.0, 0.0);
-        for &(wt, wc, wend) in &tails {
-            tail_lin += pil * wt * Self::power_integral(alpha / 2.0, wc, wend);
-            tail_quad += pil * wt * ((m + 1.0) / (2.0 * m)) * Self::power_integral(alpha, wc, wend);
+        let big = net.radius();
+        let e_sq = big * big; // R² (∞ on the plane)
+        let f_h = |h: f64| ((h - a) / (b - a)).clamp(0.0, 1.0);
+        let (a2, b2) = (a * a, b * b);
+        let mut kinks = vec![r0sq + a2, r0sq + b2, w_cut];
+        if e_sq.is_finite() {
+            kinks.extend([e_sq + a2, e_sq + b2]);
         }
-        Ok(Self {
-            nodes,
-            suffix,
-            tails,
-            tail_lin,
-            tail_quad,
-            m,
-            omega,
-            alpha,
-            pil,
-        })
+        kinks.sort_by(f64::total_cmp);
+        // The support ends at R² + b² (∞ on the plane).
+        let w_end = e_sq + b2;
+        let mut nodes = Vec::new();
+        let mut tails = Vec::new();
+        let piece = |lo: f64, hi: f64, nodes: &mut Vec<(f64, f64)>| {
+            // The branch point c of the piece: the ramp variable is v = √(w − c) (c = R² on
+            // [R² + a², …), c = r₀² on [r₀² + a², r₀² + b²)); where ρ = 1, x = ln w.
+            let c = if lo >= e_sq + a2 {
+                Some(e_sq)
+            } else if lo < r0sq + b2 {
+                Some(r0sq)
+            } else {
+                None
+            };
+            let rho = |v: f64, w: f64| {
+                let h_in = if c == Some(r0sq) {
+                    v
+                } else {
+                    (w - r0sq).sqrt()
+                };
+                let h_out = if c == Some(e_sq) {
+                    v
+                } else if w > e_sq {
+                    (w - e_sq).sqrt()
+                } else {
+                    0.0
+                };
+                f_h(h_in) - f_h(h_out)
+            };
+            // Panels in ln w: where ρ = 1 the step table's (width ≤ 1, 4–12 points by width);
+            // on a ramp width ≤ 1/2 with 12 points (8 below 0.05): in v the poles of g are
+            // nearer in the panel's scale than in ln w when c ≫ v² (a pole at angle θ in ln w
+            // is at ~√(2θ/Δ) half-widths of a panel of width Δ, against 2θ/Δ in ln w).
+            let (x_a, x_b) = (lo.ln(), hi.ln());
+            if x_b <= x_a {
+                return;
+            }
+            let max_width = if c.is_some() { 0.5 } else { 1.0 };
+            let panels = ((x_b - x_a) / max_width).ceil().max(1.0) as usize;
+            let width = (x_b - x_a) / panels as f64;
+            let order = if c.is_some() {
+                if width < 0.05 { 8 } else { 12 }
+            } else if width < 0.05 {
+                4
+            } else if width < 0.25 {
+                6
+            } else if width < 0.5 {
+                8
+            } else {
+                12
+            };
+            let gl = gauss_legendre(order);
+            // The panel ends in w (the first and last exactly the piece's).
+            let edge = |k: usize| match k {
+                0 => lo,
+                k if k == panels => hi,
+                k => (x_a + k as f64 * width).exp(),
+            };
+            for k in 0..panels {
+                let (w_a, w_b) = (edge(k), edge(k + 1));
+                match c {
+                    Some(c) => {
+                        for (v, gv) in gl.on((w_a - c).max(0.0).sqrt(), (w_b - c).sqrt()) {
+                            let w = c + v * v;
+                            // dw = 2v dv.
+                            let jac = pil * rho(v, w) * gv * 2.0 * v;
+                            nodes.push((jac, omega * w.powf(-alpha / 2.0) / m));
+                        }
+                    }
+                    None => {
+                        for (x, gw) in gl.on(w_a.ln(), w_b.ln()) {
+                            let w = x.exp();
+                            let jac = pil * rho(0.0, w) * gw * w;
+                            nodes.push((jac, omega * w.powf(-alpha / 2.0) / m));
+                        }
+                    }
+                }
+            }
+        };
+        // The pieces between consecutive kinks from r₀² + a² (below it ρ = 0) to the end.
+        let mut lo = r0sq + a2;
+        for &k in kinks.iter().chain(std::iter::once(&w_end)) {
+            if k <= lo {
+                continue;
+            }
+            let hi = k.min(w_end);
+            let flat = lo >= r0sq + b2 && hi <= e_sq + a2;
+            if lo >= w_cut && flat {
+                // ρ = 1 beyond the cut: the analytic tail.
+                tails.push((1.0, lo, hi));
+            } else if hi.is_finite() {
+                piece(lo, hi, &mut nodes);
+            }
+            lo = hi;
+            if lo >= w_end {
+                break;
+            }
+        }
+        Some((nodes, tails))
     }
 
     /// ∫_{a}^{b} w^{−e} dw for e > 0 (b may be ∞ only for e > 1), ln(b/a) at e = 1.
@@ -246,7 +429,7 @@ impl InterferenceTable {
                 acc -= e * jac;
             }
         }
-        if let Some(&(s1, s2)) = self.suffix.get(n_explicit) {
+        if let Some(&[s1, s2, ..]) = self.suffix.get(n_explicit) {
             acc += s * (m * s1) - s * s * (0.5 * m * (m + 1.0) * s2);
         }
         for &(wt, wc, wend) in &self.tails {
@@ -268,9 +451,11 @@ impl InterferenceTable {
     /// depend on k shared: for a node p, z_k = s_k·p = x·p + i·k·(πp/y) is affine in k, so
     /// the node's scalars are formed once and the k-loop is straight-line arithmetic over
     /// arrays (vectorised by the compiler). For integer m one cut serves all k: nodes with
-    /// max_k |s_k|·p ≥ 1e-6 are explicit for every k (a superset of each s_k's own explicit
-    /// nodes; the rest keep the two-term expansion, relative error < 1e-12 as there); other m
-    /// keep each s_k's own cut (their terms cost transcendentals). For
+    /// max_k |s_k|·p ≥ [`series_cut`] (≈ 1e-3) are explicit for every k, the rest are summed
+    /// by the [`SERIES_TERMS`]-term expansion from the suffix sums (per-node relative error
+    /// ≤ (m + 1)(m + 2)/6 · 1.02e-12, the bound of [`Self::log_laplace_complex`]'s two-term
+    /// expansion below 1e-6); other m keep each s_k's own cut 1e-6/|s_k| (their terms cost
+    /// transcendentals) and the same four-term sum beyond it. For
     /// integer m the explicit term is z·r·Σ_{j<m} r^j, r = 1/(1+z), as in
     /// [`Self::log_laplace_complex`] (no cancellation, no over- or underflow; a node whose
     /// |1 + z_k|² could reach 1e300 is done per k with that function's scaling); for other m
@@ -281,7 +466,7 @@ impl InterferenceTable {
         let s = euler_abscissae(y);
         let (x, h) = (s[0].re, std::f64::consts::PI / y);
         let m = self.m;
-        let cut = 1e-6 / s[K - 1].norm();
+        let cut = series_cut(m) / s[K - 1].norm();
         let n_explicit = self.nodes.partition_point(|&(_, p)| p >= cut);
         let explicit = &self.nodes[..n_explicit];
         let kf: [f64; K] = std::array::from_fn(|k| k as f64);
@@ -360,12 +545,21 @@ impl InterferenceTable {
             }
         }
         std::array::from_fn(|k| {
-            let (s1, s2) = self.suffix.get(n_k[k]).copied().unwrap_or((0.0, 0.0));
+            let sums = self
+                .suffix
+                .get(n_k[k])
+                .copied()
+                .unwrap_or([0.0; SERIES_TERMS]);
             let sk = s[k];
             let so = sk * self.omega;
-            Complex64::new(acc_re[k], acc_im[k]) + sk * (m * s1)
-                - sk * sk * (0.5 * m * (m + 1.0) * s2)
-                + so * self.tail_lin
+            // Σ_j c_j·s^j·Σ jac·p^j, c_j = (−1)^{j+1}(m)_j/j! ((m)_j the rising factorial).
+            let (mut series, mut sj, mut c) = (Complex64::new(0.0, 0.0), sk, m);
+            for (j, &sum) in sums.iter().enumerate() {
+                series += sj * (c * sum);
+                sj *= sk;
+                c *= -(m + (j + 1) as f64) / (j + 2) as f64;
+            }
+            Complex64::new(acc_re[k], acc_im[k]) + series + so * self.tail_lin
                 - so * so * self.tail_quad
         })
     }
@@ -378,6 +572,161 @@ impl InterferenceTable {
         let psi = self.log_laplace_euler(y);
         let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
         euler_combine(&re, y)
+    }
+}
+
+/// The number of terms of the small-|z| expansion 1 − (1 + z)^{−m} = Σ_j c_j z^j,
+/// c_j = (−1)^{j+1}(m)_j/j!, that [`InterferenceTable::cdf`] sums from the suffix sums
+/// beyond its cut ([`series_cut`]).
+const SERIES_TERMS: usize = 4;
+
+/// The |z| = |s|·p below which [`InterferenceTable::cdf`] (integer m) replaces a node's term
+/// by the [`SERIES_TERMS`]-term expansion: ζ = 10⁻³·(20/((m + 3)(m + 4)))^{1/4}.
+///
+/// Why this value: the remainder after four terms is at most (m)_5/5!·ζ⁵/(1 − ζ(m + 5)/6)
+/// per node, i.e. relative to the node's term (≈ m·z) ≤ (m + 1)(m + 2)(m + 3)(m + 4)/120 ·
+/// ζ⁴·(1 + 2ζ(m + 5)/6), the same bound as that of the two-term expansion below 10⁻⁶ used
+/// before Issue 15 session 8 ((m + 1)(m + 2)/6 · 10⁻¹², i.e. ≤ 2e-12 at m = 2) up to the
+/// factor 1 + 2ζ(m + 5)/6 ≤ 1.02. The cut moves by (10³·ζ)^{2/α} in w: at m = 2, α = 2.8,
+/// ≈ 5 units of ln w, a quarter of the explicit nodes of the paper's tables.
+fn series_cut(m: f64) -> f64 {
+    1e-3 * (20.0 / ((m + 3.0) * (m + 4.0))).powf(0.25)
+}
+
+/// F_I(y | u_k) on the log-y grids of the attempts of one u_k node of the exact route
+/// ([`Network::exact_conditional`]), memoised by grid index so that an attempt with a wider
+/// (t_max doubled) or finer (T grid refined) T grid re-inverts no point an earlier attempt
+/// already inverted.
+///
+/// The first attempt fixes the node's lattice: ln y = `origin` + j·`dy` for integer j, with
+/// the first attempt's grid exactly as [`Network::conditional_on_grid`] sizes it (≥ [`Y_GRID`]
+/// points, ≥ [`Y_PER_UNIT`] per unit of ln y; for the rate a step that divides ln x_max).
+/// Later attempts keep the step and the origin and only extend the index range to cover their
+/// own [y_lo, y_hi]: the step stays ≤ 1/[`Y_PER_UNIT`] (the interpolation error bound holds)
+/// and for the rate it still divides ln x_max. The Laplace table is rebuilt only when a point
+/// below the smallest y its s_max covers must be inverted (each value comes from a table valid
+/// at its y; tables for different s_max differ only by the cut of their two-term expansion,
+/// ≤ 1e-12 of Ψ). Deterministic: the sequence of attempts of a node does not depend on the
+/// thread count.
+struct InterferenceGrid {
+    /// u_k = λπr_k² of the node (dimensionless).
+    u: f64,
+    /// (origin, dy, shift) of the lattice in ln y (y in W), set by the first attempt; `shift`
+    /// = ln x_max / dy for the rate, 0 for the coverage.
+    lattice: Option<(f64, f64, usize)>,
+    /// The Laplace table and the smallest y (W) it may be inverted at.
+    table: Option<(f64, InterferenceTable)>,
+    /// F_I at lattice index j (clamped to [0, 1]), as inverted.
+    memo: std::collections::BTreeMap<i64, f64>,
+}
+
+/// The F_I samples of one attempt: cdf[i] = F_I(e^{y_lo + i·dy}), i < cdf.len().
+struct InterferenceSamples {
+    /// ln of the grid's lowest y (y in W).
+    y_lo: f64,
+    /// The grid step in ln y.
+    dy: f64,
+    /// For the rate: ln x_max / dy (an integer); 0 for the coverage.
+    shift: usize,
+    /// F_I at the grid points (dimensionless, in [0, 1]).
+    cdf: Vec<f64>,
+}
+
+impl InterferenceGrid {
+    /// An empty grid for the u_k node `u` (dimensionless): nothing is inverted yet.
+    fn new(u: f64) -> Self {
+        Self {
+            u,
+            lattice: None,
+            table: None,
+            memo: std::collections::BTreeMap::new(),
+        }
+    }
+
+    /// F_I on a grid covering [y_lo, y_hi] (ln y, y in W) for `want`, with the rules of
+    /// [`Network::exact_coverage_curve`]: 1 at and above y_q (1 − F_I ≤ 2e-8 there), 0 below
+    /// the first two consecutive points (going down) with F_I < [`CDF_FLOOR`], inverted in
+    /// between.
+    fn samples(
+        &mut self,
+        net: &Network,
+        want: Want<'_>,
+        (y_lo, y_hi): (f64, f64),
+        y_q: f64,
+    ) -> Result<InterferenceSamples> {
+        let first = self.lattice.is_none();
+        let (origin, dy, shift) = *self.lattice.get_or_insert_with(|| match want {
+            // At least Y_GRID points, and ≥ Y_PER_UNIT per unit of ln y; for the rate, a step
+            // that divides ln x_max exactly (the lower limit of its logistic convolution is
+            // then a grid point).
+            Want::Coverage(_) => {
+                let ny = ((y_hi - y_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize;
+                (y_lo, (y_hi - y_lo) / (ny - 1) as f64, 0)
+            }
+            Want::Rate { x_max } => {
+                let shift = (x_max.ln() * Y_PER_UNIT).ceil().max(1.0) as usize;
+                (y_lo, x_max.ln() / shift as f64, shift)
+            }
+        });
+        // The lattice indices of this attempt: from the point at or below y_lo to the first
+        // at or above y_hi (the first attempt: 0..ny, its own grid). The bounds are finite
+        // (t_lo ≥ dt > 0, γ in [1e-5, 1e6]): the counts are bounded by the range over dy.
+        let j_lo = ((y_lo - origin) / dy).floor() as i64;
+        let y_lo = origin + j_lo as f64 * dy;
+        let ny = match want {
+            // The first attempt's own grid, exactly as sized above (the quotient below could
+            // round to one point more).
+            Want::Coverage(_) if first => {
+                ((y_hi - y_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize
+            }
+            _ => ((y_hi - y_lo) / dy).ceil().max(1.0) as usize + 1,
+        };
+        let top = if y_q.is_finite() {
+            (((y_q.ln() - y_lo) / dy).ceil().max(0.0) as usize).min(ny)
+        } else {
+            ny
+        };
+        let mut cdf = vec![1.0; ny];
+        let mut below = 0;
+        for i in (0..top).rev() {
+            if below >= 2 {
+                cdf[i] = 0.0;
+                continue;
+            }
+            let j = j_lo + i as i64;
+            let v = match self.memo.get(&j) {
+                Some(&v) => v,
+                None => {
+                    let y = (origin + j as f64 * dy).exp();
+                    let v = self.invert(net, y, y_lo.exp())?.clamp(0.0, 1.0);
+                    self.memo.insert(j, v);
+                    v
+                }
+            };
+            cdf[i] = v;
+            below = if v < CDF_FLOOR { below + 1 } else { 0 };
+        }
+        Ok(InterferenceSamples {
+            y_lo,
+            dy,
+            shift,
+            cdf,
+        })
+    }
+
+    /// F_I(y) (y in W) by [`InterferenceTable::cdf`], the table (re)built for the grid
+    /// bottom `y_bottom` (W) when the current one does not cover y.
+    fn invert(&mut self, net: &Network, y: f64, y_bottom: f64) -> Result<f64> {
+        if let Some((y_min, table)) = &self.table
+            && *y_min <= y
+        {
+            return Ok(table.cdf(y));
+        }
+        let y_min = y_bottom.min(y);
+        let table = InterferenceTable::new(net, self.u, euler_max_abs_s(y_min))?;
+        let v = table.cdf(y);
+        self.table = Some((y_min, table));
+        Ok(v)
     }
 }
 
@@ -934,10 +1283,14 @@ impl Network {
     ///   (heights near 0) never stretches the grid; the mass of T beyond t_max contributes
     ///   lost·(1 + F_I(t_max²/γ))/2, its error bound ≤ 1e-6 is checked (else t_max doubles);
     /// * F_I(y | u_k) is the Abate–Whitt Euler inversion of e^{−Ψ(s)}/s, Ψ the log-Laplace
-    ///   functional of the interference beyond r_k (tabulated, complex s, up to
-    ///   [`euler_max_abs_s`] of the smallest y), on a log grid of y (≥ 96 points, ≥ [`Y_PER_UNIT`]
-    ///   per unit of ln y), interpolated by cubic Hermite splines; inverted only between the
-    ///   first two points below [`CDF_FLOOR`] and y_q (1 above it, 0 below them).
+    ///   functional of the interference beyond r_k ([`InterferenceTable`]: for uniform heights
+    ///   the exact height density, else the height nodes' steps; complex s, up to
+    ///   [`euler_max_abs_s`] of the smallest y inverted; nodes with |s|·p below ≈ 1e-3 summed by
+    ///   a four-term expansion), on a log grid of y (≥ 96 points, ≥ [`Y_PER_UNIT`] per unit of
+    ///   ln y), interpolated by cubic Hermite splines; inverted only between the first two
+    ///   points below [`CDF_FLOOR`] and y_q (1 above it, 0 below them). The grid is a lattice
+    ///   fixed by the u_k node's first attempt ([`InterferenceGrid`]): a widened or refined
+    ///   attempt extends it and re-inverts no point (a widened grid keeps the first step).
     ///
     /// The u_k nodes run in parallel on the caller's rayon pool (summed in node order: the
     /// value does not depend on the thread count).
@@ -1238,12 +1591,12 @@ impl Network {
         let t_cover = (gmax * y_q).sqrt();
         let mut t_max = t_mom.min(t_cover);
         let mut n = T_GRID;
+        let mut fi = InterferenceGrid::new(u);
         // At most three refinements of the grid and eight widenings of t_max.
         let (mut refined, mut widened) = (0, 0);
         loop {
             let may_widen = t_max < t_cover && widened < 8;
             match self.conditional_on_grid(
-                u,
                 want,
                 (gmin, gmax, y_q),
                 (t_max, may_widen),
@@ -1251,6 +1604,7 @@ impl Network {
                 tabs,
                 &kth,
                 &inner,
+                &mut fi,
             )? {
                 GridOutcome::Done(v) => return Ok(v),
                 GridOutcome::Refine if n < MAX_T_GRID && refined < 3 => {
@@ -1309,7 +1663,6 @@ impl Network {
     /// [0, t_max].
     fn conditional_on_grid(
         &self,
-        u: f64,
         want: Want<'_>,
         (gmin, gmax, y_q): (f64, f64, f64),
         (t_max, may_widen): (f64, bool),
@@ -1317,6 +1670,7 @@ impl Network {
         tabs: &GridTables,
         kth: &[(f64, f64)],
         inner: &[(f64, f64)],
+        fi: &mut InterferenceGrid,
     ) -> Result<GridOutcome> {
         let f = self.fading();
         let (m, omega) = (f.m, f.omega);
@@ -1380,46 +1734,14 @@ impl Network {
                 return Ok(GridOutcome::Widen);
             }
         }
-        let (y_lo, y_hi) = ((t_lo * t_lo / gmax).ln(), (t_max * t_max / gmin).ln());
-        // At least Y_GRID points, and ≥ Y_PER_UNIT per unit of ln y; for the rate, a step that divides
-        // ln x_max exactly (the lower limit of its logistic convolution is then a grid point).
-        let (ny, dy, shift) = match want {
-            Want::Coverage(_) => {
-                let ny = ((y_hi - y_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize;
-                (ny, (y_hi - y_lo) / (ny - 1) as f64, 0)
-            }
-            Want::Rate { x_max } => {
-                let shift = (x_max.ln() * Y_PER_UNIT).ceil().max(1.0) as usize;
-                let dy = x_max.ln() / shift as f64;
-                (((y_hi - y_lo) / dy).ceil() as usize + 1, dy, shift)
-            }
-        };
-        let table = InterferenceTable::new(self, u, euler_max_abs_s(y_lo.exp()))?;
-        // F_I on the grid, from the top down. At and above y_q (mean + 10 sd of I or beyond),
-        // 1 − F_I ≤ 2e-8: those points are set to 1 (the inversion itself is only good to
-        // ~1e-5 there — it oscillates about 1 — so this is also the more accurate value).
-        // Below the first two consecutive points with F_I < [`CDF_FLOOR`] the CDF is set to 0
-        // (it is monotone: error ≤ CDF_FLOOR). Both ends cost most of the inversions
-        // otherwise (small y: every table node explicit) and carry no information.
-        let invert = |i: usize| {
-            let y = (y_lo + i as f64 * dy).exp();
-            table.cdf(y).clamp(0.0, 1.0)
-        };
-        let top = if y_q.is_finite() {
-            (((y_q.ln() - y_lo) / dy).ceil().max(0.0) as usize).min(ny)
-        } else {
-            ny
-        };
-        let mut cdf = vec![1.0; ny];
-        let mut below = 0;
-        for i in (0..top).rev() {
-            if below >= 2 {
-                cdf[i] = 0.0;
-                continue;
-            }
-            cdf[i] = invert(i);
-            below = if cdf[i] < CDF_FLOOR { below + 1 } else { 0 };
-        }
+        // F_I on the log-y grid ([`InterferenceGrid`]: memoised across this node's attempts).
+        let y_range = ((t_lo * t_lo / gmax).ln(), (t_max * t_max / gmin).ln());
+        let InterferenceSamples {
+            y_lo,
+            dy,
+            shift,
+            cdf,
+        } = fi.samples(self, want, y_range, y_q)?;
         // ln t_j², and the upper end of the mass on the grid (the points above j_hi hold
         // < 1e-16 of it: skipped in the sums, error ≤ 1e-16).
         let ln_t2: Vec<f64> = (0..n)
@@ -1722,6 +2044,116 @@ mod tests {
         eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
         assert!(worst_cov < 1e-7, "{worst_cov}");
         assert!(worst_rate < 1e-6, "{worst_rate}");
+    }
+
+    #[test]
+    fn uniform_height_table_matches_a_direct_double_quadrature() {
+        // Ψ(s) of the table (the closed-form height density for uniform heights, and the step
+        // table it replaced) against an independent double quadrature of its definition,
+        // πλ·E_h∫_{r₀²+h²}^{R²+h²} [1 − (1 + s·p(w))^{−m}] dw: composite Gauss–Legendre in h
+        // (8 panels × 20) and, per h, in ln w (panels of 0.25 × 20 up to where |s|·p < 1e-10,
+        // then the two-term expansion in closed form, error ~1e-30 relative), at the Euler
+        // abscissae k = 0, 1, 6, 13, 26 of y = 0.01 and 0.3 × E[I | u] (both sides of the
+        // cut's range) — through both evaluators (`cdf`'s
+        // batched one with its four-term cut, and the per-s one). Networks: the paper's, m = 1,
+        // a low Hmin (wide ramp), a small disk (the ramps r₀² + h² and R² + h² overlap), the
+        // plane, large α with m = 3.
+        let nets = [
+            Network::builder().build().unwrap(),
+            Network::builder().nakagami(1.0, 1.0).build().unwrap(),
+            Network::builder()
+                .heights(HeightLaw::Uniform {
+                    min: 1.0,
+                    max: 120.0,
+                })
+                .alpha(2.2)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .disk(200.0)
+                .density_per_km2(100.0)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .region(crate::Region::Plane)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .nakagami(3.0, 1.0)
+                .alpha(5.0)
+                .build()
+                .unwrap(),
+        ];
+        let gl = GaussLegendre::new(20);
+        let (mut worst_new, mut worst_old, mut worst_euler): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for net in &nets {
+            let HeightLaw::Uniform { min: a, max: b } = *net.heights() else {
+                unreachable!()
+            };
+            let f = net.fading();
+            let (m, omega, alpha) = (f.m, f.omega, net.alpha());
+            let mi = m as u32;
+            let q = omega / m;
+            let big2 = net.radius().powi(2);
+            let pil = std::f64::consts::PI * net.lambda();
+            for u in [0.05, 2.0, (0.5 * net.mean_count()).min(9.0)] {
+                let r0sq = u / net.lambda_pi();
+                let (mean, _) = net.interference_mean_var_given(u).unwrap();
+                let s_max = euler_max_abs_s(1e-3 * mean);
+                let new = InterferenceTable::new(net, u, s_max).unwrap();
+                let old = InterferenceTable::build(net, u, s_max, false).unwrap();
+                for yf in [0.01, 0.3] {
+                    let y = yf * mean;
+                    let abscissae = euler_abscissae(y);
+                    let batched = new.log_laplace_euler(y);
+                    for k in [0, 1, 6, 13, EULER_POINTS - 1] {
+                        let sk = abscissae[k];
+                        let w_far = (1e10 * sk.norm() * q).powf(2.0 / alpha);
+                        let mut reference = Complex64::new(0.0, 0.0);
+                        let hp = (b - a) / 8.0;
+                        for i in 0..8u32 {
+                            for (h, wh) in gl.on(a + f64::from(i) * hp, a + f64::from(i + 1) * hp) {
+                                let (lo, hi) = (r0sq + h * h, big2 + h * h);
+                                let top = hi.min(w_far.max(lo));
+                                let mut inner = Complex64::new(0.0, 0.0);
+                                if top > lo {
+                                    let (xa, xb) = (lo.ln(), top.ln());
+                                    let panels = ((xb - xa) / 0.25).ceil().max(1.0) as usize;
+                                    let xp = (xb - xa) / panels as f64;
+                                    for j in 0..panels {
+                                        let x0 = xa + j as f64 * xp;
+                                        for (x, wx) in gl.on(x0, x0 + xp) {
+                                            let w = x.exp();
+                                            let z = sk * (q * w.powf(-alpha / 2.0));
+                                            inner += integer_m_term(z, mi) * (wx * w);
+                                        }
+                                    }
+                                }
+                                if hi > top {
+                                    let e1 =
+                                        InterferenceTable::power_integral(alpha / 2.0, top, hi);
+                                    let e2 = InterferenceTable::power_integral(alpha, top, hi);
+                                    inner += sk * (m * q * e1)
+                                        - sk * sk * (0.5 * m * (m + 1.0) * q * q * e2);
+                                }
+                                reference += inner * (pil * wh / (b - a));
+                            }
+                        }
+                        let rel = |v: Complex64| (v - reference).norm() / reference.norm();
+                        worst_new = worst_new.max(rel(new.log_laplace_complex(sk)));
+                        worst_old = worst_old.max(rel(old.log_laplace_complex(sk)));
+                        worst_euler = worst_euler.max(rel(batched[k]));
+                    }
+                }
+                eprintln!(
+                    "α = {alpha}, m = {m}, H ∈ [{a}, {b}], R² = {big2:e}, u = {u}: {} nodes (step table {}); worst so far: closed ρ {worst_new:e} (batched {worst_euler:e}), step table {worst_old:e}",
+                    new.nodes.len(),
+                    old.nodes.len()
+                );
+            }
+        }
+        assert!(worst_new < 1e-11, "{worst_new}");
+        assert!(worst_euler < 1e-11, "{worst_euler}");
     }
 
     #[test]
