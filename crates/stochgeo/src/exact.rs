@@ -475,48 +475,136 @@ fn hermite_slope(f: &[f64], j: usize) -> f64 {
 }
 
 /// [`interp`] for many evaluations on one table: the same cubic Hermite interpolant
-/// ([`hermite_slope`]s, clamped to the end values outside), with the slopes computed once
-/// (the same values) and the cell found by one multiplication and a truncation (s > 0 there,
-/// so truncation is the floor). Agrees with [`interp`] to rounding (the cell coordinate is
-/// (x − x0)·(1/dx) instead of (x − x0)/dx: ~1e-16 relative).
-struct Hermite<'a> {
+/// ([`hermite_slope`]s, clamped to the end values outside), held as its four polynomial
+/// coefficients per cell (computed once: each evaluation is one Horner step), the cell found
+/// by one multiplication and a truncation (s > 0 there, so truncation is the floor). Agrees
+/// with [`interp`] to rounding (the cell coordinate is (x − x0)·(1/dx) instead of
+/// (x − x0)/dx, and the cubic is in monomial instead of Hermite-basis form: ~1e-16 relative
+/// to the samples; test `hermite_cells_match_interp`).
+///
+/// It also reports the flat ends: the leading cells where the interpolant is exactly the
+/// constant f_0 (samples and slopes: every sample that a slope reads equal) and the trailing
+/// ones where it is exactly f_{n−1}; there the Horner form is that constant exactly (its
+/// higher coefficients are 0 without rounding), so a sum of weights times the interpolant
+/// over a monotone set of arguments can take those parts as the constant times a sum of
+/// weights ([`Self::weighted_sum`]).
+struct Hermite {
     x0: f64,
     inv_dx: f64,
-    f: &'a [f64],
-    slope: Vec<f64>,
+    /// The end values (the clamp outside the grid).
+    first: f64,
+    last: f64,
+    /// (c0, c1, c2, c3) per cell i: the interpolant at s = i + t is c0 + t(c1 + t(c2 + t c3)).
+    cells: Vec<[f64; 4]>,
+    /// The interpolant is exactly `first` for s < `flat_lo` and exactly `last` for
+    /// s ≥ `flat_hi` (cell indices, as f64 to compare with s).
+    flat_lo: f64,
+    flat_hi: f64,
 }
 
-impl<'a> Hermite<'a> {
-    fn new(x0: f64, dx: f64, f: &'a [f64]) -> Self {
+impl Hermite {
+    fn new(x0: f64, dx: f64, f: &[f64]) -> Self {
         let n = f.len();
-        let slope = (0..n).map(|j| hermite_slope(f, j)).collect();
+        let slope: Vec<f64> = (0..n).map(|j| hermite_slope(f, j)).collect();
+        let cells: Vec<[f64; 4]> = (0..n.saturating_sub(1))
+            .map(|i| {
+                let (p0, p1, m0, m1) = (f[i], f[i + 1], slope[i], slope[i + 1]);
+                // The Hermite basis (2t³ − 3t² + 1, t³ − 2t² + t, −2t³ + 3t², t³ − t²)
+                // collected by powers of t.
+                [
+                    p0,
+                    m0,
+                    -3.0 * p0 + 3.0 * p1 - 2.0 * m0 - m1,
+                    2.0 * p0 - 2.0 * p1 + m0 + m1,
+                ]
+            })
+            .collect();
+        let flat = |c: &[f64; 4], v: f64| c[0] == v && c[1] == 0.0 && c[2] == 0.0 && c[3] == 0.0;
+        let (first, last) = (f[0], f[n - 1]);
+        let lo = cells.iter().take_while(|c| flat(c, first)).count();
+        let hi = cells.len() - cells.iter().rev().take_while(|c| flat(c, last)).count();
         Self {
             x0,
             inv_dx: 1.0 / dx,
-            f,
-            slope,
+            first,
+            last,
+            cells,
+            flat_lo: lo as f64,
+            // With no cells (n = 1) the interpolant is the constant f_0 = f_{n−1} everywhere.
+            flat_hi: hi as f64,
         }
     }
 
-    fn eval(&self, x: f64) -> f64 {
-        let f = self.f;
-        let n = f.len();
-        let s = (x - self.x0) * self.inv_dx;
+    /// The cell coordinate s of x (cells of width dx from x0).
+    #[inline]
+    fn coordinate(&self, x: f64) -> f64 {
+        (x - self.x0) * self.inv_dx
+    }
+
+    /// The interpolant at cell coordinate s.
+    #[inline]
+    fn at(&self, s: f64) -> f64 {
         if s <= 0.0 {
-            return f[0];
+            return self.first;
         }
-        if s >= (n - 1) as f64 {
-            return f[n - 1];
+        if s >= self.cells.len() as f64 {
+            return self.last;
         }
         let i = s as usize;
         let t = s - i as f64;
-        let (p0, p1, m0, m1) = (f[i], f[i + 1], self.slope[i], self.slope[i + 1]);
-        let (t2, t3) = (t * t, t * t * t);
-        (2.0 * t3 - 3.0 * t2 + 1.0) * p0
-            + (t3 - 2.0 * t2 + t) * m0
-            + (-2.0 * t3 + 3.0 * t2) * p1
-            + (t3 - t2) * m1
+        let c = &self.cells[i];
+        c[0] + t * (c[1] + t * (c[2] + t * c[3]))
     }
+
+    fn eval(&self, x: f64) -> f64 {
+        self.at(self.coordinate(x))
+    }
+
+    /// Σ_j w_j·clamp(H(x_j), lo, hi) over the points of `x` (non-decreasing, −∞ allowed) with
+    /// weights `w` and their prefix sums `cum` (cum_j = Σ_{i<j} w_i, one longer than `x`):
+    /// the points where H is a flat end are summed as that constant times cum differences
+    /// (found by bisection on the same cell coordinates that [`Self::at`] uses, so each point
+    /// gets the value its own evaluation would give), the others evaluated. Equal to the
+    /// plain sum up to the rounding of the cum differences (~1e-16 of Σ|w| absolute).
+    fn weighted_sum(
+        &self,
+        x: impl Fn(usize) -> f64,
+        w: &[f64],
+        cum: &[f64],
+        (lo, hi): (f64, f64),
+    ) -> f64 {
+        let n = w.len();
+        let s = |j: usize| self.coordinate(x(j));
+        // First point with s ≥ flat_lo, first with s ≥ flat_hi (s is monotone in j).
+        let ja = partition(n, |j| s(j) < self.flat_lo);
+        let jb = ja + partition(n - ja, |j| s(ja + j) < self.flat_hi);
+        let mut sum = 0.0;
+        if ja > 0 {
+            sum += self.first.clamp(lo, hi) * (cum[ja] - cum[0]);
+        }
+        for j in ja..jb {
+            sum += w[j] * self.at(s(j)).clamp(lo, hi);
+        }
+        if jb < n {
+            sum += self.last.clamp(lo, hi) * (cum[n] - cum[jb]);
+        }
+        sum
+    }
+}
+
+/// The number of leading indices in 0..n where `pred` holds (`pred` true then false).
+fn partition(n: usize, pred: impl Fn(usize) -> bool) -> usize {
+    let (mut a, mut b) = (0, n);
+    // Bisection: at most ⌈log₂(n + 1)⌉ steps.
+    while a < b {
+        let mid = a + (b - a) / 2;
+        if pred(mid) {
+            a = mid + 1;
+        } else {
+            b = mid;
+        }
+    }
+    a
 }
 
 /// `times` successive trapezoid convolutions f ← f ∗ g of densities on the same uniform grid
@@ -538,27 +626,39 @@ fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> Vec
         let mut p = p.borrow_mut();
         (p.plan_fft_forward(len), p.plan_fft_inverse(len))
     });
-    let pad = |v: &[f64]| {
-        let mut out: Vec<Complex64> = v.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-        out.resize(len, Complex64::new(0.0, 0.0));
-        out
-    };
-    let mut g_hat = pad(g);
-    fwd.process(&mut g_hat);
+    // Two padded buffers and one scratch, allocated once: the transforms run out of place
+    // (input → output, the input used as work space), so nothing is copied back and nothing is
+    // reallocated per step (the in-place `process` allocated its scratch and copied the
+    // result back on every call, and the padding reallocated: ~6 % of the route in memmove).
+    let zero = Complex64::new(0.0, 0.0);
+    let mut a: Vec<Complex64> = vec![zero; len];
+    let mut b: Vec<Complex64> = vec![zero; len];
+    let mut scratch = vec![
+        zero;
+        fwd.get_outofplace_scratch_len()
+            .max(inv.get_outofplace_scratch_len())
+    ];
+    for (x, &v) in a.iter_mut().zip(g) {
+        *x = Complex64::new(v, 0.0);
+    }
+    let mut g_hat = vec![zero; len];
+    fwd.process_outofplace_with_scratch(&mut a, &mut g_hat, &mut scratch);
     let norm = 1.0 / len as f64;
     for _ in 0..times {
-        let mut a = pad(&f);
-        fwd.process(&mut a);
-        for (x, y) in a.iter_mut().zip(&g_hat) {
+        for (x, &v) in a.iter_mut().zip(&f) {
+            *x = Complex64::new(v, 0.0);
+        }
+        a[n..].fill(zero);
+        fwd.process_outofplace_with_scratch(&mut a, &mut b, &mut scratch);
+        for (x, y) in b.iter_mut().zip(&g_hat) {
             *x *= y;
         }
-        inv.process(&mut a);
-        f = (0..n)
-            .map(|i| {
-                let full = a[i].re * norm;
-                ((full - 0.5 * (f[0] * g[i] + f[i] * g[0])) * dt).max(0.0)
-            })
-            .collect();
+        inv.process_outofplace_with_scratch(&mut b, &mut a, &mut scratch);
+        let f0 = f[0];
+        for (i, fi) in f.iter_mut().enumerate() {
+            let full = a[i].re * norm;
+            *fi = ((full - 0.5 * (f0 * g[i] + *fi * g[0])) * dt).max(0.0);
+        }
     }
     f
 }
@@ -1305,6 +1405,32 @@ impl Network {
         }
     }
 
+    /// The coverage's truncation check before any inversion: whether the bracket half-width
+    /// ½·lost·(1 − F_I(y_end | u_k)) at the largest threshold (y_end = t_max²/γ_max, where it
+    /// is widest) must exceed [`TRUNCATION_TOLERANCE`], from an upper bound on F_I alone.
+    ///
+    /// Method: Cantelli's inequality, P(I ≤ μ − a) ≤ σ²/(σ² + a²) for a > 0, with the exact
+    /// conditional mean and variance of I given u_k (`interference_mean_var_given`, a
+    /// closed form per height node: no inversion). When even that bound leaves the
+    /// half-width above the tolerance, the check after the inversions would (up to the
+    /// ~1e-6 interpolation of F_I) ask for a wider grid too, and this attempt's table and
+    /// inversions would be thrown away: at the paper's defaults 37 of the 72 u_k nodes of a
+    /// 16-threshold curve widen once, and the bound catches 36 of them (F_I(y_end) there is
+    /// 1e-6…0.1, the bound 0.03…0.4). Only the choice of t_max changes, never an accepted
+    /// attempt's checks, so a bound that fired wrongly would cost time, not accuracy.
+    fn coverage_must_widen(&self, u: f64, lost: f64, y_end: f64) -> Result<bool> {
+        if 0.5 * lost <= TRUNCATION_TOLERANCE {
+            return Ok(false);
+        }
+        let (mean, var) = self.interference_mean_var_given(u)?;
+        if !(mean > 0.0 && var.is_finite() && y_end < mean) {
+            return Ok(false);
+        }
+        let a = mean - y_end;
+        let upper = var / (var + a * a);
+        Ok(0.5 * lost * (1.0 - upper) > TRUNCATION_TOLERANCE)
+    }
+
     /// One attempt of [`Self::exact_conditional`] on a grid of `n` points over
     /// [0, t_max].
     fn conditional_on_grid(
@@ -1380,6 +1506,12 @@ impl Network {
                 return Ok(GridOutcome::Widen);
             }
         }
+        if matches!(want, Want::Coverage(_))
+            && may_widen
+            && self.coverage_must_widen(u, lost, t_max * t_max / gmax)?
+        {
+            return Ok(GridOutcome::Widen);
+        }
         let (y_lo, y_hi) = ((t_lo * t_lo / gmax).ln(), (t_max * t_max / gmin).ln());
         // At least Y_GRID points, and ≥ Y_PER_UNIT per unit of ln y; for the rate, a step that divides
         // ln x_max exactly (the lower limit of its logistic convolution is then a grid point).
@@ -1422,15 +1554,7 @@ impl Network {
         }
         // ln t_j², and the upper end of the mass on the grid (the points above j_hi hold
         // < 1e-16 of it: skipped in the sums, error ≤ 1e-16).
-        let ln_t2: Vec<f64> = (0..n)
-            .map(|j| {
-                if j == 0 {
-                    f64::NEG_INFINITY
-                } else {
-                    2.0 * (j as f64 * dt).ln()
-                }
-            })
-            .collect();
+        let ln_t2 = ln_t_squared(tabs, dt);
         let mut j_hi = n;
         let mut tail = 0.0;
         for j in (j_lo..n).rev() {
@@ -1442,17 +1566,8 @@ impl Network {
         }
         // P(SIR > g | u_k) and the half-width of its truncation bracket.
         let cdf_at = Hermite::new(y_lo, dy, &cdf);
-        let cover = |g: f64| {
-            let f_end = cdf_at.eval((t_max * t_max / g).ln()).clamp(0.0, 1.0);
-            let ln_g = g.ln();
-            let body: f64 = (j_lo..j_hi)
-                .map(|j| tw[j] * f_t[j] * cdf_at.eval(ln_t2[j] - ln_g).clamp(0.0, 1.0))
-                .sum();
-            (
-                body + 0.5 * lost * (1.0 + f_end),
-                0.5 * lost * (1.0 - f_end),
-            )
-        };
+        let body = TBody::new(&tw, &f_t, &ln_t2, j_lo..j_hi);
+        let cover = |g: f64| cover_given_uk(&cdf_at, &body, g, t_max, lost);
         let finite = |v: f64, what: &'static str| {
             if v.is_finite() {
                 Ok(v)
@@ -1489,12 +1604,9 @@ impl Network {
                 let (end, end_half) = cover(x_max);
                 let g = logistic_convolution(&cdf, dy, shift);
                 // G on the grid v_shift.. = ln t_lo².., i.e. at a = ln t².
-                let g_lo = y_lo + shift as f64 * dy;
-                let g_at = |t: f64| interp(g_lo, dy, &g, 2.0 * t.ln()).max(0.0);
-                let body: f64 = (j_lo.max(1)..j_hi)
-                    .map(|j| tw[j] * f_t[j] * interp(g_lo, dy, &g, ln_t2[j]).max(0.0))
-                    .sum();
-                let (g_end, cap) = (g_at(t_max), x_max.ln_1p());
+                let g_at = Hermite::new(y_lo + shift as f64 * dy, dy, &g);
+                let body = rate_body(&g_at, &body);
+                let (g_end, cap) = (g_at.eval(2.0 * t_max.ln()).max(0.0), x_max.ln_1p());
                 if 0.5 * lost * (cap - g_end) > RATE_TRUNCATION_TOLERANCE {
                     return Ok(GridOutcome::Widen);
                 }
@@ -1519,6 +1631,72 @@ impl Network {
         }
         Ok(GridOutcome::Done(out))
     }
+}
+
+/// ln t_j² = 2(ln j + ln dt) on the T grid t_j = j·dt (−∞ at j = 0), from the shared ln j
+/// table (a logarithm per grid point was ~1.5 % of the route; this differs from
+/// 2·ln(j·dt) by rounding, ~1e-16 relative).
+fn ln_t_squared(tabs: &GridTables, dt: f64) -> Vec<f64> {
+    let ln_dt = dt.ln();
+    tabs.ln_j
+        .iter()
+        .enumerate()
+        .map(|(j, &l)| {
+            if j == 0 {
+                f64::NEG_INFINITY
+            } else {
+                2.0 * (l + ln_dt)
+            }
+        })
+        .collect()
+}
+
+/// The T-grid points j_lo..j_hi that the per-node sums run over: trapezoid weight × density
+/// w_j = tw_j·f_T(t_j), their prefix sums, and a_j = ln t_j² (increasing in j).
+struct TBody<'a> {
+    w: Vec<f64>,
+    cum: Vec<f64>,
+    ln_t2: &'a [f64],
+}
+
+impl<'a> TBody<'a> {
+    fn new(tw: &[f64], f_t: &[f64], ln_t2: &'a [f64], range: std::ops::Range<usize>) -> Self {
+        let w: Vec<f64> = range.clone().map(|j| tw[j] * f_t[j]).collect();
+        let mut cum = Vec::with_capacity(w.len() + 1);
+        let mut acc = 0.0;
+        cum.push(acc);
+        for &x in &w {
+            acc += x;
+            cum.push(acc);
+        }
+        Self {
+            w,
+            cum,
+            ln_t2: &ln_t2[range],
+        }
+    }
+}
+
+/// P(SIR > g | u_k) and the half-width of its truncation bracket: Σ_j w_j·F_I(t_j²/g) over
+/// the grid (F_I interpolated in ln y, clamped to [0, 1]; where the interpolant is exactly 0
+/// below the floor points or exactly 1 from y_q up, by prefix sums of w: see
+/// [`Hermite::weighted_sum`]) plus the T mass beyond t_max, `lost`, at the midpoint of its
+/// bracket [lost·F_I(t_max²/g), lost].
+fn cover_given_uk(cdf_at: &Hermite, body: &TBody<'_>, g: f64, t_max: f64, lost: f64) -> (f64, f64) {
+    let f_end = cdf_at.eval((t_max * t_max / g).ln()).clamp(0.0, 1.0);
+    let ln_g = g.ln();
+    let sum = cdf_at.weighted_sum(|j| body.ln_t2[j] - ln_g, &body.w, &body.cum, (0.0, 1.0));
+    (sum + 0.5 * lost * (1.0 + f_end), 0.5 * lost * (1.0 - f_end))
+}
+
+/// The rate's body given u_k: Σ_j w_j·max(G(ln t_j²), 0) over the grid points with t_j > 0
+/// (G the logistic convolution of F_I, interpolated).
+fn rate_body(g_at: &Hermite, body: &TBody<'_>) -> f64 {
+    // j = 0 (t = 0, ln t² = −∞) contributes nothing: the sum starts after it.
+    let skip = usize::from(body.ln_t2.first().is_some_and(|&a| a == f64::NEG_INFINITY));
+    (skip..body.w.len())
+        .map(|j| body.w[j] * g_at.eval(body.ln_t2[j]).max(0.0))
+        .sum()
 }
 
 /// G_i = ∫_{v_i − shift·dy}^{∞} F(e^v) σ(v_i − v) dv for i ≥ `shift` (returned from i = shift
@@ -1767,5 +1945,90 @@ mod tests {
         // The two differ in rounding order and in the cut (≤ 1e-12 of Ψ): far below the
         // inversion's own ~1e-8.
         assert!(worst < 1e-10, "{worst}");
+    }
+
+    /// A CDF-like table: exactly 0 for the first `z` samples, exactly 1 for the last `o`, a
+    /// logistic rise with a small deterministic wobble between.
+    fn cdf_like(n: usize, z: usize, o: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                if i < z {
+                    0.0
+                } else if i >= n - o {
+                    1.0
+                } else {
+                    let x = (i as f64 - n as f64 / 2.0) / 6.0;
+                    (1.0 / (1.0 + (-x).exp()) + 1e-3 * (i as f64 * 1.7).sin()).clamp(0.0, 1.0)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn hermite_cells_match_interp() {
+        // The per-cell Horner form against `interp` (the Hermite basis with the slopes
+        // recomputed per call): inside, at the nodes, in the flat ends and outside the grid.
+        let mut worst: f64 = 0.0;
+        for (n, z, o) in [
+            (96, 20, 15),
+            (40, 0, 0),
+            (7, 3, 2),
+            (2, 0, 0),
+            (300, 100, 120),
+        ] {
+            let f = cdf_like(n, z, o);
+            let (x0, dx) = (-3.7, 0.125);
+            let h = Hermite::new(x0, dx, &f);
+            for k in 0..(40 * n) {
+                let x = x0 - 2.0 + (n as f64 * dx + 4.0) * k as f64 / (40 * n) as f64;
+                worst = worst.max((h.eval(x) - interp(x0, dx, &f, x)).abs());
+            }
+            for i in 0..n {
+                let x = x0 + i as f64 * dx;
+                worst = worst.max((h.eval(x) - interp(x0, dx, &f, x)).abs());
+            }
+        }
+        eprintln!("worst |Horner cells − interp| = {worst:e}");
+        assert!(worst < 1e-14, "{worst}");
+    }
+
+    #[test]
+    fn weighted_sum_takes_the_flat_ends_exactly() {
+        // `weighted_sum` (flat ends by prefix sums, bisection for their edges) against the
+        // plain sum of w_j·clamp(H(x_j)) over increasing points that start at −∞ and cross
+        // both flat ends; the tables have flat ends of the sizes the route produces.
+        let mut worst: f64 = 0.0;
+        let mut flat_seen = (false, false);
+        for (n, z, o) in [(96, 20, 15), (40, 0, 0), (200, 60, 50), (12, 11, 0)] {
+            let f = cdf_like(n, z, o);
+            let (x0, dx) = (1.3, 0.1);
+            let h = Hermite::new(x0, dx, &f);
+            flat_seen.0 |= h.flat_lo > 0.0;
+            flat_seen.1 |= h.flat_hi < h.cells.len() as f64;
+            for (np, shift) in [(2048usize, 0.0), (333, -0.77), (5, 0.4), (1, 0.0)] {
+                let xs: Vec<f64> = (0..np)
+                    .map(|j| {
+                        if j == 0 {
+                            f64::NEG_INFINITY
+                        } else {
+                            2.0 * (j as f64 / np as f64).ln() + x0 + n as f64 * dx + shift
+                        }
+                    })
+                    .collect();
+                let w: Vec<f64> = (0..np)
+                    .map(|j| 1e-3 * (1.0 + 0.5 * (j as f64 * 0.37).sin()))
+                    .collect();
+                let mut cum = vec![0.0];
+                for &x in &w {
+                    cum.push(cum.last().unwrap() + x);
+                }
+                let fast = h.weighted_sum(|j| xs[j], &w, &cum, (0.0, 1.0));
+                let plain: f64 = (0..np).map(|j| w[j] * h.eval(xs[j]).clamp(0.0, 1.0)).sum();
+                worst = worst.max((fast - plain).abs() / cum[np]);
+            }
+        }
+        assert!(flat_seen.0 && flat_seen.1, "the tables must have flat ends");
+        eprintln!("worst relative |weighted_sum − plain| = {worst:e}");
+        assert!(worst < 1e-14, "{worst}");
     }
 }
