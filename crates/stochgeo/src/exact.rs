@@ -693,14 +693,37 @@ const DENSITY_FLOOR: f64 = 1e-16;
 /// two-node upward recurrence reads two ahead) and its reciprocal (j/(j+1))^{2m−1} (so that
 /// the downward density recurrence multiplies: a division in its dependency chain was the
 /// route's costliest instruction).
+///
+/// The tables of the doubled grids (2n, 4n, … up to [`MAX_T_GRID`]) hang off the first, built
+/// on first use and then shared by every u_k node and attempt (the rate's widenings double n:
+/// rebuilding 3·4 096 logarithms and exponentials per attempt was ~5 % of the rate). Their
+/// values depend only on (n, m), so which thread builds them does not matter.
+#[derive(Clone)]
 struct GridTables {
     n: usize,
+    m: f64,
     ln_j: Vec<f64>,
     up: Vec<f64>,
     down: Vec<f64>,
+    finer: OnceLock<Box<GridTables>>,
 }
 
 impl GridTables {
+    /// The tables for a grid of `n` points: these, or those of a doubling of them (built
+    /// once); a fresh set for any other n (not reached by the route: n = T_GRID·2^i).
+    fn with_n(&self, n: usize) -> std::borrow::Cow<'_, GridTables> {
+        if n == self.n {
+            return std::borrow::Cow::Borrowed(self);
+        }
+        if n > self.n && n <= MAX_T_GRID && n.is_multiple_of(2 * self.n) {
+            return self
+                .finer
+                .get_or_init(|| Box::new(GridTables::new(2 * self.n, self.m)))
+                .with_n(n);
+        }
+        std::borrow::Cow::Owned(GridTables::new(n, self.m))
+    }
+
     fn new(n: usize, m: f64) -> Self {
         let e = 2.0 * m - 1.0;
         let ln_j = (0..n).map(|j| (j as f64).ln()).collect();
@@ -722,7 +745,14 @@ impl GridTables {
                 }
             })
             .collect();
-        Self { n, ln_j, up, down }
+        Self {
+            n,
+            m,
+            ln_j,
+            up,
+            down,
+            finer: OnceLock::new(),
+        }
     }
 }
 
@@ -1446,13 +1476,8 @@ impl Network {
     ) -> Result<GridOutcome> {
         let f = self.fading();
         let (m, omega) = (f.m, f.omega);
-        let own;
-        let tabs = if tabs.n == n {
-            tabs
-        } else {
-            own = GridTables::new(n, m);
-            &own
-        };
+        let tabs = tabs.with_n(n);
+        let tabs = &*tabs;
         let dt = t_max / (n - 1) as f64;
         let mut f_t = vec![0.0; n];
         let law = (m, omega, f.mean_amplitude());
