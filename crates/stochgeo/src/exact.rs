@@ -1062,12 +1062,16 @@ impl Network {
     /// * t_max = min(mean + 14 sd of T, √(γ_max·y_q)) with y_q a point where
     ///   1 − F_I(y_q) ≤ 2e-8: beyond it every threshold is (almost) covered, so heavy-tailed T
     ///   (heights near 0) never stretches the grid; the mass of T beyond t_max contributes
-    ///   lost·(1 + F_I(t_max²/γ))/2, its error bound ≤ 1e-6 is checked (else t_max doubles);
+    ///   lost·(1 + F_I(t_max²/γ))/2, its error bound ≤ 1e-6 is checked (else t_max doubles;
+    ///   when Cantelli's bound on F_I already shows the check must fail, before any inversion:
+    ///   `coverage_must_widen`);
     /// * F_I(y | u_k) is the Abate–Whitt Euler inversion of e^{−Ψ(s)}/s, Ψ the log-Laplace
     ///   functional of the interference beyond r_k (tabulated, complex s, up to
     ///   [`euler_max_abs_s`] of the smallest y), on a log grid of y (≥ 96 points, ≥ [`Y_PER_UNIT`]
     ///   per unit of ln y), interpolated by cubic Hermite splines; inverted only between the
-    ///   first two points below [`CDF_FLOOR`] and y_q (1 above it, 0 below them).
+    ///   first two points below [`CDF_FLOOR`] and y_q (1 above it, 0 below them); in the sum
+    ///   over T the points where the spline is exactly 0 or 1 are taken by prefix sums of the
+    ///   T weights, only the band between is evaluated (same value to rounding).
     ///
     /// The u_k nodes run in parallel on the caller's rayon pool (summed in node order: the
     /// value does not depend on the thread count).
