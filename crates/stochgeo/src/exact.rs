@@ -2060,4 +2060,44 @@ mod tests {
         eprintln!("worst relative |weighted_sum − plain| = {worst:e}");
         assert!(worst < 1e-14, "{worst}");
     }
+
+    #[test]
+    fn cantelli_bound_holds_for_the_inverted_cdf() {
+        // The coverage pre-check widens only if ½·lost·(1 − U) > tol with U Cantelli's bound;
+        // that is safe when F_I(y) ≤ U, checked here against the inversion (accuracy ~1e-8)
+        // below the mean, where the bound is used, for the widening nodes' range of u_k and
+        // two other networks. Also checks that the bound is not vacuous there (U < 1).
+        let nets = [
+            Network::builder().build().unwrap(),
+            Network::builder()
+                .alpha(2.1)
+                .nakagami(1.5, 1.0)
+                .build()
+                .unwrap(),
+            Network::builder()
+                .alpha(3.6)
+                .density_per_km2(8.0)
+                .build()
+                .unwrap(),
+        ];
+        let mut worst_margin = f64::INFINITY;
+        for net in &nets {
+            for u in [0.5, 5.6, 12.0, 30.0, 48.0] {
+                let (mean, var) = net.interference_mean_var_given(u).unwrap();
+                for frac in [0.2, 0.5, 0.7, 0.8, 0.95] {
+                    let y = frac * mean;
+                    let table = InterferenceTable::new(net, u, euler_max_abs_s(y)).unwrap();
+                    let f = table.cdf(y);
+                    let upper = var / (var + (mean - y).powi(2));
+                    assert!(upper < 1.0);
+                    assert!(
+                        f <= upper + 1e-8,
+                        "u = {u}, y/mean = {frac}: F = {f}, U = {upper}"
+                    );
+                    worst_margin = worst_margin.min(upper - f);
+                }
+            }
+        }
+        eprintln!("smallest Cantelli margin U − F_I = {worst_margin:e}");
+    }
 }
