@@ -214,7 +214,8 @@ fn solve(
         }
     };
     let f = net.fading();
-    let law = Law::new(f.m, f.omega);
+    let law = shared_law(f.m, f.omega);
+    let law = &*law;
     let t_hi = (gmax * y_q).sqrt();
     // P(A ≤ a) = P(m, m a²/Ω) ≤ (m a²/Ω)^m/Γ(m + 1): a_lo below which each component (and so
     // each mixture) holds ≤ LOW_MASS.
@@ -241,7 +242,7 @@ fn solve(
             net,
             u,
             (tests, y_q, t_lo),
-            (kth, inner, &law),
+            (kth, inner, law),
             LOGT_STEP * scale,
             LOGT_Y_STEP * scale,
         )?;
@@ -366,6 +367,30 @@ fn far_upper_point(net: &Network, u: f64) -> Result<Option<f64>> {
         what: "exact coverage (ln t grid): no point where F_I(y | u_k) ≈ 1",
         value: y,
         error: f64::NAN,
+    })
+}
+
+thread_local! {
+    /// The last [`Law`] built on this thread. Its incomplete-gamma tables (~3·11 000
+    /// `gamma_p` calls, ~5 % of a refused node's fallback) depend only on (m, Ω), so the
+    /// refused u_k nodes of one network share them; a pure cache (the same values).
+    static LAST_LAW: std::cell::RefCell<Option<std::rc::Rc<Law>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// [`Law::new`]`(m, omega)`, from this thread's cache when (m, Ω) is that of the last call.
+fn shared_law(m: f64, omega: f64) -> std::rc::Rc<Law> {
+    LAST_LAW.with(|cell| {
+        let mut cached = cell.borrow_mut();
+        if let Some(law) = cached.as_ref()
+            && law.m.to_bits() == m.to_bits()
+            && law.omega.to_bits() == omega.to_bits()
+        {
+            return law.clone();
+        }
+        let law = std::rc::Rc::new(Law::new(m, omega));
+        *cached = Some(law.clone());
+        law
     })
 }
 
