@@ -274,7 +274,10 @@ impl InterferenceTable {
     /// integer m the explicit term is z·r·Σ_{j<m} r^j, r = 1/(1+z), as in
     /// [`Self::log_laplace_complex`] (no cancellation, no over- or underflow; a node whose
     /// |1 + z_k|² could reach 1e300 is done per k with that function's scaling); for other m
-    /// the same −expm1(−m·ln(1+z)) per (node, k). The rounding differs from
+    /// the same −expm1(−m·ln(1+z)) per (node, k), in real arithmetic (ln_1p, atan2, expm1,
+    /// sin_cos: no complex ln; ≤ 6.2e-14 of |Ψ| from a reference with ln(1 + z) by its
+    /// series at |z| < 0.01, 3.1e-12 from [`Self::log_laplace_complex`] itself, whose
+    /// ln|1 + z| = ln(hypot) loses ε/|z| at small |z|). For integer m the rounding differs from
     /// [`Self::log_laplace_complex`] only in the order of a few products (relative ~1e-15).
     fn log_laplace_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {
         const K: usize = EULER_POINTS;
@@ -343,19 +346,42 @@ impl InterferenceTable {
                 }
             }
         } else {
-            // Transcendental work per (node, k): each s_k keeps its own cut, as in
+            // Transcendental work per (node, k), each s_k with its own cut, as in
             // `log_laplace_complex` (one cut for all k made up to twice as many of these
             // evaluations in small disks, where the cut moves across much of the table).
-            let one = Complex64::new(1.0, 0.0);
-            for k in 0..K {
-                for &(jac, p) in &self.nodes[..n_k[k]] {
-                    let l = (one + s[k] * p).ln() * -m;
-                    let e = Complex64::new(
-                        l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                        l.re.exp() * l.im.sin(),
-                    );
-                    acc_re[k] -= e.re * jac;
-                    acc_im[k] -= e.im * jac;
+            // Node j is explicit for s_k iff j < n_k[k], and n_k is nondecreasing in k (|s_k|
+            // grows with k), so each node runs over a tail k₀..K of the abscissae.
+            //
+            // Real arithmetic instead of the complex ln and expm1 (4 libm calls a term
+            // instead of 8: hypot, ln, atan2, expm1, exp, sin, cos, sin): with
+            // z = a′ + i·b, a′ = x·p ≥ 0 and b = k·(πp/y), the principal
+            // ln(1 + z) = ½·ln_1p(2a′ + a′² + b²) + i·atan2(b, 1 + a′) (Re(1 + z) ≥ 1: no branch
+            // cut), ℓ = −m·ln(1 + z), and e^ℓ − 1 = expm1(ℓ_r)·cos ℓ_i − 2 sin²(ℓ_i/2)
+            // + i·e^{ℓ_r}·sin ℓ_i, with cos ℓ_i = 1 − 2 sin²(ℓ_i/2) and sin ℓ_i = 2 sin(ℓ_i/2)
+            // cos(ℓ_i/2) from one sin_cos. ln_1p of the exact-form argument keeps the relative
+            // accuracy of ln|1 + z| for small |z| (the complex ln's ln(hypot) loses up to
+            // ε/|z| of it), so this is at least as accurate as `log_laplace_complex` (checked
+            // against it: `tests::non_integer_batched_log_laplace_matches_the_per_s_form`).
+            // Overflow of 2a′ + a′² + b² (|z| ≳ 1e154) gives ℓ_r = −∞, i.e. the exact limit
+            // (1 + z)^{−m} = 0.
+            let mut first = 0;
+            for (j, &(jac, p)) in self.nodes[..n_k[K - 1]].iter().enumerate() {
+                while n_k[first] <= j {
+                    first += 1;
+                }
+                let ar = x * p;
+                let q0 = ar * (2.0 + ar);
+                let a = 1.0 + ar;
+                let bp = h * p;
+                for k in first..K {
+                    let b = bp * kf[k];
+                    let lr = -0.5 * m * (q0 + b * b).ln_1p();
+                    let li = -m * b.atan2(a);
+                    let em1 = lr.exp_m1();
+                    let (sh, ch) = (0.5 * li).sin_cos();
+                    let two_sh2 = 2.0 * sh * sh;
+                    acc_re[k] -= (em1 * (1.0 - two_sh2) - two_sh2) * jac;
+                    acc_im[k] -= ((em1 + 1.0) * (2.0 * sh * ch)) * jac;
                 }
             }
         }
@@ -872,6 +898,12 @@ const RATE_TRUNCATION_TOLERANCE: f64 = 1e-6;
 /// A scale mixture: (amplitude scale c, weight) per node.
 pub(crate) type Scales = Vec<(f64, f64)>;
 
+/// The largest weight (quadrature weight × Gamma(k) density) of a u_k node that
+/// [`Network::exact_over_uk`] skips: with ≤ 72 nodes and values ≤ ln(1 + x_max) ≤ 50 nats
+/// (the rate's truncation x_max is e¹⁴ − 1 or e⁵⁰ − 1; ≤ 1 for the coverage), the skipped
+/// terms sum to ≤ 72 · 50 · 1e-20 < 4e-17, far below the route's ~5e-6 accuracy.
+const NEGLIGIBLE_U_WEIGHT: f64 = 1e-20;
+
 /// Which rule the inner UAVs' scale mixture uses.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum InnerRule {
@@ -1008,9 +1040,20 @@ impl Network {
         let tabs = GridTables::new(T_GRID, self.fading().m);
         // The u_k nodes are independent: rayon on the caller's pool, results summed in node
         // order so that the value does not depend on the thread count.
+        // A node of weight ≤ NEGLIGIBLE_U_WEIGHT is not computed (its term is taken as 0):
+        // its value is in [0, 1] (coverage) or [0, ln(1 + x_max)] (rate), so the sum moves by
+        // ≤ weight × that, a bound that needs no computation. These are the u_k ≪ 1 nodes of
+        // large k (Gamma(k) density u^{k−1}/(k − 1)!: < 1e-30 below u = 0.05 at k = 16), where
+        // the uniform grid refuses and the ln t fallback costs ~1 s a node.
         let per_node: Vec<Result<Vec<f64>>> = u_nodes
             .par_iter()
-            .map(|&(u, _)| self.exact_conditional(u, want, &tabs, rule))
+            .map(|&(u, w)| {
+                if w.abs() <= NEGLIGIBLE_U_WEIGHT {
+                    Ok(vec![0.0; len])
+                } else {
+                    self.exact_conditional(u, want, &tabs, rule)
+                }
+            })
             .collect();
         let mut total = vec![0.0; len];
         for (&(_, w), c) in u_nodes.iter().zip(per_node) {
@@ -1722,6 +1765,125 @@ mod tests {
         eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
         assert!(worst_cov < 1e-7, "{worst_cov}");
         assert!(worst_rate < 1e-6, "{worst_rate}");
+    }
+
+    #[test]
+    fn skipping_negligible_u_nodes_moves_the_sums_by_at_most_their_weight() {
+        // At k = 16 the first u_k nodes carry Gamma(16) weights < 1e-20 and are skipped: the
+        // curve and the rate against the full sums with those nodes computed.
+        let net = Network::builder().comp_size(16).build().unwrap();
+        let nodes = net.exact_u_rule();
+        let skipped: Vec<(f64, f64)> = nodes
+            .iter()
+            .copied()
+            .filter(|&(_, w)| w.abs() <= NEGLIGIBLE_U_WEIGHT)
+            .collect();
+        assert!(skipped.len() >= 3, "{}", skipped.len());
+        let tabs = GridTables::new(T_GRID, net.fading().m);
+        let th = [0.1, 1.0, 10.0];
+        let x_max = 14f64.exp_m1();
+        let full = |want: Want<'_>, len: usize| -> Vec<f64> {
+            let mut total = vec![0.0; len];
+            for &(u, w) in &nodes {
+                let v = net
+                    .exact_conditional(u, want, &tabs, InnerRule::Best)
+                    .unwrap();
+                for (t, x) in total.iter_mut().zip(v) {
+                    *t += w * x;
+                }
+            }
+            total
+        };
+        let got = net
+            .exact_over_uk(Want::Coverage(&th), 3, InnerRule::Best, &nodes)
+            .unwrap();
+        let want = full(Want::Coverage(&th), 3);
+        let bound: f64 = skipped.iter().map(|&(_, w)| w.abs()).sum::<f64>() + 1e-16;
+        for (a, b) in got.iter().zip(&want) {
+            assert!((a - b).abs() <= bound, "{a} vs {b}");
+        }
+        let got = net
+            .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, &nodes)
+            .unwrap();
+        let want = full(Want::Rate { x_max }, 2);
+        assert!((got[0] - want[0]).abs() <= bound * x_max.ln_1p() + 1e-14);
+        assert!((got[1] - want[1]).abs() <= bound);
+    }
+
+    #[test]
+    fn non_integer_batched_log_laplace_matches_the_per_s_form() {
+        // The real-arithmetic non-integer-m branch of `log_laplace_euler` against the
+        // per-s complex-logarithm form `log_laplace_complex` (the same cut per s_k, so the
+        // same explicit nodes; only the arithmetic differs): m < 1, m just above an integer,
+        // large m; heights from 0 (nodes with |s·p| up to ~1e30) and a small α; u_k from
+        // 0.01 to 20; y across the CDF's rise. Relative to |Ψ(s_k)|, worst over all k.
+        let nets = [
+            (0.5, 6.0, 0.0),
+            (0.6, 5.9, 0.0),
+            (0.75, 4.79, 1.0),
+            (2.7, 2.1, 50.0),
+            (7.3, 4.5, 0.0),
+            (30.5, 3.0, 50.0),
+        ]
+        .map(|(m, alpha, hmin)| {
+            Network::builder()
+                .nakagami(m, 1.0)
+                .alpha(alpha)
+                .heights(HeightLaw::Uniform {
+                    min: hmin,
+                    max: 200.0,
+                })
+                .build()
+                .unwrap()
+        });
+        let (mut worst, mut worst_raw): (f64, f64) = (0.0, 0.0);
+        for net in &nets {
+            for u in [0.01, 1.0, 20.0] {
+                let (mean, _) = net.interference_mean_var_given(u).unwrap();
+                let y_min = 1e-4 * mean;
+                let table = InterferenceTable::new(net, u, euler_max_abs_s(y_min)).unwrap();
+                for f in [1e-4, 1e-2, 0.3, 1.0, 3.0, 100.0] {
+                    let y = f * mean;
+                    let batched = table.log_laplace_euler(y);
+                    for (k, s) in euler_abscissae(y).into_iter().enumerate() {
+                        let per_s = table.log_laplace_complex(s);
+                        // `log_laplace_complex`'s ln(1 + z) = ln|1 + z| + i·arg loses
+                        // ε/|z| of relative accuracy in ln|1 + z| at small |z|: its explicit
+                        // terms with |z| < 0.01 are replaced by ln(1 + z) from its Taylor
+                        // series (30 terms: error < 0.01³⁰) — independent of both forms.
+                        let cut = 1e-6 / s.norm();
+                        let fix: Complex64 = table
+                            .nodes
+                            .iter()
+                            .take_while(|&&(_, p)| p >= cut)
+                            .filter(|&&(_, p)| (s * p).norm() < 0.01)
+                            .map(|&(jac, p)| {
+                                let z = s * p;
+                                let (mut ln1p, mut pow) = (Complex64::new(0.0, 0.0), z);
+                                for j in 1..=30 {
+                                    let sign = if j % 2 == 1 { 1.0 } else { -1.0 };
+                                    ln1p += pow * (sign / f64::from(j));
+                                    pow *= z;
+                                }
+                                let term = |l: Complex64| {
+                                    -(l * -net.fading().m).exp() + Complex64::new(1.0, 0.0)
+                                };
+                                let one = Complex64::new(1.0, 0.0);
+                                (term(ln1p) - term((one + z).ln())) * jac
+                            })
+                            .sum();
+                        let reference = per_s + fix;
+                        assert!(batched[k].re.is_finite() && batched[k].im.is_finite());
+                        worst_raw = worst_raw.max((batched[k] - per_s).norm() / per_s.norm());
+                        worst = worst.max((batched[k] - reference).norm() / reference.norm());
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "non-integer m: worst |batched − per-s|/|Ψ| = {worst:e} ({worst_raw:e} against the plain per-s form)"
+        );
+        assert!(worst < 3e-13, "{worst}");
     }
 
     #[test]
