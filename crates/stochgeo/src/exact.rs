@@ -2450,7 +2450,31 @@ mod tests {
                                 (term(ln1p) - term((one + z).ln())) * jac
                             })
                             .sum();
-                        let reference = per_s + fix;
+                        // Below the cut `log_laplace_complex` keeps the two-term expansion
+                        // mz − m(m+1)z²/2, whose relative error (m+1)(m+2)|z|²/6 reaches
+                        // ~1e-10 at m = 30.5, while `log_laplace_euler` sums four terms below
+                        // its own cut (fi7's series): the reference adds the binomial series'
+                        // terms j = 3..=8 of 1 − (1 + z)^{−m} = Σ (−1)^{j+1}·m(m+1)⋯(m+j−1)/j!·z^j
+                        // there (|z| < 1e-6: the rest < 1e-50 relative).
+                        let m = net.fading().m;
+                        let beyond: Complex64 = table
+                            .nodes
+                            .iter()
+                            .skip_while(|&&(_, p)| p >= cut)
+                            .map(|&(jac, p)| {
+                                let z = s * p;
+                                let (mut coef, mut pow, mut sum) =
+                                    (m * (m + 1.0) / 2.0, z * z, Complex64::new(0.0, 0.0));
+                                for j in 3..=8 {
+                                    coef *= (m + f64::from(j) - 1.0) / f64::from(j);
+                                    pow *= z;
+                                    let sign = if j % 2 == 1 { 1.0 } else { -1.0 };
+                                    sum += pow * (sign * coef);
+                                }
+                                sum * jac
+                            })
+                            .sum();
+                        let reference = per_s + fix + beyond;
                         assert!(batched[k].re.is_finite() && batched[k].im.is_finite());
                         worst_raw = worst_raw.max((batched[k] - per_s).norm() / per_s.norm());
                         worst = worst.max((batched[k] - reference).norm() / reference.norm());
