@@ -71,7 +71,7 @@ const TABLE_HEIGHTS: usize = 10;
 /// Gauss points per smooth height piece of the strongest association (`Prepared::heights_for`).
 const STRONGEST_HEIGHT_POINTS: usize = 16;
 /// Below this |s|·p a node's 1 − (1 + sp)^{−m} is its two-term expansion (relative error
-/// < 1e-12).
+/// ≤ (m + 1)(m + 2)/6·1e-12, the cubic term's share: < 1e-12 for m ≤ 1.4, 1.7e-10 at m = 30).
 const SMALL_SP: f64 = 1e-6;
 /// Gamma(M, 1) upper quantile used to bound the amplitude: P(X > M + 12√M + 40) < 1e-16.
 fn gamma_upper_bound(m: f64) -> f64 {
@@ -182,7 +182,7 @@ impl Table {
     /// [`Self::psi`] at each s_k, with the work that does not depend on k shared. Nodes of
     /// integer m ≤ 20 go through [`add_integer_m_euler_terms`] (vectorised over k), explicit for
     /// every k down to the cut of the largest |s_k| (a superset of each s_k's own explicit
-    /// nodes; the rest keep the two-term expansion, relative error < 1e-12, as in `psi`); other
+    /// nodes; the rest keep the two-term expansion, as in `psi`); other
     /// m keep each s_k's own cut (their explicit terms cost transcendentals), and their nodes
     /// between that cut and the common one are added through the same expansion.
     fn psi_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {

@@ -22,7 +22,9 @@ use std::sync::OnceLock;
 /// function of the height law's quadrature nodes, composite Gauss–Legendre in x = ln w between
 /// consecutive steps ([`Self::step_nodes`]; panels of width ≤ 1, 4–12 points by width). Either
 /// up to the point where s_max·p < 1e-6, beyond which the integrand is replaced by its
-/// two-term expansion in s·p, integrated in closed form (relative error < 1e-12). The powers
+/// two-term expansion in s·p, integrated in closed form (relative error ≤ (m + 1)(m + 2)/6·
+/// 1e-12 per term: < 1e-12 for m ≤ 1.4, 1.7e-10 at m = 30, of terms that are themselves
+/// small against Ψ). The powers
 /// w^{−α/2} are computed once per table, not once per s.
 pub(crate) struct InterferenceTable {
     /// (πλ·ρ·weight·dw, p) per node, in increasing w (so p decreasing).
@@ -393,7 +395,8 @@ impl InterferenceTable {
     /// Ψ(s) for complex s (|s| ≤ s_max): the Laplace transform of I is e^{−Ψ(s)}.
     ///
     /// Nodes with |s|·p < 1e-6 — most of them when |s| ≪ s_max — are summed through the
-    /// two-term expansion 1 − (1+z)^{−m} ≈ mz − m(m+1)z²/2 (relative error < 1e-12) from the
+    /// two-term expansion 1 − (1+z)^{−m} ≈ mz − m(m+1)z²/2 (relative error ≤ (m+1)(m+2)/6·1e-12
+    /// per term, the cubic term's share) from the
     /// precomputed suffix sums of jac·p and jac·p², so the cost per s is the number of nodes
     /// that matter for that s.
     // The per-s form: the tests' reference for [`Self::cdf`], and part of the table's
