@@ -744,8 +744,13 @@ const Y_GRID: usize = 96;
 /// 6 points per unit left 2.5e-6 (1.6e-5 with Catmull–Rom slopes), 8 leave < 1e-6, at
 /// ≈ 4/3 of the inversions (a fraction of the route's time).
 const Y_PER_UNIT: f64 = 8.0;
-const U_PANELS: usize = 12;
+/// Panels and Gauss–Legendre points per panel of the u_k rule ([`Network::exact_u_rule`]).
+const U_PANELS: usize = 8;
 const U_POINTS: usize = 6;
+/// (a, b) of the u_k rule's top k + a√k + b (dimensionless, u_k = λπr_k²): the Gamma(k) mass
+/// above it is 7.6e-10 at k = 1, 7.6e-11 at k = 4, < 1e-11 at k = 16, and what it multiplies
+/// is ≤ 1 (coverage; P(SIR > γ | u_k) falls with u_k) or the small rate of a far serving UAV.
+const U_TOP: (f64, f64) = (8.0, 12.0);
 
 /// Cubic Hermite interpolation ([`hermite_slope`]s) of samples `f` on the uniform grid `x`,
 /// clamped to the end values outside. (Shared with the channel route.)
@@ -1317,9 +1322,9 @@ const RATE_TRUNCATION_TOLERANCE: f64 = 1e-6;
 pub(crate) type Scales = Vec<(f64, f64)>;
 
 /// The largest weight (quadrature weight × Gamma(k) density) of a u_k node that
-/// [`Network::exact_over_uk`] skips: with ≤ 72 nodes and values ≤ ln(1 + x_max) ≤ 50 nats
+/// [`Network::exact_over_uk`] skips: with ≤ 144 nodes (the tests' reference rule) and values ≤ ln(1 + x_max) ≤ 50 nats
 /// (the rate's truncation x_max is e¹⁴ − 1 or e⁵⁰ − 1; ≤ 1 for the coverage), the skipped
-/// terms sum to ≤ 72 · 50 · 1e-20 < 4e-17, far below the route's ~5e-6 accuracy.
+/// terms sum to ≤ 144 · 50 · 1e-20 < 8e-17, far below the route's ~5e-6 accuracy.
 const NEGLIGIBLE_U_WEIGHT: f64 = 1e-20;
 
 /// Which rule the inner UAVs' scale mixture uses.
@@ -1344,23 +1349,55 @@ enum Want<'a> {
 impl Network {
     /// The u_k nodes of the exact route as (u_k, weight × Gamma(k) density): the expectation
     /// over u_k ~ Gamma(k) restricted to u_k ≤ λπR² (beyond it the drop is short: an outage),
-    /// by composite Gauss–Legendre, 72 nodes on 12 cubically graded panels of
-    /// [0, min(k + 12√k + 20, λπR²)].
+    /// by composite Gauss–Legendre, 48 nodes ([`U_POINTS`] = 6 on [`U_PANELS`] = 8 panels
+    /// graded as (i/P)³, (i/P)⁵ at k = 1) of [0, min(k + 8√k + 12, λπR²)] ([`U_TOP`]; the
+    /// Gamma(k) mass above the top is ≤ 7.6e-10).
+    ///
+    /// Accuracy (scan `u_rule_scan`, session 8 round 2): against 144 nodes (24 panels graded
+    /// (i/P)³ on the wider top k + 12√k + 20), coverage over −10…30 dB (21 thresholds) and
+    /// the rate truncated at e¹⁴ − 1, on 12 networks (k = 1…16, m = 0.5…5, α = 2.5 and 4,
+    /// λ = 1…100 /km², fixed heights and Hmin = 5 m): ≤ 4.2e-7 in coverage and ≤ 7e-7 nats in
+    /// rate, except three networks where the previous 72-node rule (12 panels on the wider
+    /// top) is as far off, i.e. the conditionals' own grid noise (the route's ~5e-6 / ~1e-5,
+    /// not smooth in u_k): k = 4, m = 0.5, α = 2.5, λ = 100 /km², H = 100 m, coverage 5.5e-6
+    /// (72 nodes: 1.4e-5); k = 4, m = 2, λ = 1 /km², Hmin = 5 m, rate 1.4e-5 nats (72 nodes:
+    /// 8e-6); k = 16, m = 0.5, α = 2.5, λ = 100 /km², Hmin = 5 m, coverage 4.7e-5 (72 nodes:
+    /// 1.5e-5, 30 nodes 6e-6: not convergent, noise). 36 nodes (6 panels) are 6.6e-5 off at
+    /// the first of these and 2.7e-6 nats at k = 16, m = 2; (i/P)³ at k = 1 was 4.2e-6 and
+    /// 1.3e-5 nats off at λ = 1 /km², m = 5, α = 2.5, Hmin = 5 m.
     ///
     /// Why not the log-trapezoid rule of the Gamma(k) law (`numerics::LogGammaRule`, 31 nodes
     /// at k = 4 from the density's aliasing error): P(SIR > γ | u_k) has its own variation in
-    /// ln u_k, and against a step-0.1 log rule (116 nodes) the 72-node panels are within
-    /// 1.1e-6 at k = 4 and 4.5e-7 at k = 8 (m = 1.5) over −10…30 dB, while the log rule needs
-    /// step 0.2 (51 nodes) to reach 8e-7 at k = 4 and is still 7e-6 off at k = 8.
+    /// ln u_k, and against a step-0.1 log rule (116 nodes) the former 72-node panels were
+    /// within 1.1e-6 at k = 4 and 4.5e-7 at k = 8 (m = 1.5) over −10…30 dB, while the log rule
+    /// needs step 0.2 (51 nodes) to reach 8e-7 at k = 4 and is still 7e-6 off at k = 8.
     pub(crate) fn exact_u_rule(&self) -> Vec<(f64, f64)> {
+        // At k = 1 the Gamma(1) density does not vanish at u_k = 0, where the coverage
+        // varies on the scale λπHmin² (1e-4 at λ = 1 /km², Hmin = 5 m): a stronger grading
+        // (i/P)⁵ (scan: 3.8e-7 there against 4.2e-6 for (i/P)³); for k ≥ 2 the density
+        // ∝ u_k^{k−1} damps it and (i/P)⁵ would starve the bulk (5.5e-6 nats at k = 16).
+        let grade = if self.k() == 1 { 5 } else { 3 };
+        self.graded_u_rule(U_PANELS, U_POINTS, grade, U_TOP)
+    }
+
+    /// Composite Gauss–Legendre for E[· ; u_k ≤ λπR²], u_k ~ Gamma(k): `panels` panels of
+    /// [0, min(k + a√k + b, λπR²)] (`top` = (a, b)) with edges graded as (i/P)^`grade`,
+    /// `points` nodes each, as (u_k, weight × Gamma(k) density).
+    fn graded_u_rule(
+        &self,
+        panels: usize,
+        points: usize,
+        grade: i32,
+        top: (f64, f64),
+    ) -> Vec<(f64, f64)> {
         let kf = self.k() as f64;
-        let u_top = (kf + 12.0 * kf.sqrt() + 20.0).min(self.mean_count());
-        let gl = gauss_legendre(U_POINTS);
+        let u_top = (kf + top.0 * kf.sqrt() + top.1).min(self.mean_count());
+        let gl = gauss_legendre(points);
         let lg = ln_gamma(kf);
-        // Panels graded as (i/P)³: at high thresholds P(SIR > γ | u_k) falls by orders of
-        // magnitude within u_k < 1, and uniform panels would miss it.
-        let edge = |i: usize| u_top * (i as f64 / U_PANELS as f64).powi(3);
-        (0..U_PANELS)
+        // Panels graded as (i/P)^grade: at high thresholds P(SIR > γ | u_k) falls by orders
+        // of magnitude within u_k < 1, and uniform panels would miss it.
+        let edge = |i: usize| u_top * (i as f64 / panels as f64).powi(grade);
+        (0..panels)
             .flat_map(|p| gl.on(edge(p), edge(p + 1)).collect::<Vec<_>>())
             .map(|(u, w)| (u, w * unit_gamma_density(kf, lg, u)))
             .collect()
@@ -1370,7 +1407,7 @@ impl Network {
     /// (thresholds ≤ 0 give 1; any positive value is accepted here, the evaluator limits
     /// what users pass).
     ///
-    /// Method: condition on u_k = λπr_k² ([`Self::exact_u_rule`]: 72 Gauss–Legendre nodes on
+    /// Method: condition on u_k = λπr_k² ([`Self::exact_u_rule`]: 48 Gauss–Legendre nodes on
     /// graded panels; truncated at λπR² on a disk: the short-drop convention). Given u_k, the k − 1 inner UAVs are i.i.d. with u uniform on [0, u_k],
     /// independent of the interferers beyond r_k, so P(SIR > γ | u_k) = E_T[F_I(T²/γ | u_k)]
     /// where
@@ -2632,5 +2669,137 @@ mod tests {
             }
         }
         eprintln!("smallest Cantelli margin U − F_I = {worst_margin:e}");
+    }
+
+    #[test]
+    fn u_rule_matches_a_rule_of_three_times_the_nodes() {
+        // The 48-node u_k rule against 24 panels × 6 points on the old, wider top
+        // k + 12√k + 20 (an independent placement of every node): the paper's k = 4, k = 1 at
+        // λ = 16 /km² and m = 1, k = 8 with fixed heights, m = 5, λ = 100 /km². The broad scan
+        // (`u_rule_scan`, ignored) gave ≤ 5e-8 here.
+        let th: Vec<f64> = (0..21)
+            .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
+            .collect();
+        let x_max = 14f64.exp_m1();
+        let nets = scan_networks();
+        let (mut worst_cov, mut worst_rate): (f64, f64) = (0.0, 0.0);
+        for net in [&nets[0], &nets[1], &nets[7]] {
+            let eval = |nodes: &[(f64, f64)]| {
+                let c = net
+                    .exact_over_uk(Want::Coverage(&th), th.len(), InnerRule::Best, nodes)
+                    .unwrap();
+                let r = net
+                    .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, nodes)
+                    .unwrap();
+                (c, r[0])
+            };
+            let nodes = net.exact_u_rule();
+            assert_eq!(nodes.len(), U_PANELS * U_POINTS);
+            let (c, r) = eval(&nodes);
+            let (rc, rr) = eval(&net.graded_u_rule(24, 6, 3, (12.0, 20.0)));
+            for (a, b) in c.iter().zip(&rc) {
+                worst_cov = worst_cov.max((a - b).abs());
+            }
+            worst_rate = worst_rate.max((r - rr).abs());
+        }
+        eprintln!("u_k rule vs 144 nodes: coverage {worst_cov:e}, rate {worst_rate:e} nats");
+        assert!(worst_cov < 1e-6, "{worst_cov}");
+        assert!(worst_rate < 2e-6, "{worst_rate}");
+    }
+
+    /// The u_k rule's scan: candidates against a reference of twice the panels, over
+    /// −10…30 dB and the truncated rate (x_max = e¹⁴ − 1), printed per network.
+    #[test]
+    #[ignore = "one-off scan of u_k rules (minutes in release)"]
+    fn u_rule_scan() {
+        use std::fmt::Write;
+        let th: Vec<f64> = (0..21)
+            .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
+            .collect();
+        let x_max = 14f64.exp_m1();
+        type Cand = (usize, usize, i32, (f64, f64));
+        let cands: Vec<Cand> = vec![
+            (12, 6, 3, (12.0, 20.0)),
+            (8, 6, 3, (8.0, 12.0)),
+            (8, 6, 4, (8.0, 12.0)),
+            (8, 6, 5, (8.0, 12.0)),
+            (10, 6, 3, (8.0, 12.0)),
+            (8, 8, 3, (8.0, 12.0)),
+        ];
+        let mut worst = vec![(0.0f64, 0.0f64); cands.len()];
+        let pick: Option<usize> = std::env::var("SCAN_NET").ok().map(|v| v.parse().unwrap());
+        for (idx, net) in scan_networks().iter().enumerate() {
+            if pick.is_some_and(|p| p != idx) {
+                continue;
+            }
+            let eval = |nodes: &[(f64, f64)]| {
+                let c = net
+                    .exact_over_uk(Want::Coverage(&th), th.len(), InnerRule::Best, nodes)
+                    .unwrap();
+                let r = net
+                    .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, nodes)
+                    .unwrap();
+                (c, r[0])
+            };
+            let t0 = std::time::Instant::now();
+            let (rc, rr) = eval(&net.graded_u_rule(24, 6, 3, (12.0, 20.0)));
+            let mut line = format!(
+                "net {idx}: k={} m={} a={} l={:e} h={:?} rate={rr:.6}:",
+                net.k(),
+                net.fading().m,
+                net.alpha(),
+                net.lambda(),
+                net.heights()
+            );
+            for (i, &(p, n, g, t)) in cands.iter().enumerate() {
+                let (c, r) = eval(&net.graded_u_rule(p, n, g, t));
+                let dc = c
+                    .iter()
+                    .zip(&rc)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                let dr = (r - rr).abs();
+                worst[i].0 = worst[i].0.max(dc);
+                worst[i].1 = worst[i].1.max(dr);
+                let _ = write!(line, " [{p}x{n}g{g}t{}: {dc:.1e} {dr:.1e}]", t.0);
+            }
+            eprintln!("{line} ({:.1} s)", t0.elapsed().as_secs_f64());
+        }
+        eprintln!("worst: {worst:?}");
+    }
+
+    /// Networks of the u_k rule's checks: k = 1…16, m from 0.5 to 5, α = 2.5 and 4, λ from 1
+    /// to 100 /km², fixed heights and a low Hmin.
+    fn scan_networks() -> Vec<Network> {
+        let b = |k: usize, m: f64, alpha: f64, lambda: f64, h: HeightLaw| {
+            Network::builder()
+                .comp_size(k)
+                .nakagami(m, 1.0)
+                .alpha(alpha)
+                .density_per_km2(lambda)
+                .heights(h)
+                .build()
+                .unwrap()
+        };
+        let fixed = HeightLaw::Fixed(100.0);
+        let low = HeightLaw::Uniform {
+            min: 5.0,
+            max: 300.0,
+        };
+        let paper = HeightLaw::default();
+        vec![
+            Network::builder().build().unwrap(),
+            b(1, 1.0, 4.0, 16.0, paper.clone()),
+            b(1, 0.5, 2.5, 100.0, fixed.clone()),
+            b(2, 5.0, 4.0, 16.0, low.clone()),
+            b(4, 0.5, 2.5, 100.0, fixed.clone()),
+            b(4, 2.0, 4.0, 1.0, low.clone()),
+            b(8, 1.0, 2.5, 16.0, paper.clone()),
+            b(8, 5.0, 4.0, 100.0, fixed.clone()),
+            b(16, 2.0, 4.0, 16.0, paper.clone()),
+            b(16, 0.5, 2.5, 100.0, low.clone()),
+            b(1, 5.0, 2.5, 1.0, low),
+            b(2, 1.0, 4.0, 100.0, fixed),
+        ]
     }
 }
