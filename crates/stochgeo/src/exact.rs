@@ -2725,6 +2725,8 @@ mod tests {
             (8, 6, 5, (8.0, 12.0)),
             (10, 6, 3, (8.0, 12.0)),
             (8, 8, 3, (8.0, 12.0)),
+            (6, 6, 3, (8.0, 12.0)),
+            (5, 6, 3, (8.0, 12.0)),
         ];
         let mut worst = vec![(0.0f64, 0.0f64); cands.len()];
         let pick: Option<usize> = std::env::var("SCAN_NET").ok().map(|v| v.parse().unwrap());
