@@ -5,7 +5,7 @@
 use crate::distance::unit_gamma_density;
 use crate::network::{HeightLaw, Network};
 use crate::numerics::{
-    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms, euler_abscissae, euler_combine,
+    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms_nodes, euler_abscissae, euler_combine,
     euler_max_abs_s, gamma_p, integer_m_term, ln_gamma,
 };
 use crate::{Error, Result};
@@ -487,10 +487,9 @@ impl InterferenceTable {
             })
         };
         if integer_m {
-            let mi = m as u32;
-            for &(jac, p) in explicit {
-                add_integer_m_euler_terms((&mut acc_re, &mut acc_im), (x, h), (jac, p), mi);
-            }
+            // One call for the whole slice: the SIMD dispatch is paid once (same bits as a
+            // call per node).
+            add_integer_m_euler_terms_nodes((&mut acc_re, &mut acc_im), (x, h), explicit, m as u32);
         } else {
             // Transcendental work per (node, k), each s_k with its own cut, as in
             // `log_laplace_complex` (one cut for all k made up to twice as many of these

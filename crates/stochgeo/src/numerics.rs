@@ -851,13 +851,117 @@ pub(crate) fn integer_m_term(z: Complex64, mi: u32) -> Complex64 {
 /// k-loops are straight-line arithmetic over arrays (vectorised by the compiler). The same
 /// sums as [`integer_m_term`] per k up to the order of a few products (relative ~1e-15); a node
 /// whose |1 + z_k|² could reach 1e300 is done per k by [`integer_m_term`] (its scaling).
+/// One node; [`add_integer_m_euler_terms_nodes`] does a slice of nodes with the same bits.
 pub(crate) fn add_integer_m_euler_terms(
+    acc: (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+    xh: (f64, f64),
+    node: (f64, f64),
+    mi: u32,
+) {
+    add_integer_m_euler_terms_nodes(acc, xh, std::slice::from_ref(&node), mi);
+}
+
+/// [`add_integer_m_euler_terms`] for every node (jac, p) of `nodes`, in order (the sums
+/// in `re`, `im` accumulate node by node, so the bits equal those of calling it per node).
+///
+/// Why a slice: the baseline x86-64 target has only 2-lane SSE2 vectors; under pulp's
+/// run-time dispatch (detected once per slice, not per node) the same loops are compiled for
+/// AVX2 (4 lanes) or AVX-512 (8 lanes) where the CPU has them, over [`EULER_LANES`] = 32
+/// lanes (the 27 abscissae padded: no remainder loops). Rust never contracts a·b + c into an
+/// FMA, and the lane operations (+, −, ×, ÷) are IEEE-correctly rounded whatever the vector
+/// width, so every instruction set gives the same bits (tested:
+/// `tests::euler_terms_paths_agree_bitwise`): results do not depend on the CPU.
+pub(crate) fn add_integer_m_euler_terms_nodes(
+    acc: (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+    xh: (f64, f64),
+    nodes: &[(f64, f64)],
+    mi: u32,
+) {
+    euler_terms_on(pulp::Arch::new(), acc, xh, nodes, mi);
+}
+
+/// [`add_integer_m_euler_terms_nodes`] on the instruction set `arch` (the tests run each).
+fn euler_terms_on(
+    arch: pulp::Arch,
     (re, im): (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+    xh: (f64, f64),
+    nodes: &[(f64, f64)],
+    mi: u32,
+) {
+    arch.dispatch(EulerTerms {
+        re,
+        im,
+        xh,
+        nodes,
+        mi,
+    });
+}
+
+/// The arguments of [`euler_terms_nodes`] as a pulp operation: `with_simd` is monomorphised
+/// per instruction set `S`, so each gets its own copy of the loops compiled with its features
+/// (a plain closure was compiled once, without them).
+struct EulerTerms<'a> {
+    re: &'a mut [f64; EULER_POINTS],
+    im: &'a mut [f64; EULER_POINTS],
+    xh: (f64, f64),
+    nodes: &'a [(f64, f64)],
+    mi: u32,
+}
+
+impl pulp::WithSimd for EulerTerms<'_> {
+    type Output = ();
+    // `inline(always)` is what compiles the loops inside pulp's target-feature function (out
+    // of line they run without AVX: measured, see docs/performance.md, session 8 round 2).
+    #[allow(clippy::inline_always)]
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        euler_terms_nodes(self.re, self.im, self.xh, self.nodes, self.mi);
+    }
+}
+
+/// [`EULER_POINTS`] rounded up to a multiple of 8 (f64 lanes of an AVX-512 vector): the
+/// length of the k-loops of [`euler_terms_body`]; lanes k ≥ [`EULER_POINTS`] are computed and
+/// dropped (|b·k| grows by at most 31/26 over the last used lane, far from overflow under the
+/// 1e300 guard, and their values never reach the sums).
+const EULER_LANES: usize = EULER_POINTS.div_ceil(8) * 8;
+
+/// The node loop of [`add_integer_m_euler_terms_nodes`]: the sums are carried in padded
+/// [`EULER_LANES`] arrays (so that the accumulation loop has no remainder either; the padded
+/// lanes start at 0 and are dropped) and copied back once. Each sum is still re[k] + node₁ +
+/// node₂ + … in node order, so the bits equal those of one call per node.
+/// `inline(always)` so that each instruction set of the dispatch compiles its own copy.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn euler_terms_nodes(
+    re: &mut [f64; EULER_POINTS],
+    im: &mut [f64; EULER_POINTS],
+    xh: (f64, f64),
+    nodes: &[(f64, f64)],
+    mi: u32,
+) {
+    let (mut sr, mut si) = ([0.0f64; EULER_LANES], [0.0f64; EULER_LANES]);
+    sr[..EULER_POINTS].copy_from_slice(re);
+    si[..EULER_POINTS].copy_from_slice(im);
+    for &node in nodes {
+        euler_terms_body(&mut sr, &mut si, xh, node, mi);
+    }
+    re.copy_from_slice(&sr[..EULER_POINTS]);
+    im.copy_from_slice(&si[..EULER_POINTS]);
+}
+
+/// One node of [`add_integer_m_euler_terms`] on padded sums (lanes k ≥ [`EULER_POINTS`]
+/// receive junk that is dropped); `inline(always)` for the callers' target features.
+#[allow(clippy::inline_always)]
+#[inline(always)]
+fn euler_terms_body(
+    re: &mut [f64; EULER_LANES],
+    im: &mut [f64; EULER_LANES],
     (x, h): (f64, f64),
     (jac, p): (f64, f64),
     mi: u32,
 ) {
     const K: usize = EULER_POINTS;
+    const L: usize = EULER_LANES;
     let zr = x * p;
     let a = 1.0 + zr;
     let b = h * p;
@@ -870,19 +974,20 @@ pub(crate) fn add_integer_m_euler_terms(
         }
         return;
     }
-    let kf: [f64; K] = std::array::from_fn(|k| k as f64);
-    let (mut rr, mut ri) = ([0.0f64; K], [0.0f64; K]);
-    for k in 0..K {
-        let bk = b * kf[k];
+    let (mut rr, mut ri) = ([0.0f64; L], [0.0f64; L]);
+    let mut zi = [0.0f64; L];
+    for k in 0..L {
+        let bk = b * k as f64;
         let inv = 1.0 / (a * a + bk * bk);
+        zi[k] = bk;
         rr[k] = a * inv;
         ri[k] = -bk * inv;
     }
     // geo_k = Σ_{j<m} r_k^j.
-    let (mut gr, mut gi) = ([1.0f64; K], [0.0f64; K]);
-    let (mut pr, mut pi) = ([1.0f64; K], [0.0f64; K]);
+    let (mut gr, mut gi) = ([1.0f64; L], [0.0f64; L]);
+    let (mut pr, mut pi) = ([1.0f64; L], [0.0f64; L]);
     for _ in 1..mi {
-        for k in 0..K {
+        for k in 0..L {
             let (nr, ni) = (pr[k] * rr[k] - pi[k] * ri[k], pr[k] * ri[k] + pi[k] * rr[k]);
             pr[k] = nr;
             pi[k] = ni;
@@ -891,9 +996,8 @@ pub(crate) fn add_integer_m_euler_terms(
         }
     }
     // += jac·(z_k·r_k)·geo_k.
-    for k in 0..K {
-        let zi = b * kf[k];
-        let (qr, qi) = (zr * rr[k] - zi * ri[k], zr * ri[k] + zi * rr[k]);
+    for k in 0..L {
+        let (qr, qi) = (zr * rr[k] - zi[k] * ri[k], zr * ri[k] + zi[k] * rr[k]);
         re[k] += (qr * gr[k] - qi * gi[k]) * jac;
         im[k] += (qr * gi[k] + qi * gr[k]) * jac;
     }
@@ -1238,5 +1342,148 @@ mod tests {
             Chebyshev::fit("kink", f64::abs, -1.0, 1.0, 1e-15),
             Err(Error::Quadrature { .. })
         ));
+    }
+
+    /// Random nodes (fixed seed) over 60 decades of p, t from 1e-9 to 1e9, m = 1..=20, with
+    /// some nodes on the |1 + z|² ≥ 1e300 guard path: (i) every compiled path (portable, and
+    /// AVX2 / AVX-512 where this CPU has them) and the dispatching slice function give the
+    /// same bits as one call per node; (ii) each abscissa's sum is within 4e-15·m·Σ|term| of
+    /// the independent per-k sum of [`integer_m_term`] (its rounding, ≈ m·ε per term); (iii)
+    /// all equal the previous (unpadded, undispatched) code bit for bit.
+    #[test]
+    fn euler_terms_paths_agree_bitwise() {
+        use rand::{RngExt, SeedableRng};
+        // The per-node function as it was before session 8 round 2 (unpadded arrays, no
+        // dispatch), verbatim: the new paths must reproduce its bits.
+        fn main_add_integer_m_euler_terms(
+            (re, im): (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+            (x, h): (f64, f64),
+            (jac, p): (f64, f64),
+            mi: u32,
+        ) {
+            const K: usize = EULER_POINTS;
+            let zr = x * p;
+            let a = 1.0 + zr;
+            let b = h * p;
+            let top = b * (K - 1) as f64;
+            if a * a + top * top >= 1e300 {
+                for k in 0..K {
+                    let v = integer_m_term(Complex64::new(x, h * k as f64) * p, mi) * jac;
+                    re[k] += v.re;
+                    im[k] += v.im;
+                }
+                return;
+            }
+            let kf: [f64; K] = std::array::from_fn(|k| k as f64);
+            let (mut rr, mut ri) = ([0.0f64; K], [0.0f64; K]);
+            for k in 0..K {
+                let bk = b * kf[k];
+                let inv = 1.0 / (a * a + bk * bk);
+                rr[k] = a * inv;
+                ri[k] = -bk * inv;
+            }
+            // geo_k = Σ_{j<m} r_k^j.
+            let (mut gr, mut gi) = ([1.0f64; K], [0.0f64; K]);
+            let (mut pr, mut pi) = ([1.0f64; K], [0.0f64; K]);
+            for _ in 1..mi {
+                for k in 0..K {
+                    let (nr, ni) = (pr[k] * rr[k] - pi[k] * ri[k], pr[k] * ri[k] + pi[k] * rr[k]);
+                    pr[k] = nr;
+                    pi[k] = ni;
+                    gr[k] += nr;
+                    gi[k] += ni;
+                }
+            }
+            // += jac·(z_k·r_k)·geo_k.
+            for k in 0..K {
+                let zi = b * kf[k];
+                let (qr, qi) = (zr * rr[k] - zi * ri[k], zr * ri[k] + zi * rr[k]);
+                re[k] += (qr * gr[k] - qi * gi[k]) * jac;
+                im[k] += (qr * gi[k] + qi * gr[k]) * jac;
+            }
+        }
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(8);
+        let (mut guarded, mut simd_paths) = (0, 0);
+        for case in 0..400 {
+            let t = 10f64.powf(rng.random::<f64>() * 18.0 - 9.0);
+            let s = euler_abscissae(t);
+            let xh = (s[0].re, std::f64::consts::PI / t);
+            let mi = 1 + (case % 20) as u32;
+            let n = 1 + (rng.random::<f64>() * 40.0) as usize;
+            let nodes: Vec<(f64, f64)> = (0..n)
+                .map(|j| {
+                    let jac = 10f64.powf(rng.random::<f64>() * 6.0 - 3.0);
+                    // Every 7th case: one node far out, |z| up to ~1e155 (the guard path).
+                    let lp = if case % 7 == 0 && j == 0 {
+                        150.0 - t.log10() + rng.random::<f64>() * 5.0
+                    } else {
+                        rng.random::<f64>() * 60.0 - 30.0 - t.log10()
+                    };
+                    (jac, 10f64.powf(lp))
+                })
+                .collect();
+            for &(_, p) in &nodes {
+                let (a, top) = (1.0 + xh.0 * p, xh.1 * p * (EULER_POINTS - 1) as f64);
+                if a * a + top * top >= 1e300 {
+                    guarded += 1;
+                }
+            }
+            let start: [f64; EULER_POINTS] = std::array::from_fn(|k| k as f64 * 0.25 - 1.0);
+            let run = |f: &dyn Fn(&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS])| {
+                let (mut re, mut im) = (start, start.map(|v| -v));
+                f(&mut re, &mut im);
+                (re.map(f64::to_bits), im.map(f64::to_bits))
+            };
+            let per_node = run(&|re, im| {
+                for &node in &nodes {
+                    add_integer_m_euler_terms((re, im), xh, node, mi);
+                }
+            });
+            let sliced = run(&|re, im| add_integer_m_euler_terms_nodes((re, im), xh, &nodes, mi));
+            let scalar =
+                run(&|re, im| euler_terms_on(pulp::Arch::Scalar, (re, im), xh, &nodes, mi));
+            let before = run(&|re, im| {
+                for &node in &nodes {
+                    main_add_integer_m_euler_terms((re, im), xh, node, mi);
+                }
+            });
+            assert_eq!(before, sliced, "case {case}: against the previous code");
+            assert_eq!(per_node, sliced, "case {case}");
+            assert_eq!(scalar, sliced, "case {case}: scalar");
+            #[cfg(target_arch = "x86_64")]
+            {
+                if let Some(v3) = pulp::x86::V3::try_new() {
+                    let arch = pulp::Arch::V3(v3);
+                    let v = run(&|re, im| euler_terms_on(arch, (re, im), xh, &nodes, mi));
+                    assert_eq!(v, scalar, "case {case}: AVX2");
+                    simd_paths += 1;
+                }
+                if let Some(v4) = pulp::x86::V4::try_new() {
+                    let arch = pulp::Arch::V4(v4);
+                    let v = run(&|re, im| euler_terms_on(arch, (re, im), xh, &nodes, mi));
+                    assert_eq!(v, scalar, "case {case}: AVX-512");
+                    simd_paths += 1;
+                }
+            }
+            // (ii) against integer_m_term per k, from zero sums.
+            let (mut re, mut im) = ([0.0; EULER_POINTS], [0.0; EULER_POINTS]);
+            add_integer_m_euler_terms_nodes((&mut re, &mut im), xh, &nodes, mi);
+            for k in 0..EULER_POINTS {
+                let (mut want, mut scale) = (Complex64::new(0.0, 0.0), 0.0);
+                for &(jac, p) in &nodes {
+                    let v = integer_m_term(s[k] * p, mi) * jac;
+                    want += v;
+                    scale += v.norm();
+                }
+                let err = (Complex64::new(re[k], im[k]) - want).norm();
+                assert!(
+                    err <= 4e-15 * f64::from(mi) * scale,
+                    "case {case} k {k} m {mi}: {err:e} of {scale:e}"
+                );
+            }
+        }
+        assert!(guarded >= 20, "only {guarded} guard-path nodes");
+        // Which wide paths this CPU exercised (0 on one without AVX2: then only the scalar).
+        eprintln!("euler_terms_paths_agree_bitwise: {simd_paths} AVX2/AVX-512 comparisons");
     }
 }
