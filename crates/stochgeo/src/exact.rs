@@ -2449,7 +2449,36 @@ mod tests {
                                 (term(ln1p) - term((one + z).ln())) * jac
                             })
                             .sum();
-                        let reference = per_s + fix;
+                        // Beyond the cut `log_laplace_complex` keeps the two-term expansion
+                        // (relative error up to (m + 1)(m + 2)/6·1e-12 a node, 1.7e-10 at
+                        // m = 30.5), `log_laplace_euler` the four-term one since session 8:
+                        // those nodes' exact terms (the same Taylor ln(1 + z), |z| < 1e-6)
+                        // replace the reference's two-term values.
+                        let m = net.fading().m;
+                        let series_fix: Complex64 = table
+                            .nodes
+                            .iter()
+                            .skip_while(|&&(_, p)| p >= cut)
+                            .map(|&(jac, p)| {
+                                let z = s * p;
+                                let (mut ln1p, mut pow) = (Complex64::new(0.0, 0.0), z);
+                                for j in 1..=30 {
+                                    let sign = if j % 2 == 1 { 1.0 } else { -1.0 };
+                                    ln1p += pow * (sign / f64::from(j));
+                                    pow *= z;
+                                }
+                                // 1 − e^{ℓ}, ℓ = −m·ln(1 + z), by its series (|ℓ| ≲ 3e-5).
+                                let l = ln1p * -m;
+                                let (mut em1, mut lj) = (Complex64::new(0.0, 0.0), l);
+                                for j in 1..=12 {
+                                    em1 += lj;
+                                    lj = lj * l / f64::from(j + 1);
+                                }
+                                let two_term = z * m - z * z * (0.5 * m * (m + 1.0));
+                                (-em1 - two_term) * jac
+                            })
+                            .sum();
+                        let reference = per_s + fix + series_fix;
                         assert!(batched[k].re.is_finite() && batched[k].im.is_finite());
                         worst_raw = worst_raw.max((batched[k] - per_s).norm() / per_s.norm());
                         worst = worst.max((batched[k] - reference).norm() / reference.norm());
