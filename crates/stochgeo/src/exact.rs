@@ -451,7 +451,9 @@ impl InterferenceTable {
     /// The same sums as [`Self::log_laplace_complex`] at each s_k, with the work that does not
     /// depend on k shared: for a node p, z_k = s_k·p = x·p + i·k·(πp/y) is affine in k, so
     /// the node's scalars are formed once and the k-loop is straight-line arithmetic over
-    /// arrays (vectorised by the compiler). For integer m one cut serves all k: nodes with
+    /// arrays (vectorised by the compiler; for integer m under the SIMD dispatch of
+    /// [`add_integer_m_euler_terms_nodes`], same bits on every instruction set). For integer
+    /// m one cut serves all k: nodes with
     /// max_k |s_k|·p ≥ [`series_cut`] (≈ 1e-3) are explicit for every k, the rest are summed
     /// by the [`SERIES_TERMS`]-term expansion from the suffix sums (per-node relative error
     /// ≤ (m + 1)(m + 2)/6 · 1.02e-12, the bound of [`Self::log_laplace_complex`]'s two-term
