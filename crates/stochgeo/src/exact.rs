@@ -5,7 +5,7 @@
 use crate::distance::unit_gamma_density;
 use crate::network::{HeightLaw, Network};
 use crate::numerics::{
-    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms, euler_abscissae, euler_combine,
+    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms_nodes, euler_abscissae, euler_combine,
     euler_max_abs_s, gamma_p, integer_m_term, ln_gamma,
 };
 use crate::{Error, Result};
@@ -454,7 +454,9 @@ impl InterferenceTable {
     /// The same sums as [`Self::log_laplace_complex`] at each s_k, with the work that does not
     /// depend on k shared: for a node p, z_k = s_k·p = x·p + i·k·(πp/y) is affine in k, so
     /// the node's scalars are formed once and the k-loop is straight-line arithmetic over
-    /// arrays (vectorised by the compiler). For integer m one cut serves all k: nodes with
+    /// arrays (vectorised by the compiler; for integer m under the SIMD dispatch of
+    /// [`add_integer_m_euler_terms_nodes`], same bits on every instruction set). For integer
+    /// m one cut serves all k: nodes with
     /// max_k |s_k|·p ≥ [`series_cut`] (≈ 1e-3) are explicit for every k, the rest are summed
     /// by the [`SERIES_TERMS`]-term expansion from the suffix sums (per-node relative error
     /// ≤ (m + 1)(m + 2)/6 · 1.02e-12, the bound of [`Self::log_laplace_complex`]'s two-term
@@ -490,10 +492,9 @@ impl InterferenceTable {
             })
         };
         if integer_m {
-            let mi = m as u32;
-            for &(jac, p) in explicit {
-                add_integer_m_euler_terms((&mut acc_re, &mut acc_im), (x, h), (jac, p), mi);
-            }
+            // One call for the whole slice: the SIMD dispatch is paid once (same bits as a
+            // call per node).
+            add_integer_m_euler_terms_nodes((&mut acc_re, &mut acc_im), (x, h), explicit, m as u32);
         } else {
             // Transcendental work per (node, k), each s_k with its own cut, as in
             // `log_laplace_complex` (one cut for all k made up to twice as many of these
