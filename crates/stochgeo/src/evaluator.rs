@@ -44,6 +44,12 @@ const MOMENT_ROUTE_MIN_HEIGHT_RATIO: f64 = 1e-3;
 /// term of the grid carries up to that much at every threshold), so the rate is good to ~1e-5.
 const RATE_TAIL_TOLERANCE: f64 = 1e-6;
 
+/// The factor by which the lower bound on P(SIR > e¹⁴ − 1) must exceed
+/// [`RATE_TAIL_TOLERANCE`] before the exact rate skips its first pass: far beyond the route's
+/// own error in that probability (~1e-5 absolute at worst, here 1e-4), so that the skip is
+/// taken only where the first pass's check would fail with certainty.
+const RATE_SKIP_MARGIN: f64 = 100.0;
+
 /// The prepared state of one route.
 #[derive(Clone, Debug)]
 enum Route {
@@ -325,12 +331,26 @@ impl Evaluator {
     /// The exact rate, for both exact routes (the closed k = 1 form has no rate of its own):
     /// one sweep over u_k ([`Network::exact_rate_truncated`]: the logistic convolution of each
     /// node's F_I table with its T density, i.e. R = ∫₀^{x_max} P(SIR > x)/(1 + x) dx without
-    /// tabulating thresholds) at x_max = e^14 − 1, then e^50 − 1 if P(SIR > e^14 − 1) > 1e-6.
+    /// tabulating thresholds) at x_max = e^14 − 1, then e^50 − 1 if P(SIR > e^14 − 1) > 1e-6
+    /// (directly at e^50 − 1 where a lower bound on that probability shows it).
     fn exact_rate(&self) -> Result<f64> {
-        let (mut rate, mut end) = self.net.exact_rate_truncated(14f64.exp_m1())?;
-        if end > RATE_TAIL_TOLERANCE {
-            (rate, end) = self.net.exact_rate_truncated(50f64.exp_m1())?;
-        }
+        let x_first = 14f64.exp_m1();
+        // Where a lower bound on P(SIR > e¹⁴ − 1) (no inversion: `rate_tail_lower_bound`)
+        // already exceeds the tolerance by the margin [`RATE_SKIP_MARGIN`], the first pass's
+        // tail check would fail and its values be thrown away: start at e⁵⁰ − 1. The result is
+        // the one the two passes give (heavy tails: heights near 0, where the first pass costs
+        // as much as the second).
+        let skip_first =
+            self.net.rate_tail_lower_bound(x_first)? > RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE;
+        let first = if skip_first {
+            None
+        } else {
+            Some(self.net.exact_rate_truncated(x_first)?)
+        };
+        let (rate, end) = match first {
+            Some((rate, end)) if end <= RATE_TAIL_TOLERANCE => (rate, end),
+            _ => self.net.exact_rate_truncated(50f64.exp_m1())?,
+        };
         if end > RATE_TAIL_TOLERANCE {
             return Err(Error::Quadrature {
                 what: "exact ergodic rate: P(SIR > e^50) is above 1e-6, the tail is not resolved",
@@ -602,6 +622,44 @@ mod tests {
                 (fast - by_thresholds).abs() < 1e-5,
                 "{fast} vs {by_thresholds}"
             );
+        }
+    }
+
+    #[test]
+    fn rate_tail_lower_bound_stays_below_the_exact_coverage() {
+        // The bound that lets the exact rate skip its first pass, against the route's own
+        // P(SIR > x) (an independent computation: inversions and T grids, where the bound has
+        // neither) at x = 30, 50 and 60 dB (the top of the accepted range, just below e¹⁴ − 1:
+        // the bound at e¹⁴ − 1 is below that at 60 dB), on the paper's network (tails ≪ 1e-6: the
+        // first pass is kept) and on a heavy-tailed corner (heights from 0, α = 5.9, m = 0.6,
+        // λ = 100 /km², k = 4: the bound must be above the skip margin there to be of use).
+        let corner = Network::builder()
+            .alpha(5.9)
+            .density_per_km2(100.0)
+            .nakagami(0.6, 1.0)
+            .heights(crate::HeightLaw::Uniform {
+                min: 0.0,
+                max: 300.0,
+            })
+            .build()
+            .unwrap();
+        let xs = [1e3, 1e5, 1e6];
+        for (net, heavy) in [(Network::builder().build().unwrap(), false), (corner, true)] {
+            let ev = net.evaluator(Analysis::Exact).unwrap();
+            let cover = ev.coverage(&xs).unwrap();
+            for (&x, &p) in xs.iter().zip(&cover) {
+                let bound = net.rate_tail_lower_bound(x).unwrap();
+                eprintln!("heavy = {heavy}, x = {x:e}: bound {bound:e} ≤ coverage {p:e}");
+                // The route's coverage is good to ~5e-6 absolute.
+                assert!(bound <= p + 5e-6, "x = {x}: {bound} vs {p}");
+            }
+            let skip = net.rate_tail_lower_bound(14f64.exp_m1()).unwrap();
+            assert!(skip <= net.rate_tail_lower_bound(xs[2]).unwrap());
+            if heavy {
+                assert!(skip > RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE, "{skip}");
+            } else {
+                assert!(skip <= RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE, "{skip}");
+            }
         }
     }
 

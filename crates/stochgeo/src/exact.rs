@@ -934,7 +934,16 @@ fn partition(n: usize, pred: impl Fn(usize) -> bool) -> usize {
 /// (step dt): c_i = dt·(Σ_{j≤i} f_j g_{i−j} − ½ f_0 g_i − ½ f_i g_0). Each full sum is done by
 /// FFT (zero-padded to 2n, O(n log n); absolute rounding ~1e-16 of the peak, negatives clamped
 /// to 0), with the plans and g's spectrum computed once for all steps.
-fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> Vec<f64> {
+///
+/// Also returns the mass the steps dropped at t = 0: Σ over steps of a_f·a_g, a = ½·dt·(value
+/// at node 0) the trapezoid mass of node 0. Masses held at node 0 (narrow components' cells,
+/// the endpoint corrections) act as atoms there: against any other node the formula shifts
+/// them correctly (c_i ∋ ½·dt·f_0·g_i = a_f·g_i), but two atoms at 0 must give an atom a_f·a_g
+/// at 0 and the trapezoid sum over [0, 0] gives c_0 = 0. Where T's mass sits within a cell of
+/// 0 (the rate's grids, hundreds of thousands of cells wide, at heights near 0) this lost
+/// 0.5–0.85 of T's mass, which the route then counted as beyond t_max (SIR > x_max): ergodic
+/// rates 2–5 nats too high. The caller refuses the grid when this exceeds its tolerance.
+fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> (Vec<f64>, f64) {
     use rustfft::FftPlanner;
     use std::cell::RefCell;
     // One planner per thread, kept: a plan's twiddle factors (sines and cosines) were
@@ -967,7 +976,9 @@ fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> Vec
     let mut g_hat = vec![zero; len];
     fwd.process_outofplace_with_scratch(&mut a, &mut g_hat, &mut scratch);
     let norm = 1.0 / len as f64;
+    let mut atom_loss = 0.0;
     for _ in 0..times {
+        atom_loss += (0.5 * dt * f[0]) * (0.5 * dt * g[0]);
         for (x, &v) in a.iter_mut().zip(&f) {
             *x = Complex64::new(v, 0.0);
         }
@@ -983,7 +994,7 @@ fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> Vec
             *fi = ((full - 0.5 * (f0 * g[i] + *fi * g[0])) * dt).max(0.0);
         }
     }
-    f
+    (f, atom_loss)
 }
 
 /// The largest T grid the exact route refines to (from [`T_GRID`], doubling) when the grid
@@ -1496,6 +1507,61 @@ impl Network {
         Ok((total[0].max(0.0), total[1].clamp(0.0, 1.0)))
     }
 
+    /// A lower bound on P(SIR > x) (x > 0, linear) for the discretised law the exact route
+    /// computes (the u_k rule, the height nodes, the inner UAVs' scale mixture), without any
+    /// inversion or T grid.
+    ///
+    /// Method: given u_k, T and I are independent (the k nearest UAVs and those beyond r_k of
+    /// a Poisson process) and T = X + Y₁ + … + Y_{k−1} ≥ max(X, Y_i) with independent
+    /// summands, so for every t₀ > 0
+    /// P(SIR > x | u_k) ≥ P(T > t₀)·F_I(t₀²/x) ≥ [1 − P(X ≤ t₀)·P(Y ≤ t₀)^{k−1}]·F_I(t₀²/x),
+    /// the amplitude CDFs exact (regularised incomplete gamma functions of each scale node)
+    /// and F_I(y) ≥ max(1 − μ/y, 1 − σ²/(σ² + (y − μ)²)) (Markov, Cantelli; μ, σ² the exact
+    /// conditional moments of I). The best of six t₀ = √(x·μ·r), r = 2, 4, 16, 64, 256,
+    /// 4096, per u_k node of weight ≥ 1e-4 (the others add ≥ 0: dropped). Used by the
+    /// evaluator to skip a rate pass whose tail check would fail anyway.
+    ///
+    /// # Errors
+    /// The conditional moments' errors.
+    pub(crate) fn rate_tail_lower_bound(&self, x: f64) -> Result<f64> {
+        let f = self.fading();
+        let (m, omega) = (f.m, f.omega);
+        // P(c·A ≤ t) = P(m, m t²/(Ω c²)) for a mixture of scales c.
+        let cdf = |sc: &[(f64, f64)], t: f64| -> f64 {
+            sc.iter()
+                .map(|&(c, w)| w * gamma_p(m, m * (t / c).powi(2) / omega))
+                .sum::<f64>()
+                .clamp(0.0, 1.0)
+        };
+        let mut total = 0.0;
+        for &(u, w) in &self.exact_u_rule() {
+            if w < 1e-4 {
+                continue;
+            }
+            let (mean, var) = self.interference_mean_var_given(u)?;
+            if !(mean > 0.0 && mean.is_finite() && var.is_finite()) {
+                continue;
+            }
+            let (kth, inner) = self.signal_scales(u);
+            let mut best: f64 = 0.0;
+            for r in [2.0, 4.0, 16.0, 64.0, 256.0, 4096.0] {
+                let y = mean * r;
+                let t0 = (x * y).sqrt();
+                let a = y - mean;
+                let f_i = (1.0 - 1.0 / r).max(1.0 - var / (var + a * a));
+                let below_inner = if inner.is_empty() {
+                    1.0
+                } else {
+                    cdf(&inner, t0).powi(self.k() as i32 - 1)
+                };
+                let p_t = 1.0 - cdf(&kth, t0) * below_inner;
+                best = best.max(p_t.max(0.0) * f_i);
+            }
+            total += w * best;
+        }
+        Ok(total)
+    }
+
     /// Σ over the u_k nodes of weight × the per-node values of `want` (`len` of them).
     fn exact_over_uk(
         &self,
@@ -1756,7 +1822,7 @@ impl Network {
             match self.conditional_on_grid(
                 want,
                 (gmin, gmax, y_q),
-                (t_max, may_widen),
+                (t_max, may_widen, (mean, var)),
                 n,
                 tabs,
                 &kth,
@@ -1848,7 +1914,7 @@ impl Network {
         &self,
         want: Want<'_>,
         (gmin, gmax, y_q): (f64, f64, f64),
-        (t_max, may_widen): (f64, bool),
+        (t_max, may_widen, t_moments): (f64, bool, (f64, f64)),
         n: usize,
         tabs: &GridTables,
         kth: &[(f64, f64)],
@@ -1879,7 +1945,13 @@ impl Network {
                 return Ok(GridOutcome::Refine);
             }
             narrow_mass += narrow_in;
-            f_t = convolve_repeatedly(f_t, &g_in, self.k() - 1, dt);
+            let (sum, atom_loss) = convolve_repeatedly(f_t, &g_in, self.k() - 1, dt);
+            // T's mass within a cell of t = 0 that the convolutions dropped (their doc
+            // comment): beyond the tolerance this grid's T law is wrong, not just coarse.
+            if atom_loss > RESOLUTION_TOLERANCE {
+                return Ok(GridOutcome::Refine);
+            }
+            f_t = sum;
         }
         // Trapezoid weights and the lower end of T's support (cumulative mass 1e-14).
         let tw: Vec<f64> = (0..n)
@@ -1895,6 +1967,14 @@ impl Network {
             }
         }
         let lost = (1.0 - trapezoid_mass(&f_t, dt)).max(0.0);
+        // `lost` is taken as T's mass beyond t_max (P(SIR > γ) for every γ ≤ t_max²/y_q). That
+        // mass is bounded by the discretised law's exact moments (Markov, and Cantelli when
+        // t_max is above the mean); a grid whose `lost` exceeds the bound by more than the
+        // mixtures' resolution tolerances has lost mass inside [0, t_max] instead, and its
+        // values would be wrong by that much: refused, never accepted.
+        if lost > signal_tail_bound(t_moments, t_max) + self.k() as f64 * RESOLUTION_TOLERANCE {
+            return Ok(GridOutcome::Refine);
+        }
         let t_lo = (j_lo as f64 * dt).max(dt);
         // The rate's truncation check before any inversion: G(ln t_max²) ≥ ln(1 + min(t_max²/
         // y_q, x_max))·F_I(y_q) with F_I(y_q) ≥ 1 − 2e-8, so the bracket's half-width is at most
@@ -2005,6 +2085,21 @@ impl Network {
         }
         Ok(GridOutcome::Done(out))
     }
+}
+
+/// An upper bound on P(T > t) for a law on [0, ∞) with mean μ and variance σ² (`moments`):
+/// min(1, μ/t) (Markov) and, for t > μ, σ²/(σ² + (t − μ)²) (Cantelli). A mean that is not
+/// finite (or t ≤ 0) gives the trivial bound 1; a variance that is not, Markov's alone.
+fn signal_tail_bound((mean, var): (f64, f64), t: f64) -> f64 {
+    if !(mean.is_finite() && mean >= 0.0 && t > 0.0) {
+        return 1.0;
+    }
+    let mut bound = (mean / t).min(1.0);
+    if t > mean && var.is_finite() {
+        let (v, a) = (var.max(0.0), t - mean);
+        bound = bound.min(v / (v + a * a));
+    }
+    bound
 }
 
 /// ln t_j² = 2(ln j + ln dt) on the T grid t_j = j·dt (−∞ at j = 0), from the shared ln j
@@ -2274,6 +2369,104 @@ mod tests {
         eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
         assert!(worst_cov < 1e-7, "{worst_cov}");
         assert!(worst_rate < 1e-6, "{worst_rate}");
+    }
+
+    #[test]
+    fn trapezoid_convolution_reports_the_atoms_it_drops_at_zero() {
+        // f = a·δ₀, g = b·δ₀ + q·δ₃ on a grid of step dt (trapezoid values: 2a/dt at node 0,
+        // q/dt inside). By hand: f ∗ g = ab·δ₀ + aq·δ₃ and (f ∗ g) ∗ g = ab²·δ₀ + 2abq·δ₃ +
+        // aq²·δ₆. The trapezoid rule drops the atom products at node 0: after one step it
+        // keeps aq (reports ab), after two aq(b + q) (reports ab: the second step has no atom
+        // at 0 left, and what the first lost would have been carried by a factor
+        // mass(g) = b + q ≤ 1, so the report bounds the total loss).
+        let (a, b, q, dt) = (0.3, 0.25, 0.5, 0.01);
+        let n = 16;
+        let mut f = vec![0.0; n];
+        f[0] = 2.0 * a / dt;
+        let mut g = vec![0.0; n];
+        g[0] = 2.0 * b / dt;
+        g[3] = q / dt;
+        let (one, loss1) = convolve_repeatedly(f.clone(), &g, 1, dt);
+        assert!((loss1 - a * b).abs() < 1e-15, "{loss1}");
+        assert!((trapezoid_mass(&one, dt) - a * q).abs() < 1e-14);
+        let (two, loss2) = convolve_repeatedly(f, &g, 2, dt);
+        assert!((loss2 - a * b).abs() < 1e-15, "{loss2}");
+        assert!((trapezoid_mass(&two, dt) - a * q * (b + q)).abs() < 1e-14);
+        let missing = a * (b + q).powi(2) - trapezoid_mass(&two, dt);
+        assert!(missing <= loss2 + 1e-15, "{missing} {loss2}");
+    }
+
+    #[test]
+    fn signal_tail_bound_holds_for_known_laws() {
+        // Exponential(1) (mean 1, variance 1): P(T > t) = e^{−t} ≤ the bound; the bound is
+        // Markov's 1/t below the mean's Cantelli crossover and 1/(1 + (t − 1)²) above.
+        for t in [0.1, 0.5, 1.0, 2.0, 3.0, 10.0, 100.0] {
+            let bound = signal_tail_bound((1.0, 1.0), t);
+            assert!((-t).exp() <= bound, "t = {t}: {bound}");
+            let want = (1.0 / t).min(1.0).min(if t > 1.0 {
+                1.0 / (1.0 + (t - 1.0) * (t - 1.0))
+            } else {
+                1.0
+            });
+            assert!((bound - want).abs() < 1e-15, "t = {t}: {bound} vs {want}");
+        }
+        assert_eq!(signal_tail_bound((f64::NAN, 1.0), 1.0), 1.0);
+        assert_eq!(signal_tail_bound((1.0, f64::INFINITY), 5.0), 0.2);
+    }
+
+    #[test]
+    fn uniform_route_agrees_with_the_ln_t_grid_where_t_sits_in_the_first_cell() {
+        // Heights from 0, α = 5.9, m = 0.6, λ = 100 /km², k = 8 (an Issue 10 corner): the
+        // rate's grid at x_max = e¹⁴ − 1 spans ~10⁵ times T's typical value, so T's mass sits
+        // within a cell of 0, where the trapezoid convolutions drop the atom products. Before
+        // the check on that loss (and on `lost` against the moments' tail bound) the uniform
+        // route accepted these nodes with 52 % of T's mass "beyond t_max": conditional rates
+        // of 9.55 nats where the ln t grid (exact_logt, an independent method: test-function
+        // convolutions against exact partial moments) gives 4.16, and P(SIR > e¹⁴ | u_k) of
+        // 0.53 instead of 1.9e-3. Whatever route answers, the values must agree with it.
+        let net = Network::builder()
+            .alpha(5.9)
+            .density_per_km2(100.0)
+            .nakagami(0.6, 1.0)
+            .comp_size(8)
+            .heights(HeightLaw::Uniform {
+                min: 0.0,
+                max: 300.0,
+            })
+            .build()
+            .unwrap();
+        let tabs = GridTables::new(T_GRID, net.fading().m);
+        let x_max = 14f64.exp_m1();
+        let th = [10f64.powf(5.5)];
+        for u in [1.2683, 4.1557, 9.5468] {
+            let (kth, inner) = net.signal_scales(u);
+            let y_q = net.interference_upper_point(u).unwrap();
+            let rate = net
+                .exact_conditional(u, Want::Rate { x_max }, &tabs, InnerRule::Best)
+                .unwrap();
+            let logt = crate::exact_logt::rate_given_uk(&net, u, x_max, &kth, &inner, y_q).unwrap();
+            let cover = net
+                .exact_conditional(u, Want::Coverage(&th), &tabs, InnerRule::Best)
+                .unwrap();
+            let logt_cover =
+                crate::exact_logt::coverage_given_uk(&net, u, &th, &kth, &inner, y_q).unwrap();
+            eprintln!(
+                "u = {u}: rate {} vs {}, end {:e} vs {:e}, P(SIR > 55 dB) {:e} vs {:e}",
+                rate[0], logt[0], rate[1], logt[1], cover[0], logt_cover[0]
+            );
+            assert!(
+                (rate[0] - logt[0]).abs() < 2e-5,
+                "u = {u}: {rate:?} vs {logt:?}"
+            );
+            assert!(
+                (rate[1] - logt[1]).abs() < 1e-5,
+                "u = {u}: {rate:?} vs {logt:?}"
+            );
+            assert!(
+                (cover[0] - logt_cover[0]).abs() < 1e-5,
+                "u = {u}: {cover:?} vs {logt_cover:?}"
+            );
+        }
     }
 
     #[test]
