@@ -29,8 +29,13 @@
 //!   ≤ [`LOGT_TOLERANCE`] at every threshold. (Measured at the paper's network, k = 4, three
 //!   u_k nodes, six thresholds: successive differences at h = 0.04, 0.02, 0.01 fall by 15–40,
 //!   faster than 2³ = 8, so the estimate is conservative; the F_I table's Δy contributes
-//!   ≤ 1e-7 at Δy = 1/32.) Else one refinement (h and Δy halved), else a typed error.
-//!   Against the closed k = 1 form the accepted values are within 6e-8
+//!   ≤ 1e-7 at Δy = 1/32.) The first attempt is at h = 0.04, Δy = 1/8; else up to two
+//!   refinements (h and Δy halved each time), else a typed error. (At h = 0.02 the estimates
+//!   over the accepted nodes of three Issue 10 corners were 3e-11…6e-8, ≥ 80 times below the
+//!   tolerance; from h = 0.04 every one of those nodes is accepted at the first attempt, its
+//!   values within 6e-7 of the h = 0.02 ones, for ~1/3 of the work: the band of the shift
+//!   operator is N·d0 with N ∝ 1/h and d0 ≈ ln(1/h)/h.)
+//!   Against the closed k = 1 form the accepted values are within 5.8e-7 (6e-8 from h = 0.02)
 //!   (`tests::matches_the_closed_k1_form_where_scales_spread`).
 //!
 //! Cost per u_k node: (k − 1) applications of the inner UAVs' shift operator per threshold
@@ -58,13 +63,16 @@ pub(crate) const LOGT_TOLERANCE: f64 = 5e-6;
 /// value's error.
 const RICHARDSON_DIVISOR: f64 = 7.0;
 
-/// Step in ln t of the fine grid of the first attempt (the coarse grid has twice it); the
-/// second attempt halves it.
-const LOGT_STEP: f64 = 0.02;
+/// Step in ln t of the fine grid of the first attempt (the coarse grid has twice it); each
+/// further attempt halves it (up to [`LOGT_ATTEMPTS`]).
+const LOGT_STEP: f64 = 0.04;
+
+/// The number of attempts (grid steps LOGT_STEP, ½, ¼ of it) before the typed error.
+const LOGT_ATTEMPTS: i32 = 3;
 
 /// Step in ln y of the fine F_I table of the first attempt (the coarse one uses every other
-/// point); the second attempt halves it.
-const LOGT_Y_STEP: f64 = 1.0 / 16.0;
+/// point); each further attempt halves it.
+const LOGT_Y_STEP: f64 = 1.0 / 8.0;
 
 /// The largest number of fine grid nodes in ln t (a bound on the work: the products are
 /// O(N²) per threshold and UAV); beyond it the typed error.
@@ -91,7 +99,7 @@ const CDF_FLOOR: f64 = 1e-12;
 ///
 /// # Errors
 /// [`Error::Quadrature`] when y_q is not finite, the grid would exceed [`MAX_LOGT_POINTS`] or
-/// the two-grid estimate stays above [`LOGT_TOLERANCE`] after one refinement; the
+/// the two-grid estimate stays above [`LOGT_TOLERANCE`] after two refinements; the
 /// interference table's errors.
 pub(crate) fn coverage_given_uk(
     net: &Network,
@@ -236,7 +244,7 @@ fn solve(
         });
     }
     let mut worst = f64::INFINITY;
-    for attempt in 0..2 {
+    for attempt in 0..LOGT_ATTEMPTS {
         let scale = 0.5f64.powi(attempt);
         let values = two_grids(
             net,
