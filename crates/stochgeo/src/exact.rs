@@ -1945,9 +1945,14 @@ impl Network {
                 return Ok(GridOutcome::Refine);
             }
             narrow_mass += narrow_in;
+            // T's mass within a cell of t = 0 that the convolutions drop (their doc comment):
+            // beyond the tolerance this grid's T law is wrong, not just coarse. The first step
+            // leaves node 0 empty (c_0 = 0, up to rounding), so its product of the two atoms
+            // is all of it: checked before the k − 1 FFT convolutions are paid for.
+            if (0.5 * dt * f_t[0]) * (0.5 * dt * g_in[0]) > RESOLUTION_TOLERANCE {
+                return Ok(GridOutcome::Refine);
+            }
             let (sum, atom_loss) = convolve_repeatedly(f_t, &g_in, self.k() - 1, dt);
-            // T's mass within a cell of t = 0 that the convolutions dropped (their doc
-            // comment): beyond the tolerance this grid's T law is wrong, not just coarse.
             if atom_loss > RESOLUTION_TOLERANCE {
                 return Ok(GridOutcome::Refine);
             }
