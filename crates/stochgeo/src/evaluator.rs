@@ -335,13 +335,14 @@ impl Evaluator {
     /// (directly at e^50 − 1 where a lower bound on that probability shows it).
     fn exact_rate(&self) -> Result<f64> {
         let x_first = 14f64.exp_m1();
-        // Where a lower bound on P(SIR > e¹⁴ − 1) (no inversion: `rate_tail_lower_bound`)
+        // Where a lower bound on P(SIR > e¹⁴ − 1) (no inversion: `rate_tail_exceeds`)
         // already exceeds the tolerance by the margin [`RATE_SKIP_MARGIN`], the first pass's
         // tail check would fail and its values be thrown away: start at e⁵⁰ − 1. The result is
         // the one the two passes give (heavy tails: heights near 0, where the first pass costs
         // as much as the second).
-        let skip_first =
-            self.net.rate_tail_lower_bound(x_first)? > RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE;
+        let skip_first = self
+            .net
+            .rate_tail_exceeds(x_first, RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE)?;
         let first = if skip_first {
             None
         } else {
@@ -626,13 +627,14 @@ mod tests {
     }
 
     #[test]
-    fn rate_tail_lower_bound_stays_below_the_exact_coverage() {
-        // The bound that lets the exact rate skip its first pass, against the route's own
-        // P(SIR > x) (an independent computation: inversions and T grids, where the bound has
-        // neither) at x = 30, 50 and 60 dB (the top of the accepted range, just below e¹⁴ − 1:
-        // the bound at e¹⁴ − 1 is below that at 60 dB), on the paper's network (tails ≪ 1e-6: the
-        // first pass is kept) and on a heavy-tailed corner (heights from 0, α = 5.9, m = 0.6,
-        // λ = 100 /km², k = 4: the bound must be above the skip margin there to be of use).
+    fn rate_tail_check_never_claims_more_than_the_exact_coverage() {
+        // The check that lets the exact rate skip its first pass, against the route's own
+        // P(SIR > x) (an independent computation: inversions and T grids, where the check's
+        // lower bound has neither) at x = 30, 50 and 60 dB (the top of the accepted range,
+        // just below e¹⁴ − 1), on the paper's network (tails ≪ 1e-6: the first pass is kept)
+        // and on a heavy-tailed corner (heights from 0, α = 5.9, m = 0.6, λ = 100 /km², k = 4,
+        // where it must fire to be of use): it may never say "above p + 5e-6" (the route's
+        // accuracy), and on the corner its bound is within a factor 10 (measured ~3).
         let corner = Network::builder()
             .alpha(5.9)
             .density_per_km2(100.0)
@@ -648,18 +650,22 @@ mod tests {
             let ev = net.evaluator(Analysis::Exact).unwrap();
             let cover = ev.coverage(&xs).unwrap();
             for (&x, &p) in xs.iter().zip(&cover) {
-                let bound = net.rate_tail_lower_bound(x).unwrap();
-                eprintln!("heavy = {heavy}, x = {x:e}: bound {bound:e} ≤ coverage {p:e}");
-                // The route's coverage is good to ~5e-6 absolute.
-                assert!(bound <= p + 5e-6, "x = {x}: {bound} vs {p}");
+                eprintln!("heavy = {heavy}, x = {x:e}: coverage {p:e}");
+                assert!(
+                    !net.rate_tail_exceeds(x, p + 5e-6).unwrap(),
+                    "x = {x}, p = {p}"
+                );
+                if heavy {
+                    assert!(
+                        net.rate_tail_exceeds(x, 0.1 * p).unwrap(),
+                        "x = {x}, p = {p}"
+                    );
+                }
             }
-            let skip = net.rate_tail_lower_bound(14f64.exp_m1()).unwrap();
-            assert!(skip <= net.rate_tail_lower_bound(xs[2]).unwrap());
-            if heavy {
-                assert!(skip > RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE, "{skip}");
-            } else {
-                assert!(skip <= RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE, "{skip}");
-            }
+            let skip = net
+                .rate_tail_exceeds(14f64.exp_m1(), RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE)
+                .unwrap();
+            assert_eq!(skip, heavy);
         }
     }
 

@@ -1507,9 +1507,9 @@ impl Network {
         Ok((total[0].max(0.0), total[1].clamp(0.0, 1.0)))
     }
 
-    /// A lower bound on P(SIR > x) (x > 0, linear) for the discretised law the exact route
-    /// computes (the u_k rule, the height nodes, the inner UAVs' scale mixture), without any
-    /// inversion or T grid.
+    /// Whether P(SIR > x) (x > 0, linear) is certainly above `threshold` for the discretised
+    /// law the exact route computes (the u_k rule, the height nodes, the inner UAVs' scale
+    /// mixture): a lower bound on it exceeds the threshold. No inversion and no T grid.
     ///
     /// Method: given u_k, T and I are independent (the k nearest UAVs and those beyond r_k of
     /// a Poisson process) and T = X + Y₁ + … + Y_{k−1} ≥ max(X, Y_i) with independent
@@ -1517,13 +1517,17 @@ impl Network {
     /// P(SIR > x | u_k) ≥ P(T > t₀)·F_I(t₀²/x) ≥ [1 − P(X ≤ t₀)·P(Y ≤ t₀)^{k−1}]·F_I(t₀²/x),
     /// the amplitude CDFs exact (regularised incomplete gamma functions of each scale node)
     /// and F_I(y) ≥ max(1 − μ/y, 1 − σ²/(σ² + (y − μ)²)) (Markov, Cantelli; μ, σ² the exact
-    /// conditional moments of I). The best of six t₀ = √(x·μ·r), r = 2, 4, 16, 64, 256,
-    /// 4096, per u_k node of weight ≥ 1e-4 (the others add ≥ 0: dropped). Used by the
-    /// evaluator to skip a rate pass whose tail check would fail anyway.
+    /// conditional moments of I); the best of six t₀ = √(x·μ·r), r = 2, 4, 16, 64, 256, 4096,
+    /// per u_k node of weight ≥ 1e-4 (the others add ≥ 0: dropped). First, cheaply, an upper
+    /// bound on that lower bound — P(T > t₀) at the smallest t₀ by Markov/Cantelli from T's
+    /// exact moments ([`signal_tail_bound`]) — so that networks with light tails (the paper's)
+    /// pay only for the moments. Used by the evaluator to skip a rate pass whose tail check
+    /// would fail anyway.
     ///
     /// # Errors
     /// The conditional moments' errors.
-    pub(crate) fn rate_tail_lower_bound(&self, x: f64) -> Result<f64> {
+    pub(crate) fn rate_tail_exceeds(&self, x: f64, threshold: f64) -> Result<bool> {
+        const RATIOS: [f64; 6] = [2.0, 4.0, 16.0, 64.0, 256.0, 4096.0];
         let f = self.fading();
         let (m, omega) = (f.m, f.omega);
         // P(c·A ≤ t) = P(m, m t²/(Ω c²)) for a mixture of scales c.
@@ -1533,7 +1537,8 @@ impl Network {
                 .sum::<f64>()
                 .clamp(0.0, 1.0)
         };
-        let mut total = 0.0;
+        let mut nodes = Vec::new();
+        let mut upper = 0.0;
         for &(u, w) in &self.exact_u_rule() {
             if w < 1e-4 {
                 continue;
@@ -1543,8 +1548,17 @@ impl Network {
                 continue;
             }
             let (kth, inner) = self.signal_scales(u);
+            let t_min = (x * mean * RATIOS[0]).sqrt();
+            upper += w * signal_tail_bound(self.grid_signal_moments(&kth, &inner), t_min);
+            nodes.push((w, mean, var, kth, inner));
+        }
+        if upper <= threshold {
+            return Ok(false);
+        }
+        let mut total = 0.0;
+        for (w, mean, var, kth, inner) in nodes {
             let mut best: f64 = 0.0;
-            for r in [2.0, 4.0, 16.0, 64.0, 256.0, 4096.0] {
+            for r in RATIOS {
                 let y = mean * r;
                 let t0 = (x * y).sqrt();
                 let a = y - mean;
@@ -1558,8 +1572,11 @@ impl Network {
                 best = best.max(p_t.max(0.0) * f_i);
             }
             total += w * best;
+            if total > threshold {
+                return Ok(true);
+            }
         }
-        Ok(total)
+        Ok(false)
     }
 
     /// Σ over the u_k nodes of weight × the per-node values of `want` (`len` of them).
