@@ -35,7 +35,8 @@
 //!
 //! Cost per u_k node: (k − 1) applications of the inner UAVs' shift operator per threshold
 //! and grid (N = ln(t_hi/t_lo)/h ≤ [`MAX_LOGT_POINTS`] nodes): the band |i − j| < d0 ≈
-//! ln(1/h)/h directly and the far pairs (interpolated from node max(i, j) itself) as FFT
+//! ln(1/h)/h as a banded matrix built once per grid (one contiguous dot product per row
+//! and application) and the far pairs (interpolated from node max(i, j) itself) as FFT
 //! convolutions, O(N·d0 + N log N) instead of O(N²) ([`Grid::apply_fast`], equal to the
 //! direct sum to ≤ 1e-14); the mixtures' partial moments by interpolation of one table of
 //! incomplete gamma functions per order (≤ 7e-14 from `gamma_p`, [`Law::p`]); the F_I table's
@@ -695,8 +696,9 @@ impl Grid {
         ext
     }
 
-    /// φ(t_i + t_j) for i, j ≥ 1 from the extended values.
-    #[inline]
+    /// φ(t_i + t_j) for i, j ≥ 1 from the extended values (the direct [`Grid::apply`]'s;
+    /// [`Grid::prepare`] gathers the same coefficients into its banded matrix).
+    #[cfg(test)]
     fn shifted(&self, ext: &[f64], i: usize, j: usize) -> f64 {
         let (hi, d) = if i >= j { (i, i - j) } else { (j, j - i) };
         let b = hi + self.base[d];
@@ -738,8 +740,18 @@ impl Grid {
     /// e^{−dh}) < h, d ≳ ln(1/h)/h): for those pairs φ(t_i + t_j) = Σ_r lag_r[d]·ext[max + r]
     /// (r = 0..3), so over j < i − d0 the sum is Σ_r ext[i + r]·(w ∗ lag_r)(i) — convolutions
     /// that do not depend on φ, done once here — and over j > i + d0 it is a correlation of
-    /// (w_j·ext[j + r]) with lag_r, done by FFT in [`Grid::apply_fast`]. The band |i − j| < d0
-    /// stays a direct sum.
+    /// (w_j·ext[j + r]) with lag_r, done by FFT in [`Grid::apply_fast`].
+    ///
+    /// Everything else of row i ≥ 1 reads ext at i + e for a few e ≥ 0 only, with
+    /// coefficients that do not depend on φ either: the band |i − j| < d0 (j ≤ i: ext index
+    /// i + base[i − j] + r; j > i: j + base[j − i] + r, both ≥ i), node 0 (φ(t_i + 0) =
+    /// ext[i + 1]) and the far pairs below (ext[i + r]). So they are gathered here once into
+    /// a banded matrix B[i][e], e < `width`, and a constant per row (the mass above the grid,
+    /// the pairs whose stencil lies beyond the last node — value 1 — and the far node N − 1):
+    /// each application is then one contiguous dot product per row instead of d0 4-point
+    /// interpolations. Building B costs about one old application; it is shared by every
+    /// threshold and every one of the k − 1 applications (memory N·width doubles, width ≈
+    /// d0 + 4 rounded up to 8: ≤ 8 193 × 472 ≈ 31 MB at h = 0.01).
     fn prepare<'a>(&self, wt: &'a Weights) -> Shift<'a> {
         let n = self.n;
         let d0 = self.base.iter().position(|&b| b == 0).unwrap_or(n).max(1);
@@ -748,9 +760,10 @@ impl Grid {
             let mut p = p.borrow_mut();
             (p.plan_fft_forward(len), p.plan_fft_inverse(len))
         });
+        let jlo = wt.lo.max(1);
         // w′: the weights of the nodes j ≥ 1 (node 0, t = 0, is φ itself).
         let mut wp = vec![Complex64::new(0.0, 0.0); len];
-        for j in wt.lo.max(1)..wt.hi {
+        for j in jlo..wt.hi {
             wp[j] = Complex64::new(wt.w[j], 0.0);
         }
         fwd.process(&mut wp);
@@ -769,16 +782,58 @@ impl Grid {
             k_hat.push(k);
         }
         // At i = n − 1 every far pair is beyond the grid (value 1): Σ_{1 ≤ j ≤ n−1−d0} w_j.
-        let below_top = (wt.lo.max(1)..wt.hi)
-            .filter(|&j| j + d0 < n)
-            .map(|j| wt.w[j])
-            .sum();
+        let below_top: f64 = (jlo..wt.hi).filter(|&j| j + d0 < n).map(|j| wt.w[j]).sum();
+        // The far node j = n − 1 above (value 1, not in the FFT's sequence).
+        let last = if wt.hi == n && n > jlo {
+            wt.w[n - 1]
+        } else {
+            0.0
+        };
+        // Largest ext offset read by a band pair: j ≤ i gives base[d] + 3, j > i gives
+        // d + base[d] + 3 (d < d0); the far pairs below and node 0 read offsets ≤ 3.
+        let reach = (0..d0.min(n)).map(|d| d + self.base[d]).max().unwrap_or(0);
+        let width = (reach + 4).div_ceil(DOT_LANES) * DOT_LANES;
+        let mut band = vec![0.0; n * width];
+        let mut row_const = vec![0.0; n];
+        for i in 1..n {
+            let row = &mut band[i * width..(i + 1) * width];
+            let mut c = wt.top;
+            if wt.lo == 0 {
+                row[1] += wt.w[0];
+            }
+            let (a, b) = ((i + 1).saturating_sub(d0).max(jlo), (i + d0).min(wt.hi));
+            for j in a..b {
+                let (hi, d) = if i >= j { (i, i - j) } else { (j, j - i) };
+                let bj = hi + self.base[d];
+                if bj >= n - 1 {
+                    // The stencil lies beyond the last node: φ = 1 there (`Grid::shifted`).
+                    c += wt.w[j];
+                    continue;
+                }
+                // ext index of log-node bj − 1 is bj: offset bj − i from the row's start.
+                let e = bj - i;
+                for (slot, l) in row[e..e + 4].iter_mut().zip(&self.lag[d]) {
+                    *slot += wt.w[j] * l;
+                }
+            }
+            if i + 1 >= n {
+                c += below_top;
+            } else {
+                for (r, slot) in row[..4].iter_mut().enumerate() {
+                    *slot += below[r][i];
+                }
+            }
+            if i + d0 < n {
+                c += last;
+            }
+            row_const[i] = c;
+        }
         Shift {
             wt,
-            d0,
             len,
-            below,
-            below_top,
+            width,
+            band,
+            row_const,
             k_hat,
             fwd,
             inv,
@@ -786,19 +841,21 @@ impl Grid {
     }
 
     /// (Kφ)(t_i) = E φ(t_i + Y) at every node, Y the mixture of `shift`: the same sum as the
-    /// direct [`Grid::apply`] (node 0 and the band |i − j| < d0 directly, the far pairs by
-    /// the convolutions of [`Grid::prepare`]), O(N·d0 + N log N) instead of O(N²); equal to
-    /// rounding (FFT: ~1e-16 × log N of Σ|w|; measured ≤ 1e-14,
+    /// direct [`Grid::apply`] (row 0 directly, the near pairs as the banded matrix of
+    /// [`Grid::prepare`], the far pairs above by FFT convolution), O(N·d0 + N log N) instead
+    /// of O(N²); equal to rounding (FFT: ~1e-16 × log N of Σ|w|; measured ≤ 1e-14,
     /// `tests::fast_shift_operator_matches_the_direct_sum`).
     fn apply_fast(&self, phi: &[f64], shift: &Shift<'_>) -> Vec<f64> {
         let n = self.n;
         let wt = shift.wt;
-        let d0 = shift.d0;
-        let ext = self.extend(phi);
+        let mut ext = self.extend(phi);
+        // Rows near the top read up to n − 1 + width − 1; those entries get coefficient 0
+        // (or are log-nodes above the grid: 1), so pad with ones.
+        ext.resize(n + shift.width, 1.0);
         let jlo = wt.lo.max(1);
         // The far pairs above: B(i) = Σ_r Σ_{j ≥ i + d0, j < n − 1} w_j·ext[j + r]·lag_r[j − i]
         // = Σ_r (ũ_r ∗ lag_r)(n − 1 − i) with ũ_r[p] = w_{n−1−p}·ext[n − 1 − p + r] (the
-        // node n − 1 itself has value 1: added below).
+        // node n − 1 itself has value 1: in the row constant).
         let mut acc = vec![Complex64::new(0.0, 0.0); shift.len];
         let mut u = vec![Complex64::new(0.0, 0.0); shift.len];
         for r in 0..4 {
@@ -813,58 +870,49 @@ impl Grid {
         }
         shift.inv.process(&mut acc);
         let norm = 1.0 / shift.len as f64;
-        let last = if wt.hi == n && n > jlo {
-            wt.w[n - 1]
-        } else {
-            0.0
-        };
+        let w = shift.width;
         (0..n)
             .map(|i| {
-                let mut s = wt.top;
                 if i == 0 {
-                    for j in wt.lo..wt.hi {
-                        s += wt.w[j] * phi[j];
-                    }
-                    return s;
+                    return wt.top + (wt.lo..wt.hi).map(|j| wt.w[j] * phi[j]).sum::<f64>();
                 }
-                if wt.lo == 0 {
-                    s += wt.w[0] * phi[i];
-                }
-                // The band.
-                let (a, b) = ((i + 1).saturating_sub(d0).max(jlo), (i + d0).min(wt.hi));
-                for j in a..b {
-                    s += wt.w[j] * self.shifted(&ext, i, j);
-                }
-                // Far below.
-                if i + 1 >= n {
-                    s += shift.below_top;
-                } else {
-                    for r in 0..4 {
-                        s += ext[i + r] * shift.below[r][i];
-                    }
-                }
-                // Far above.
-                s += acc[n - 1 - i].re * norm;
-                if i + d0 < n {
-                    s += last;
-                }
-                s
+                let near = dot(&shift.band[i * w..(i + 1) * w], &ext[i..i + w]);
+                shift.row_const[i] + near + acc[n - 1 - i].re * norm
             })
             .collect()
     }
 }
 
-/// The far part of one mixture's shift operator on one grid ([`Grid::prepare`]).
+/// Lanes of [`dot`]'s accumulator (and the granule of [`Shift::width`]).
+const DOT_LANES: usize = 8;
+
+/// Σ a_e·b_e over equal lengths that are multiples of [`DOT_LANES`]: eight independent
+/// partial sums (so LLVM vectorises the loop without reassociating anything: the same bits
+/// on every machine), folded pairwise.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; DOT_LANES];
+    for (x, y) in a.chunks_exact(DOT_LANES).zip(b.chunks_exact(DOT_LANES)) {
+        for k in 0..DOT_LANES {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+}
+
+/// One mixture's shift operator on one grid, prepared for repeated application
+/// ([`Grid::prepare`]).
 struct Shift<'a> {
     wt: &'a Weights,
-    /// Pairs with |i − j| ≥ d0 interpolate from node max(i, j) itself.
-    d0: usize,
     /// FFT length (≥ 2N − 1: linear, not circular, convolutions).
     len: usize,
-    /// Per tap r: (w ∗ lag_r)(i), the far pairs j ≤ i − d0.
-    below: Vec<Vec<f64>>,
-    /// Σ_{1 ≤ j ≤ N−1−d0} w_j: the far pairs below at i = N − 1 (value 1).
-    below_top: f64,
+    /// Row length of `band`: a multiple of [`DOT_LANES`] ≥ the largest ext offset + 1.
+    width: usize,
+    /// Row-major N × `width`: row i's near part is Σ_e band[i][e]·ext[i + e] (the band, node
+    /// 0 and the far pairs below; row 0 unused).
+    band: Vec<f64>,
+    /// Per row i ≥ 1 the φ-independent part: the mass above the grid, the pairs beyond the
+    /// last node and the far node N − 1 (all value 1).
+    row_const: Vec<f64>,
     /// Per tap r: the spectrum of lag_r[d] for d ≥ d0 (0 below).
     k_hat: Vec<Vec<Complex64>>,
     fwd: Arc<dyn Fft<f64>>,
@@ -1257,9 +1305,28 @@ mod tests {
 
     #[test]
     fn fast_shift_operator_matches_the_direct_sum() {
-        // `apply_fast` (band + FFT convolutions) against the direct O(N²) `apply`, on the real
-        // weights of a spread-scale node (heights from 1 m, m < 1, k = 3) and of the paper's
-        // network, both grids (h and 2h), φ₀ of three thresholds, two applications.
+        // `apply_fast` (banded matrix + FFT convolutions) against the direct O(N²) `apply`, on
+        // the real weights of a spread-scale node (heights from 1 m, m < 1, k = 3) and of the
+        // paper's network, both grids (h and 2h), φ₀ of three thresholds, three applications
+        // (k = 4); and on synthetic weights that make every special term large: a node-0
+        // weight (t = 0), mass above the grid, weight on the last node and the top rows whose
+        // pairs lie beyond the grid.
+        let compare = |grid: &Grid, wi: &Weights, phi: Vec<f64>| -> f64 {
+            let shift = grid.prepare(wi);
+            let (mut a, mut b) = (phi.clone(), phi);
+            let mut worst: f64 = 0.0;
+            for _ in 0..3 {
+                a = grid.apply(&a, wi);
+                b = grid.apply_fast(&b, &shift);
+                let d = a
+                    .iter()
+                    .zip(&b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                worst = worst.max(d);
+            }
+            worst
+        };
         let mut worst: f64 = 0.0;
         for (net, u) in two_nodes() {
             let (kth, inner) = net.signal_scales(u);
@@ -1285,24 +1352,36 @@ mod tests {
             for stride in [1usize, 2] {
                 let grid = Grid::new(t_lo.ln(), h * stride as f64, (n - 2) / stride + 2);
                 let wi = pi.weights(&grid, stride);
-                let shift = grid.prepare(&wi);
                 for g in [db(-10.0), db(0.0), db(20.0)] {
-                    let (mut a, mut b) = (grid.phi0(&fi, stride, g), grid.phi0(&fi, stride, g));
-                    for _ in 0..2 {
-                        a = grid.apply(&a, &wi);
-                        b = grid.apply_fast(&b, &shift);
-                        let d = a
-                            .iter()
-                            .zip(&b)
-                            .map(|(x, y)| (x - y).abs())
-                            .fold(0.0, f64::max);
-                        worst = worst.max(d);
-                    }
+                    worst = worst.max(compare(&grid, &wi, grid.phi0(&fi, stride, g)));
                 }
             }
         }
-        eprintln!("worst |fast − direct| = {worst:e}");
-        assert!(worst < 1e-13, "{worst}");
+        let real = worst;
+        // Synthetic: N = 602 nodes at h = 0.02 (d0 ≈ 195, so the top third of the rows has
+        // pairs beyond the grid), positive weights on every node including 0 and N − 1,
+        // summing to 0.9 with 0.1 above the grid; φ increasing from 0.05 to 1.
+        for h in [0.02, 0.04] {
+            let n = 602;
+            let grid = Grid::new(-3.0, h, n);
+            let raw: Vec<f64> = (0..n)
+                .map(|j| 1.0 + (j as f64 * 0.37).sin().abs())
+                .collect();
+            let sum: f64 = raw.iter().sum();
+            let w: Vec<f64> = raw.iter().map(|x| 0.9 * x / sum).collect();
+            let phi: Vec<f64> = (0..n)
+                .map(|i| 0.05 + 0.95 * (i as f64 / (n - 1) as f64).powf(0.7))
+                .collect();
+            let wi = Weights {
+                w,
+                top: 0.1,
+                lo: 0,
+                hi: n,
+            };
+            worst = worst.max(compare(&grid, &wi, phi));
+        }
+        eprintln!("worst |fast − direct| = {real:e} (real weights), {worst:e} (all)");
+        assert!(worst < 1e-14, "{worst}");
     }
 
     #[test]
