@@ -39,7 +39,8 @@
 //! and application) and the far pairs (interpolated from node max(i, j) itself) as FFT
 //! convolutions, O(N·d0 + N log N) instead of O(N²) ([`Grid::apply_fast`], equal to the
 //! direct sum to ≤ 1e-14); the mixtures' partial moments by interpolation of one table of
-//! incomplete gamma functions per order (≤ 7e-14 from `gamma_p`, [`Law::p`]); the F_I table's
+//! incomplete gamma functions per order (≤ 6e-14 from `gamma_p`, [`Law::p`]; one set of
+//! Lagrange weights per mixture component, [`PartialMoments::new`]); the F_I table's
 //! inversions by the one-pass [`InterferenceTable::cdf`] (≤ 1e-10 from the per-s inversion),
 //! now the largest part (~300 inversions at heights near 0).
 
@@ -405,12 +406,15 @@ struct Law {
     ln_gamma_next: [f64; 3],
     /// Above this z = mA²/Ω every P(m + r/2, z) (r ≤ 2) is 1 within 1e-17 (relative).
     z_big: f64,
+    /// ln `z_big`: the partial moments compare ln z, which they have without an exp.
+    ln_z_big: f64,
     /// P(m + r/2, e^x) for r = 0, 1, 2 on the uniform grid x_j = [`P_TABLE_X0`] +
     /// (j − [`P_TABLE_PAD`])·`step`, j = 0.., up to [`P_TABLE_PAD`] points beyond
     /// ln z_big: the partial moments' values between z = 1e-8 and z_big by interpolation
     /// (see [`Law::p`]).
     table: [Vec<f64>; 3],
-    /// The table's step in x = ln z: [`P_TABLE_STEP`]/max(1, √(m/25)).
+    /// The table's step δ in x = ln z: [`LOGT_STEP`]/⌈([`LOGT_STEP`]/[`P_TABLE_STEP`])·
+    /// max(1, √(m/25))⌉ (see [`P_TABLE_STEP`]).
     step: f64,
 }
 
@@ -418,14 +422,19 @@ struct Law {
 /// [`Law::p`] is used.
 const P_TABLE_X0: f64 = -18.420_680_743_952_367;
 
-/// Step in x = ln z of the tabulated P(m + r/2, e^x) for m ≤ 25, divided by √(m/25) above.
-/// The 6-point Lagrange error is ∝ δ⁶·max|∂⁶ₓP|, with ∂ₓP = e^{sx − e^x}/Γ(s) the log-gamma
-/// density, whose width in x is ~1/√s: so it scales as (δ√s)⁶, and the step shrinks as
-/// 1/√m to keep it. Measured against gamma_p over the window
-/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`): ≤ 3e-15 for m ≤ 2, ≤ 3e-14 at
-/// m = 9.5 and 28 (gamma_p's own ~1e-14 relative), 7e-13 at m = 100 with a fixed 1/512,
-/// hence the scaling (with it ≤ 7e-14 for every m tested, up to 100).
-const P_TABLE_STEP: f64 = 1.0 / 512.0;
+/// Step in x = ln z of the tabulated P(m + r/2, e^x) for m ≤ 25; above, the step is
+/// [`LOGT_STEP`]/⌈10·√(m/25)⌉ (≈ this divided by √(m/25)). The 6-point Lagrange error is
+/// ∝ δ⁶·max|∂⁶ₓP|, with ∂ₓP = e^{sx − e^x}/Γ(s) the log-gamma density, whose width in x is
+/// ~1/√s: so it scales as (δ√s)⁶, and the step shrinks as 1/√m to keep it. Every step is
+/// [`LOGT_STEP`] divided by an integer, so it divides 2h exactly for both fine steps h
+/// (0.02, 0.01): the nodes of one mixture component, ln z = ln z₀ + 2(i − 1)h, then all sit
+/// at the same fraction of a table cell, and [`PartialMoments::new`] computes the six
+/// Lagrange weights once per component. Measured against gamma_p over the window
+/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`, session 9 with δ = 1/500): ≤ 3.2e-15
+/// for m ≤ 2, 3.1e-14 at m = 9.54, 2.1e-14 at 28.06, 2.6e-14 at 50 (gamma_p's own ~1e-14
+/// relative), 5.8e-14 at m = 100 (with a fixed step it was 7e-13 at m = 100: hence the
+/// scaling).
+const P_TABLE_STEP: f64 = 0.002;
 
 /// Extra table points at each end, so that every 6-point stencil inside [x0, ln z_big] is
 /// made of exact values.
@@ -449,7 +458,9 @@ impl Law {
         // One table of the exact gamma_p per order, shared by every component and node of
         // this u_k node's partial moments: ~3·11 000 calls instead of ~3 per (component,
         // node) (≈ 10⁶ for the 768 inner components).
-        let step = P_TABLE_STEP / (m / 25.0).sqrt().max(1.0);
+        // An integer divisor of LOGT_STEP (10 for m ≤ 25): see P_TABLE_STEP.
+        let divisor = ((LOGT_STEP / P_TABLE_STEP).round() * (m / 25.0).sqrt().max(1.0)).ceil();
+        let step = LOGT_STEP / divisor;
         let len = ((z_big.ln() - P_TABLE_X0) / step).ceil().max(0.0) as usize + 2 * P_TABLE_PAD + 1;
         let table = [0, 1, 2].map(|r| {
             (0..len)
@@ -465,6 +476,7 @@ impl Law {
             moments,
             ln_gamma_next,
             z_big,
+            ln_z_big: z_big.ln(),
             table,
             step,
         }
@@ -473,12 +485,11 @@ impl Law {
     /// P(m + r/2, z): the leading two terms of its series below z = 1e-8 (relative error
     /// < z² ≤ 1e-16, and no underflow before the exponential), 1 above `z_big`, else
     /// 6-point Lagrange interpolation in x = ln z of the table of exact [`gamma_p`] values
-    /// (absolute error ≤ 7e-14 measured, see [`P_TABLE_STEP`]; the direct [`Law::p_direct`]
+    /// (absolute error ≤ 6e-14 measured, see [`P_TABLE_STEP`]; the direct [`Law::p_direct`]
     /// is the tests' reference).
     fn p(&self, r: usize, z: f64, ln_z: f64) -> f64 {
-        let s = self.m + 0.5 * r as f64;
         if z < 1e-8 {
-            (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+            self.series(r, z, ln_z)
         } else if z >= self.z_big {
             1.0
         } else {
@@ -492,16 +503,23 @@ impl Law {
         }
     }
 
+    /// P(m + r/2, z) for z < 1e-8: z^s e^{−z}/Γ(s + 1)·(1 + z/(s + 1)), s = m + r/2 (the
+    /// leading two terms of the series; relative error < z² ≤ 1e-16, evaluated in logs so
+    /// that nothing underflows before the exponential).
+    fn series(&self, r: usize, z: f64, ln_z: f64) -> f64 {
+        let s = self.m + 0.5 * r as f64;
+        (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+    }
+
     /// P(m + r/2, z) as [`Law::p`] but by [`gamma_p`] itself between 1e-8 and `z_big`.
     #[cfg(test)]
     fn p_direct(&self, r: usize, z: f64, ln_z: f64) -> f64 {
-        let s = self.m + 0.5 * r as f64;
         if z < 1e-8 {
-            (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+            self.series(r, z, ln_z)
         } else if z >= self.z_big {
             1.0
         } else {
-            gamma_p(s, z)
+            gamma_p(self.m + 0.5 * r as f64, z)
         }
     }
 }
@@ -514,12 +532,30 @@ struct PartialMoments {
 }
 
 impl PartialMoments {
+    /// C_r at the fine nodes (step `h` in ln t from t_lo = e^{ln_t_lo}, `n` nodes with node
+    /// 0 at t = 0). Component c·A has C_r(t) = w·c^r·E[A^r]·P(m + r/2, z), z = m t²/(Ω c²),
+    /// so along the grid ln z = ln z₀ + 2(i − 1)h: below ln 1e-8 the series
+    /// ([`Law::series`], one exp per node and order), up to ln z_big the table, 1 above.
+    ///
+    /// Method and accuracy: when the table step δ divides 2h (every h the route uses: see
+    /// [`P_TABLE_STEP`]), the table position of node i is that of the component's first
+    /// table node plus (i − i₀)·2h/δ cells, the fraction is the same for all of them, and
+    /// each node is six multiply-adds per order from consecutive table entries with the
+    /// Lagrange weights of that one fraction: the same interpolant as [`Law::p`] (node
+    /// positions differ from the per-node ln z by ≤ N·2h·1e-16 ≈ 2e-13 in ln z, a change of
+    /// ≤ 1e-12 relative in t and far below the table's 6e-14 in P). Other h: [`Law::p`] per
+    /// node. (`tests::partial_moments_match_gamma_p_per_node`: against gamma_p node by node.)
     fn new(law: &Law, scales: &[(f64, f64)], ln_t_lo: f64, h: f64, n: usize) -> Self {
         let mut c = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         // Per component, beyond z_big its full moments are added from that node on: a
         // difference array, prefix-summed at the end.
         let mut step = [vec![0.0; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]];
         let ln_ratio = (law.m / law.omega).ln();
+        let cells = 2.0 * h / law.step;
+        let stride = cells.round();
+        let uniform = (cells - stride).abs() <= 1e-9 * cells && stride >= 1.0;
+        let stride = stride as usize;
+        let len = law.table[0].len();
         let mut total = 0.0;
         for &(sc, w) in scales {
             if w <= 0.0 {
@@ -528,17 +564,54 @@ impl PartialMoments {
             total += w;
             let k = [0, 1, 2].map(|r| w * sc.powi(r as i32) * law.moments[r]);
             let ln_z0 = ln_ratio - 2.0 * sc.ln() + 2.0 * ln_t_lo;
-            for i in 1..n {
-                let ln_z = ln_z0 + 2.0 * (i - 1) as f64 * h;
-                let z = ln_z.exp();
-                if z >= law.z_big {
+            let ln_z_at = |i: usize| ln_z0 + 2.0 * (i - 1) as f64 * h;
+            let mut i = 1;
+            if uniform {
+                // The series below the table (z < 1e-8).
+                while i < n && ln_z_at(i) < P_TABLE_X0 {
+                    let ln_z = ln_z_at(i);
+                    let z = ln_z.exp();
                     for r in 0..3 {
-                        step[r][i] += k[r];
+                        c[r][i] += k[r] * law.series(r, z, ln_z);
                     }
-                    break;
+                    i += 1;
                 }
+                // The table, one stencil fraction for the component.
+                if i < n && ln_z_at(i) < law.ln_z_big {
+                    let q = (ln_z_at(i) - P_TABLE_X0) / law.step + P_TABLE_PAD as f64;
+                    let b0 = q.floor();
+                    let l = lagrange6(q - b0);
+                    let mut b = b0 as usize;
+                    while i < n && ln_z_at(i) < law.ln_z_big {
+                        // Stencil b − 2 … b + 3 (q ≥ PAD, so b ≥ 2; b ≤ len − 4 as in Law::p).
+                        let bb = b.clamp(2, len - 4);
+                        for r in 0..3 {
+                            let tab = &law.table[r][bb - 2..bb + 4];
+                            let v = l[0] * tab[0]
+                                + l[1] * tab[1]
+                                + l[2] * tab[2]
+                                + l[3] * tab[3]
+                                + l[4] * tab[4]
+                                + l[5] * tab[5];
+                            c[r][i] += k[r] * v.clamp(0.0, 1.0);
+                        }
+                        b += stride;
+                        i += 1;
+                    }
+                }
+            } else {
+                while i < n && ln_z_at(i) < law.ln_z_big {
+                    let ln_z = ln_z_at(i);
+                    let z = ln_z.exp();
+                    for r in 0..3 {
+                        c[r][i] += k[r] * law.p(r, z, ln_z);
+                    }
+                    i += 1;
+                }
+            }
+            if i < n {
                 for r in 0..3 {
-                    c[r][i] += k[r] * law.p(r, z, ln_z);
+                    step[r][i] += k[r];
                 }
             }
         }
@@ -1406,6 +1479,60 @@ mod tests {
             eprintln!("m = {m}: worst {worst_m:e}");
         }
         eprintln!("worst |interpolated − gamma_p| = {worst:e}");
+        assert!(worst < 1e-13, "{worst}");
+    }
+
+    #[test]
+    fn partial_moments_match_gamma_p_per_node() {
+        // PartialMoments::new (one stencil fraction per component when δ divides 2h; Law::p
+        // per node otherwise: h = 0.013) against gamma_p itself node by node, for 40 spread
+        // scales whose nodes run from the series (z ~ 1e-20) through the table to z_big.
+        let mut worst: f64 = 0.0;
+        for m in [0.5, 0.75, 2.0, 9.54, 28.06, 50.0, 100.0] {
+            let law = Law::new(m, 1.0);
+            // The fast path's premise: δ divides 2h for both of the route's fine steps.
+            for h in [LOGT_STEP, 0.5 * LOGT_STEP] {
+                let cells = 2.0 * h / law.step;
+                assert!(
+                    (cells - cells.round()).abs() < 1e-9,
+                    "m = {m}: 2h/δ = {cells}"
+                );
+            }
+            let scales: Vec<(f64, f64)> = (0..40)
+                .map(|j| {
+                    let c = 0.1 * 100f64.powf((f64::from(j) + 0.3) / 40.0);
+                    (c, (1.0 + (f64::from(j) * 0.7).sin().abs()) / 60.0)
+                })
+                .collect();
+            let ln_t_lo = (0.1f64 * 1e-10).ln();
+            for h in [LOGT_STEP, 0.5 * LOGT_STEP, 0.013] {
+                let n = (80.0 / (2.0 * h)) as usize;
+                let pm = PartialMoments::new(&law, &scales, ln_t_lo, h, n);
+                let mut worst_h: f64 = 0.0;
+                for r in 0..3 {
+                    let full: f64 = scales
+                        .iter()
+                        .map(|&(c, w)| w * c.powi(r as i32) * law.moments[r])
+                        .sum();
+                    for i in 1..n {
+                        let reference: f64 = scales
+                            .iter()
+                            .map(|&(c, w)| {
+                                let ln_z = (m.ln() - 2.0 * c.ln() + 2.0 * ln_t_lo)
+                                    + 2.0 * (i - 1) as f64 * h;
+                                let z = ln_z.exp();
+                                w * c.powi(r as i32) * law.moments[r] * law.p_direct(r, z, ln_z)
+                            })
+                            .sum();
+                        worst_h = worst_h.max((pm.c[r][i] - reference).abs() / full);
+                    }
+                    // The last node is above every component's z_big: the full moment.
+                    assert!((pm.c[r][n - 1] - full).abs() <= 1e-15 * full);
+                }
+                eprintln!("m = {m}, h = {h}: worst |C_r − gamma_p sum|/E[T^r] = {worst_h:e}");
+                worst = worst.max(worst_h);
+            }
+        }
         assert!(worst < 1e-13, "{worst}");
     }
 
