@@ -436,6 +436,10 @@ const P_TABLE_X0: f64 = -18.420_680_743_952_367;
 /// scaling).
 const P_TABLE_STEP: f64 = 0.002;
 
+/// Nodes of one component's small-z series advanced by products between two exact
+/// evaluations ([`PartialMoments::new`]).
+const SERIES_RESTART: usize = 32;
+
 /// Extra table points at each end, so that every 6-point stencil inside [x0, ln z_big] is
 /// made of exact values.
 const P_TABLE_PAD: usize = 3;
@@ -507,8 +511,13 @@ impl Law {
     /// leading two terms of the series; relative error < z² ≤ 1e-16, evaluated in logs so
     /// that nothing underflows before the exponential).
     fn series(&self, r: usize, z: f64, ln_z: f64) -> f64 {
-        let s = self.m + 0.5 * r as f64;
+        let s = self.s(r);
         (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+    }
+
+    /// The shape s = m + r/2 of order r's partial moment.
+    fn s(&self, r: usize) -> f64 {
+        self.m + 0.5 * r as f64
     }
 
     /// P(m + r/2, z) as [`Law::p`] but by [`gamma_p`] itself between 1e-8 and `z_big`.
@@ -535,7 +544,8 @@ impl PartialMoments {
     /// C_r at the fine nodes (step `h` in ln t from t_lo = e^{ln_t_lo}, `n` nodes with node
     /// 0 at t = 0). Component c·A has C_r(t) = w·c^r·E[A^r]·P(m + r/2, z), z = m t²/(Ω c²),
     /// so along the grid ln z = ln z₀ + 2(i − 1)h: below ln 1e-8 the series
-    /// ([`Law::series`], one exp per node and order), up to ln z_big the table, 1 above.
+    /// ([`Law::series`], advanced by products from node to node), up to ln z_big the table,
+    /// 1 above.
     ///
     /// Method and accuracy: when the table step δ divides 2h (every h the route uses: see
     /// [`P_TABLE_STEP`]), the table position of node i is that of the component's first
@@ -556,6 +566,9 @@ impl PartialMoments {
         let uniform = (cells - stride).abs() <= 1e-9 * cells && stride >= 1.0;
         let stride = stride as usize;
         let len = law.table[0].len();
+        let series_grow = [0, 1, 2].map(|r| (2.0 * h * law.s(r)).exp());
+        let series_inv = [0, 1, 2].map(|r| 1.0 / (law.s(r) + 1.0));
+        let z_grow = (2.0 * h).exp();
         let mut total = 0.0;
         for &(sc, w) in scales {
             if w <= 0.0 {
@@ -567,13 +580,28 @@ impl PartialMoments {
             let ln_z_at = |i: usize| ln_z0 + 2.0 * (i - 1) as f64 * h;
             let mut i = 1;
             if uniform {
-                // The series below the table (z < 1e-8).
+                // The series below the table (z < 1e-8), P = E_r·e^{−z}·(1 + z/(s_r + 1)) with
+                // E_r = z^{s_r}/Γ(s_r + 1): along the nodes z and E_r are geometric (factors
+                // e^{2h}, e^{2h·s_r}), so they are advanced by products and recomputed
+                // exactly every SERIES_RESTART nodes (drift ≤ 32 roundings ≈ 7e-15 relative;
+                // a restart also ends any underflow to 0). e^{−z} = 1 − z + z²/2 within
+                // z³/6 < 2e-25 (relative).
+                let mut left = 0;
+                let (mut z, mut e) = (0.0, [0.0; 3]);
                 while i < n && ln_z_at(i) < P_TABLE_X0 {
-                    let ln_z = ln_z_at(i);
-                    let z = ln_z.exp();
-                    for r in 0..3 {
-                        c[r][i] += k[r] * law.series(r, z, ln_z);
+                    if left == 0 {
+                        let ln_z = ln_z_at(i);
+                        z = ln_z.exp();
+                        e = [0, 1, 2].map(|r| (law.s(r) * ln_z - law.ln_gamma_next[r]).exp());
+                        left = SERIES_RESTART;
                     }
+                    let damp = 1.0 - z + 0.5 * z * z;
+                    for r in 0..3 {
+                        c[r][i] += k[r] * e[r] * damp * (1.0 + z * series_inv[r]);
+                        e[r] *= series_grow[r];
+                    }
+                    z *= z_grow;
+                    left -= 1;
                     i += 1;
                 }
                 // The table, one stencil fraction for the component.
@@ -1487,7 +1515,7 @@ mod tests {
         // PartialMoments::new (one stencil fraction per component when δ divides 2h; Law::p
         // per node otherwise: h = 0.013) against gamma_p itself node by node, for 40 spread
         // scales whose nodes run from the series (z ~ 1e-20) through the table to z_big.
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut worst_series): (f64, f64) = (0.0, 0.0);
         for m in [0.5, 0.75, 2.0, 9.54, 28.06, 50.0, 100.0] {
             let law = Law::new(m, 1.0);
             // The fast path's premise: δ divides 2h for both of the route's fine steps.
@@ -1518,13 +1546,28 @@ mod tests {
                         let reference: f64 = scales
                             .iter()
                             .map(|&(c, w)| {
-                                let ln_z = (m.ln() - 2.0 * c.ln() + 2.0 * ln_t_lo)
+                                // The same ln z expression as PartialMoments::new (its
+                                // rounding is amplified by s ≤ 101 in the series).
+                                let ln_z = ((m / 1.0).ln() - 2.0 * c.ln() + 2.0 * ln_t_lo)
                                     + 2.0 * (i - 1) as f64 * h;
                                 let z = ln_z.exp();
                                 w * c.powi(r as i32) * law.moments[r] * law.p_direct(r, z, ln_z)
                             })
                             .sum();
                         worst_h = worst_h.max((pm.c[r][i] - reference).abs() / full);
+                        // Where every component is in the small-z series (the first ~570
+                        // nodes), the values are tiny: check them relative to themselves
+                        // (above 1e-290: below, subnormals, only the absolute error matters),
+                        // in units of what the rounding of ln z alone gives in z^s = e^{s ln z}
+                        // (s ≤ m + 1, |ln z| ≤ |ln z_top| + 2 ln 100): both the reference and
+                        // the product recurrence carry it.
+                        let ln_z_top =
+                            m.ln() - 2.0 * 0.1f64.ln() + 2.0 * ln_t_lo + 2.0 * (i - 1) as f64 * h;
+                        if ln_z_top < P_TABLE_X0 && reference > 1e-290 {
+                            let rel = (pm.c[r][i] - reference).abs() / reference;
+                            let unit = (m + 1.0) * (ln_z_top.abs() + 9.3) * f64::EPSILON;
+                            worst_series = worst_series.max(rel / unit);
+                        }
                     }
                     // The last node is above every component's z_big: the full moment.
                     assert!((pm.c[r][n - 1] - full).abs() <= 1e-15 * full);
@@ -1533,7 +1576,10 @@ mod tests {
                 worst = worst.max(worst_h);
             }
         }
+        eprintln!("series region: worst relative error {worst_series:.3} rounding units of s·ln z");
         assert!(worst < 1e-13, "{worst}");
+        // Measured 1.6 units (each side carries up to ~1: bound 4).
+        assert!(worst_series < 4.0, "{worst_series}");
     }
 
     /// Timing of the slowest sweep scenario (13 of `analysis_sweep`: every u_k node refused
