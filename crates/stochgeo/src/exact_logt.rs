@@ -929,13 +929,27 @@ impl Grid {
             }
             row_const[i] = c;
         }
+        // The far-above sequences are real, so taps r and r + 1 share one complex FFT
+        // (u_r + i·u_{r+1}): with Z that spectrum, U_r K_r + U_{r+1} K_{r+1} = Z[f]·P[f] +
+        // conj(Z[−f])·Q[f], P = (K_r − i K_{r+1})/2, Q = (K_r + i K_{r+1})/2 (K real-input
+        // spectra: U_r = (Z + conj Z[−f])/2, U_{r+1} = (Z − conj Z[−f])/(2i)).
+        let half_i = Complex64::new(0.0, 0.5);
+        let k_pairs = [0, 2].map(|r| {
+            let p = (0..len)
+                .map(|f| 0.5 * k_hat[r][f] - half_i * k_hat[r + 1][f])
+                .collect();
+            let q = (0..len)
+                .map(|f| 0.5 * k_hat[r][f] + half_i * k_hat[r + 1][f])
+                .collect();
+            (p, q)
+        });
         Shift {
             wt,
             len,
             width,
             band,
             row_const,
-            k_hat,
+            k_pairs,
             fwd,
             inv,
         }
@@ -957,16 +971,20 @@ impl Grid {
         // The far pairs above: B(i) = Σ_r Σ_{j ≥ i + d0, j < n − 1} w_j·ext[j + r]·lag_r[j − i]
         // = Σ_r (ũ_r ∗ lag_r)(n − 1 − i) with ũ_r[p] = w_{n−1−p}·ext[n − 1 − p + r] (the
         // node n − 1 itself has value 1: in the row constant).
-        let mut acc = vec![Complex64::new(0.0, 0.0); shift.len];
-        let mut u = vec![Complex64::new(0.0, 0.0); shift.len];
-        for r in 0..4 {
+        // Two taps per complex FFT (see `Shift::k_pairs`).
+        let len = shift.len;
+        let mut acc = vec![Complex64::new(0.0, 0.0); len];
+        let mut u = vec![Complex64::new(0.0, 0.0); len];
+        for (pair, (kp, kq)) in shift.k_pairs.iter().enumerate() {
+            let r = 2 * pair;
             u.fill(Complex64::new(0.0, 0.0));
             for j in jlo..wt.hi.min(n - 1) {
-                u[n - 1 - j] = Complex64::new(wt.w[j] * ext[j + r], 0.0);
+                u[n - 1 - j] = Complex64::new(wt.w[j] * ext[j + r], wt.w[j] * ext[j + r + 1]);
             }
             shift.fwd.process(&mut u);
-            for (a, (x, k)) in acc.iter_mut().zip(u.iter().zip(&shift.k_hat[r])) {
-                *a += x * k;
+            for f in 0..len {
+                let mirror = u[(len - f) % len].conj();
+                acc[f] += u[f] * kp[f] + mirror * kq[f];
             }
         }
         shift.inv.process(&mut acc);
@@ -1014,8 +1032,10 @@ struct Shift<'a> {
     /// Per row i ≥ 1 the φ-independent part: the mass above the grid, the pairs beyond the
     /// last node and the far node N − 1 (all value 1).
     row_const: Vec<f64>,
-    /// Per tap r: the spectrum of lag_r[d] for d ≥ d0 (0 below).
-    k_hat: Vec<Vec<Complex64>>,
+    /// For the tap pairs (0, 1) and (2, 3): (P, Q) = ((K_r − i K_{r+1})/2, (K_r + i
+    /// K_{r+1})/2), K_r the spectrum of lag_r[d] for d ≥ d0 (0 below): the far pairs above
+    /// of two taps from one complex FFT ([`Grid::apply_fast`]).
+    k_pairs: [(Vec<Complex64>, Vec<Complex64>); 2],
     fwd: Arc<dyn Fft<f64>>,
     inv: Arc<dyn Fft<f64>>,
 }
