@@ -1057,7 +1057,10 @@ thread_local! {
 /// beyond v_{−P} exactly, ∫ σ(a − v) dv = ln(1 + e^{a − v_{−P}}). Where the lower limit lies
 /// below the table's bottom (F_I ≤ its bottom value there, ≤ [`CDF_FLOOR`] or P(I = 0)), that
 /// part is bottom·[ln(1 + x_max) − ln(1 + e^{a − v_bottom})] exactly. O(Δ⁴) (the integrand
-/// is smooth on [v_j, ∞): the kink of min(·, x_max) is the lower limit itself).
+/// is smooth on [v_j, ∞): the kink of min(·, x_max) is the lower limit itself). The P nodes
+/// above y_q (F_I = 1) are one window of a prefix sum of σ, so each a_j costs its table
+/// nodes only (equal to the term-by-term sum to ≤ 3e-15,
+/// `tests::rate_test_function_window_sums_match_the_direct_sum`).
 struct GTable {
     a0: f64,
     da: f64,
@@ -1069,6 +1072,12 @@ struct GTable {
 
 impl GTable {
     fn new(fi: &FiTable, stride: usize, x_max: f64, ln_t_lo: f64) -> Self {
+        Self::build(fi, stride, x_max, ln_t_lo, false)
+    }
+
+    /// [`GTable::new`]; with `direct` every sum term by term ([`gregory_sum_direct`]: the
+    /// tests' reference for the window sums).
+    fn build(fi: &FiTable, stride: usize, x_max: f64, ln_t_lo: f64, direct: bool) -> Self {
         let ds = fi.dy * stride as f64;
         let len = (fi.vals.len() - 1) / stride + 1;
         let ln_x = x_max.ln();
@@ -1095,26 +1104,37 @@ impl GTable {
                 1.0 / (1.0 + (-x).exp())
             })
             .collect();
-        let gregory = |idx: usize, count: usize| -> f64 {
-            // Weight of the idx-th of `count` equally spaced nodes (count ≥ 6).
-            let e = idx.min(count - 1 - idx);
-            match e {
-                0 => 3.0 / 8.0,
-                1 => 7.0 / 6.0,
-                2 => 23.0 / 24.0,
-                _ => 1.0,
-            }
-        };
+        // Prefix sums of σ: the nodes l < 0 (F = 1) contribute the window Σ_{q=j+1}^{j+P} σ_q
+        // (rounding ≤ 2 ulp of the prefix, ≤ (P + big_j)·1: the order of the direct sum's own).
+        let mut prefix = Vec::with_capacity(sig.len() + 1);
+        prefix.push(0.0);
+        for (q, &x) in sig.iter().enumerate() {
+            prefix.push(prefix[q] + x);
+        }
         let mut psi = Vec::with_capacity(big_j + 1);
         for j in 0..=big_j {
             // Lower node: the table node v_j, or the bottom node when v_j is below it.
             let l0 = j.min(len - 1);
-            let count = l0 + p + 1; // nodes l = −P..=l0
-            let mut sum = 0.0;
-            for (idx, l) in (-(p as isize)..=l0 as isize).enumerate() {
-                let q = (j as isize - l) as usize;
-                sum += gregory(idx, count) * f_at(l) * sig[q];
-            }
+            let sum = if l0 < 3 || direct {
+                // The ends' corrections would overlap the window: the direct sum.
+                gregory_sum_direct(&f_at, &sig, j, l0, p)
+            } else {
+                // Nodes l = −P..−1: F = 1, the window, with the lower end's Gregory weights
+                // at l = −P, −P + 1, −P + 2 (q = j + P, j + P − 1, j + P − 2).
+                let mut s = prefix[j + p + 1] - prefix[j + 1];
+                for (e, g) in GREGORY_END.iter().enumerate() {
+                    s += (g - 1.0) * sig[j + p - e];
+                }
+                // Nodes l = 0..=l0, the upper end's weights at l0, l0 − 1, l0 − 2.
+                let mut t = 0.0;
+                for l in 0..=l0 {
+                    t += fi.vals[l * stride] * sig[j - l];
+                }
+                for (e, g) in GREGORY_END.iter().enumerate() {
+                    t += (g - 1.0) * fi.vals[(l0 - e) * stride] * sig[j - l0 + e];
+                }
+                s + t
+            };
             let a = a0 - j as f64 * ds;
             let v_top = fi.ln_top + p as f64 * ds;
             let mut g = sum * ds + (a - v_top).exp().ln_1p();
@@ -1153,6 +1173,30 @@ impl GTable {
         };
         (l[0] * at(-1) + l[1] * at(0) + l[2] * at(1) + l[3] * at(2)).clamp(0.0, 1.0)
     }
+}
+
+/// Gregory's end weights of [`GTable`]'s rule (the first three nodes at either end; 1
+/// inside).
+const GREGORY_END: [f64; 3] = [3.0 / 8.0, 7.0 / 6.0, 23.0 / 24.0];
+
+/// Σ_{l=−P}^{l0} g_l·F(l)·σ_{j−l} term by term ([`GTable::new`]'s sum where its window and
+/// end corrections would overlap, j ≤ 2; the tests' reference for the rest).
+fn gregory_sum_direct(
+    f_at: &dyn Fn(isize) -> f64,
+    sig: &[f64],
+    j: usize,
+    l0: usize,
+    p: usize,
+) -> f64 {
+    let count = l0 + p + 1; // nodes l = −P..=l0
+    let mut sum = 0.0;
+    for (idx, l) in (-(p as isize)..=l0 as isize).enumerate() {
+        let e = idx.min(count - 1 - idx);
+        let g = GREGORY_END.get(e).copied().unwrap_or(1.0);
+        let q = (j as isize - l) as usize;
+        sum += g * f_at(l) * sig[q];
+    }
+    sum
 }
 
 impl Grid {
@@ -1600,6 +1644,38 @@ mod tests {
         assert!(worst < 1e-13, "{worst}");
         // Measured 1.6 units (each side carries up to ~1: bound 4).
         assert!(worst_series < 4.0, "{worst_series}");
+    }
+
+    #[test]
+    fn rate_test_function_window_sums_match_the_direct_sum() {
+        // GTable::new (prefix-sum window over the nodes where F_I = 1, end corrections)
+        // against the term-by-term Gregory sum, on real F_I tables of both test nodes, both
+        // strides and three truncations.
+        let mut worst: f64 = 0.0;
+        for (net, u) in two_nodes() {
+            let yq = match net.interference_upper_point(u).unwrap() {
+                y if y.is_finite() => y,
+                _ => far_upper_point(&net, u).unwrap().unwrap(),
+            };
+            let ln_t_lo = 0.5 * yq.ln() - 30.0;
+            let fi = FiTable::new(&net, u, yq, 2.0 * ln_t_lo - 10.0, LOGT_Y_STEP).unwrap();
+            for stride in [1usize, 2] {
+                for x_max in [1.0, 1e3, 1e6] {
+                    let fast = GTable::new(&fi, stride, x_max, ln_t_lo);
+                    let direct = GTable::build(&fi, stride, x_max, ln_t_lo, true);
+                    assert_eq!(fast.psi.len(), direct.psi.len());
+                    let d = fast
+                        .psi
+                        .iter()
+                        .zip(&direct.psi)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                    worst = worst.max(d);
+                }
+            }
+        }
+        eprintln!("worst |window − direct| in ψ = {worst:e}");
+        assert!(worst < 1e-13, "{worst}");
     }
 
     /// Timing of the slowest sweep scenario (13 of `analysis_sweep`: every u_k node refused
