@@ -40,10 +40,12 @@
 //!
 //! Cost per u_k node: (k − 1) applications of the inner UAVs' shift operator per threshold
 //! and grid (N = ln(t_hi/t_lo)/h ≤ [`MAX_LOGT_POINTS`] nodes): the band |i − j| < d0 ≈
-//! ln(1/h)/h directly and the far pairs (interpolated from node max(i, j) itself) as FFT
+//! ln(1/h)/h as a banded matrix built once per grid (one contiguous dot product per row
+//! and application) and the far pairs (interpolated from node max(i, j) itself) as FFT
 //! convolutions, O(N·d0 + N log N) instead of O(N²) ([`Grid::apply_fast`], equal to the
 //! direct sum to ≤ 1e-14); the mixtures' partial moments by interpolation of one table of
-//! incomplete gamma functions per order (≤ 7e-14 from `gamma_p`, [`Law::p`]); the F_I table's
+//! incomplete gamma functions per order (≤ 6e-14 from `gamma_p`, [`Law::p`]; one set of
+//! Lagrange weights per mixture component, [`PartialMoments::new`]); the F_I table's
 //! inversions by the one-pass [`InterferenceTable::cdf`] (≤ 1e-10 from the per-s inversion),
 //! now the largest part (~300 inversions at heights near 0).
 
@@ -412,12 +414,15 @@ struct Law {
     ln_gamma_next: [f64; 3],
     /// Above this z = mA²/Ω every P(m + r/2, z) (r ≤ 2) is 1 within 1e-17 (relative).
     z_big: f64,
+    /// ln `z_big`: the partial moments compare ln z, which they have without an exp.
+    ln_z_big: f64,
     /// P(m + r/2, e^x) for r = 0, 1, 2 on the uniform grid x_j = [`P_TABLE_X0`] +
     /// (j − [`P_TABLE_PAD`])·`step`, j = 0.., up to [`P_TABLE_PAD`] points beyond
     /// ln z_big: the partial moments' values between z = 1e-8 and z_big by interpolation
     /// (see [`Law::p`]).
     table: [Vec<f64>; 3],
-    /// The table's step in x = ln z: [`P_TABLE_STEP`]/max(1, √(m/25)).
+    /// The table's step δ in x = ln z: [`LOGT_STEP`]/⌈([`LOGT_STEP`]/[`P_TABLE_STEP`])·
+    /// max(1, √(m/25))⌉ (see [`P_TABLE_STEP`]).
     step: f64,
 }
 
@@ -425,14 +430,23 @@ struct Law {
 /// [`Law::p`] is used.
 const P_TABLE_X0: f64 = -18.420_680_743_952_367;
 
-/// Step in x = ln z of the tabulated P(m + r/2, e^x) for m ≤ 25, divided by √(m/25) above.
-/// The 6-point Lagrange error is ∝ δ⁶·max|∂⁶ₓP|, with ∂ₓP = e^{sx − e^x}/Γ(s) the log-gamma
-/// density, whose width in x is ~1/√s: so it scales as (δ√s)⁶, and the step shrinks as
-/// 1/√m to keep it. Measured against gamma_p over the window
-/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`): ≤ 3e-15 for m ≤ 2, ≤ 3e-14 at
-/// m = 9.5 and 28 (gamma_p's own ~1e-14 relative), 7e-13 at m = 100 with a fixed 1/512,
-/// hence the scaling (with it ≤ 7e-14 for every m tested, up to 100).
-const P_TABLE_STEP: f64 = 1.0 / 512.0;
+/// Step in x = ln z of the tabulated P(m + r/2, e^x) for m ≤ 25; above, the step is
+/// [`LOGT_STEP`]/⌈10·√(m/25)⌉ (≈ this divided by √(m/25)). The 6-point Lagrange error is
+/// ∝ δ⁶·max|∂⁶ₓP|, with ∂ₓP = e^{sx − e^x}/Γ(s) the log-gamma density, whose width in x is
+/// ~1/√s: so it scales as (δ√s)⁶, and the step shrinks as 1/√m to keep it. Every step is
+/// [`LOGT_STEP`] divided by an integer, so it divides 2h exactly for both fine steps h
+/// (0.02, 0.01): the nodes of one mixture component, ln z = ln z₀ + 2(i − 1)h, then all sit
+/// at the same fraction of a table cell, and [`PartialMoments::new`] computes the six
+/// Lagrange weights once per component. Measured against gamma_p over the window
+/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`, session 9 with δ = 1/500): ≤ 3.2e-15
+/// for m ≤ 2, 3.1e-14 at m = 9.54, 2.1e-14 at 28.06, 2.6e-14 at 50 (gamma_p's own ~1e-14
+/// relative), 5.8e-14 at m = 100 (with a fixed step it was 7e-13 at m = 100: hence the
+/// scaling).
+const P_TABLE_STEP: f64 = 0.002;
+
+/// Nodes of one component's small-z series advanced by products between two exact
+/// evaluations ([`PartialMoments::new`]).
+const SERIES_RESTART: usize = 32;
 
 /// Extra table points at each end, so that every 6-point stencil inside [x0, ln z_big] is
 /// made of exact values.
@@ -456,7 +470,9 @@ impl Law {
         // One table of the exact gamma_p per order, shared by every component and node of
         // this u_k node's partial moments: ~3·11 000 calls instead of ~3 per (component,
         // node) (≈ 10⁶ for the 768 inner components).
-        let step = P_TABLE_STEP / (m / 25.0).sqrt().max(1.0);
+        // An integer divisor of LOGT_STEP (10 for m ≤ 25): see P_TABLE_STEP.
+        let divisor = ((LOGT_STEP / P_TABLE_STEP).round() * (m / 25.0).sqrt().max(1.0)).ceil();
+        let step = LOGT_STEP / divisor;
         let len = ((z_big.ln() - P_TABLE_X0) / step).ceil().max(0.0) as usize + 2 * P_TABLE_PAD + 1;
         let table = [0, 1, 2].map(|r| {
             (0..len)
@@ -472,6 +488,7 @@ impl Law {
             moments,
             ln_gamma_next,
             z_big,
+            ln_z_big: z_big.ln(),
             table,
             step,
         }
@@ -480,12 +497,11 @@ impl Law {
     /// P(m + r/2, z): the leading two terms of its series below z = 1e-8 (relative error
     /// < z² ≤ 1e-16, and no underflow before the exponential), 1 above `z_big`, else
     /// 6-point Lagrange interpolation in x = ln z of the table of exact [`gamma_p`] values
-    /// (absolute error ≤ 7e-14 measured, see [`P_TABLE_STEP`]; the direct [`Law::p_direct`]
+    /// (absolute error ≤ 6e-14 measured, see [`P_TABLE_STEP`]; the direct [`Law::p_direct`]
     /// is the tests' reference).
     fn p(&self, r: usize, z: f64, ln_z: f64) -> f64 {
-        let s = self.m + 0.5 * r as f64;
         if z < 1e-8 {
-            (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+            self.series(r, z, ln_z)
         } else if z >= self.z_big {
             1.0
         } else {
@@ -499,16 +515,28 @@ impl Law {
         }
     }
 
+    /// P(m + r/2, z) for z < 1e-8: z^s e^{−z}/Γ(s + 1)·(1 + z/(s + 1)), s = m + r/2 (the
+    /// leading two terms of the series; relative error < z² ≤ 1e-16, evaluated in logs so
+    /// that nothing underflows before the exponential).
+    fn series(&self, r: usize, z: f64, ln_z: f64) -> f64 {
+        let s = self.s(r);
+        (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+    }
+
+    /// The shape s = m + r/2 of order r's partial moment.
+    fn s(&self, r: usize) -> f64 {
+        self.m + 0.5 * r as f64
+    }
+
     /// P(m + r/2, z) as [`Law::p`] but by [`gamma_p`] itself between 1e-8 and `z_big`.
     #[cfg(test)]
     fn p_direct(&self, r: usize, z: f64, ln_z: f64) -> f64 {
-        let s = self.m + 0.5 * r as f64;
         if z < 1e-8 {
-            (s * ln_z - self.ln_gamma_next[r] - z).exp() * (1.0 + z / (s + 1.0))
+            self.series(r, z, ln_z)
         } else if z >= self.z_big {
             1.0
         } else {
-            gamma_p(s, z)
+            gamma_p(self.m + 0.5 * r as f64, z)
         }
     }
 }
@@ -521,12 +549,34 @@ struct PartialMoments {
 }
 
 impl PartialMoments {
+    /// C_r at the fine nodes (step `h` in ln t from t_lo = e^{ln_t_lo}, `n` nodes with node
+    /// 0 at t = 0). Component c·A has C_r(t) = w·c^r·E[A^r]·P(m + r/2, z), z = m t²/(Ω c²),
+    /// so along the grid ln z = ln z₀ + 2(i − 1)h: below ln 1e-8 the series
+    /// ([`Law::series`], advanced by products from node to node), up to ln z_big the table,
+    /// 1 above.
+    ///
+    /// Method and accuracy: when the table step δ divides 2h (every h the route uses: see
+    /// [`P_TABLE_STEP`]), the table position of node i is that of the component's first
+    /// table node plus (i − i₀)·2h/δ cells, the fraction is the same for all of them, and
+    /// each node is six multiply-adds per order from consecutive table entries with the
+    /// Lagrange weights of that one fraction: the same interpolant as [`Law::p`] (node
+    /// positions differ from the per-node ln z by ≤ N·2h·1e-16 ≈ 2e-13 in ln z, a change of
+    /// ≤ 1e-12 relative in t and far below the table's 6e-14 in P). Other h: [`Law::p`] per
+    /// node. (`tests::partial_moments_match_gamma_p_per_node`: against gamma_p node by node.)
     fn new(law: &Law, scales: &[(f64, f64)], ln_t_lo: f64, h: f64, n: usize) -> Self {
         let mut c = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         // Per component, beyond z_big its full moments are added from that node on: a
         // difference array, prefix-summed at the end.
         let mut step = [vec![0.0; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]];
         let ln_ratio = (law.m / law.omega).ln();
+        let cells = 2.0 * h / law.step;
+        let stride = cells.round();
+        let uniform = (cells - stride).abs() <= 1e-9 * cells && stride >= 1.0;
+        let stride = stride as usize;
+        let len = law.table[0].len();
+        let series_grow = [0, 1, 2].map(|r| (2.0 * h * law.s(r)).exp());
+        let series_inv = [0, 1, 2].map(|r| 1.0 / (law.s(r) + 1.0));
+        let z_grow = (2.0 * h).exp();
         let mut total = 0.0;
         for &(sc, w) in scales {
             if w <= 0.0 {
@@ -535,17 +585,69 @@ impl PartialMoments {
             total += w;
             let k = [0, 1, 2].map(|r| w * sc.powi(r as i32) * law.moments[r]);
             let ln_z0 = ln_ratio - 2.0 * sc.ln() + 2.0 * ln_t_lo;
-            for i in 1..n {
-                let ln_z = ln_z0 + 2.0 * (i - 1) as f64 * h;
-                let z = ln_z.exp();
-                if z >= law.z_big {
-                    for r in 0..3 {
-                        step[r][i] += k[r];
+            let ln_z_at = |i: usize| ln_z0 + 2.0 * (i - 1) as f64 * h;
+            let mut i = 1;
+            if uniform {
+                // The series below the table (z < 1e-8), P = E_r·e^{−z}·(1 + z/(s_r + 1)) with
+                // E_r = z^{s_r}/Γ(s_r + 1): along the nodes z and E_r are geometric (factors
+                // e^{2h}, e^{2h·s_r}), so they are advanced by products and recomputed
+                // exactly every SERIES_RESTART nodes (drift ≤ 32 roundings ≈ 7e-15 relative;
+                // a restart also ends any underflow to 0). e^{−z} = 1 − z + z²/2 within
+                // z³/6 < 2e-25 (relative).
+                let mut left = 0;
+                let (mut z, mut e) = (0.0, [0.0; 3]);
+                while i < n && ln_z_at(i) < P_TABLE_X0 {
+                    if left == 0 {
+                        let ln_z = ln_z_at(i);
+                        z = ln_z.exp();
+                        e = [0, 1, 2].map(|r| (law.s(r) * ln_z - law.ln_gamma_next[r]).exp());
+                        left = SERIES_RESTART;
                     }
-                    break;
+                    let damp = 1.0 - z + 0.5 * z * z;
+                    for r in 0..3 {
+                        c[r][i] += k[r] * e[r] * damp * (1.0 + z * series_inv[r]);
+                        e[r] *= series_grow[r];
+                    }
+                    z *= z_grow;
+                    left -= 1;
+                    i += 1;
                 }
+                // The table, one stencil fraction for the component.
+                if i < n && ln_z_at(i) < law.ln_z_big {
+                    let q = (ln_z_at(i) - P_TABLE_X0) / law.step + P_TABLE_PAD as f64;
+                    let b0 = q.floor();
+                    let l = lagrange6(q - b0);
+                    let mut b = b0 as usize;
+                    while i < n && ln_z_at(i) < law.ln_z_big {
+                        // Stencil b − 2 … b + 3 (q ≥ PAD, so b ≥ 2; b ≤ len − 4 as in Law::p).
+                        let bb = b.clamp(2, len - 4);
+                        for r in 0..3 {
+                            let tab = &law.table[r][bb - 2..bb + 4];
+                            let v = l[0] * tab[0]
+                                + l[1] * tab[1]
+                                + l[2] * tab[2]
+                                + l[3] * tab[3]
+                                + l[4] * tab[4]
+                                + l[5] * tab[5];
+                            c[r][i] += k[r] * v.clamp(0.0, 1.0);
+                        }
+                        b += stride;
+                        i += 1;
+                    }
+                }
+            } else {
+                while i < n && ln_z_at(i) < law.ln_z_big {
+                    let ln_z = ln_z_at(i);
+                    let z = ln_z.exp();
+                    for r in 0..3 {
+                        c[r][i] += k[r] * law.p(r, z, ln_z);
+                    }
+                    i += 1;
+                }
+            }
+            if i < n {
                 for r in 0..3 {
-                    c[r][i] += k[r] * law.p(r, z, ln_z);
+                    step[r][i] += k[r];
                 }
             }
         }
@@ -703,8 +805,9 @@ impl Grid {
         ext
     }
 
-    /// φ(t_i + t_j) for i, j ≥ 1 from the extended values.
-    #[inline]
+    /// φ(t_i + t_j) for i, j ≥ 1 from the extended values (the direct [`Grid::apply`]'s;
+    /// [`Grid::prepare`] gathers the same coefficients into its banded matrix).
+    #[cfg(test)]
     fn shifted(&self, ext: &[f64], i: usize, j: usize) -> f64 {
         let (hi, d) = if i >= j { (i, i - j) } else { (j, j - i) };
         let b = hi + self.base[d];
@@ -746,8 +849,18 @@ impl Grid {
     /// e^{−dh}) < h, d ≳ ln(1/h)/h): for those pairs φ(t_i + t_j) = Σ_r lag_r[d]·ext[max + r]
     /// (r = 0..3), so over j < i − d0 the sum is Σ_r ext[i + r]·(w ∗ lag_r)(i) — convolutions
     /// that do not depend on φ, done once here — and over j > i + d0 it is a correlation of
-    /// (w_j·ext[j + r]) with lag_r, done by FFT in [`Grid::apply_fast`]. The band |i − j| < d0
-    /// stays a direct sum.
+    /// (w_j·ext[j + r]) with lag_r, done by FFT in [`Grid::apply_fast`].
+    ///
+    /// Everything else of row i ≥ 1 reads ext at i + e for a few e ≥ 0 only, with
+    /// coefficients that do not depend on φ either: the band |i − j| < d0 (j ≤ i: ext index
+    /// i + base[i − j] + r; j > i: j + base[j − i] + r, both ≥ i), node 0 (φ(t_i + 0) =
+    /// ext[i + 1]) and the far pairs below (ext[i + r]). So they are gathered here once into
+    /// a banded matrix B[i][e], e < `width`, and a constant per row (the mass above the grid,
+    /// the pairs whose stencil lies beyond the last node — value 1 — and the far node N − 1):
+    /// each application is then one contiguous dot product per row instead of d0 4-point
+    /// interpolations. Building B costs about one old application; it is shared by every
+    /// threshold and every one of the k − 1 applications (memory N·width doubles, width ≈
+    /// d0 + 4 rounded up to 8: ≤ 8 193 × 472 ≈ 31 MB at h = 0.01).
     fn prepare<'a>(&self, wt: &'a Weights) -> Shift<'a> {
         let n = self.n;
         let d0 = self.base.iter().position(|&b| b == 0).unwrap_or(n).max(1);
@@ -756,9 +869,10 @@ impl Grid {
             let mut p = p.borrow_mut();
             (p.plan_fft_forward(len), p.plan_fft_inverse(len))
         });
+        let jlo = wt.lo.max(1);
         // w′: the weights of the nodes j ≥ 1 (node 0, t = 0, is φ itself).
         let mut wp = vec![Complex64::new(0.0, 0.0); len];
-        for j in wt.lo.max(1)..wt.hi {
+        for j in jlo..wt.hi {
             wp[j] = Complex64::new(wt.w[j], 0.0);
         }
         fwd.process(&mut wp);
@@ -777,104 +891,159 @@ impl Grid {
             k_hat.push(k);
         }
         // At i = n − 1 every far pair is beyond the grid (value 1): Σ_{1 ≤ j ≤ n−1−d0} w_j.
-        let below_top = (wt.lo.max(1)..wt.hi)
-            .filter(|&j| j + d0 < n)
-            .map(|j| wt.w[j])
-            .sum();
+        let below_top: f64 = (jlo..wt.hi).filter(|&j| j + d0 < n).map(|j| wt.w[j]).sum();
+        // The far node j = n − 1 above (value 1, not in the FFT's sequence).
+        let last = if wt.hi == n && n > jlo {
+            wt.w[n - 1]
+        } else {
+            0.0
+        };
+        // Largest ext offset read by a band pair: j ≤ i gives base[d] + 3, j > i gives
+        // d + base[d] + 3 (d < d0); the far pairs below and node 0 read offsets ≤ 3.
+        let reach = (0..d0.min(n)).map(|d| d + self.base[d]).max().unwrap_or(0);
+        let width = (reach + 4).div_ceil(DOT_LANES) * DOT_LANES;
+        let mut band = vec![0.0; n * width];
+        let mut row_const = vec![0.0; n];
+        for i in 1..n {
+            let row = &mut band[i * width..(i + 1) * width];
+            let mut c = wt.top;
+            if wt.lo == 0 {
+                row[1] += wt.w[0];
+            }
+            let (a, b) = ((i + 1).saturating_sub(d0).max(jlo), (i + d0).min(wt.hi));
+            for j in a..b {
+                let (hi, d) = if i >= j { (i, i - j) } else { (j, j - i) };
+                let bj = hi + self.base[d];
+                if bj >= n - 1 {
+                    // The stencil lies beyond the last node: φ = 1 there (`Grid::shifted`).
+                    c += wt.w[j];
+                    continue;
+                }
+                // ext index of log-node bj − 1 is bj: offset bj − i from the row's start.
+                let e = bj - i;
+                for (slot, l) in row[e..e + 4].iter_mut().zip(&self.lag[d]) {
+                    *slot += wt.w[j] * l;
+                }
+            }
+            if i + 1 >= n {
+                c += below_top;
+            } else {
+                for (r, slot) in row[..4].iter_mut().enumerate() {
+                    *slot += below[r][i];
+                }
+            }
+            if i + d0 < n {
+                c += last;
+            }
+            row_const[i] = c;
+        }
+        // The far-above sequences are real, so taps r and r + 1 share one complex FFT
+        // (u_r + i·u_{r+1}): with Z that spectrum, U_r K_r + U_{r+1} K_{r+1} = Z[f]·P[f] +
+        // conj(Z[−f])·Q[f], P = (K_r − i K_{r+1})/2, Q = (K_r + i K_{r+1})/2 (K real-input
+        // spectra: U_r = (Z + conj Z[−f])/2, U_{r+1} = (Z − conj Z[−f])/(2i)).
+        let half_i = Complex64::new(0.0, 0.5);
+        let k_pairs = [0, 2].map(|r| {
+            let p = (0..len)
+                .map(|f| 0.5 * k_hat[r][f] - half_i * k_hat[r + 1][f])
+                .collect();
+            let q = (0..len)
+                .map(|f| 0.5 * k_hat[r][f] + half_i * k_hat[r + 1][f])
+                .collect();
+            (p, q)
+        });
         Shift {
             wt,
-            d0,
             len,
-            below,
-            below_top,
-            k_hat,
+            width,
+            band,
+            row_const,
+            k_pairs,
             fwd,
             inv,
         }
     }
 
     /// (Kφ)(t_i) = E φ(t_i + Y) at every node, Y the mixture of `shift`: the same sum as the
-    /// direct [`Grid::apply`] (node 0 and the band |i − j| < d0 directly, the far pairs by
-    /// the convolutions of [`Grid::prepare`]), O(N·d0 + N log N) instead of O(N²); equal to
-    /// rounding (FFT: ~1e-16 × log N of Σ|w|; measured ≤ 1e-14,
+    /// direct [`Grid::apply`] (row 0 directly, the near pairs as the banded matrix of
+    /// [`Grid::prepare`], the far pairs above by FFT convolution), O(N·d0 + N log N) instead
+    /// of O(N²); equal to rounding (FFT: ~1e-16 × log N of Σ|w|; measured ≤ 1e-14,
     /// `tests::fast_shift_operator_matches_the_direct_sum`).
     fn apply_fast(&self, phi: &[f64], shift: &Shift<'_>) -> Vec<f64> {
         let n = self.n;
         let wt = shift.wt;
-        let d0 = shift.d0;
-        let ext = self.extend(phi);
+        let mut ext = self.extend(phi);
+        // Rows near the top read up to n − 1 + width − 1; those entries get coefficient 0
+        // (or are log-nodes above the grid: 1), so pad with ones.
+        ext.resize(n + shift.width, 1.0);
         let jlo = wt.lo.max(1);
         // The far pairs above: B(i) = Σ_r Σ_{j ≥ i + d0, j < n − 1} w_j·ext[j + r]·lag_r[j − i]
         // = Σ_r (ũ_r ∗ lag_r)(n − 1 − i) with ũ_r[p] = w_{n−1−p}·ext[n − 1 − p + r] (the
-        // node n − 1 itself has value 1: added below).
-        let mut acc = vec![Complex64::new(0.0, 0.0); shift.len];
-        let mut u = vec![Complex64::new(0.0, 0.0); shift.len];
-        for r in 0..4 {
+        // node n − 1 itself has value 1: in the row constant).
+        // Two taps per complex FFT (see `Shift::k_pairs`).
+        let len = shift.len;
+        let mut acc = vec![Complex64::new(0.0, 0.0); len];
+        let mut u = vec![Complex64::new(0.0, 0.0); len];
+        for (pair, (kp, kq)) in shift.k_pairs.iter().enumerate() {
+            let r = 2 * pair;
             u.fill(Complex64::new(0.0, 0.0));
             for j in jlo..wt.hi.min(n - 1) {
-                u[n - 1 - j] = Complex64::new(wt.w[j] * ext[j + r], 0.0);
+                u[n - 1 - j] = Complex64::new(wt.w[j] * ext[j + r], wt.w[j] * ext[j + r + 1]);
             }
             shift.fwd.process(&mut u);
-            for (a, (x, k)) in acc.iter_mut().zip(u.iter().zip(&shift.k_hat[r])) {
-                *a += x * k;
+            for f in 0..len {
+                let mirror = u[(len - f) % len].conj();
+                acc[f] += u[f] * kp[f] + mirror * kq[f];
             }
         }
         shift.inv.process(&mut acc);
         let norm = 1.0 / shift.len as f64;
-        let last = if wt.hi == n && n > jlo {
-            wt.w[n - 1]
-        } else {
-            0.0
-        };
+        let w = shift.width;
         (0..n)
             .map(|i| {
-                let mut s = wt.top;
                 if i == 0 {
-                    for j in wt.lo..wt.hi {
-                        s += wt.w[j] * phi[j];
-                    }
-                    return s;
+                    return wt.top + (wt.lo..wt.hi).map(|j| wt.w[j] * phi[j]).sum::<f64>();
                 }
-                if wt.lo == 0 {
-                    s += wt.w[0] * phi[i];
-                }
-                // The band.
-                let (a, b) = ((i + 1).saturating_sub(d0).max(jlo), (i + d0).min(wt.hi));
-                for j in a..b {
-                    s += wt.w[j] * self.shifted(&ext, i, j);
-                }
-                // Far below.
-                if i + 1 >= n {
-                    s += shift.below_top;
-                } else {
-                    for r in 0..4 {
-                        s += ext[i + r] * shift.below[r][i];
-                    }
-                }
-                // Far above.
-                s += acc[n - 1 - i].re * norm;
-                if i + d0 < n {
-                    s += last;
-                }
-                s
+                let near = dot(&shift.band[i * w..(i + 1) * w], &ext[i..i + w]);
+                shift.row_const[i] + near + acc[n - 1 - i].re * norm
             })
             .collect()
     }
 }
 
-/// The far part of one mixture's shift operator on one grid ([`Grid::prepare`]).
+/// Lanes of [`dot`]'s accumulator (and the granule of [`Shift::width`]).
+const DOT_LANES: usize = 8;
+
+/// Σ a_e·b_e over equal lengths that are multiples of [`DOT_LANES`]: eight independent
+/// partial sums (so LLVM vectorises the loop without reassociating anything: the same bits
+/// on every machine), folded pairwise.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; DOT_LANES];
+    for (x, y) in a.chunks_exact(DOT_LANES).zip(b.chunks_exact(DOT_LANES)) {
+        for k in 0..DOT_LANES {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]))
+}
+
+/// One mixture's shift operator on one grid, prepared for repeated application
+/// ([`Grid::prepare`]).
 struct Shift<'a> {
     wt: &'a Weights,
-    /// Pairs with |i − j| ≥ d0 interpolate from node max(i, j) itself.
-    d0: usize,
     /// FFT length (≥ 2N − 1: linear, not circular, convolutions).
     len: usize,
-    /// Per tap r: (w ∗ lag_r)(i), the far pairs j ≤ i − d0.
-    below: Vec<Vec<f64>>,
-    /// Σ_{1 ≤ j ≤ N−1−d0} w_j: the far pairs below at i = N − 1 (value 1).
-    below_top: f64,
-    /// Per tap r: the spectrum of lag_r[d] for d ≥ d0 (0 below).
-    k_hat: Vec<Vec<Complex64>>,
+    /// Row length of `band`: a multiple of [`DOT_LANES`] ≥ the largest ext offset + 1.
+    width: usize,
+    /// Row-major N × `width`: row i's near part is Σ_e band[i][e]·ext[i + e] (the band, node
+    /// 0 and the far pairs below; row 0 unused).
+    band: Vec<f64>,
+    /// Per row i ≥ 1 the φ-independent part: the mass above the grid, the pairs beyond the
+    /// last node and the far node N − 1 (all value 1).
+    row_const: Vec<f64>,
+    /// For the tap pairs (0, 1) and (2, 3): (P, Q) = ((K_r − i K_{r+1})/2, (K_r + i
+    /// K_{r+1})/2), K_r the spectrum of lag_r[d] for d ≥ d0 (0 below): the far pairs above
+    /// of two taps from one complex FFT ([`Grid::apply_fast`]).
+    k_pairs: [(Vec<Complex64>, Vec<Complex64>); 2],
     fwd: Arc<dyn Fft<f64>>,
     inv: Arc<dyn Fft<f64>>,
 }
@@ -896,7 +1065,10 @@ thread_local! {
 /// beyond v_{−P} exactly, ∫ σ(a − v) dv = ln(1 + e^{a − v_{−P}}). Where the lower limit lies
 /// below the table's bottom (F_I ≤ its bottom value there, ≤ [`CDF_FLOOR`] or P(I = 0)), that
 /// part is bottom·[ln(1 + x_max) − ln(1 + e^{a − v_bottom})] exactly. O(Δ⁴) (the integrand
-/// is smooth on [v_j, ∞): the kink of min(·, x_max) is the lower limit itself).
+/// is smooth on [v_j, ∞): the kink of min(·, x_max) is the lower limit itself). The P nodes
+/// above y_q (F_I = 1) are one window of a prefix sum of σ, so each a_j costs its table
+/// nodes only (equal to the term-by-term sum to ≤ 3e-15,
+/// `tests::rate_test_function_window_sums_match_the_direct_sum`).
 struct GTable {
     a0: f64,
     da: f64,
@@ -908,6 +1080,12 @@ struct GTable {
 
 impl GTable {
     fn new(fi: &FiTable, stride: usize, x_max: f64, ln_t_lo: f64) -> Self {
+        Self::build(fi, stride, x_max, ln_t_lo, false)
+    }
+
+    /// [`GTable::new`]; with `direct` every sum term by term ([`gregory_sum_direct`]: the
+    /// tests' reference for the window sums).
+    fn build(fi: &FiTable, stride: usize, x_max: f64, ln_t_lo: f64, direct: bool) -> Self {
         let ds = fi.dy * stride as f64;
         let len = (fi.vals.len() - 1) / stride + 1;
         let ln_x = x_max.ln();
@@ -934,26 +1112,37 @@ impl GTable {
                 1.0 / (1.0 + (-x).exp())
             })
             .collect();
-        let gregory = |idx: usize, count: usize| -> f64 {
-            // Weight of the idx-th of `count` equally spaced nodes (count ≥ 6).
-            let e = idx.min(count - 1 - idx);
-            match e {
-                0 => 3.0 / 8.0,
-                1 => 7.0 / 6.0,
-                2 => 23.0 / 24.0,
-                _ => 1.0,
-            }
-        };
+        // Prefix sums of σ: the nodes l < 0 (F = 1) contribute the window Σ_{q=j+1}^{j+P} σ_q
+        // (rounding ≤ 2 ulp of the prefix, ≤ (P + big_j)·1: the order of the direct sum's own).
+        let mut prefix = Vec::with_capacity(sig.len() + 1);
+        prefix.push(0.0);
+        for (q, &x) in sig.iter().enumerate() {
+            prefix.push(prefix[q] + x);
+        }
         let mut psi = Vec::with_capacity(big_j + 1);
         for j in 0..=big_j {
             // Lower node: the table node v_j, or the bottom node when v_j is below it.
             let l0 = j.min(len - 1);
-            let count = l0 + p + 1; // nodes l = −P..=l0
-            let mut sum = 0.0;
-            for (idx, l) in (-(p as isize)..=l0 as isize).enumerate() {
-                let q = (j as isize - l) as usize;
-                sum += gregory(idx, count) * f_at(l) * sig[q];
-            }
+            let sum = if l0 < 3 || direct {
+                // The ends' corrections would overlap the window: the direct sum.
+                gregory_sum_direct(&f_at, &sig, j, l0, p)
+            } else {
+                // Nodes l = −P..−1: F = 1, the window, with the lower end's Gregory weights
+                // at l = −P, −P + 1, −P + 2 (q = j + P, j + P − 1, j + P − 2).
+                let mut s = prefix[j + p + 1] - prefix[j + 1];
+                for (e, g) in GREGORY_END.iter().enumerate() {
+                    s += (g - 1.0) * sig[j + p - e];
+                }
+                // Nodes l = 0..=l0, the upper end's weights at l0, l0 − 1, l0 − 2.
+                let mut t = 0.0;
+                for l in 0..=l0 {
+                    t += fi.vals[l * stride] * sig[j - l];
+                }
+                for (e, g) in GREGORY_END.iter().enumerate() {
+                    t += (g - 1.0) * fi.vals[(l0 - e) * stride] * sig[j - l0 + e];
+                }
+                s + t
+            };
             let a = a0 - j as f64 * ds;
             let v_top = fi.ln_top + p as f64 * ds;
             let mut g = sum * ds + (a - v_top).exp().ln_1p();
@@ -992,6 +1181,30 @@ impl GTable {
         };
         (l[0] * at(-1) + l[1] * at(0) + l[2] * at(1) + l[3] * at(2)).clamp(0.0, 1.0)
     }
+}
+
+/// Gregory's end weights of [`GTable`]'s rule (the first three nodes at either end; 1
+/// inside).
+const GREGORY_END: [f64; 3] = [3.0 / 8.0, 7.0 / 6.0, 23.0 / 24.0];
+
+/// Σ_{l=−P}^{l0} g_l·F(l)·σ_{j−l} term by term ([`GTable::new`]'s sum where its window and
+/// end corrections would overlap, j ≤ 2; the tests' reference for the rest).
+fn gregory_sum_direct(
+    f_at: &dyn Fn(isize) -> f64,
+    sig: &[f64],
+    j: usize,
+    l0: usize,
+    p: usize,
+) -> f64 {
+    let count = l0 + p + 1; // nodes l = −P..=l0
+    let mut sum = 0.0;
+    for (idx, l) in (-(p as isize)..=l0 as isize).enumerate() {
+        let e = idx.min(count - 1 - idx);
+        let g = GREGORY_END.get(e).copied().unwrap_or(1.0);
+        let q = (j as isize - l) as usize;
+        sum += g * f_at(l) * sig[q];
+    }
+    sum
 }
 
 impl Grid {
@@ -1265,9 +1478,28 @@ mod tests {
 
     #[test]
     fn fast_shift_operator_matches_the_direct_sum() {
-        // `apply_fast` (band + FFT convolutions) against the direct O(N²) `apply`, on the real
-        // weights of a spread-scale node (heights from 1 m, m < 1, k = 3) and of the paper's
-        // network, both grids (h and 2h), φ₀ of three thresholds, two applications.
+        // `apply_fast` (banded matrix + FFT convolutions) against the direct O(N²) `apply`, on
+        // the real weights of a spread-scale node (heights from 1 m, m < 1, k = 3) and of the
+        // paper's network, both grids (h and 2h), φ₀ of three thresholds, three applications
+        // (k = 4); and on synthetic weights that make every special term large: a node-0
+        // weight (t = 0), mass above the grid, weight on the last node and the top rows whose
+        // pairs lie beyond the grid.
+        let compare = |grid: &Grid, wi: &Weights, phi: Vec<f64>| -> f64 {
+            let shift = grid.prepare(wi);
+            let (mut a, mut b) = (phi.clone(), phi);
+            let mut worst: f64 = 0.0;
+            for _ in 0..3 {
+                a = grid.apply(&a, wi);
+                b = grid.apply_fast(&b, &shift);
+                let d = a
+                    .iter()
+                    .zip(&b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                worst = worst.max(d);
+            }
+            worst
+        };
         let mut worst: f64 = 0.0;
         for (net, u) in two_nodes() {
             let (kth, inner) = net.signal_scales(u);
@@ -1293,24 +1525,36 @@ mod tests {
             for stride in [1usize, 2] {
                 let grid = Grid::new(t_lo.ln(), h * stride as f64, (n - 2) / stride + 2);
                 let wi = pi.weights(&grid, stride);
-                let shift = grid.prepare(&wi);
                 for g in [db(-10.0), db(0.0), db(20.0)] {
-                    let (mut a, mut b) = (grid.phi0(&fi, stride, g), grid.phi0(&fi, stride, g));
-                    for _ in 0..2 {
-                        a = grid.apply(&a, &wi);
-                        b = grid.apply_fast(&b, &shift);
-                        let d = a
-                            .iter()
-                            .zip(&b)
-                            .map(|(x, y)| (x - y).abs())
-                            .fold(0.0, f64::max);
-                        worst = worst.max(d);
-                    }
+                    worst = worst.max(compare(&grid, &wi, grid.phi0(&fi, stride, g)));
                 }
             }
         }
-        eprintln!("worst |fast − direct| = {worst:e}");
-        assert!(worst < 1e-13, "{worst}");
+        let real = worst;
+        // Synthetic: N = 602 nodes at h = 0.02 (d0 ≈ 195, so the top third of the rows has
+        // pairs beyond the grid), positive weights on every node including 0 and N − 1,
+        // summing to 0.9 with 0.1 above the grid; φ increasing from 0.05 to 1.
+        for h in [0.02, 0.04] {
+            let n = 602;
+            let grid = Grid::new(-3.0, h, n);
+            let raw: Vec<f64> = (0..n)
+                .map(|j| 1.0 + (j as f64 * 0.37).sin().abs())
+                .collect();
+            let sum: f64 = raw.iter().sum();
+            let w: Vec<f64> = raw.iter().map(|x| 0.9 * x / sum).collect();
+            let phi: Vec<f64> = (0..n)
+                .map(|i| 0.05 + 0.95 * (i as f64 / (n - 1) as f64).powf(0.7))
+                .collect();
+            let wi = Weights {
+                w,
+                top: 0.1,
+                lo: 0,
+                hi: n,
+            };
+            worst = worst.max(compare(&grid, &wi, phi));
+        }
+        eprintln!("worst |fast − direct| = {real:e} (real weights), {worst:e} (all)");
+        assert!(worst < 1e-14, "{worst}");
     }
 
     #[test]
@@ -1335,6 +1579,110 @@ mod tests {
             eprintln!("m = {m}: worst {worst_m:e}");
         }
         eprintln!("worst |interpolated − gamma_p| = {worst:e}");
+        assert!(worst < 1e-13, "{worst}");
+    }
+
+    #[test]
+    fn partial_moments_match_gamma_p_per_node() {
+        // PartialMoments::new (one stencil fraction per component when δ divides 2h; Law::p
+        // per node otherwise: h = 0.013) against gamma_p itself node by node, for 40 spread
+        // scales whose nodes run from the series (z ~ 1e-20) through the table to z_big.
+        let (mut worst, mut worst_series): (f64, f64) = (0.0, 0.0);
+        for m in [0.5, 0.75, 2.0, 9.54, 28.06, 50.0, 100.0] {
+            let law = Law::new(m, 1.0);
+            // The fast path's premise: δ divides 2h for both of the route's fine steps.
+            for h in [LOGT_STEP, 0.5 * LOGT_STEP] {
+                let cells = 2.0 * h / law.step;
+                assert!(
+                    (cells - cells.round()).abs() < 1e-9,
+                    "m = {m}: 2h/δ = {cells}"
+                );
+            }
+            let scales: Vec<(f64, f64)> = (0..40)
+                .map(|j| {
+                    let c = 0.1 * 100f64.powf((f64::from(j) + 0.3) / 40.0);
+                    (c, (1.0 + (f64::from(j) * 0.7).sin().abs()) / 60.0)
+                })
+                .collect();
+            let ln_t_lo = (0.1f64 * 1e-10).ln();
+            for h in [LOGT_STEP, 0.5 * LOGT_STEP, 0.013] {
+                let n = (80.0 / (2.0 * h)) as usize;
+                let pm = PartialMoments::new(&law, &scales, ln_t_lo, h, n);
+                let mut worst_h: f64 = 0.0;
+                for r in 0..3 {
+                    let full: f64 = scales
+                        .iter()
+                        .map(|&(c, w)| w * c.powi(r as i32) * law.moments[r])
+                        .sum();
+                    for i in 1..n {
+                        let reference: f64 = scales
+                            .iter()
+                            .map(|&(c, w)| {
+                                // The same ln z expression as PartialMoments::new (its
+                                // rounding is amplified by s ≤ 101 in the series).
+                                let ln_z = ((m / 1.0).ln() - 2.0 * c.ln() + 2.0 * ln_t_lo)
+                                    + 2.0 * (i - 1) as f64 * h;
+                                let z = ln_z.exp();
+                                w * c.powi(r as i32) * law.moments[r] * law.p_direct(r, z, ln_z)
+                            })
+                            .sum();
+                        worst_h = worst_h.max((pm.c[r][i] - reference).abs() / full);
+                        // Where every component is in the small-z series (the first ~570
+                        // nodes), the values are tiny: check them relative to themselves
+                        // (above 1e-290: below, subnormals, only the absolute error matters),
+                        // in units of what the rounding of ln z alone gives in z^s = e^{s ln z}
+                        // (s ≤ m + 1, |ln z| ≤ |ln z_top| + 2 ln 100): both the reference and
+                        // the product recurrence carry it.
+                        let ln_z_top =
+                            m.ln() - 2.0 * 0.1f64.ln() + 2.0 * ln_t_lo + 2.0 * (i - 1) as f64 * h;
+                        if ln_z_top < P_TABLE_X0 && reference > 1e-290 {
+                            let rel = (pm.c[r][i] - reference).abs() / reference;
+                            let unit = (m + 1.0) * (ln_z_top.abs() + 9.3) * f64::EPSILON;
+                            worst_series = worst_series.max(rel / unit);
+                        }
+                    }
+                    // The last node is above every component's z_big: the full moment.
+                    assert!((pm.c[r][n - 1] - full).abs() <= 1e-15 * full);
+                }
+                eprintln!("m = {m}, h = {h}: worst |C_r − gamma_p sum|/E[T^r] = {worst_h:e}");
+                worst = worst.max(worst_h);
+            }
+        }
+        eprintln!("series region: worst relative error {worst_series:.3} rounding units of s·ln z");
+        assert!(worst < 1e-13, "{worst}");
+        // Measured 1.6 units (each side carries up to ~1: bound 4).
+        assert!(worst_series < 4.0, "{worst_series}");
+    }
+
+    #[test]
+    fn rate_test_function_window_sums_match_the_direct_sum() {
+        // GTable::new (prefix-sum window over the nodes where F_I = 1, end corrections)
+        // against the term-by-term Gregory sum, on real F_I tables of both test nodes, both
+        // strides and three truncations.
+        let mut worst: f64 = 0.0;
+        for (net, u) in two_nodes() {
+            let yq = match net.interference_upper_point(u).unwrap() {
+                y if y.is_finite() => y,
+                _ => far_upper_point(&net, u).unwrap().unwrap(),
+            };
+            let ln_t_lo = 0.5 * yq.ln() - 30.0;
+            let fi = FiTable::new(&net, u, yq, 2.0 * ln_t_lo - 10.0, LOGT_Y_STEP).unwrap();
+            for stride in [1usize, 2] {
+                for x_max in [1.0, 1e3, 1e6] {
+                    let fast = GTable::new(&fi, stride, x_max, ln_t_lo);
+                    let direct = GTable::build(&fi, stride, x_max, ln_t_lo, true);
+                    assert_eq!(fast.psi.len(), direct.psi.len());
+                    let d = fast
+                        .psi
+                        .iter()
+                        .zip(&direct.psi)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max);
+                    worst = worst.max(d);
+                }
+            }
+        }
+        eprintln!("worst |window − direct| in ψ = {worst:e}");
         assert!(worst < 1e-13, "{worst}");
     }
 
