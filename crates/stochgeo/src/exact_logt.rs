@@ -431,11 +431,11 @@ struct Law {
 const P_TABLE_X0: f64 = -18.420_680_743_952_367;
 
 /// Step in x = ln z of the tabulated P(m + r/2, e^x) for m ≤ 25; above, the step is
-/// [`LOGT_STEP`]/⌈10·√(m/25)⌉ (≈ this divided by √(m/25)). The 6-point Lagrange error is
+/// [`LOGT_STEP`]/⌈(LOGT_STEP/δ)·√(m/25)⌉, δ this step (≈ δ divided by √(m/25)). The 6-point Lagrange error is
 /// ∝ δ⁶·max|∂⁶ₓP|, with ∂ₓP = e^{sx − e^x}/Γ(s) the log-gamma density, whose width in x is
 /// ~1/√s: so it scales as (δ√s)⁶, and the step shrinks as 1/√m to keep it. Every step is
-/// [`LOGT_STEP`] divided by an integer, so it divides 2h exactly for both fine steps h
-/// (0.02, 0.01): the nodes of one mixture component, ln z = ln z₀ + 2(i − 1)h, then all sit
+/// [`LOGT_STEP`] divided by an integer, so it divides 2h exactly for every fine step h of
+/// the attempts (0.04, 0.02, 0.01): the nodes of one mixture component, ln z = ln z₀ + 2(i − 1)h, then all sit
 /// at the same fraction of a table cell, and [`PartialMoments::new`] computes the six
 /// Lagrange weights once per component. Measured against gamma_p over the window
 /// (`tests::tabulated_incomplete_gamma_matches_gamma_p`, session 9 with δ = 1/500): ≤ 3.2e-15
