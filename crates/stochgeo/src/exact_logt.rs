@@ -591,13 +591,16 @@ impl PartialMoments {
                 // The series below the table (z < 1e-8), P = E_r·e^{−z}·(1 + z/(s_r + 1)) with
                 // E_r = z^{s_r}/Γ(s_r + 1): along the nodes z and E_r are geometric (factors
                 // e^{2h}, e^{2h·s_r}), so they are advanced by products and recomputed
-                // exactly every SERIES_RESTART nodes (drift ≤ 32 roundings ≈ 7e-15 relative;
-                // a restart also ends any underflow to 0). e^{−z} = 1 − z + z²/2 within
-                // z³/6 < 2e-25 (relative).
+                // exactly every SERIES_RESTART nodes (drift ≤ 32 roundings ≈ 7e-15 relative),
+                // and at every node while some E_r is below the normal range: a subnormal (or
+                // underflowed) start carries too few digits into the products (factor
+                // e^{2h·s_r} a node, e^{8} at h = 0.04, m = 100), which gave values near
+                // 1e-290 with ~1e-11 relative error. e^{−z} = 1 − z + z²/2 within z³/6 < 2e-25
+                // (relative).
                 let mut left = 0;
                 let (mut z, mut e) = (0.0, [0.0; 3]);
                 while i < n && ln_z_at(i) < P_TABLE_X0 {
-                    if left == 0 {
+                    if left == 0 || e.iter().any(|&x| x < f64::MIN_POSITIVE) {
                         let ln_z = ln_z_at(i);
                         z = ln_z.exp();
                         e = [0, 1, 2].map(|r| (law.s(r) * ln_z - law.ln_gamma_next[r]).exp());
