@@ -471,6 +471,12 @@ impl InterferenceTable {
     /// ln|1 + z| = ln(hypot) loses ε/|z| at small |z|). For integer m the rounding differs from
     /// [`Self::log_laplace_complex`] only in the order of a few products (relative ~1e-15).
     fn log_laplace_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {
+        self.log_laplace_euler_with(y, true)
+    }
+
+    /// [`Self::log_laplace_euler`]; with `large_z` = false every non-integer-m node above the
+    /// small-|z| cut explicit (the tests' reference for [`Self::add_large_z_terms`]).
+    fn log_laplace_euler_with(&self, y: f64, large_z: bool) -> [Complex64; EULER_POINTS] {
         const K: usize = EULER_POINTS;
         let s = euler_abscissae(y);
         let (x, h) = (s[0].re, std::f64::consts::PI / y);
@@ -514,16 +520,44 @@ impl InterferenceTable {
             // against it: `tests::non_integer_batched_log_laplace_matches_the_per_s_form`).
             // Overflow of 2a′ + a′² + b² (|z| ≳ 1e154) gives ℓ_r = −∞, i.e. the exact limit
             // (1 + z)^{−m} = 0.
-            let mut first = 0;
-            for (j, &(jac, p)) in self.nodes[..n_k[K - 1]].iter().enumerate() {
+            //
+            // The large-|z| side (this block's cost where y is small: |s_k| ~ 10/y makes every
+            // |z| large, and the rate's F_I tables reach y ~ 1e-20 and below): nodes with
+            // |z| ≥ [`LARGE_Z_CUT`] are summed by the binomial series in 1/z, the rest of
+            // them (|(1 + z)^{−m}| below 2^−60) as the plain jac. See
+            // [`Self::add_large_z_terms`].
+            let abs_s: [f64; K] = std::array::from_fn(|k| s[k].norm());
+            let z_sat = if large_z {
+                large_z_saturation(m)
+            } else {
+                f64::INFINITY
+            };
+            let z_big = if large_z { LARGE_Z_CUT } else { f64::INFINITY };
+            let sat_k: [usize; K] = std::array::from_fn(|k| {
+                self.nodes.partition_point(|&(_, p)| abs_s[k] * p >= z_sat)
+            });
+            let big_k: [usize; K] = std::array::from_fn(|k| {
+                self.nodes
+                    .partition_point(|&(_, p)| abs_s[k] * p >= z_big)
+                    .max(sat_k[k])
+                    .min(n_k[k])
+            });
+            self.add_large_z_terms((&mut acc_re, &mut acc_im), &s, &sat_k, &big_k);
+            // Node j is explicit for s_k iff big_k[k] ≤ j < n_k[k]; both bounds are
+            // nondecreasing in k, so each node runs over a range first..end of abscissae.
+            let (mut first, mut end) = (0, 0);
+            for (j, &(jac, p)) in self.nodes[..n_k[K - 1]].iter().enumerate().skip(big_k[0]) {
                 while n_k[first] <= j {
                     first += 1;
+                }
+                while end < K && big_k[end] <= j {
+                    end += 1;
                 }
                 let ar = x * p;
                 let q0 = ar * (2.0 + ar);
                 let a = 1.0 + ar;
                 let bp = h * p;
-                for k in first..K {
+                for k in first..end {
                     let b = bp * kf[k];
                     let lr = -0.5 * m * (q0 + b * b).ln_1p();
                     let li = -m * b.atan2(a);
@@ -555,6 +589,99 @@ impl InterferenceTable {
         })
     }
 
+    /// Adds Σ jac·(1 − (1 + z)^{−m}), z = s_k·p, over the nodes [0, `big_k[k]`) to each
+    /// abscissa's sums (non-integer m): the nodes [0, `sat_k[k]`) as jac (|s_k|·p ≥
+    /// [`large_z_saturation`]: |(1 + z)^{−m}| ≤ |z|^{−m} ≤ 2^−60, below the rounding of
+    /// 1 − (1 + z)^{−m}), the nodes [`sat_k[k]`, `big_k[k]`) (|z| ≥ [`LARGE_Z_CUT`]) by the
+    /// binomial series (1 + z)^{−m} = z^{−m}·(1 + 1/z)^{−m} = Σ_{j<4} b_j·z^{−m−j},
+    /// b_j = (−1)^j·(m)_j/j!, with z^{−m−j} = (s_k·p_ref)^{−m−j}·(p_ref/p)^{m+j} (principal
+    /// branches: Re z > 0, so Ln z = Ln s_k + ln p and Ln(1 + z) = Ln z + Ln(1 + 1/z)).
+    ///
+    /// Why: at small y every |z| is large and the explicit term costs four transcendental
+    /// calls per node and abscissa; here it costs one power per node (shared by every
+    /// abscissa) and one complex power per abscissa.
+    ///
+    /// Accuracy: the series' remainder after four terms is ≤ (m)_4/4!·|z|^{−4−m}/(1 −
+    /// (m + 4)/(5|z|)), i.e. ≤ 0.27e-12·|z|^{−m} of jac at m = 0.5 and |z| = 1e3 (≤ 1e-14 of
+    /// the node's term, whose modulus is ≥ 1 − |z|^{−m}); it falls with m (the region is empty
+    /// above m ≈ 6, where 2^{60/m} < 1e3). Scaling: p_ref is the largest p of any
+    /// abscissa's region, so (p_ref/p)^{m+j} ≥ 1 and ≤ (8.2·2^{60/m}/1e3)^{m+3} ≤ 1e120 (at
+    /// m = 0.5; |s_K|/|s_0| ≤ 8.2), and |(s_k·p_ref)^{−m−j}| ≥ 2^−60·8.2^{−m−3}: no overflow
+    /// or underflow. Checked against the per-s form with exact ln(1 + z)
+    /// (`tests::non_integer_batched_log_laplace_matches_the_per_s_form`: |z| up to ~1e30) and
+    /// against the all-explicit sum (`tests::large_z_series_matches_the_explicit_terms`).
+    fn add_large_z_terms(
+        &self,
+        (acc_re, acc_im): (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+        s: &[Complex64; EULER_POINTS],
+        sat_k: &[usize; EULER_POINTS],
+        big_k: &[usize; EULER_POINTS],
+    ) {
+        const K: usize = EULER_POINTS;
+        let m = self.m;
+        // The saturated nodes: their jac (one running sum over the union of the ranges).
+        let mut jac_sum = 0.0;
+        let mut next = 0;
+        for k in 0..K {
+            while next < sat_k[k] {
+                jac_sum += self.nodes[next].0;
+                next += 1;
+            }
+            acc_re[k] += jac_sum;
+        }
+        let (lo, hi) = (sat_k[0], big_k[K - 1]);
+        if lo >= hi {
+            return;
+        }
+        let p_ref = self.nodes[lo].1;
+        // e_j[l] = jac·(p_ref/p)^{m+j} for the union of the regions.
+        let e: Vec<[f64; LARGE_Z_TERMS]> = self.nodes[lo..hi]
+            .iter()
+            .map(|&(jac, p)| {
+                let r = p_ref / p;
+                let mut v = [0.0; LARGE_Z_TERMS];
+                v[0] = jac * r.powf(m);
+                for j in 1..LARGE_Z_TERMS {
+                    v[j] = v[j - 1] * r;
+                }
+                v
+            })
+            .collect();
+        let b: [f64; LARGE_Z_TERMS] = {
+            let mut b = [1.0; LARGE_Z_TERMS];
+            for j in 1..LARGE_Z_TERMS {
+                b[j] = -b[j - 1] * (m + (j - 1) as f64) / j as f64;
+            }
+            b
+        };
+        let ln_p_ref = p_ref.ln();
+        for k in 0..K {
+            let (a, z) = (sat_k[k], big_k[k]);
+            if a >= z {
+                continue;
+            }
+            let mut sums = [0.0; LARGE_Z_TERMS];
+            let mut jac = 0.0;
+            for (l, v) in e[a - lo..z - lo].iter().enumerate() {
+                jac += self.nodes[a + l].0;
+                for j in 0..LARGE_Z_TERMS {
+                    sums[j] += v[j];
+                }
+            }
+            // (s_k·p_ref)^{−m} and 1/(s_k·p_ref).
+            let ln_sp = Complex64::new(s[k].norm().ln() + ln_p_ref, s[k].im.atan2(s[k].re));
+            let w = (ln_sp * -m).exp();
+            let inv = (s[k] * p_ref).inv();
+            let (mut pow, mut series) = (w, Complex64::new(0.0, 0.0));
+            for j in 0..LARGE_Z_TERMS {
+                series += pow * (b[j] * sums[j]);
+                pow *= inv;
+            }
+            acc_re[k] += jac - series.re;
+            acc_im[k] -= series.im;
+        }
+    }
+
     /// F_I(y) (dimensionless) at y > 0 (W, ≥ the y the table was built for): the Euler
     /// inversion of e^{−Ψ(s)}/s, i.e. [`euler_inversion`] with Ψ from
     /// [`Self::log_laplace_euler`] (accuracy ~1e-8 absolute, that of the inversion).
@@ -564,6 +691,20 @@ impl InterferenceTable {
         let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
         euler_combine(&re, y)
     }
+}
+
+/// The |z| = |s|·p at and above which [`InterferenceTable::cdf`] (non-integer m) sums a node
+/// by the binomial series in 1/z ([`InterferenceTable::add_large_z_terms`]): with
+/// [`LARGE_Z_TERMS`] terms the remainder is ≤ (m)_4/4!·1e-12 of |z|^{−m}.
+const LARGE_Z_CUT: f64 = 1e3;
+
+/// The number of terms of the large-|z| series of [`InterferenceTable::add_large_z_terms`].
+const LARGE_Z_TERMS: usize = 4;
+
+/// |z| = 2^{60/m}: at and above it |(1 + z)^{−m}| ≤ 2^−60 and a node's term
+/// 1 − (1 + z)^{−m} is 1 to below its rounding ([`InterferenceTable::add_large_z_terms`]).
+fn large_z_saturation(m: f64) -> f64 {
+    (60.0 * std::f64::consts::LN_2 / m).exp()
 }
 
 /// The number of terms of the small-|z| expansion 1 − (1 + z)^{−m} = Σ_j c_j z^j,
@@ -2742,6 +2883,58 @@ mod tests {
             "non-integer m: worst |batched − per-s|/|Ψ| = {worst:e} ({worst_raw:e} against the plain per-s form)"
         );
         assert!(worst < 3e-13, "{worst}");
+    }
+
+    #[test]
+    fn large_z_series_matches_the_explicit_terms() {
+        // `add_large_z_terms` (saturated nodes as jac, |z| ≥ 1e3 by the series in 1/z)
+        // against every node explicit, on random networks over the region where the series
+        // is used (non-integer m from 0.5 to 6.5, heights from 0, α in (2, 6], λ from 1 to
+        // 100 /km², u_k from 1e-3 to 30) and y from 1e-12 to 10 of E[I | u_k] (|z| up to
+        // ~1e40). Relative to |Ψ(s_k)|, worst over all k.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(20261215);
+        let mut worst: f64 = 0.0;
+        let mut used = 0usize;
+        for _ in 0..40 {
+            let m = rng.random_range(0.5..6.5f64);
+            let m = if m.fract() == 0.0 { m + 0.25 } else { m };
+            let alpha = rng.random_range(2.05..6.0);
+            let lambda = rng.random_range(1.0..100.0);
+            let hmin = if rng.random_bool(0.5) { 0.0 } else { 5.0 };
+            let net = Network::builder()
+                .nakagami(m, 1.0)
+                .alpha(alpha)
+                .density_per_km2(lambda)
+                .heights(HeightLaw::Uniform {
+                    min: hmin,
+                    max: rng.random_range(hmin + 10.0..300.0),
+                })
+                .build()
+                .unwrap();
+            let u = 10f64.powf(rng.random_range(-3.0..1.5));
+            let (mean, _) = net.interference_mean_var_given(u).unwrap();
+            let y_min = 1e-12 * mean;
+            let table = InterferenceTable::new(&net, u, euler_max_abs_s(y_min)).unwrap();
+            for f in [1e-12, 1e-8, 1e-4, 1e-2, 1.0, 10.0] {
+                let y = f * mean;
+                let fast = table.log_laplace_euler_with(y, true);
+                let explicit = table.log_laplace_euler_with(y, false);
+                let big = table.nodes.partition_point(|&(_, p)| {
+                    crate::numerics::EULER_A / (2.0 * y) * p >= LARGE_Z_CUT
+                });
+                used += usize::from(big > 0);
+                for k in 0..EULER_POINTS {
+                    assert!(fast[k].re.is_finite() && fast[k].im.is_finite());
+                    worst = worst.max((fast[k] - explicit[k]).norm() / explicit[k].norm());
+                }
+            }
+        }
+        eprintln!(
+            "large-z series: worst relative difference {worst:e}, {used} of 240 cases use it"
+        );
+        assert!(used >= 60, "{used}");
+        assert!(worst < 1e-13, "{worst}");
     }
 
     #[test]
