@@ -1142,6 +1142,31 @@ fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> (Ve
 /// does not resolve the amplitude densities to [`RESOLUTION_TOLERANCE`].
 const MAX_T_GRID: usize = 16_384;
 
+/// The product of the k-th and the inner UAVs' mixture masses within half of the finest
+/// reachable T cell (t_max/([`MAX_T_GRID`] − 1) at the first attempt's t_max: t_max only
+/// grows and n only up to [`MAX_T_GRID`]) above which [`Network::exact_conditional`] sends a
+/// u_k node to the ln t grid without trying the uniform one.
+///
+/// Why this value: the uniform grid refuses a node whose convolutions would drop more than
+/// [`RESOLUTION_TOLERANCE`] of T's mass as the product of the two atoms at t = 0
+/// (`convolve_repeatedly`); that product is the mixtures' trapezoid mass at node 0, i.e.
+/// close to their exact mass within half a cell, and a cell mass only grows with the cell.
+/// A factor 100 above the refusal leaves room for that closeness (at Hmin = 0, m = 0.5,
+/// λ = 100 /km² the products were 0.4–0.8 at every size from 2 048 to 16 384 points, every
+/// attempt refused). Only the route changes, never a route's checks: the ln t grid accepts
+/// its values by its own error estimate, so a skip that were wrong would cost time only.
+const ATOM_SKIP: f64 = 100.0 * RESOLUTION_TOLERANCE;
+
+/// Σ w·P(c·‖h‖ ≤ x) of a Nakagami scale mixture (pairs (c, w)) at x ≥ 0 (m): the exact
+/// mass Σ w·P(m, m·(x/c)²/Ω) (regularised lower incomplete gamma).
+fn mixture_mass_below(scales: &[(f64, f64)], (m, omega): (f64, f64), x: f64) -> f64 {
+    scales
+        .iter()
+        .filter(|&&(c, w)| w > 0.0 && c > 0.0)
+        .map(|&(c, w)| w * gamma_p(m, m * (x / c).powi(2) / omega))
+        .sum()
+}
+
 /// The largest |grid mass − exact mass| of the single-UAV amplitude mixtures on the T grid
 /// (both known: the exact mass below t_max is Σ w·P(m, m t_max²/(Ωc²))): the trapezoid
 /// rule's O(dt²) error, of the order of the route's stated accuracy (~1e-6).
@@ -1971,6 +1996,44 @@ impl Network {
         let y_q = self.interference_upper_point(u)?;
         let t_cover = (gmax * y_q).sqrt();
         let mut t_max = t_mom.min(t_cover);
+        let fallback = |outcome: GridOutcome, t_max: f64| -> Result<Vec<f64>> {
+            // The uniform grid refuses: the grid in ln t where it reaches its accuracy
+            // (`exact_logt`, coverage and rate), else this typed error.
+            let fallback = match want {
+                Want::Coverage(th) => {
+                    crate::exact_logt::coverage_given_uk(self, u, th, &kth, &inner, y_q)
+                }
+                Want::Rate { x_max } => {
+                    crate::exact_logt::rate_given_uk(self, u, x_max, &kth, &inner, y_q)
+                }
+            };
+            if let Ok(v) = fallback {
+                return Ok(v);
+            }
+            Err(Error::Quadrature {
+                what: match outcome {
+                    GridOutcome::Refine => {
+                        "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points"
+                    }
+                    _ => "exact coverage: the signal mass beyond the T grid is not resolved",
+                },
+                value: t_max,
+                error: f64::NAN,
+            })
+        };
+        // Where the k-th and the inner UAVs' amplitude mixtures both hold more than this
+        // within half of the finest cell any attempt can reach, every attempt would be refused
+        // for the atoms its convolutions drop at t = 0: straight to the ln t grid.
+        if !inner.is_empty() {
+            let half_cell = 0.5 * t_max / (MAX_T_GRID - 1) as f64;
+            let (m, omega) = (self.fading().m, self.fading().omega);
+            if mixture_mass_below(&kth, (m, omega), half_cell)
+                * mixture_mass_below(&inner, (m, omega), half_cell)
+                > ATOM_SKIP
+            {
+                return fallback(GridOutcome::Refine, t_max);
+            }
+        }
         let mut n = T_GRID;
         let mut fi = InterferenceGrid::new(u);
         // At most three refinements of the grid and eight widenings of t_max.
@@ -2009,33 +2072,7 @@ impl Network {
                         n *= 2;
                     }
                 }
-                outcome => {
-                    // The uniform grid refuses: the grid in ln t where it reaches its accuracy
-                    // (`exact_logt`, coverage and rate), else this typed error.
-                    let fallback = match want {
-                        Want::Coverage(th) => {
-                            crate::exact_logt::coverage_given_uk(self, u, th, &kth, &inner, y_q)
-                        }
-                        Want::Rate { x_max } => {
-                            crate::exact_logt::rate_given_uk(self, u, x_max, &kth, &inner, y_q)
-                        }
-                    };
-                    if let Ok(v) = fallback {
-                        return Ok(v);
-                    }
-                    return Err(Error::Quadrature {
-                        what: match outcome {
-                            GridOutcome::Refine => {
-                                "exact coverage: the T grid cannot resolve the amplitude densities within 16 384 points"
-                            }
-                            _ => {
-                                "exact coverage: the signal mass beyond the T grid is not resolved"
-                            }
-                        },
-                        value: t_max,
-                        error: f64::NAN,
-                    });
-                }
+                outcome => return fallback(outcome, t_max),
             }
         }
     }
