@@ -460,8 +460,10 @@ impl InterferenceTable {
     /// max_k |s_k|·p ≥ [`series_cut`] (≈ 1e-3) are explicit for every k, the rest are summed
     /// by the [`SERIES_TERMS`]-term expansion from the suffix sums (per-node relative error
     /// ≤ (m + 1)(m + 2)/6 · 1.02e-12, the bound of [`Self::log_laplace_complex`]'s two-term
-    /// expansion below 1e-6); other m keep each s_k's own cut 1e-6/|s_k| (their terms cost
-    /// transcendentals) and the same four-term sum beyond it. For
+    /// expansion below 1e-6); other m keep each s_k's own cut [`small_z_cut`]/|s_k| (their
+    /// terms cost transcendentals; ≈ 1e-15 relative per node) and the same four-term sum
+    /// beyond it, and sum the nodes with |z| ≥ [`LARGE_Z_CUT`] by the series in 1/z
+    /// ([`Self::add_large_z_terms`]). For
     /// integer m the explicit term is z·r·Σ_{j<m} r^j, r = 1/(1+z), as in
     /// [`Self::log_laplace_complex`] (no cancellation, no over- or underflow; a node whose
     /// |1 + z_k|² could reach 1e300 is done per k with that function's scaling); for other m
@@ -474,8 +476,9 @@ impl InterferenceTable {
         self.log_laplace_euler_with(y, true)
     }
 
-    /// [`Self::log_laplace_euler`]; with `large_z` = false every non-integer-m node above the
-    /// small-|z| cut explicit (the tests' reference for [`Self::add_large_z_terms`]).
+    /// [`Self::log_laplace_euler`]; with `large_z` = false every non-integer-m node with
+    /// |z| ≥ 1e-6 explicit (the tests' reference for [`Self::add_large_z_terms`] and
+    /// [`small_z_cut`]).
     fn log_laplace_euler_with(&self, y: f64, large_z: bool) -> [Complex64; EULER_POINTS] {
         const K: usize = EULER_POINTS;
         let s = euler_abscissae(y);
@@ -488,12 +491,12 @@ impl InterferenceTable {
         let (mut acc_re, mut acc_im) = ([0.0f64; K], [0.0f64; K]);
         let integer_m = m.fract() == 0.0 && m <= 64.0;
         // The explicit nodes per k: all of `explicit` for integer m (cheap, vectorised), the
-        // per-s cut 1e-6/|s_k| otherwise.
+        // per-s cut [`small_z_cut`]/|s_k| otherwise.
         let n_k: [usize; K] = if integer_m {
             [n_explicit; K]
         } else {
             std::array::from_fn(|k| {
-                let cut_k = 1e-6 / s[k].norm();
+                let cut_k = if large_z { small_z_cut(m) } else { 1e-6 } / s[k].norm();
                 self.nodes.partition_point(|&(_, p)| p >= cut_k)
             })
         };
@@ -593,21 +596,22 @@ impl InterferenceTable {
     /// abscissa's sums (non-integer m): the nodes [0, `sat_k[k]`) as jac (|s_k|·p ≥
     /// [`large_z_saturation`]: |(1 + z)^{−m}| ≤ |z|^{−m} ≤ 2^−60, below the rounding of
     /// 1 − (1 + z)^{−m}), the nodes [`sat_k[k]`, `big_k[k]`) (|z| ≥ [`LARGE_Z_CUT`]) by the
-    /// binomial series (1 + z)^{−m} = z^{−m}·(1 + 1/z)^{−m} = Σ_{j<4} b_j·z^{−m−j},
-    /// b_j = (−1)^j·(m)_j/j!, with z^{−m−j} = (s_k·p_ref)^{−m−j}·(p_ref/p)^{m+j} (principal
-    /// branches: Re z > 0, so Ln z = Ln s_k + ln p and Ln(1 + z) = Ln z + Ln(1 + 1/z)).
+    /// binomial series (1 + z)^{−m} = z^{−m}·(1 + 1/z)^{−m} = Σ_{j<J} b_j·z^{−m−j},
+    /// b_j = (−1)^j·(m)_j/j!, J = [`LARGE_Z_TERMS`], with z^{−m−j} = (s_k/|s_0|)^{−m−j}·
+    /// (|s_0|·p)^{−m−j} (principal branches: Re z > 0 and arg z = arg s_k, so
+    /// Ln z = Ln(s_k/|s_0|) + ln(|s_0|·p) and Ln(1 + z) = Ln z + Ln(1 + 1/z)).
     ///
     /// Why: at small y every |z| is large and the explicit term costs four transcendental
     /// calls per node and abscissa; here it costs one power per node (shared by every
     /// abscissa) and one complex power per abscissa.
     ///
-    /// Accuracy: the series' remainder after four terms is ≤ (m)_4/4!·|z|^{−4−m}/(1 −
-    /// (m + 4)/(5|z|)), i.e. ≤ 0.27e-12·|z|^{−m} of jac at m = 0.5 and |z| = 1e3 (≤ 1e-14 of
-    /// the node's term, whose modulus is ≥ 1 − |z|^{−m}); it falls with m (the region is empty
-    /// above m ≈ 6, where 2^{60/m} < 1e3). Scaling: p_ref is the largest p of any
-    /// abscissa's region, so (p_ref/p)^{m+j} ≥ 1 and ≤ (8.2·2^{60/m}/1e3)^{m+3} ≤ 1e120 (at
-    /// m = 0.5; |s_K|/|s_0| ≤ 8.2), and |(s_k·p_ref)^{−m−j}| ≥ 2^−60·8.2^{−m−3}: no overflow
-    /// or underflow. Checked against the per-s form with exact ln(1 + z)
+    /// Accuracy: the series' remainder after J terms is ≤ (m)_J/J!·|z|^{−J}/(1 −
+    /// (m + J)/((J + 1)|z|)) of |z|^{−m}: at |z| ≥ 30, J = 12, ≤ 3.1e-19 of it at m = 0.5 and
+    /// ≤ 2.5e-12 of 30^{−12} at m = 12.2, where the region ends (2^{60/m} < 30 above). No
+    /// overflow: |s_k|/|s_0| ∈ [1, 8.2] and |s_0|·p ≥ 30/8.2 on every region, so each
+    /// factor is ≤ 1 apart from (|s_k|/|s_0|)^{m+J} ≤ 8.2^{m+J}; the factors (|s_0|·p)^{−m−j}
+    /// of nodes near saturation may underflow to 0, dropping terms below 2^−60 of jac.
+    /// Checked against the per-s form with exact ln(1 + z)
     /// (`tests::non_integer_batched_log_laplace_matches_the_per_s_form`: |z| up to ~1e30) and
     /// against the all-explicit sum (`tests::large_z_series_matches_the_explicit_terms`).
     fn add_large_z_terms(
@@ -618,6 +622,7 @@ impl InterferenceTable {
         big_k: &[usize; EULER_POINTS],
     ) {
         const K: usize = EULER_POINTS;
+        const J: usize = LARGE_Z_TERMS;
         let m = self.m;
         // The saturated nodes: their jac (one running sum over the union of the ranges).
         let mut jac_sum = 0.0;
@@ -633,47 +638,47 @@ impl InterferenceTable {
         if lo >= hi {
             return;
         }
-        let p_ref = self.nodes[lo].1;
-        // e_j[l] = jac·(p_ref/p)^{m+j} for the union of the regions.
-        let e: Vec<[f64; LARGE_Z_TERMS]> = self.nodes[lo..hi]
+        let s0 = s[0].norm();
+        // e_j[l] = jac·(|s_0|·p)^{−m−j} for the union of the regions.
+        let e: Vec<[f64; J]> = self.nodes[lo..hi]
             .iter()
             .map(|&(jac, p)| {
-                let r = p_ref / p;
-                let mut v = [0.0; LARGE_Z_TERMS];
-                v[0] = jac * r.powf(m);
-                for j in 1..LARGE_Z_TERMS {
+                let q = s0 * p;
+                let r = 1.0 / q;
+                let mut v = [0.0; J];
+                v[0] = jac * (-m * q.ln()).exp();
+                for j in 1..J {
                     v[j] = v[j - 1] * r;
                 }
                 v
             })
             .collect();
-        let b: [f64; LARGE_Z_TERMS] = {
-            let mut b = [1.0; LARGE_Z_TERMS];
-            for j in 1..LARGE_Z_TERMS {
+        let b: [f64; J] = {
+            let mut b = [1.0; J];
+            for j in 1..J {
                 b[j] = -b[j - 1] * (m + (j - 1) as f64) / j as f64;
             }
             b
         };
-        let ln_p_ref = p_ref.ln();
         for k in 0..K {
             let (a, z) = (sat_k[k], big_k[k]);
             if a >= z {
                 continue;
             }
-            let mut sums = [0.0; LARGE_Z_TERMS];
+            let mut sums = [0.0; J];
             let mut jac = 0.0;
             for (l, v) in e[a - lo..z - lo].iter().enumerate() {
                 jac += self.nodes[a + l].0;
-                for j in 0..LARGE_Z_TERMS {
+                for j in 0..J {
                     sums[j] += v[j];
                 }
             }
-            // (s_k·p_ref)^{−m} and 1/(s_k·p_ref).
-            let ln_sp = Complex64::new(s[k].norm().ln() + ln_p_ref, s[k].im.atan2(s[k].re));
-            let w = (ln_sp * -m).exp();
-            let inv = (s[k] * p_ref).inv();
+            // (s_k/|s_0|)^{−m} and |s_0|/s_k.
+            let ratio = s[k] / s0;
+            let w = (ratio.ln() * -m).exp();
+            let inv = ratio.inv();
             let (mut pow, mut series) = (w, Complex64::new(0.0, 0.0));
-            for j in 0..LARGE_Z_TERMS {
+            for j in 0..J {
                 series += pow * (b[j] * sums[j]);
                 pow *= inv;
             }
@@ -695,11 +700,26 @@ impl InterferenceTable {
 
 /// The |z| = |s|·p at and above which [`InterferenceTable::cdf`] (non-integer m) sums a node
 /// by the binomial series in 1/z ([`InterferenceTable::add_large_z_terms`]): with
-/// [`LARGE_Z_TERMS`] terms the remainder is ≤ (m)_4/4!·1e-12 of |z|^{−m}.
-const LARGE_Z_CUT: f64 = 1e3;
+/// [`LARGE_Z_TERMS`] terms the remainder is ≤ (m)_12/12!·30^{−12}/(1 − (m + 12)/390) of
+/// |z|^{−m} (3.1e-19 at m = 0.5).
+const LARGE_Z_CUT: f64 = 30.0;
 
 /// The number of terms of the large-|z| series of [`InterferenceTable::add_large_z_terms`].
-const LARGE_Z_TERMS: usize = 4;
+const LARGE_Z_TERMS: usize = 12;
+
+/// The |z| below which [`InterferenceTable::cdf`] (non-integer m) sums a node by the
+/// [`SERIES_TERMS`]-term expansion from the suffix sums: ζ = max(1e-6, (1.2e-13/((m + 1)
+/// (m + 2)(m + 3)(m + 4)))^{1/4}).
+///
+/// Why this value: the remainder after four terms is ≤ (m)_5/5!·ζ⁵/(1 − ζ(m + 5)/6) per
+/// node, relative to the node's term (≈ m·ζ) ≤ (m + 1)(m + 2)(m + 3)(m + 4)/120·ζ⁴·
+/// (1 + 2ζ(m + 5)/6) ≈ 1e-15: 2.8e-4 at m = 0.5, 5.8e-5 at m = 10, 1.8e-5 at m = 30 (the
+/// integer-m [`series_cut`] keeps the looser bound of the earlier two-term rule).
+fn small_z_cut(m: f64) -> f64 {
+    (1.2e-13 / ((m + 1.0) * (m + 2.0) * (m + 3.0) * (m + 4.0)))
+        .powf(0.25)
+        .max(1e-6)
+}
 
 /// |z| = 2^{60/m}: at and above it |(1 + z)^{−m}| ≤ 2^−60 and a node's term
 /// 1 − (1 + z)^{−m} is 1 to below its rounding ([`InterferenceTable::add_large_z_terms`]).
@@ -2924,9 +2944,9 @@ mod tests {
 
     #[test]
     fn large_z_series_matches_the_explicit_terms() {
-        // `add_large_z_terms` (saturated nodes as jac, |z| ≥ 1e3 by the series in 1/z)
-        // against every node explicit, on random networks over the region where the series
-        // is used (non-integer m from 0.5 to 6.5, heights from 0, α in (2, 6], λ from 1 to
+        // `add_large_z_terms` (saturated nodes as jac, |z| ≥ 30 by the series in 1/z)
+        // and the small-|z| cut `small_z_cut` against every node with |z| ≥ 1e-6 explicit, on
+        // random networks (non-integer m from 0.5 to 40, heights from 0, α in (2, 6], λ from 1 to
         // 100 /km², u_k from 1e-3 to 30) and y from 1e-12 to 10 of E[I | u_k] (|z| up to
         // ~1e40). Relative to |Ψ(s_k)|, worst over all k.
         use rand::{RngExt, SeedableRng};
@@ -2934,7 +2954,11 @@ mod tests {
         let mut worst: f64 = 0.0;
         let mut used = 0usize;
         for _ in 0..40 {
-            let m = rng.random_range(0.5..6.5f64);
+            let m = if rng.random_bool(0.75) {
+                rng.random_range(0.5..12.5f64)
+            } else {
+                rng.random_range(12.5..40.0f64)
+            };
             let m = if m.fract() == 0.0 { m + 0.25 } else { m };
             let alpha = rng.random_range(2.05..6.0);
             let lambda = rng.random_range(1.0..100.0);
