@@ -2044,15 +2044,8 @@ impl Network {
         // Where the k-th and the inner UAVs' amplitude mixtures both hold more than this
         // within half of the finest cell any attempt can reach, every attempt would be refused
         // for the atoms its convolutions drop at t = 0: straight to the ln t grid.
-        if !inner.is_empty() {
-            let half_cell = 0.5 * t_max / (MAX_T_GRID - 1) as f64;
-            let (m, omega) = (self.fading().m, self.fading().omega);
-            if mixture_mass_below(&kth, (m, omega), half_cell)
-                * mixture_mass_below(&inner, (m, omega), half_cell)
-                > ATOM_SKIP
-            {
-                return fallback(GridOutcome::Refine, t_max);
-            }
+        if self.atoms_unresolvable(&kth, &inner, t_max) {
+            return fallback(GridOutcome::Refine, t_max);
         }
         let mut n = T_GRID;
         let mut fi = InterferenceGrid::new(u);
@@ -2095,6 +2088,24 @@ impl Network {
                 outcome => return fallback(outcome, t_max),
             }
         }
+    }
+
+    /// Whether the k-th (`kth`) and the inner UAVs' (`inner`) amplitude mixtures both hold so
+    /// much within half of the finest T cell any attempt from `t_max` (m) can reach
+    /// (t_max/([`MAX_T_GRID`] − 1)) that the product exceeds [`ATOM_SKIP`]: then every
+    /// uniform attempt would be refused for the atoms its convolutions drop at t = 0, and
+    /// [`Self::exact_conditional`] goes to the ln t grid at once. False for k = 1.
+    fn atoms_unresolvable(&self, kth: &[(f64, f64)], inner: &[(f64, f64)], t_max: f64) -> bool {
+        if inner.is_empty() {
+            return false;
+        }
+        let half_cell = 0.5 * t_max / (MAX_T_GRID - 1) as f64;
+        let (m, omega) = (self.fading().m, self.fading().omega);
+        // The k-th UAV's mixture first (a component per height node): when it holds less
+        // than ATOM_SKIP the product does too, and the inner mixture is not summed.
+        let kth_mass = mixture_mass_below(kth, (m, omega), half_cell);
+        kth_mass > ATOM_SKIP
+            && kth_mass * mixture_mass_below(inner, (m, omega), half_cell) > ATOM_SKIP
     }
 
     /// The coverage's truncation check before any inversion: whether the bracket half-width
@@ -2687,6 +2698,78 @@ mod tests {
                 "u = {u}: {cover:?} vs {logt_cover:?}"
             );
         }
+    }
+
+    #[test]
+    fn atom_skip_fires_only_where_the_finest_uniform_grid_refuses() {
+        // `atoms_unresolvable` sends a u_k node to the ln t grid without any uniform attempt.
+        // Where it fires, the finest attempt any path can reach (16 384 points at the first
+        // attempt's t_max) must refuse, so the skip changes nothing but the time; on the
+        // paper's network it must never fire.
+        let corner = Network::builder()
+            .alpha(5.0)
+            .density_per_km2(100.0)
+            .nakagami(0.5, 1.0)
+            .comp_size(4)
+            .heights(HeightLaw::Uniform {
+                min: 0.0,
+                max: 200.0,
+            })
+            .build()
+            .unwrap();
+        let paper = Network::builder().build().unwrap();
+        let x_max = 50f64.exp_m1();
+        let th = [0.1, 1.0, 10.0];
+        let tabs = GridTables::new(MAX_T_GRID, 0.5);
+        let mut fired = 0;
+        for (net, expect_skip) in [(&corner, true), (&paper, false)] {
+            let tabs_net = GridTables::new(MAX_T_GRID, net.fading().m);
+            let tabs = if expect_skip { &tabs } else { &tabs_net };
+            for u in [2e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 4.0] {
+                let (kth, inner) = net.signal_scales(u);
+                let (mean, var) = net.grid_signal_moments(&kth, &inner);
+                let y_q = net.interference_upper_point(u).unwrap();
+                for want in [Want::Coverage(&th), Want::Rate { x_max }] {
+                    let gmax = match want {
+                        Want::Coverage(_) => 10.0,
+                        Want::Rate { x_max } => x_max,
+                    };
+                    let gmin = match want {
+                        Want::Coverage(_) => 0.1,
+                        Want::Rate { .. } => RATE_LOW_THRESHOLD,
+                    };
+                    let t_max = (mean + 14.0 * var.sqrt()).min((gmax * y_q).sqrt());
+                    let skip = net.atoms_unresolvable(&kth, &inner, t_max);
+                    if !expect_skip {
+                        assert!(!skip, "paper network, u = {u}");
+                        continue;
+                    }
+                    if !skip {
+                        continue;
+                    }
+                    fired += 1;
+                    let mut fi = InterferenceGrid::new(u);
+                    let outcome = net
+                        .conditional_on_grid(
+                            want,
+                            (gmin, gmax, y_q),
+                            (t_max, false, (mean, var)),
+                            MAX_T_GRID,
+                            tabs,
+                            &kth,
+                            &inner,
+                            &mut fi,
+                        )
+                        .unwrap();
+                    assert!(
+                        matches!(outcome, GridOutcome::Refine),
+                        "u = {u}: the finest grid answered where the skip fired"
+                    );
+                }
+            }
+        }
+        eprintln!("the atom skip fired at {fired} of 14 (u_k, quantity) pairs of the corner");
+        assert!(fired >= 4, "{fired}");
     }
 
     #[test]
