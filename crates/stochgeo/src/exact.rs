@@ -501,9 +501,28 @@ impl InterferenceTable {
             })
         };
         if integer_m {
+            // Nodes with |s_0|·p ≥ 2^{60/m} ([`large_z_saturation`]; then |z_k| ≥ that at
+            // every k) give jac·(1 − (1 + z)^{−m}) = jac to below rounding: at m = 50 (the
+            // geometric sum is m terms a pair) that is every |z| ≥ 2.3, i.e. nearly all
+            // nodes at the small y of the rate's F_I tables.
+            let sat = if large_z {
+                let (s0, z_sat) = (s[0].norm(), large_z_saturation(m));
+                explicit.partition_point(|&(_, p)| s0 * p >= z_sat)
+            } else {
+                0
+            };
+            let jac_sat: f64 = explicit[..sat].iter().map(|&(jac, _)| jac).sum();
+            for a in &mut acc_re {
+                *a += jac_sat;
+            }
             // One call for the whole slice: the SIMD dispatch is paid once (same bits as a
             // call per node).
-            add_integer_m_euler_terms_nodes((&mut acc_re, &mut acc_im), (x, h), explicit, m as u32);
+            add_integer_m_euler_terms_nodes(
+                (&mut acc_re, &mut acc_im),
+                (x, h),
+                &explicit[sat..],
+                m as u32,
+            );
         } else {
             // Transcendental work per (node, k), each s_k with its own cut, as in
             // `log_laplace_complex` (one cut for all k made up to twice as many of these
@@ -3028,8 +3047,9 @@ mod tests {
     #[test]
     fn large_z_series_matches_the_explicit_terms() {
         // `add_large_z_terms` (saturated nodes as jac, |z| ≥ 30 by the series in 1/z)
-        // and the small-|z| cut `small_z_cut` against every node with |z| ≥ 1e-6 explicit, on
-        // random networks (non-integer m from 0.5 to 40, heights from 0, α in (2, 6], λ from 1 to
+        // and the small-|z| cut `small_z_cut` against every node with |z| ≥ 1e-6 explicit, and
+        // for integer m the saturated nodes against the full geometric sums, on random
+        // networks (m from 0.5 to 40 and integers to 60, heights from 0, α in (2, 6], λ 1 to
         // 100 /km², u_k from 1e-3 to 30) and y from 1e-12 to 10 of E[I | u_k] (|z| up to
         // ~1e40). Relative to |Ψ(s_k)|, worst over all k.
         use rand::{RngExt, SeedableRng};
@@ -3037,12 +3057,12 @@ mod tests {
         let mut worst: f64 = 0.0;
         let mut used = 0usize;
         for _ in 0..40 {
-            let m = if rng.random_bool(0.75) {
-                rng.random_range(0.5..12.5f64)
-            } else {
-                rng.random_range(12.5..40.0f64)
+            let m = match rng.random_range(0..4) {
+                0 | 1 => rng.random_range(0.5..12.5f64),
+                2 => rng.random_range(12.5..40.0f64),
+                // Integer m (the saturated nodes of the vectorised geometric sums).
+                _ => f64::from(rng.random_range(1..=60u32)),
             };
-            let m = if m.fract() == 0.0 { m + 0.25 } else { m };
             let alpha = rng.random_range(2.05..6.0);
             let lambda = rng.random_range(1.0..100.0);
             let hmin = if rng.random_bool(0.5) { 0.0 } else { 5.0 };
