@@ -5,8 +5,8 @@
 use crate::distance::unit_gamma_density;
 use crate::network::{HeightLaw, Network};
 use crate::numerics::{
-    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms_nodes, euler_abscissae, euler_combine,
-    euler_max_abs_s, gamma_p, integer_m_term, ln_gamma,
+    EULER_A, EULER_POINTS, GaussLegendre, add_integer_m_euler_terms_nodes_from, euler_abscissae,
+    euler_combine_checked, euler_combine_long, euler_max_abs_s, gamma_p, integer_m_term, ln_gamma,
 };
 use crate::{Error, Result};
 use num_complex::Complex64;
@@ -43,6 +43,8 @@ pub(crate) struct InterferenceTable {
     omega: f64,
     alpha: f64,
     pil: f64,
+    /// The |s| (1/W) the table was built for.
+    s_max: f64,
 }
 
 impl InterferenceTable {
@@ -99,6 +101,7 @@ impl InterferenceTable {
             omega,
             alpha,
             pil,
+            s_max,
         })
     }
 
@@ -399,8 +402,7 @@ impl InterferenceTable {
     /// per term, the cubic term's share) from the
     /// precomputed suffix sums of jac·p and jac·p², so the cost per s is the number of nodes
     /// that matter for that s.
-    // The per-s form: the tests' reference for [`Self::cdf`], and part of the table's
-    // interface for other routes (the log-t route); the coverage and rate use `cdf`.
+    // The per-s form: the tests' reference for [`Self::cdf`] and [`Self::cdf_long`].
     #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) fn log_laplace_complex(&self, s: Complex64) -> Complex64 {
         let one = Complex64::new(1.0, 0.0);
@@ -473,21 +475,34 @@ impl InterferenceTable {
     /// ln|1 + z| = ln(hypot) loses ε/|z| at small |z|). For integer m the rounding differs from
     /// [`Self::log_laplace_complex`] only in the order of a few products (relative ~1e-15).
     fn log_laplace_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {
-        self.log_laplace_euler_with(y, true)
+        self.log_laplace_euler_with(y, 0, true)
     }
 
     /// [`Self::log_laplace_euler`]; with `large_z` = false every non-integer-m node with
     /// |z| ≥ 1e-6 explicit (the tests' reference for [`Self::add_large_z_terms`] and
     /// [`small_z_cut`]).
-    fn log_laplace_euler_with(&self, y: f64, large_z: bool) -> [Complex64; EULER_POINTS] {
+    ///
+    /// `block` b > 0 gives Ψ at the abscissae s_{27b+k} = (A + 2(27b + k)πi)/(2y) of a longer
+    /// Euler sum ([`Self::cdf_long`]): the same sums with k offset (b = 0: the same bits).
+    fn log_laplace_euler_with(
+        &self,
+        y: f64,
+        block: usize,
+        large_z: bool,
+    ) -> [Complex64; EULER_POINTS] {
         const K: usize = EULER_POINTS;
-        let s = euler_abscissae(y);
-        let (x, h) = (s[0].re, std::f64::consts::PI / y);
+        let off = (block * K) as f64;
+        let (x, h) = (EULER_A / (2.0 * y), std::f64::consts::PI / y);
+        let s: [Complex64; K] = if block == 0 {
+            euler_abscissae(y)
+        } else {
+            std::array::from_fn(|k| Complex64::new(x, h * (k as f64 + off)))
+        };
         let m = self.m;
         let cut = series_cut(m) / s[K - 1].norm();
         let n_explicit = self.nodes.partition_point(|&(_, p)| p >= cut);
         let explicit = &self.nodes[..n_explicit];
-        let kf: [f64; K] = std::array::from_fn(|k| k as f64);
+        let kf: [f64; K] = std::array::from_fn(|k| k as f64 + off);
         let (mut acc_re, mut acc_im) = ([0.0f64; K], [0.0f64; K]);
         let integer_m = m.fract() == 0.0 && m <= 64.0;
         // The explicit nodes per k: all of `explicit` for integer m (cheap, vectorised), the
@@ -517,9 +532,9 @@ impl InterferenceTable {
             }
             // One call for the whole slice: the SIMD dispatch is paid once (same bits as a
             // call per node).
-            add_integer_m_euler_terms_nodes(
+            add_integer_m_euler_terms_nodes_from(
                 (&mut acc_re, &mut acc_im),
-                (x, h),
+                (x, h, off),
                 &explicit[sat..],
                 m as u32,
             );
@@ -708,12 +723,66 @@ impl InterferenceTable {
 
     /// F_I(y) (dimensionless) at y > 0 (W, ≥ the y the table was built for): the Euler
     /// inversion of e^{−Ψ(s)}/s, i.e. [`euler_inversion`] with Ψ from
-    /// [`Self::log_laplace_euler`] (accuracy ~1e-8 absolute, that of the inversion).
-    pub(crate) fn cdf(&self, y: f64) -> f64 {
+    /// [`Self::log_laplace_euler`], accepted when the Euler sum's own truncation estimate
+    /// ([`euler_combine_checked`]) is ≤ [`EULER_CHECK_TOLERANCE`]; else the same inversion
+    /// with more terms ([`Self::cdf_long`]). Accuracy: that estimate plus the discretisation
+    /// error ≈ 2e-9.
+    ///
+    /// Why the check: where I | u_k is concentrated about its mean (sd/mean ≲ 0.1: large m,
+    /// small α, dense networks, large u_k) the 26-term sum had not converged near the top of
+    /// the CDF's rise: values 1.0016 and 0.99995 where the truth is 1 − 1e-6 (α = 2.59,
+    /// m = 39.92, λ = 93.6 /km², u_k = 16.5), which moved P(SIR > 5 dB) there by 5e-5 and,
+    /// through y_q, let 1 − F_I ≤ 2e-8 pass on an overshoot.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] when even [`LONG_EULER_BLOCKS`] blocks do not reach the tolerance
+    /// or would leave the table's |s| range by more than [`LONG_EULER_S_RANGE`].
+    pub(crate) fn cdf(&self, y: f64) -> Result<f64> {
         let s = euler_abscissae(y);
         let psi = self.log_laplace_euler(y);
         let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
-        euler_combine(&re, y)
+        let (value, estimate) = euler_combine_checked(&re, y);
+        if estimate <= EULER_CHECK_TOLERANCE {
+            return Ok(value);
+        }
+        self.cdf_long(y, &re, estimate)
+    }
+
+    /// F_I(y) by the Euler sum with more terms: [`LONG_EULER_BLOCKS`] blocks of 27 abscissae
+    /// each (Ψ by [`Self::log_laplace_euler_with`] with the block's offset; `first` = the
+    /// default sum's Re f̂, block 0), n + 12 terms with n = 27·blocks − 13, the first whose
+    /// truncation estimate is ≤ [`EULER_CHECK_TOLERANCE`]. `estimate` is the default sum's
+    /// (for the error).
+    fn cdf_long(&self, y: f64, first: &[f64; EULER_POINTS], estimate: f64) -> Result<f64> {
+        const M: usize = 12;
+        let mut re: Vec<f64> = first.to_vec();
+        let mut estimate = estimate;
+        let (x, h) = (EULER_A / (2.0 * y), std::f64::consts::PI / y);
+        for &blocks in &LONG_EULER_BLOCKS {
+            let terms = blocks * EULER_POINTS - 1;
+            let top = (x * x + (h * terms as f64).powi(2)).sqrt();
+            if top > LONG_EULER_S_RANGE * self.s_max {
+                break;
+            }
+            for b in re.len() / EULER_POINTS..blocks {
+                let psi = self.log_laplace_euler_with(y, b, true);
+                let off = (b * EULER_POINTS) as f64;
+                re.extend((0..EULER_POINTS).map(|k| {
+                    let s = Complex64::new(x, h * (k as f64 + off));
+                    ((-psi[k]).exp() / s).re
+                }));
+            }
+            let (value, est) = euler_combine_long(&re, y, terms - M, M);
+            estimate = est;
+            if est <= EULER_CHECK_TOLERANCE {
+                return Ok(value);
+            }
+        }
+        Err(Error::Quadrature {
+            what: "interference CDF F_I(y | u_k) (Euler inversion): the alternating series has not converged within 270 terms (interference concentrated about its mean)",
+            value: y,
+            error: estimate,
+        })
     }
 }
 
@@ -745,6 +814,21 @@ fn small_z_cut(m: f64) -> f64 {
 fn large_z_saturation(m: f64) -> f64 {
     (60.0 * std::f64::consts::LN_2 / m).exp()
 }
+
+/// The largest truncation estimate of the Euler sum ([`euler_combine_checked`]) at which
+/// [`InterferenceTable::cdf`] accepts a value (dimensionless, absolute in F_I): of the order of
+/// the exact route's stated accuracy (~1e-6); at the paper's parameters only points near the
+/// top of the CDF's rise at large u_k (weight ≲ 1e-3) exceed it.
+const EULER_CHECK_TOLERANCE: f64 = 1e-6;
+
+/// The numbers of 27-abscissa blocks of [`InterferenceTable::cdf_long`]'s Euler sums, in
+/// order (81, 162, 270 terms; each block costs about one default inversion).
+const LONG_EULER_BLOCKS: [usize; 3] = [3, 6, 10];
+
+/// How far beyond the table's own s_max [`InterferenceTable::cdf_long`] may evaluate Ψ: the
+/// table's nodes beyond w_cut are a two-term expansion in s·p < 1e-6 at s_max, whose relative
+/// error (m + 1)(m + 2)/6·(s·p)² stays ≤ 1e-10·(m + 1)(m + 2)/6 at 10·s_max.
+const LONG_EULER_S_RANGE: f64 = 10.0;
 
 /// The number of terms of the small-|z| expansion 1 − (1 + z)^{−m} = Σ_j c_j z^j,
 /// c_j = (−1)^{j+1}(m)_j/j!, that [`InterferenceTable::cdf`] sums from the suffix sums
@@ -789,7 +873,35 @@ struct InterferenceGrid {
     table: Option<(f64, InterferenceTable)>,
     /// F_I at lattice index j (clamped to [0, 1]), as inverted.
     memo: std::collections::BTreeMap<i64, f64>,
+    /// Points per unit of ln y of the lattice ([`y_per_unit`]), set with it.
+    per_unit: f64,
 }
+
+/// The points per unit of ln y of a u_k node's F_I lattice: [`Y_PER_UNIT`], or more where
+/// I | u_k is concentrated: 1/([`Y_STEP_PER_SPREAD`]·sd/mean), up to [`MAX_Y_PER_UNIT`].
+///
+/// Why: F_I rises over ≈ 4·sd/mean in ln y, and the cubic Hermite interpolation's error grows
+/// like (step/width)⁴. [`Y_PER_UNIT`] was set on the paper's F_I (sd/mean 0.3 at u_k = 1:
+/// 6.9e-7 from a direct quadrature); at α = 2.59, m = 39.92, λ = 93.6 /km², k = 16 (sd/mean
+/// 0.05…0.1) the 1/8 step moved P(SIR > 10 dB) by 8e-4 with the threshold set (0.894055 with
+/// −10…30 dB, 0.894843 at 10 dB alone, where the y range is short enough for a finer step).
+fn y_per_unit(net: &Network, u: f64) -> Result<f64> {
+    let (mean, var) = net.interference_mean_var_given(u)?;
+    if !(mean > 0.0 && var > 0.0 && var.is_finite()) {
+        return Ok(Y_PER_UNIT);
+    }
+    let spread = var.sqrt() / mean;
+    Ok((1.0 / (Y_STEP_PER_SPREAD * spread)).clamp(Y_PER_UNIT, MAX_Y_PER_UNIT))
+}
+
+/// The F_I lattice's step in units of the interference's relative spread sd/mean
+/// ([`y_per_unit`]): 0.75, so that nodes with sd/mean ≥ 1/6 (every node of the paper's network
+/// below u_k ≈ 6) keep [`Y_PER_UNIT`].
+const Y_STEP_PER_SPREAD: f64 = 0.75;
+
+/// The most points per unit of ln y of an F_I lattice (sd/mean down to 0.0104 at the full
+/// resolution; below it the step stays 1/128).
+const MAX_Y_PER_UNIT: f64 = 128.0;
 
 /// The F_I samples of one attempt: cdf[i] = F_I(e^{y_lo + i·dy}), i < cdf.len().
 struct InterferenceSamples {
@@ -811,6 +923,7 @@ impl InterferenceGrid {
             lattice: None,
             table: None,
             memo: std::collections::BTreeMap::new(),
+            per_unit: Y_PER_UNIT,
         }
     }
 
@@ -826,16 +939,20 @@ impl InterferenceGrid {
         y_q: f64,
     ) -> Result<InterferenceSamples> {
         let first = self.lattice.is_none();
+        if first {
+            self.per_unit = y_per_unit(net, self.u)?;
+        }
+        let per_unit = self.per_unit;
         let (origin, dy, shift) = *self.lattice.get_or_insert_with(|| match want {
-            // At least Y_GRID points, and ≥ Y_PER_UNIT per unit of ln y; for the rate, a step
+            // At least Y_GRID points, and ≥ `per_unit` per unit of ln y; for the rate, a step
             // that divides ln x_max exactly (the lower limit of its logistic convolution is
             // then a grid point).
             Want::Coverage(_) => {
-                let ny = ((y_hi - y_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize;
+                let ny = ((y_hi - y_lo) * per_unit).ceil().max(Y_GRID as f64) as usize;
                 (y_lo, (y_hi - y_lo) / (ny - 1) as f64, 0)
             }
             Want::Rate { x_max } => {
-                let shift = (x_max.ln() * Y_PER_UNIT).ceil().max(1.0) as usize;
+                let shift = (x_max.ln() * per_unit).ceil().max(1.0) as usize;
                 (y_lo, x_max.ln() / shift as f64, shift)
             }
         });
@@ -848,7 +965,7 @@ impl InterferenceGrid {
             // The first attempt's own grid, exactly as sized above (the quotient below could
             // round to one point more).
             Want::Coverage(_) if first => {
-                ((y_hi - y_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize
+                ((y_hi - y_lo) * per_unit).ceil().max(Y_GRID as f64) as usize
             }
             _ => ((y_hi - y_lo) / dy).ceil().max(1.0) as usize + 1,
         };
@@ -891,11 +1008,11 @@ impl InterferenceGrid {
         if let Some((y_min, table)) = &self.table
             && *y_min <= y
         {
-            return Ok(table.cdf(y));
+            return table.cdf(y);
         }
         let y_min = y_bottom.min(y);
         let table = InterferenceTable::new(net, self.u, euler_max_abs_s(y_min))?;
-        let v = table.cdf(y);
+        let v = table.cdf(y)?;
         self.table = Some((y_min, table));
         Ok(v)
     }
@@ -1176,6 +1293,10 @@ fn convolve_repeatedly(mut f: Vec<f64>, g: &[f64], times: usize, dt: f64) -> (Ve
     }
     (f, atom_loss)
 }
+
+/// The bound 1 − F_I(y_q | u_k) ≤ 2e-8 that defines the interference upper point y_q
+/// ([`Network::interference_upper_point`]; the ln t fallback's search uses the same test).
+pub(crate) const UPPER_POINT_TAIL: f64 = 2e-8;
 
 /// The largest T grid the exact route refines to (from [`T_GRID`], doubling) when the grid
 /// does not resolve the amplitude densities to [`RESOLUTION_TOLERANCE`].
@@ -1838,7 +1959,8 @@ impl Network {
         (mk + km1 * mi, vk + km1 * vi)
     }
 
-    /// A point y with 1 − F_I(y | u) ≤ 2e-8 (by inversion, from mean + 10 sd outward), or ∞.
+    /// A point y with 1 − F_I(y | u) ≤ [`UPPER_POINT_TAIL`] (by inversion, from mean + 10 sd
+    /// outward), or ∞.
     pub(crate) fn interference_upper_point(&self, u: f64) -> Result<f64> {
         let (mean, var) = self.interference_mean_var_given(u)?;
         if mean <= 0.0 {
@@ -1849,8 +1971,8 @@ impl Network {
         let table = InterferenceTable::new(self, u, euler_max_abs_s(y0))?;
         let mut y = y0;
         for _ in 0..6 {
-            let cdf = table.cdf(y);
-            if 1.0 - cdf <= 2e-8 {
+            let cdf = table.cdf(y)?;
+            if 1.0 - cdf <= UPPER_POINT_TAIL {
                 return Ok(y);
             }
             y = mean + 2.0 * (y - mean);
@@ -2237,7 +2359,7 @@ impl Network {
             && may_widen
             && y_q.is_finite()
         {
-            let g_lower = (t_max * t_max / y_q).min(x_max).ln_1p() * (1.0 - 2e-8);
+            let g_lower = (t_max * t_max / y_q).min(x_max).ln_1p() * (1.0 - UPPER_POINT_TAIL);
             if 0.5 * lost * (x_max.ln_1p() - g_lower) > RATE_TRUNCATION_TOLERANCE {
                 return Ok(GridOutcome::Widen);
             }
@@ -2271,7 +2393,7 @@ impl Network {
         // P(SIR > g | u_k) and the half-width of its truncation bracket.
         let cdf_at = Hermite::new(y_lo, dy, &cdf);
         let body = TBody::new(&tw, &f_t, &ln_t2, j_lo..j_hi);
-        let cover = |g: f64| cover_given_uk(&cdf_at, &body, g, t_max, lost);
+        let cover = |g: f64| cover_given_uk(&cdf_at, &body, g, (t_max, y_q), lost);
         let finite = |v: f64, what: &'static str| {
             if v.is_finite() {
                 Ok(v)
@@ -2400,9 +2522,25 @@ impl<'a> TBody<'a> {
 /// the grid (F_I interpolated in ln y, clamped to [0, 1]; where the interpolant is exactly 0
 /// below the floor points or exactly 1 from y_q up, by prefix sums of w: see
 /// [`Hermite::weighted_sum`]) plus the T mass beyond t_max, `lost`, at the midpoint of its
-/// bracket [lost·F_I(t_max²/g), lost].
-fn cover_given_uk(cdf_at: &Hermite, body: &TBody<'_>, g: f64, t_max: f64, lost: f64) -> (f64, f64) {
-    let f_end = cdf_at.eval((t_max * t_max / g).ln()).clamp(0.0, 1.0);
+/// bracket [lost·F_I(t_max²/g), lost]. At and above y_q (`y_q`, W) the bracket's lower end is
+/// at least 1 − [`UPPER_POINT_TAIL`]: F_I is nondecreasing and F_I(y_q) passed that test
+/// ([`Network::interference_upper_point`]), while the interpolant there mixes the table's 1
+/// above y_q with inverted values just below it, whose oscillation about 1 (~3e-5) once made
+/// a grid at t_max = √(γ_max·y_q) refuse a half-width of ½·0.29·3e-5 that is in truth
+/// ≤ ½·0.29·2e-8 (α = 2.59, m = 39.92, k = 16: the typed error of that network).
+fn cover_given_uk(
+    cdf_at: &Hermite,
+    body: &TBody<'_>,
+    g: f64,
+    (t_max, y_q): (f64, f64),
+    lost: f64,
+) -> (f64, f64) {
+    let y_end = t_max * t_max / g;
+    let mut f_end = cdf_at.eval(y_end.ln()).clamp(0.0, 1.0);
+    // y_end = y_q up to the rounding of t_max = √(γ_max·y_q).
+    if y_end >= y_q * (1.0 - 1e-12) {
+        f_end = f_end.max(1.0 - UPPER_POINT_TAIL);
+    }
     let ln_g = g.ln();
     let sum = cdf_at.weighted_sum(|j| body.ln_t2[j] - ln_g, &body.w, &body.cum, (0.0, 1.0));
     (sum + 0.5 * lost * (1.0 + f_end), 0.5 * lost * (1.0 - f_end))
@@ -3082,8 +3220,8 @@ mod tests {
             let table = InterferenceTable::new(&net, u, euler_max_abs_s(y_min)).unwrap();
             for f in [1e-12, 1e-8, 1e-4, 1e-2, 1.0, 10.0] {
                 let y = f * mean;
-                let fast = table.log_laplace_euler_with(y, true);
-                let explicit = table.log_laplace_euler_with(y, false);
+                let fast = table.log_laplace_euler_with(y, 0, true);
+                let explicit = table.log_laplace_euler_with(y, 0, false);
                 let big = table.nodes.partition_point(|&(_, p)| {
                     crate::numerics::EULER_A / (2.0 * y) * p >= LARGE_Z_CUT
                 });
@@ -3099,6 +3237,109 @@ mod tests {
         );
         assert!(used >= 60, "{used}");
         assert!(worst < 1e-13, "{worst}");
+    }
+
+    #[test]
+    fn concentrated_interference_coverage_does_not_depend_on_the_threshold_set() {
+        // α = 2.59, m = 39.92, λ = 93.6 /km², k = 16: I | u_k has sd/mean 0.05…0.2, F_I rises
+        // within a fraction of a unit of ln y. The y lattice's step follows from the threshold
+        // range (≥ 96 points) unless the spread sets it (`y_per_unit`): with the fixed 1/8
+        // step P(SIR > 10 dB) was 0.894055 with −10…30 dB and 0.894843 alone (a simulation of
+        // 400 000 drops: 0.89477 ± 0.00095).
+        let net = Network::builder()
+            .alpha(2.59)
+            .density_per_km2(93.6)
+            .nakagami(39.92, 1.0)
+            .comp_size(16)
+            .heights(HeightLaw::Uniform {
+                min: 10.9,
+                max: 169.6,
+            })
+            .build()
+            .unwrap();
+        let db = |x: f64| 10f64.powf(x / 10.0);
+        let alone = net.exact_coverage_curve(&[db(10.0)]).unwrap()[0];
+        let wide = net
+            .exact_coverage_curve(&[-10.0, -5.0, 0.0, 5.0, 10.0, 20.0, 30.0].map(db))
+            .unwrap();
+        eprintln!("P(SIR > 10 dB): alone {alone}, in −10…30 dB {}", wide[4]);
+        assert!((alone - wide[4]).abs() < 2e-6, "{alone} vs {}", wide[4]);
+        // 5 dB: none of 400 000 simulated drops uncovered.
+        assert!(wide[3] > 1.0 - 1e-5, "{}", wide[3]);
+    }
+
+    #[test]
+    fn concentrated_interference_cdf_has_its_exact_moments() {
+        // I | u_k concentrated about its mean (α = 2.59, m = 39.92, λ = 93.6 /km², k = 16;
+        // sd/mean 0.10 … 0.05 at u_k = 5.85 … 40.9), where the 26-term Euler sum had not
+        // converged near the top of the CDF's rise (values up to 1.0076). Against the exact
+        // conditional moments (`interference_mean_var_given`, closed form per height node):
+        // E I = ∫ (1 − F) dy and E I² = 2∫ y (1 − F) dy by Simpson's rule on 4 000 points up
+        // to 4 means (the rest of the tail is below 1 − F(y_q) ≤ 2e-8 there). F within
+        // [−1e-6, 1 + 1e-6] everywhere.
+        let net = Network::builder()
+            .alpha(2.59)
+            .density_per_km2(93.6)
+            .nakagami(39.92, 1.0)
+            .comp_size(16)
+            .heights(HeightLaw::Uniform {
+                min: 10.9,
+                max: 169.6,
+            })
+            .build()
+            .unwrap();
+        for u in [5.85, 16.455, 40.86] {
+            let (mean, var) = net.interference_mean_var_given(u).unwrap();
+            let top = 4.0 * mean;
+            let n: u32 = 4_000;
+            let h = top / f64::from(n);
+            let table = InterferenceTable::new(&net, u, euler_max_abs_s(0.2 * mean)).unwrap();
+            let (mut m1, mut m2) = (0.0, 0.0);
+            let mut long = 0;
+            for i in 0..=n {
+                let y = f64::from(i) * h;
+                // Below 0.2 mean F < 1e-9 here (the rise is ≥ 5 sd above): 0, not inverted.
+                let f = if y < 0.2 * mean {
+                    0.0
+                } else {
+                    table.cdf(y).unwrap()
+                };
+                assert!(
+                    (-1e-6..=1.0 + 1e-6).contains(&f),
+                    "u = {u}, y = {y:e}: F = {f}"
+                );
+                let s = euler_abscissae(y.max(1e-300));
+                if y >= 0.2 * mean {
+                    let psi = table.log_laplace_euler(y);
+                    let re: [f64; EULER_POINTS] =
+                        std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
+                    long += usize::from(euler_combine_checked(&re, y).1 > EULER_CHECK_TOLERANCE);
+                }
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                } * h
+                    / 3.0;
+                m1 += w * (1.0 - f);
+                m2 += w * 2.0 * y * (1.0 - f);
+            }
+            let second = var + mean * mean;
+            eprintln!(
+                "u = {u}: sd/mean {:.3}, E I rel. error {:.2e}, E I² {:.2e}, {long} of {n} points on the long sum",
+                var.sqrt() / mean,
+                (m1 - mean) / mean,
+                (m2 - second) / second
+            );
+            assert!(long > 0, "u = {u}: the case no longer needs the long sum");
+            assert!(((m1 - mean) / mean).abs() < 2e-6, "u = {u}: {m1} vs {mean}");
+            assert!(
+                ((m2 - second) / second).abs() < 4e-6,
+                "u = {u}: {m2} vs {second}"
+            );
+        }
     }
 
     #[test]
@@ -3134,7 +3375,13 @@ mod tests {
                 for f in [1e-3, 0.03, 0.3, 1.0, 3.0, 30.0] {
                     let y = f * mean;
                     let per_s = euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y);
-                    let batched = table.cdf(y);
+                    // The 26-term sum itself (`cdf` may go on to more terms where its
+                    // truncation estimate is large: `cdf_long`, tested separately).
+                    let s = euler_abscissae(y);
+                    let psi = table.log_laplace_euler(y);
+                    let re: [f64; EULER_POINTS] =
+                        std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
+                    let batched = euler_combine_checked(&re, y).0;
                     assert!(batched.is_finite() && per_s.is_finite());
                     worst = worst.max((batched - per_s).abs());
                 }
@@ -3257,7 +3504,7 @@ mod tests {
                 for frac in [0.2, 0.5, 0.7, 0.8, 0.95] {
                     let y = frac * mean;
                     let table = InterferenceTable::new(net, u, euler_max_abs_s(y)).unwrap();
-                    let f = table.cdf(y);
+                    let f = table.cdf(y).unwrap();
                     let upper = var / (var + (mean - y).powi(2));
                     assert!(upper < 1.0);
                     assert!(

@@ -367,8 +367,8 @@ fn far_upper_point(net: &Network, u: f64) -> Result<Option<f64>> {
     let table = InterferenceTable::new(net, u, euler_max_abs_s(y0))?;
     let mut y = y0;
     for _ in 0..MAX_UPPER_DOUBLINGS {
-        let cdf = table.cdf(y);
-        if 1.0 - cdf <= 2e-8 {
+        let cdf = table.cdf(y)?;
+        if 1.0 - cdf <= crate::exact::UPPER_POINT_TAIL {
             return Ok(Some(y));
         }
         y = mean + 2.0 * (y - mean);
@@ -1248,7 +1248,7 @@ impl FiTable {
             // `log_laplace_complex`, to ≤ 1e-10 (`exact::tests::batched_euler_cdf_matches_per_point_inversion`),
             // at a fraction of the cost for non-integer m (one complex log per node and k
             // either way, but no per-s cut searches and a vectorised integer-m path).
-            let v = table.cdf(y).clamp(0.0, 1.0);
+            let v = table.cdf(y)?.clamp(0.0, 1.0);
             vals.push(v);
             below = if v < CDF_FLOOR { below + 1 } else { 0 };
             if below >= 2 {

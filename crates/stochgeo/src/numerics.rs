@@ -809,17 +809,77 @@ pub fn euler_combine(re_fhat: &[f64; EULER_POINTS], t: f64) -> f64 {
         }
         *slot = sum;
     }
-    // Binomial average of partial sums S_N … S_{N+M}.
+    (A / 2.0).exp() / t * binomial_average(&partial, N, M)
+}
+
+/// The binomial (Euler) average 2^{−m}·Σ_{j=0}^{m} C(m, j)·S_{n+j} of the partial sums
+/// `partial` (S_0, S_1, …; needs n + m + 1 of them).
+fn binomial_average(partial: &[f64], n: usize, m: usize) -> f64 {
     let mut avg = 0.0;
     let mut binom = 1.0;
-    for j in 0..=M {
+    for j in 0..=m {
         if j > 0 {
-            binom *= (M + 1 - j) as f64 / j as f64;
+            binom *= (m + 1 - j) as f64 / j as f64;
         }
-        avg += binom * partial[N + j];
+        avg += binom * partial[n + j];
     }
-    avg /= 2f64.powi(M as i32);
-    (A / 2.0).exp() / t * avg
+    avg / 2f64.powi(m as i32)
+}
+
+/// [`euler_combine`] (the same bits) and an estimate of its truncation error from the
+/// differences of the binomial averages over the partial sums N..N + M, N − 1.., N − 2..,
+/// N − 3.. (n = 15, m = 11; [`convergence_estimate`]), times e^{A/2}/t — Abate & Whitt's
+/// check of the Euler sum's convergence. It does
+/// not contain the discretisation error (≈ e^{−A}·sup|f| ≈ 2e-9). Small where f̂ decays fast
+/// along the Bromwich line; large (1e-4…1e-2 for a CDF) where f has a feature narrower than
+/// ~1/10 of t, e.g. the CDF of an interference concentrated about its mean.
+pub(crate) fn euler_combine_checked(re_fhat: &[f64; EULER_POINTS], t: f64) -> (f64, f64) {
+    const N: usize = 15;
+    const M: usize = EULER_TERMS - N;
+    let value = euler_combine(re_fhat, t);
+    let mut partial = [0.0f64; N + M + 1];
+    let mut sum = 0.5 * re_fhat[0];
+    for (k, slot) in partial.iter_mut().enumerate() {
+        if k > 0 {
+            let term = re_fhat[k];
+            sum += if k % 2 == 0 { term } else { -term };
+        }
+        *slot = sum;
+    }
+    let scale = (EULER_A / 2.0).exp() / t;
+    (value, convergence_estimate(&partial, N, M, scale, value))
+}
+
+/// The largest of the last three differences of successive binomial averages
+/// |E_n − E_{n−1}|, |E_{n−1} − E_{n−2}|, |E_{n−2} − E_{n−3}| (times `scale`): one difference alone
+/// can pass through 0 where the error oscillates (it missed 1–20 of ~500 points with errors
+/// above 1e-6 per case of concentrated interference; three missed none).
+fn convergence_estimate(partial: &[f64], n: usize, m: usize, scale: f64, value: f64) -> f64 {
+    let e: [f64; 3] = std::array::from_fn(|j| scale * binomial_average(partial, n - 1 - j, m));
+    (value - e[0])
+        .abs()
+        .max((e[0] - e[1]).abs())
+        .max((e[1] - e[2]).abs())
+}
+
+/// The Euler inversion with `n` + `m` transform terms beyond the first (Re f̂ at s_k =
+/// (A + 2kπi)/(2t), k = 0..=n + m, in `re_fhat`) and its truncation estimate as in
+/// [`euler_combine_checked`]. For features of f narrower than the
+/// 26-term default resolves; the same discretisation error e^{−A}. `re_fhat` holds
+/// n + m + 1 values and n ≥ 3 (the callers' contract, checked by a debug assertion).
+pub(crate) fn euler_combine_long(re_fhat: &[f64], t: f64, n: usize, m: usize) -> (f64, f64) {
+    debug_assert!(n >= 3 && re_fhat.len() == n + m + 1);
+    let mut partial = Vec::with_capacity(re_fhat.len());
+    let mut sum = 0.5 * re_fhat[0];
+    for (k, &term) in re_fhat.iter().enumerate() {
+        if k > 0 {
+            sum += if k % 2 == 0 { term } else { -term };
+        }
+        partial.push(sum);
+    }
+    let scale = (EULER_A / 2.0).exp() / t;
+    let value = scale * binomial_average(&partial, n, m);
+    (value, convergence_estimate(&partial, n, m, scale, value))
 }
 
 /// 1 − (1 + z)^{−m} for integer m ≥ 1 and Re z ≥ 0 as z·r·Σ_{j<m} r^j, r = 1/(1 + z):
@@ -877,14 +937,26 @@ pub(crate) fn add_integer_m_euler_terms_nodes(
     nodes: &[(f64, f64)],
     mi: u32,
 ) {
-    euler_terms_on(pulp::Arch::new(), acc, xh, nodes, mi);
+    euler_terms_on(pulp::Arch::new(), acc, (xh.0, xh.1, 0.0), nodes, mi);
+}
+
+/// [`add_integer_m_euler_terms_nodes`] at the abscissae s_{off+k} = x + i(off + k)·h,
+/// k = 0..[`EULER_POINTS`] (a later block of a longer Euler sum; `off` = 0 gives the same bits
+/// as [`add_integer_m_euler_terms_nodes`]: k + 0.0 is exact).
+pub(crate) fn add_integer_m_euler_terms_nodes_from(
+    acc: (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
+    (x, h, off): (f64, f64, f64),
+    nodes: &[(f64, f64)],
+    mi: u32,
+) {
+    euler_terms_on(pulp::Arch::new(), acc, (x, h, off), nodes, mi);
 }
 
 /// [`add_integer_m_euler_terms_nodes`] on the instruction set `arch` (the tests run each).
 fn euler_terms_on(
     arch: pulp::Arch,
     (re, im): (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
-    xh: (f64, f64),
+    xh: (f64, f64, f64),
     nodes: &[(f64, f64)],
     mi: u32,
 ) {
@@ -903,7 +975,7 @@ fn euler_terms_on(
 struct EulerTerms<'a> {
     re: &'a mut [f64; EULER_POINTS],
     im: &'a mut [f64; EULER_POINTS],
-    xh: (f64, f64),
+    xh: (f64, f64, f64),
     nodes: &'a [(f64, f64)],
     mi: u32,
 }
@@ -935,7 +1007,7 @@ const EULER_LANES: usize = EULER_POINTS.div_ceil(8) * 8;
 fn euler_terms_nodes(
     re: &mut [f64; EULER_POINTS],
     im: &mut [f64; EULER_POINTS],
-    xh: (f64, f64),
+    xh: (f64, f64, f64),
     nodes: &[(f64, f64)],
     mi: u32,
 ) {
@@ -956,7 +1028,7 @@ fn euler_terms_nodes(
 fn euler_terms_body(
     re: &mut [f64; EULER_LANES],
     im: &mut [f64; EULER_LANES],
-    (x, h): (f64, f64),
+    (x, h, off): (f64, f64, f64),
     (jac, p): (f64, f64),
     mi: u32,
 ) {
@@ -965,10 +1037,10 @@ fn euler_terms_body(
     let zr = x * p;
     let a = 1.0 + zr;
     let b = h * p;
-    let top = b * (K - 1) as f64;
+    let top = b * ((K - 1) as f64 + off);
     if a * a + top * top >= 1e300 {
         for k in 0..K {
-            let v = integer_m_term(Complex64::new(x, h * k as f64) * p, mi) * jac;
+            let v = integer_m_term(Complex64::new(x, h * (k as f64 + off)) * p, mi) * jac;
             re[k] += v.re;
             im[k] += v.im;
         }
@@ -977,7 +1049,7 @@ fn euler_terms_body(
     let (mut rr, mut ri) = ([0.0f64; L], [0.0f64; L]);
     let mut zi = [0.0f64; L];
     for k in 0..L {
-        let bk = b * k as f64;
+        let bk = b * (k as f64 + off);
         let inv = 1.0 / (a * a + bk * bk);
         zi[k] = bk;
         rr[k] = a * inv;
@@ -1440,8 +1512,9 @@ mod tests {
                 }
             });
             let sliced = run(&|re, im| add_integer_m_euler_terms_nodes((re, im), xh, &nodes, mi));
-            let scalar =
-                run(&|re, im| euler_terms_on(pulp::Arch::Scalar, (re, im), xh, &nodes, mi));
+            let scalar = run(&|re, im| {
+                euler_terms_on(pulp::Arch::Scalar, (re, im), (xh.0, xh.1, 0.0), &nodes, mi);
+            });
             let before = run(&|re, im| {
                 for &node in &nodes {
                     main_add_integer_m_euler_terms((re, im), xh, node, mi);
@@ -1454,13 +1527,17 @@ mod tests {
             {
                 if let Some(v3) = pulp::x86::V3::try_new() {
                     let arch = pulp::Arch::V3(v3);
-                    let v = run(&|re, im| euler_terms_on(arch, (re, im), xh, &nodes, mi));
+                    let v = run(&|re, im| {
+                        euler_terms_on(arch, (re, im), (xh.0, xh.1, 0.0), &nodes, mi);
+                    });
                     assert_eq!(v, scalar, "case {case}: AVX2");
                     simd_paths += 1;
                 }
                 if let Some(v4) = pulp::x86::V4::try_new() {
                     let arch = pulp::Arch::V4(v4);
-                    let v = run(&|re, im| euler_terms_on(arch, (re, im), xh, &nodes, mi));
+                    let v = run(&|re, im| {
+                        euler_terms_on(arch, (re, im), (xh.0, xh.1, 0.0), &nodes, mi);
+                    });
                     assert_eq!(v, scalar, "case {case}: AVX-512");
                     simd_paths += 1;
                 }
