@@ -822,8 +822,10 @@ fn large_z_saturation(m: f64) -> f64 {
 const EULER_CHECK_TOLERANCE: f64 = 1e-6;
 
 /// The numbers of 27-abscissa blocks of [`InterferenceTable::cdf_long`]'s Euler sums, in
-/// order (81, 162, 270 terms; each block costs about one default inversion).
-const LONG_EULER_BLOCKS: [usize; 3] = [3, 6, 10];
+/// order (54, 108, 270 terms; each block costs about one default inversion). Two blocks
+/// first: at the paper's network the check's share of the whole curve fell from ~15 % with
+/// three blocks first to ~5–7 % (criterion, noisy machine).
+const LONG_EULER_BLOCKS: [usize; 3] = [2, 4, 10];
 
 /// How far beyond the table's own s_max [`InterferenceTable::cdf_long`] may evaluate Ψ: the
 /// table's nodes beyond w_cut are a two-term expansion in s·p < 1e-6 at s_max, whose relative
