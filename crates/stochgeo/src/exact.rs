@@ -3241,14 +3241,10 @@ mod tests {
         assert!(worst < 1e-13, "{worst}");
     }
 
-    #[test]
-    fn concentrated_interference_coverage_does_not_depend_on_the_threshold_set() {
-        // α = 2.59, m = 39.92, λ = 93.6 /km², k = 16: I | u_k has sd/mean 0.05…0.2, F_I rises
-        // within a fraction of a unit of ln y. The y lattice's step follows from the threshold
-        // range (≥ 96 points) unless the spread sets it (`y_per_unit`): with the fixed 1/8
-        // step P(SIR > 10 dB) was 0.894055 with −10…30 dB and 0.894843 alone (a simulation of
-        // 400 000 drops: 0.89477 ± 0.00095).
-        let net = Network::builder()
+    /// α = 2.59, λ = 93.6 /km², m = 39.92, k = 16, U(10.9, 169.6) m: I | u_k concentrated
+    /// about its mean (sd/mean 0.05…0.2), the random scan's case of session 10.
+    fn concentrated_network() -> Network {
+        Network::builder()
             .alpha(2.59)
             .density_per_km2(93.6)
             .nakagami(39.92, 1.0)
@@ -3258,7 +3254,17 @@ mod tests {
                 max: 169.6,
             })
             .build()
-            .unwrap();
+            .unwrap()
+    }
+
+    #[test]
+    fn concentrated_interference_coverage_does_not_depend_on_the_threshold_set() {
+        // α = 2.59, m = 39.92, λ = 93.6 /km², k = 16: I | u_k has sd/mean 0.05…0.2, F_I rises
+        // within a fraction of a unit of ln y. The y lattice's step follows from the threshold
+        // range (≥ 96 points) unless the spread sets it (`y_per_unit`): with the fixed 1/8
+        // step P(SIR > 10 dB) was 0.894055 with −10…30 dB and 0.894843 alone (a simulation of
+        // 400 000 drops: 0.89477 ± 0.00095).
+        let net = concentrated_network();
         let db = |x: f64| 10f64.powf(x / 10.0);
         let alone = net.exact_coverage_curve(&[db(10.0)]).unwrap()[0];
         let wide = net
@@ -3279,17 +3285,7 @@ mod tests {
         // E I = ∫ (1 − F) dy and E I² = 2∫ y (1 − F) dy by Simpson's rule on 4 000 points up
         // to 4 means (the rest of the tail is below 1 − F(y_q) ≤ 2e-8 there). F within
         // [−1e-6, 1 + 1e-6] everywhere.
-        let net = Network::builder()
-            .alpha(2.59)
-            .density_per_km2(93.6)
-            .nakagami(39.92, 1.0)
-            .comp_size(16)
-            .heights(HeightLaw::Uniform {
-                min: 10.9,
-                max: 169.6,
-            })
-            .build()
-            .unwrap();
+        let net = concentrated_network();
         for u in [5.85, 16.455, 40.86] {
             let (mean, var) = net.interference_mean_var_given(u).unwrap();
             let top = 4.0 * mean;

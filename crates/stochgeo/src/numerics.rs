@@ -801,15 +801,21 @@ pub fn euler_combine(re_fhat: &[f64; EULER_POINTS], t: f64) -> f64 {
     const N: usize = 15;
     const M: usize = EULER_TERMS - N;
     let mut partial = [0.0f64; N + M + 1];
-    let mut sum = 0.5 * re_fhat[0];
-    for (k, slot) in partial.iter_mut().enumerate() {
+    alternating_partial_sums(re_fhat, &mut partial);
+    (A / 2.0).exp() / t * binomial_average(&partial, N, M)
+}
+
+/// The partial sums S_k = ½·re[0] + Σ_{j=1}^{k} (−1)^j·re[j] of the Euler series, k < out.len()
+/// (≤ re.len()).
+fn alternating_partial_sums(re: &[f64], out: &mut [f64]) {
+    let mut sum = 0.5 * re[0];
+    for (k, slot) in out.iter_mut().enumerate() {
         if k > 0 {
-            let term = re_fhat[k];
+            let term = re[k];
             sum += if k % 2 == 0 { term } else { -term };
         }
         *slot = sum;
     }
-    (A / 2.0).exp() / t * binomial_average(&partial, N, M)
 }
 
 /// The binomial (Euler) average 2^{−m}·Σ_{j=0}^{m} C(m, j)·S_{n+j} of the partial sums
@@ -836,17 +842,11 @@ fn binomial_average(partial: &[f64], n: usize, m: usize) -> f64 {
 pub(crate) fn euler_combine_checked(re_fhat: &[f64; EULER_POINTS], t: f64) -> (f64, f64) {
     const N: usize = 15;
     const M: usize = EULER_TERMS - N;
-    let value = euler_combine(re_fhat, t);
     let mut partial = [0.0f64; N + M + 1];
-    let mut sum = 0.5 * re_fhat[0];
-    for (k, slot) in partial.iter_mut().enumerate() {
-        if k > 0 {
-            let term = re_fhat[k];
-            sum += if k % 2 == 0 { term } else { -term };
-        }
-        *slot = sum;
-    }
+    alternating_partial_sums(re_fhat, &mut partial);
     let scale = (EULER_A / 2.0).exp() / t;
+    // The same expression as `euler_combine`'s: the same bits.
+    let value = scale * binomial_average(&partial, N, M);
     (value, convergence_estimate(&partial, N, M, scale, value))
 }
 
@@ -869,14 +869,8 @@ fn convergence_estimate(partial: &[f64], n: usize, m: usize, scale: f64, value: 
 /// n + m + 1 values and n ≥ 3 (the callers' contract, checked by a debug assertion).
 pub(crate) fn euler_combine_long(re_fhat: &[f64], t: f64, n: usize, m: usize) -> (f64, f64) {
     debug_assert!(n >= 3 && re_fhat.len() == n + m + 1);
-    let mut partial = Vec::with_capacity(re_fhat.len());
-    let mut sum = 0.5 * re_fhat[0];
-    for (k, &term) in re_fhat.iter().enumerate() {
-        if k > 0 {
-            sum += if k % 2 == 0 { term } else { -term };
-        }
-        partial.push(sum);
-    }
+    let mut partial = vec![0.0; re_fhat.len()];
+    alternating_partial_sums(re_fhat, &mut partial);
     let scale = (EULER_A / 2.0).exp() / t;
     let value = scale * binomial_average(&partial, n, m);
     (value, convergence_estimate(&partial, n, m, scale, value))
