@@ -92,7 +92,6 @@ def test_simulation_does_not_depend_on_threads():
         (dict(k=-3), "k"),
         (dict(omega=-1.0), "spread"),
         (dict(heights=(300.0, 50.0)), "Hmax"),
-        (dict(heights="tall"), "heights"),
         (dict(radius_m=-5.0), "radius"),
         (dict(alpha=2.0, radius_m=None), "α"),
     ],
@@ -105,7 +104,9 @@ def test_bad_keywords_raise_value_error(kwargs, word):
 
 def test_bad_call_arguments_raise_value_error():
     net = uavcomp.Network()
-    with pytest.raises(ValueError, match="route"):
+    with pytest.raises(TypeError, match="heights"):
+        uavcomp.Network(heights="tall")
+    with pytest.raises(ValueError, match="analysis"):
         net.evaluator("magic")
     with pytest.raises(ValueError, match="quantity"):
         net.evaluator("conditional-gamma").density("noise", [1.0])

@@ -1,39 +1,71 @@
-from typing import Any, Mapping, TypedDict
+import os
+from collections.abc import Mapping
+from typing import Any, Optional, Union
 
+import numpy as np
 import numpy.typing as npt
 
 from ._uavcomp import (
+    LIMITS as LIMITS,
+    Channel as Channel,
     Evaluator as Evaluator,
     Network as Network,
     UnsupportedError as UnsupportedError,
     __version__ as __version__,
-    formation_case_study as formation_case_study,
-    simulate as simulate,
-    tracking_case_study as tracking_case_study,
 )
 
-class AnalysisError(TypedDict):
-    """One entry of a study's ``analysis_errors`` (meta.json): a variant that failed at a point."""
+Seed = Union[int, np.integer[Any], np.random.SeedSequence]
 
-    point: int
-    analysis: str
-    variant: str
-    kind: str
-    message: str
+class _Result(Mapping[str, Any]):
+    def __getitem__(self, key: str) -> Any: ...
+    def __getattr__(self, name: str) -> Any: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def to_json(self, path: Optional[Union[str, os.PathLike[str]]] = None, **kwargs: Any) -> str: ...
 
-class StudyResult(TypedDict, total=False):
-    """What :func:`study` returns: tables as numpy columns (``rate`` if the study wants the rate,
-    ``density`` with ``[outputs.density]``), the recorded analysis errors, the output folder."""
+class SimulationResult(_Result):
+    network: Network
+    scheme: str
+    k: int
+    seed: int
+    thresholds_db: npt.NDArray[np.float64]
+    coverage: npt.NDArray[np.float64]
+    ci95: npt.NDArray[np.float64]
+    rate: Optional[float]
+    rate_ci95: Optional[float]
+    rate_note: Optional[str]
+    drops: int
+    short_drop_fraction: float
+    short_drop_fraction_ci95: float
+    def to_dataframe(self) -> Any: ...
 
+class StudyResult(_Result):
     coverage: dict[str, npt.NDArray[Any]]
     rate: dict[str, npt.NDArray[Any]]
     density: dict[str, npt.NDArray[Any]]
-    analysis_errors: list[AnalysisError]
+    analysis_errors: list[dict[str, Any]]
     out: str
+    def to_dataframe(self, table: str = "coverage") -> Any: ...
 
-def study(plan: Any, out: Any = None, threads: int = 1) -> StudyResult:
-    """Runs a study (TOML path or dict) and returns its tables as numpy columns, the density
-    table (with ``[outputs.density]``) and the recorded analysis errors."""
+class CaseStudyResult(_Result):
+    t: npt.NDArray[np.float64]
+    uav: npt.NDArray[np.int64]
+    x: npt.NDArray[np.float64]
+    v: npt.NDArray[np.float64]
+    ex: npt.NDArray[np.float64]
+    ev: npt.NDArray[np.float64]
+    offsets: npt.NDArray[np.float64]
+    velocity_settling_s: float
+    def to_dataframe(self, table: str = "trajectory") -> Any: ...
 
-def to_pandas(columns: Mapping[str, Any]) -> Any:
-    """A pandas DataFrame from a dict of equal-length columns (pandas optional)."""
+def simulate(
+    net: Network,
+    scheme: str = "proposed",
+    thresholds_db: Optional[npt.ArrayLike] = None,
+    drops: int = 200_000,
+    seed: Seed = 1,
+    threads: int = 1,
+) -> SimulationResult: ...
+def study(plan: Any, out: Optional[Union[str, os.PathLike[str]]] = None, threads: int = 1) -> StudyResult: ...
+def formation_case_study(seed: Seed = 1, dt_out: float = 1.0) -> CaseStudyResult: ...
+def tracking_case_study(seed: Seed = 1, dt_out: float = 0.02) -> CaseStudyResult: ...
+def to_pandas(columns: Any) -> Any: ...
