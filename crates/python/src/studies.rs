@@ -1,7 +1,7 @@
 //! `uavcomp.study` (the CLI's study code path) and the formation and tracking case studies; the
 //! Python package wraps their dicts into result objects.
 
-use crate::args::{MAX_THREADS, real};
+use crate::args::real;
 use crate::errors::{cli_error, facade_error, internal, invalid};
 use crate::interrupt::interruptible;
 use numpy::IntoPyArray;
@@ -195,7 +195,7 @@ pub(crate) fn _study<'py>(
     threads: Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use uavcomp_cli::study::{RunOptions, Shard, Study, StudyFile, run_study};
-    let threads = crate::args::integer("threads", &threads, 1, MAX_THREADS as u64)? as usize;
+    let threads = crate::args::threads(&threads)?;
     let plan = if let Ok(dict) = study.cast::<PyDict>() {
         let json: String = py
             .import("json")?

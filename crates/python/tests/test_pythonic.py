@@ -273,7 +273,14 @@ def test_unsupported_error_is_a_value_error():
 def test_routes_that_cannot_answer_raise_unsupported_error(net, analysis, what):
     with pytest.raises(uavcomp.UnsupportedError) as e:
         net.evaluator(analysis).coverage(THRESHOLDS_DB)
-    assert "_" not in re.sub(r"[a-z]_[a-z]", "", str(e.value)) or "MAX" not in str(e.value)
+    assert not re.search(r"\b[A-Z]{2,}(_[A-Z0-9]+)+\b", str(e.value)), str(e.value)
+
+
+def test_a_rate_the_analysis_cannot_give_is_unsupported():
+    # Serving UAVs at height 0: the conditional-Gamma rate integral diverges.
+    ev = uavcomp.Network(heights=0.0, k=1).evaluator("conditional-gamma")
+    with pytest.raises(uavcomp.UnsupportedError, match="ADR"):
+        ev.ergodic_rate()
 
 
 @pytest.mark.parametrize(
@@ -365,7 +372,7 @@ def test_messages_are_in_the_users_units_without_constant_names():
     # The engine's own refusal (too many UAVs in the disk) reads without Rust constant names.
     with pytest.raises(ValueError) as e:
         uavcomp.simulate(uavcomp.Network(density_per_km2=1e4, radius_m=1e5), drops=10)
-    assert not re.search(r"[A-Z]+_[A-Z_]+", str(e.value)), str(e.value)
+    assert not re.search(r"\b[A-Z]{2,}(_[A-Z0-9]+)+\b", str(e.value)), str(e.value)
 
 
 # --- docstrings at runtime ------------------------------------------------------------------
