@@ -20,7 +20,7 @@ pub(crate) use uavcomp_cli::scenario::{MAX_DROPS, MAX_SEED, MAX_THRESHOLDS};
 const REAL: &str = "a real number (int, float or a numpy real scalar)";
 const INTEGER: &str = "an integer (int or a numpy integer)";
 
-fn numpy<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyModule>> {
+fn numpy(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
     py.import(intern!(py, "numpy"))
 }
 

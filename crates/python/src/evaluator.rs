@@ -64,8 +64,8 @@ impl Evaluator {
     ///     A threshold outside the analysis's range [-50, 60] dB, or the analysis cannot reach
     ///     its accuracy here.
     #[pyo3(text_signature = "(self, thresholds_db)")]
-    fn coverage(&self, py: Python<'_>, thresholds_db: Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        let t = crate::args::thresholds_db(&thresholds_db)?;
+    fn coverage(&self, py: Python<'_>, thresholds_db: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        let t = crate::args::thresholds_db(thresholds_db)?;
         let (lo, hi) = analysis_range_db();
         if let Some(&bad) = t.values.iter().find(|&&x| !(lo..=hi).contains(&x)) {
             return Err(UnsupportedError::new_err(format!(
@@ -133,10 +133,10 @@ impl Evaluator {
     fn density(
         &self,
         py: Python<'_>,
-        quantity: Bound<'_, PyAny>,
-        x: Bound<'_, PyAny>,
+        quantity: &Bound<'_, PyAny>,
+        x: &Bound<'_, PyAny>,
     ) -> PyResult<Py<PyAny>> {
-        let q = match text("quantity", &quantity)?.as_str() {
+        let q = match text("quantity", quantity)?.as_str() {
             "signal" => Quantity::Signal,
             "interference" => Quantity::Interference,
             "sir" => Quantity::Sir,
@@ -148,7 +148,7 @@ impl Evaluator {
                 ));
             }
         };
-        let xs = real_array("x", &x)?;
+        let xs = real_array("x", x)?;
         let ev = Arc::clone(&self.inner);
         let values = xs.values;
         let d = if values.is_empty() {

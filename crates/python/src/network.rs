@@ -389,6 +389,13 @@ fn default_network() -> &'static RsNetwork {
     })
 }
 
+/// The `radius_m` keyword: omitted (the default disk) or given (None is the plane).
+#[derive(Clone, Copy)]
+enum Radius<'a, 'py> {
+    Default,
+    Given(&'a Bound<'py, PyAny>),
+}
+
 impl Network {
     /// Validates the keywords (in the order of the signature) and builds the network.
     #[allow(clippy::too_many_arguments)]
@@ -399,7 +406,7 @@ impl Network {
         omega: Option<&Bound<'_, PyAny>>,
         k: Option<&Bound<'_, PyAny>>,
         heights: Option<&Bound<'_, PyAny>>,
-        radius_m: Option<Option<&Bound<'_, PyAny>>>,
+        radius_m: Radius<'_, '_>,
         channel: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let d = default_network();
@@ -421,9 +428,9 @@ impl Network {
         })?;
         let heights = heights.map_or(Ok(d.heights().clone()), heights_from_py)?;
         let region = match radius_m {
-            None => d.region(),
-            Some(None) => Region::Plane,
-            Some(Some(r)) => Region::Disk {
+            Radius::Default => d.region(),
+            Radius::Given(r) if r.is_none() => Region::Plane,
+            Radius::Given(r) => Region::Disk {
                 radius: real("radius_m", r)?,
             },
         };
@@ -552,7 +559,7 @@ impl Network {
             Some(omega.bind(py)),
             Some(k.bind(py)),
             Some(heights.bind(py)),
-            Some((!r.is_none()).then_some(r)),
+            Radius::Given(r),
             channel.as_ref(),
         )
     }
@@ -677,7 +684,7 @@ impl Network {
             get("omega")?.as_ref(),
             get("k")?.as_ref(),
             get("heights")?.as_ref(),
-            Some(radius.as_ref().filter(|r| !r.is_none())),
+            radius.as_ref().map_or(Radius::Default, Radius::Given),
             get("channel")?.as_ref(),
         )?;
         Ok(())
@@ -725,7 +732,8 @@ impl Network {
             self.inner.k(),
         );
         if let Some(c) = &self.channel {
-            s.push_str(&format!(", channel={}", c.__repr__(py)?));
+            s.push_str(", channel=");
+            s.push_str(&c.__repr__(py)?);
         }
         s.push(')');
         Ok(s)

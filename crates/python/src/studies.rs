@@ -156,15 +156,14 @@ fn csv_columns<'py>(py: Python<'py>, path: &std::path::Path) -> PyResult<Bound<'
     }
     let d = PyDict::new(py);
     for (name, col) in header.iter().zip(cols) {
-        if INTEGER_COLUMNS.contains(&name.as_str()) {
-            if let Some(x) = col
+        if INTEGER_COLUMNS.contains(&name.as_str())
+            && let Some(x) = col
                 .iter()
                 .map(|v| v.parse::<i64>().ok())
                 .collect::<Option<Vec<_>>>()
-            {
-                d.set_item(name, x.into_pyarray(py))?;
-                continue;
-            }
+        {
+            d.set_item(name, x.into_pyarray(py))?;
+            continue;
         }
         let numeric: Option<Vec<f64>> = col
             .iter()
