@@ -41,6 +41,24 @@ fn value_hash<T: serde::Serialize>(v: &T) -> PyResult<isize> {
     Ok(h.finish() as isize)
 }
 
+/// `(type(obj), (), state)`: pickle (any protocol) and `copy` call the class without arguments
+/// (the defaults) and then `__setstate__(state)`, which validates the state as the constructor
+/// does.
+fn reduce<'py, T: pyo3::PyClass>(
+    obj: &Bound<'py, T>,
+    state: Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let py = obj.py();
+    PyTuple::new(
+        py,
+        [
+            obj.as_any().get_type().into_any(),
+            PyTuple::empty(py).into_any(),
+            state.into_any(),
+        ],
+    )
+}
+
 /// The air-to-ground channel of a network (the CLI's `--environment`, link-budget, antenna
 /// and association flags; every key optional).
 ///
@@ -274,16 +292,7 @@ impl Channel {
         Ok(())
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
-        let state = slf.borrow().state(py)?;
-        PyTuple::new(
-            py,
-            [
-                slf.get_type().into_any(),
-                PyTuple::empty(py).into_any(),
-                state.into_any(),
-            ],
-        )
+        reduce(slf, slf.borrow().state(slf.py())?)
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
@@ -691,16 +700,7 @@ impl Network {
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let py = slf.py();
-        let state = slf.borrow().__getstate__(py)?;
-        PyTuple::new(
-            py,
-            [
-                slf.get_type().into_any(),
-                PyTuple::empty(py).into_any(),
-                state.into_any(),
-            ],
-        )
+        reduce(slf, slf.borrow().__getstate__(slf.py())?)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

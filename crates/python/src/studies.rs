@@ -65,30 +65,37 @@ fn dt_out(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
     }
 }
 
+/// Runs a case study off the GIL after reading its seed and output step.
+fn run_case<T: Send + 'static>(
+    py: Python<'_>,
+    seed: &Bound<'_, PyAny>,
+    dt_out: &Bound<'_, PyAny>,
+    study: fn(u64, f64) -> uavcomp::scenarios::Result<T>,
+) -> PyResult<T> {
+    let seed = crate::args::seed(seed)?;
+    let dt = self::dt_out(dt_out)?;
+    interruptible(py, move |_| study(seed, dt))?.map_err(facade_error)
+}
+
+/// Rows of 3-vectors (m) as an (n, 3) float64 array.
+fn rows3<'py>(py: Python<'py>, v: &[[f64; 3]]) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flatten().copied().collect();
+    Ok(Array2::from_shape_vec((v.len(), 3), flat)
+        .map_err(internal)?
+        .into_pyarray(py))
+}
+
 /// The formation case study's arrays; documented by `uavcomp.formation_case_study`.
 #[pyfunction]
 #[pyo3(signature = (seed, dt_out))]
-#[allow(clippy::needless_pass_by_value)]
 pub(crate) fn _formation_case_study<'py>(
     py: Python<'py>,
-    seed: Bound<'py, PyAny>,
-    dt_out: Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
+    dt_out: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let seed = crate::args::seed(&seed)?;
-    let dt = self::dt_out(&dt_out)?;
-    let study = interruptible(py, move |_| {
-        uavcomp::scenarios::formation_case_study(seed, dt)
-    })?
-    .map_err(facade_error)?;
+    let study = run_case(py, seed, dt_out, uavcomp::scenarios::formation_case_study)?;
     let d = samples_to_dict(py, &study.run.samples)?;
-    let offsets: Vec<f64> = study.offsets.iter().flatten().copied().collect();
-    let n = study.offsets.len();
-    d.set_item(
-        "offsets",
-        Array2::from_shape_vec((n, 3), offsets)
-            .map_err(internal)?
-            .into_pyarray(py),
-    )?;
+    d.set_item("offsets", rows3(py, &study.offsets)?)?;
     d.set_item("velocity_settling_s", study.velocity_settling_s)?;
     Ok(d)
 }
@@ -96,19 +103,14 @@ pub(crate) fn _formation_case_study<'py>(
 /// The tracking case study's arrays; documented by `uavcomp.tracking_case_study`.
 #[pyfunction]
 #[pyo3(signature = (seed, dt_out))]
-#[allow(clippy::needless_pass_by_value)]
 pub(crate) fn _tracking_case_study<'py>(
     py: Python<'py>,
-    seed: Bound<'py, PyAny>,
-    dt_out: Bound<'py, PyAny>,
+    seed: &Bound<'py, PyAny>,
+    dt_out: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let seed = crate::args::seed(&seed)?;
-    let dt = self::dt_out(&dt_out)?;
-    let study = interruptible(py, move |_| {
-        uavcomp::scenarios::tracking_case_study(seed, dt)
-    })?
-    .map_err(facade_error)?;
+    let study = run_case(py, seed, dt_out, uavcomp::scenarios::tracking_case_study)?;
     let d = samples_to_dict(py, &study.run.samples)?;
+    d.set_item("offsets", rows3(py, &study.offsets)?)?;
     d.set_item(
         "ue_t",
         study

@@ -17,34 +17,9 @@ import numpy as np
 import pytest
 
 import uavcomp
+from conftest import ROOT, cli_binary, cli_eval
 
-ROOT = pathlib.Path(__file__).resolve().parents[3]
 THRESHOLDS_DB = [-10.0, -5.0, 0.0, 5.0, 10.0]
-
-
-def cli_binary():
-    """The `uavcomp` CLI to compare with: $UAVCOMP_CLI, else the workspace's release build."""
-    env = os.environ.get("UAVCOMP_CLI")
-    candidates = [pathlib.Path(env)] if env else []
-    candidates += [ROOT / "target" / "release" / "uavcomp", ROOT / "target" / "debug" / "uavcomp"]
-    for c in candidates:
-        if c.is_file():
-            return str(c)
-    pytest.fail(
-        "no uavcomp CLI binary found (set UAVCOMP_CLI or run `cargo build --release -p uavcomp-cli`)"
-    )
-
-
-def cli_eval(*args):
-    out = subprocess.run(
-        [cli_binary(), "eval", "--json", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout)
 
 
 def test_analysis_equals_the_cli():
