@@ -108,6 +108,41 @@ pub(crate) struct Channel {
     inner: stochgeo::Channel,
 }
 
+/// The unit of each channel keyword, as the user gives it.
+const CHANNEL_UNITS: [&str; 11] = ["", "", "", "", "", " dBm", " GHz", " MHz", " dB", "", ""];
+
+/// A refused channel, blaming the keyword: the library's message speaks of the link budget in
+/// Hz; the keyword that caused it is found by building the channel from that key alone (with the
+/// environment, which the LoS/NLoS keys need), and named with its value in the user's unit.
+fn channel_error(args: &ChannelArgs, message: &str) -> PyErr {
+    let message = crate::errors::for_python(message);
+    let Ok(serde_json::Value::Object(keys)) = serde_json::to_value(args) else {
+        return PyValueError::new_err(format!("invalid channel: {message}"));
+    };
+    for (key, value) in &keys {
+        let mut alone = serde_json::Map::new();
+        if let Some(env) = keys.get("environment") {
+            alone.insert("environment".into(), env.clone());
+        }
+        alone.insert(key.clone(), value.clone());
+        let fails = serde_json::from_value::<ChannelArgs>(serde_json::Value::Object(alone))
+            .map_or(true, |a| a.channel().is_err());
+        if fails {
+            let unit = CHANNEL_KEYS
+                .iter()
+                .position(|k| k == key)
+                .map_or("", |i| CHANNEL_UNITS[i]);
+            let shown = value
+                .as_str()
+                .map_or_else(|| value.to_string(), |s| format!("'{s}'"));
+            return PyValueError::new_err(format!(
+                "invalid channel keyword {key} = {shown}{unit}: {message}"
+            ));
+        }
+    }
+    PyValueError::new_err(format!("invalid channel: {message}"))
+}
+
 /// The keys of a channel in the order of [`ChannelArgs`] (repr, state, getters).
 const CHANNEL_KEYS: [&str; 11] = [
     "environment",
@@ -159,12 +194,34 @@ impl Channel {
                  NLoS states of an environment: give environment too",
             ));
         }
-        let inner = args.channel().map_err(|m| {
-            PyValueError::new_err(format!(
-                "invalid channel: {}",
-                crate::errors::for_python(&m)
-            ))
-        })?;
+        // The library's parse errors of these two names print the value as NaN: name it here.
+        if let Some(e) = &args.environment
+            && e.parse::<stochgeo::Environment>().is_err()
+        {
+            let names: Vec<String> = stochgeo::Environment::ALL
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            return Err(invalid(
+                "environment",
+                format!("'{e}'"),
+                format!("one of {}", names.join(", ")),
+            ));
+        }
+        if let Some(a) = &args.association
+            && a.parse::<stochgeo::Association>().is_err()
+        {
+            let names = [
+                stochgeo::Association::NearestHorizontal,
+                stochgeo::Association::StrongestAverage,
+            ];
+            return Err(invalid(
+                "association",
+                format!("'{a}'"),
+                format!("{} or {}", names[0], names[1]),
+            ));
+        }
+        let inner = args.channel().map_err(|m| channel_error(&args, &m))?;
         Ok(Self { args, inner })
     }
 

@@ -72,6 +72,7 @@ def test_random_keywords_give_results_or_documented_errors(kw, analysis, t):
     assert np.all(np.isfinite(values)) and np.all((values >= 0) & (values <= 1))
 
 
+@pytest.mark.filterwarnings("ignore:threads = .* CPUs:RuntimeWarning")
 @settings(max_examples=60, deadline=None)
 @given(
     kw=st.fixed_dictionaries(

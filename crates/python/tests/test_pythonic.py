@@ -85,12 +85,15 @@ def test_a_channel_reaches_the_analysis():
 @pytest.mark.parametrize(
     "keywords, exc, word",
     [
-        (dict(environment="moon"), ValueError, "environment"),
+        (dict(environment="moon"), ValueError, "environment = 'moon': must be one of suburban"),
         (dict(m_los=2.0), ValueError, "environment"),
         (dict(antennas=0), ValueError, "antennas"),
         (dict(antennas=2.0), TypeError, "antennas"),
-        (dict(tx_power_dbm=200.0), ValueError, "transmit power"),
-        (dict(association="loudest"), ValueError, "association"),
+        (dict(tx_power_dbm=200.0), ValueError, "tx_power_dbm = 200.0 dBm"),
+        (dict(frequency_ghz=2e6), ValueError, "frequency_ghz = 2000000.0 GHz"),
+        (dict(bandwidth_mhz=-1.0), ValueError, "bandwidth_mhz = -1.0 MHz"),
+        (dict(environment="urban", m_nlos=0.1), ValueError, "m_nlos = 0.1"),
+        (dict(association="loudest"), ValueError, "association = 'loudest'"),
         (dict(environment=1), TypeError, "environment"),
         (dict(tx_power_dbm=True), TypeError, "tx_power_dbm"),
     ],
