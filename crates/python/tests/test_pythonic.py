@@ -11,6 +11,7 @@ import inspect
 import json
 import math
 import multiprocessing
+import operator
 import os
 import pickle
 import re
@@ -188,18 +189,19 @@ def test_numpy_scalars_are_numbers():
 # --- pickling, equality, hashing, repr -------------------------------------------------------
 
 
-NETWORKS = [
-    uavcomp.Network(),
-    uavcomp.Network(density_per_km2=0.1 + 0.2, alpha=3.3, m=0.75, omega=2.0, k=3,
-                    heights=100.0, radius_m=None),
-    uavcomp.Network(heights=(10, 20), channel=uavcomp.Channel(environment="dense-urban",
-                                                              tx_power_dbm=25, antennas=2)),
-    uavcomp.Network(alpha=1e-300, density_per_km2=1e-6, heights=0.0),
+NETWORKS = [  # built inside the test, so that each case fails alone where a feature is missing
+    lambda: uavcomp.Network(),
+    lambda: uavcomp.Network(density_per_km2=0.1 + 0.2, alpha=3.3, m=0.75, omega=2.0, k=3,
+                            heights=100.0, radius_m=None),
+    lambda: uavcomp.Network(heights=(10, 20), channel=uavcomp.Channel(
+        environment="dense-urban", tx_power_dbm=25, antennas=2)),
+    lambda: uavcomp.Network(alpha=1e-300, density_per_km2=1e-6, heights=0.0),
 ]
 
 
-@pytest.mark.parametrize("net", NETWORKS, ids=repr)
-def test_pickle_deepcopy_and_repr_round_trip(net):
+@pytest.mark.parametrize("make", NETWORKS, ids=["paper", "plane", "channel", "tiny-alpha"])
+def test_pickle_deepcopy_and_repr_round_trip(make):
+    net = make()
     for protocol in range(pickle.HIGHEST_PROTOCOL + 1):
         back = pickle.loads(pickle.dumps(net, protocol=protocol))
         assert back == net and hash(back) == hash(net) and repr(back) == repr(net)
@@ -382,29 +384,30 @@ def test_messages_are_in_the_users_units_without_constant_names():
 
 
 PUBLIC = [
-    (uavcomp.Network, ["Parameters", "Raises", "Examples"]),
-    (uavcomp.Channel, ["Parameters", "Raises", "Examples"]),
-    (uavcomp.Network.evaluator, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.Evaluator.coverage, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.Evaluator.ergodic_rate, ["Returns", "Raises"]),
-    (uavcomp.Evaluator.density, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.simulate, ["Parameters", "Returns", "Raises", "Examples"]),
-    (uavcomp.study, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.formation_case_study, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.tracking_case_study, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.SimulationResult.to_dataframe, ["Returns", "Raises"]),
-    (uavcomp.StudyResult.to_dataframe, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.CaseStudyResult.to_dataframe, ["Parameters", "Returns", "Raises"]),
-    (uavcomp.SimulationResult.to_json, ["Parameters", "Returns"]),
+    ("Network", ["Parameters", "Raises", "Examples"]),
+    ("Channel", ["Parameters", "Raises", "Examples"]),
+    ("Network.evaluator", ["Parameters", "Returns", "Raises"]),
+    ("Evaluator.coverage", ["Parameters", "Returns", "Raises"]),
+    ("Evaluator.ergodic_rate", ["Returns", "Raises"]),
+    ("Evaluator.density", ["Parameters", "Returns", "Raises"]),
+    ("simulate", ["Parameters", "Returns", "Raises", "Examples"]),
+    ("study", ["Parameters", "Returns", "Raises"]),
+    ("formation_case_study", ["Parameters", "Returns", "Raises"]),
+    ("tracking_case_study", ["Parameters", "Returns", "Raises"]),
+    ("SimulationResult.to_dataframe", ["Returns", "Raises"]),
+    ("StudyResult.to_dataframe", ["Parameters", "Returns", "Raises"]),
+    ("CaseStudyResult.to_dataframe", ["Parameters", "Returns", "Raises"]),
+    ("SimulationResult.to_json", ["Parameters", "Returns"]),
 ]
 
 
-@pytest.mark.parametrize("obj, sections", PUBLIC, ids=lambda o: getattr(o, "__qualname__", ""))
-def test_numpydoc_docstrings_at_runtime(obj, sections):
+@pytest.mark.parametrize("name, sections", PUBLIC, ids=[n for n, _ in PUBLIC])
+def test_numpydoc_docstrings_at_runtime(name, sections):
+    obj = operator.attrgetter(name)(uavcomp)
     doc = inspect.getdoc(obj)
     assert doc, obj
     for s in sections:
-        assert re.search(rf"^{s}\n-{{{len(s)}}}$", doc, re.M), f"{obj.__qualname__}: no {s}"
+        assert re.search(rf"^{s}\n-{{{len(s)}}}$", doc, re.M), f"{name}: no {s}"
     assert "::" not in doc and "crate" not in doc and "Some(" not in doc
     if "Parameters" in sections:
         sig = inspect.signature(obj)
@@ -414,7 +417,7 @@ def test_numpydoc_docstrings_at_runtime(obj, sections):
             if name not in ("self", "kwargs"):
                 assert re.search(rf"(^|, ){name}\b.* : ", block, re.M), f"{name} undocumented"
     # numbers with their ranges: every numeric parameter says "in [" or "default"
-    if obj in (uavcomp.Network, uavcomp.Channel):
+    if name in ("Network", "Channel"):
         assert doc.count("in [") + doc.count("in (") >= 6
 
 
