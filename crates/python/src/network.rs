@@ -389,8 +389,9 @@ impl Channel {
 ///     [Hmin, Hmax], or one float for every UAV at that height.
 /// radius_m : float or None, default 3000.0
 ///     Radius R of the disk in m, in [1, 1e6]; None for the infinite plane (analysis only).
-/// channel : Channel or None, default None
-///     The air-to-ground channel; None is the paper's (one state, SIR, one antenna, nearest).
+/// channel : Channel, dict or None, default None
+///     The air-to-ground channel (a dict is the keywords of :class:`Channel`, as ``to_json``
+///     writes them); None is the paper's (one state, SIR, one antenna, nearest).
 ///
 /// Raises
 /// ------
@@ -503,10 +504,17 @@ impl Network {
         let channel = match channel {
             None => None,
             Some(c) if c.is_none() => None,
+            Some(c) if c.is_instance_of::<PyDict>() => {
+                Some(Channel::from_state(c.cast::<PyDict>()?)?)
+            }
             Some(c) => Some(
                 c.cast::<Channel>()
                     .map_err(|_| {
-                        crate::errors::wrong_type("channel", "a uavcomp.Channel or None", c)
+                        crate::errors::wrong_type(
+                            "channel",
+                            "a uavcomp.Channel, a dict of its keywords or None",
+                            c,
+                        )
                     })?
                     .borrow()
                     .clone(),

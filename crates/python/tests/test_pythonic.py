@@ -457,6 +457,9 @@ def test_simulation_result_is_tidy_and_json_ready():
     assert back["coverage"] == sim.coverage.tolist() and back["rate"] == sim.rate
     assert uavcomp.Network(**back["network"]) == sim.network
     assert sim["coverage"] is sim.coverage  # still a mapping
+    urban = uavcomp.Network(channel=uavcomp.Channel(environment="urban", antennas=2))
+    s2 = uavcomp.simulate(urban, scheme="nearest3d", drops=64)
+    assert uavcomp.Network(**json.loads(s2.to_json())["network"]) == urban
 
 
 def test_case_study_results_are_tidy():

@@ -57,7 +57,7 @@ class Network:
         k: int = 4,
         heights: Heights = (50.0, 300.0),
         radius_m: Optional[Real] = 3000.0,
-        channel: Optional[Channel] = None,
+        channel: Optional[Union[Channel, dict[str, Any]]] = None,
     ) -> None: ...
     @property
     def density_per_km2(self) -> float: ...
