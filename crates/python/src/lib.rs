@@ -11,16 +11,18 @@
 //! Units as in the library: metres, seconds, m/s; densities per km² at this edge (the keyword
 //! `density_per_km2`), thresholds in dB at this edge, rates in nats.
 //!
-//! Modules: [`network`] (`Network`, `Channel`), [`evaluator`] (`Evaluator`), [`simulate`]
+//! Modules: [`network`] (`Network`), [`channel`] (`Channel`), [`value`] (hash and pickling), [`evaluator`] (`Evaluator`), [`simulate`]
 //! (the Monte Carlo run), [`studies`] (studies and the case studies).
 
 mod args;
+mod channel;
 mod errors;
 mod evaluator;
 mod interrupt;
 mod network;
 mod simulate;
 mod studies;
+mod value;
 
 use pyo3::prelude::*;
 
@@ -29,7 +31,7 @@ use pyo3::prelude::*;
 fn _uavcomp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<network::Network>()?;
-    m.add_class::<network::Channel>()?;
+    m.add_class::<channel::Channel>()?;
     m.add_class::<evaluator::Evaluator>()?;
     m.add_function(wrap_pyfunction!(simulate::_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(studies::_study, m)?)?;
