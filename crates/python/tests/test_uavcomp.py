@@ -17,34 +17,9 @@ import numpy as np
 import pytest
 
 import uavcomp
+from conftest import ROOT, cli_binary, cli_eval
 
-ROOT = pathlib.Path(__file__).resolve().parents[3]
 THRESHOLDS_DB = [-10.0, -5.0, 0.0, 5.0, 10.0]
-
-
-def cli_binary():
-    """The `uavcomp` CLI to compare with: $UAVCOMP_CLI, else the workspace's release build."""
-    env = os.environ.get("UAVCOMP_CLI")
-    candidates = [pathlib.Path(env)] if env else []
-    candidates += [ROOT / "target" / "release" / "uavcomp", ROOT / "target" / "debug" / "uavcomp"]
-    for c in candidates:
-        if c.is_file():
-            return str(c)
-    pytest.fail(
-        "no uavcomp CLI binary found (set UAVCOMP_CLI or run `cargo build --release -p uavcomp-cli`)"
-    )
-
-
-def cli_eval(*args):
-    out = subprocess.run(
-        [cli_binary(), "eval", "--json", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        check=False,
-    )
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout)
 
 
 def test_analysis_equals_the_cli():
@@ -92,7 +67,6 @@ def test_simulation_does_not_depend_on_threads():
         (dict(k=-3), "k"),
         (dict(omega=-1.0), "spread"),
         (dict(heights=(300.0, 50.0)), "Hmax"),
-        (dict(heights="tall"), "heights"),
         (dict(radius_m=-5.0), "radius"),
         (dict(alpha=2.0, radius_m=None), "α"),
     ],
@@ -105,7 +79,9 @@ def test_bad_keywords_raise_value_error(kwargs, word):
 
 def test_bad_call_arguments_raise_value_error():
     net = uavcomp.Network()
-    with pytest.raises(ValueError, match="route"):
+    with pytest.raises(TypeError, match="heights"):
+        uavcomp.Network(heights="tall")
+    with pytest.raises(ValueError, match="analysis"):
         net.evaluator("magic")
     with pytest.raises(ValueError, match="quantity"):
         net.evaluator("conditional-gamma").density("noise", [1.0])
