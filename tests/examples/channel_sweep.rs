@@ -108,7 +108,7 @@ fn main() {
         let secs = t0.elapsed().as_secs_f64();
         let sim = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k: net.k() }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             3000 + i,

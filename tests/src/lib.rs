@@ -102,7 +102,7 @@ pub fn compare(
     let analysis_seconds = t0.elapsed().as_secs_f64();
     let cfg = RunConfig::new(
         net.clone(),
-        vec![Scheme::Proposed { k: net.k() }],
+        vec![Scheme::Proposed],
         thresholds_db.to_vec(),
         drops,
         seed,

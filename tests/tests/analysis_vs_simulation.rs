@@ -65,7 +65,7 @@ fn no_comp_rayleigh_matches_andrews_baccelli_ganti() {
 }
 
 fn moments_check(net: &Network, with_companion: bool) {
-    let mut schemes = vec![Scheme::Proposed { k: net.k() }];
+    let mut schemes = vec![Scheme::Proposed];
     if with_companion {
         // A second scheme forces the full-drop path (sorted construction) instead of the fast one.
         schemes.push(Scheme::Conventional { n: 1 });
@@ -124,8 +124,7 @@ fn assert_exact_matches_simulation(net: Network, th: Vec<f64>, drops: u64, seed:
     let t0 = std::time::Instant::now();
     let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
     eprintln!("exact curve in {:.2} s", t0.elapsed().as_secs_f64());
-    let k = net.k();
-    let cfg = RunConfig::new(net, vec![Scheme::Proposed { k }], th, drops, seed).unwrap();
+    let cfg = RunConfig::new(net, vec![Scheme::Proposed], th, drops, seed).unwrap();
     let est = &run(&cfg, &|_, _| {}).unwrap()[0];
     let n = drops as f64;
     for (c, e) in est.coverage().unwrap().iter().zip(&exact) {
@@ -190,5 +189,38 @@ fn sparse_network_without_comp_matches_the_exact_route_with_outages_and_empty_dr
             c.p,
             (c.p - e) / sigma
         );
+    }
+}
+
+/// k exists once, in the network: the proposed scheme simulates the network's k, which the
+/// exact analysis of the same network confirms within 4σ at k = 1, 2 and 6 (the old engine's
+/// scheme carried its own k, and front ends passed the default 4 whatever the network said).
+#[test]
+fn the_proposed_scheme_simulates_the_networks_k() {
+    let th = vec![-5.0, 0.0, 5.0];
+    let lin: Vec<f64> = th.iter().map(|&t| db(t)).collect();
+    let drops = 20_000;
+    for (i, k) in [1usize, 2, 6].into_iter().enumerate() {
+        let net = Network::builder().comp_size(k).build().unwrap();
+        let exact = net.coverage_probability(Analysis::Exact, &lin).unwrap();
+        let cfg = RunConfig::new(
+            net,
+            vec![Scheme::Proposed],
+            th.clone(),
+            drops,
+            70 + i as u64,
+        )
+        .unwrap();
+        let est = &run(&cfg, &|_, _| {}).unwrap()[0];
+        assert_eq!(est.set_size(), k);
+        for (c, &a) in est.coverage().unwrap().iter().zip(&exact) {
+            let sigma = (a.max(1e-4) * (1.0 - a).max(1e-4) / drops as f64).sqrt();
+            assert!(
+                (c.p - a).abs() < 4.0 * sigma,
+                "k = {k}, {} dB: simulation {} vs exact {a}",
+                c.threshold_db,
+                c.p
+            );
+        }
     }
 }

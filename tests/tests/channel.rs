@@ -60,7 +60,7 @@ fn channel_analysis_matches_simulation_over_randomised_settings() {
         let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
         let cfg = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k: net.k() }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             100 + i as u64,
@@ -103,14 +103,7 @@ fn channel_rate_matches_simulation() {
         .build()
         .unwrap();
     let r = net.ergodic_rate(Analysis::Exact).unwrap();
-    let cfg = RunConfig::new(
-        net.clone(),
-        vec![Scheme::Proposed { k: 2 }],
-        vec![0.0],
-        20_000,
-        7,
-    )
-    .unwrap();
+    let cfg = RunConfig::new(net.clone(), vec![Scheme::Proposed], vec![0.0], 20_000, 7).unwrap();
     let est = run(&cfg, &|_, _| {}).unwrap()[0].rate().unwrap();
     let sigma = est.ci95 / 1.96;
     assert!(
@@ -148,14 +141,7 @@ fn default_channel_leaves_the_paper_paths_untouched() {
         b.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
     );
     let run_of = |n: &Network| {
-        let cfg = RunConfig::new(
-            n.clone(),
-            vec![Scheme::Proposed { k: 4 }],
-            vec![0.0],
-            5_000,
-            3,
-        )
-        .unwrap();
+        let cfg = RunConfig::new(n.clone(), vec![Scheme::Proposed], vec![0.0], 5_000, 3).unwrap();
         serde_json::to_string(&run(&cfg, &|_, _| {}).unwrap()).unwrap()
     };
     assert_eq!(run_of(&net), run_of(&back));
@@ -190,7 +176,7 @@ fn figure_scenario_analysis_matches_simulation() {
         let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
         let cfg = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k: 4 }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             500 + i as u64,
@@ -252,7 +238,7 @@ fn strongest_association_with_a_height_spread_matches_simulation() {
         let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
         let cfg = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             900 + i as u64,

@@ -112,18 +112,19 @@ pub fn simulate_study_with(
     Ok((rel, est))
 }
 
-/// A scheme comparison: [`simulate_study_with`] with one axis, `scheme`, over `schemes`, on
-/// common drops (one engine run applies every scheme to each drop, as a figure that compares
-/// schemes wants). The estimates are in the order of `schemes`.
+/// A scheme comparison: [`simulate_study_with`] with one axis, `scheme`, over the scheme texts
+/// `schemes` (each point's network takes the k its text states), on common drops (one engine
+/// run applies every scheme to each drop, as a figure that compares schemes wants). The
+/// estimates are in the order of `schemes`.
 pub fn simulate_schemes(
     ctx: &Ctx,
     name: &str,
     fixed: uavcomp_cli::ScenarioArgs,
-    schemes: &[uavcomp::montecarlo::Scheme],
+    schemes: &[String],
 ) -> JobResult<(String, Vec<uavcomp::montecarlo::Estimate>)> {
     let values = schemes
         .iter()
-        .map(|s| toml::Value::String(s.name()))
+        .map(|s| toml::Value::String(s.clone()))
         .collect();
     simulate_study_with(
         ctx,

@@ -58,13 +58,15 @@ pub struct ScenarioArgs {
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
-    /// Scheme: proposed, without, conventional<n>, nearest3d<n>, delaunay, proposed<k>
+    /// Scheme: proposed (the network's k), without, conventional, conventional<n>, nearest3d,
+    /// nearest3d<n>, delaunay; proposed<k> is shorthand for proposed with --k k
     /// [default proposed].
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scheme: Option<String>,
-    /// CoMP set size k (≥ 1): replaces the size in the scheme's name (proposed, conventional,
-    /// nearest3d); must equal 1 for `without` and 3 for `delaunay`.
+    /// The network's CoMP size k (≥ 1) [default 4, or the size the scheme's name states]: the
+    /// proposed scheme's set size and the n of a bare conventional / nearest3d; must equal the
+    /// number in the scheme's name if it has one (1 for `without`, 3 for `delaunay`).
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub k: Option<usize>,
@@ -89,7 +91,7 @@ pub struct ScenarioArgs {
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
-    /// The channel (Issue 12): LoS/NLoS environment, link budget (SINR), antennas, association;
+    /// The channel: LoS/NLoS environment, link budget (SINR), antennas, association;
     /// in TOML a `[channel]` table (an overlay replaces it whole). Default: the paper's channel.
     #[command(flatten)]
     #[serde(
@@ -243,7 +245,7 @@ impl ScenarioArgs {
             .clone()
             .unwrap_or_else(|| vec![-10.0, -5.0, 0.0, 5.0, 10.0]);
         // Values the model's own checks would accept but that only produce overflow or stalls
-        // are rejected by the model's constructors (Issue 11); here: the program's own limits.
+        // are rejected by the model's constructors; here: the program's own limits.
         check_f64(
             "density λ (--lambda, per km²)",
             lambda,
@@ -279,7 +281,6 @@ impl ScenarioArgs {
                 &format!("finite, within ±{MAX_THRESHOLD_DB} dB"),
             )?;
         }
-        let scheme = self.scheme()?;
         let heights = if hmin == hmax {
             HeightLaw::Fixed(hmin)
         } else {
@@ -288,18 +289,13 @@ impl ScenarioArgs {
                 max: hmax,
             }
         };
-        let analysis_k = match scheme {
-            Scheme::Proposed { k } => Some(k),
-            Scheme::WithoutComp => Some(1),
-            _ => None,
-        };
         let network = Network::builder()
             .alpha(alpha)
             .density_per_km2(lambda)
             .nakagami(m, omega)
             .heights(heights)
             .disk(radius)
-            .comp_size(analysis_k.unwrap_or(1))
+            .comp_size(self.comp_size()?)
             .channel(self.channel.channel().map_err(|message| {
                 Error::invalid(
                     "channel",
@@ -308,17 +304,19 @@ impl ScenarioArgs {
                 )
             })?)
             .build()?;
-        let variant = match (&self.variant, analysis_k) {
-            (Some(v), None) => {
+        let scheme = Scheme::parse_for(self.scheme_text(), network.k())?;
+        let has_analysis = matches!(scheme, Scheme::Proposed | Scheme::WithoutComp);
+        let variant = match (&self.variant, has_analysis) {
+            (Some(v), false) => {
                 return Err(Error::invalid(
                     "analysis variant (--variant)",
-                    format!("'{v}' with scheme {}", scheme.name()),
-                    "given only for schemes with an analysis (proposed<k>, without)",
+                    format!("'{v}' with scheme {}", scheme.name(network.k())),
+                    "given only for schemes with an analysis (proposed, proposed<k>, without)",
                 ));
             }
-            (Some(v), Some(_)) => Some(parse_variant(v, &network)?),
-            (None, Some(_)) => Some(network.best_analysis()),
-            (None, None) => None,
+            (Some(v), true) => Some(parse_variant(v, &network)?),
+            (None, true) => Some(network.best_analysis()),
+            (None, false) => None,
         };
         let run = RunConfig::new(
             network.clone(),
@@ -327,13 +325,8 @@ impl ScenarioArgs {
             drops,
             seed,
         )?;
-        let k = scheme.size();
-        let rate_defined = network
-            .to_builder()
-            .comp_size(k)
-            .build()?
-            .at_most_probability(k)
-            <= MAX_INTERFERENCE_FREE_PROBABILITY;
+        let k = scheme.size(network.k());
+        let rate_defined = network.at_most_probability(k) <= MAX_INTERFERENCE_FREE_PROBABILITY;
         Ok(Scenario {
             params: Params {
                 alpha,
@@ -343,7 +336,7 @@ impl ScenarioArgs {
                 hmin_m: hmin,
                 hmax_m: hmax,
                 radius_m: radius,
-                scheme: scheme.name(),
+                scheme: scheme.name(network.k()),
                 k,
                 drops,
                 seed,
@@ -384,29 +377,36 @@ impl ScenarioArgs {
         Ok((h, h))
     }
 
-    fn scheme(&self) -> Result<Scheme> {
-        let name = self.scheme.as_deref().unwrap_or("proposed");
-        let base = Scheme::parse(name).ok_or_else(|| {
+    fn scheme_text(&self) -> &str {
+        self.scheme.as_deref().unwrap_or("proposed")
+    }
+
+    /// The network's CoMP size k: `--k`, else the size the scheme's name states
+    /// (`proposed3`, `conventional2`, `without` = 1, `delaunay` = 3), else the network's
+    /// default. A `--k` that disagrees with the size the name states is an error naming both
+    /// (never one silently winning).
+    fn comp_size(&self) -> Result<usize> {
+        let name = self.scheme_text();
+        let stated = Scheme::stated_size(name).map_err(|_| {
             Error::invalid(
                 "scheme (--scheme)",
                 format!("'{name}'"),
-                "proposed, without, conventional<n>, nearest3d<n>, delaunay or proposed<k> (n, k >= 1)",
+                "proposed, proposed<k>, without, conventional, conventional<n>, nearest3d, nearest3d<n> or delaunay (n, k >= 1)",
             )
         })?;
-        let Some(k) = self.k else { return Ok(base) };
-        if k == 0 || k > 1024 {
-            return Err(Error::invalid("CoMP set size (--k)", k, "1 ..= 1024"));
-        }
-        match base {
-            Scheme::Proposed { .. } => Ok(Scheme::Proposed { k }),
-            Scheme::Conventional { .. } => Ok(Scheme::Conventional { n: k }),
-            Scheme::Nearest3d { .. } => Ok(Scheme::Nearest3d { n: k }),
-            s if s.size() == k => Ok(s),
-            s => Err(Error::invalid(
+        match (self.k, stated) {
+            (Some(k), _) if k == 0 || k > 1024 => {
+                Err(Error::invalid("CoMP set size (--k)", k, "1 ..= 1024"))
+            }
+            (Some(k), Some(s)) if s != k => Err(Error::invalid(
                 "CoMP set size (--k)",
-                format!("{k} with scheme {}", s.name()),
-                format!("{} (the scheme's fixed size) or unset", s.size()),
+                format!("{k} with scheme {name} (which states {s})"),
+                format!(
+                    "{s} (the size the scheme's name states), or unset, or a scheme name without a number"
+                ),
             )),
+            (Some(k), _) | (None, Some(k)) => Ok(k),
+            (None, None) => Ok(uavcomp::montecarlo::PAPER_K),
         }
     }
 }
@@ -416,7 +416,7 @@ impl Scenario {
     pub fn params(&self) -> &Params {
         &self.params
     }
-    /// The network model (k = the scheme's size where an analysis exists, else 1).
+    /// The network model (its k = the scheme's set size).
     pub fn network(&self) -> &Network {
         &self.network
     }

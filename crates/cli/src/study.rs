@@ -223,11 +223,17 @@ fn group_schemes(
         members.entry(leader(p)).or_default().push(p);
     }
     for (l, ms) in members {
-        let schemes: Vec<_> = ms.iter().map(|&m| points[m].scenario.scheme()).collect();
+        // Each member's scheme on its own network (they differ at most in k).
+        let members: Vec<_> = ms
+            .iter()
+            .map(|&m| {
+                let sc = &points[m].scenario;
+                (sc.network().clone(), sc.scheme())
+            })
+            .collect();
         let base = points[l].scenario.run_config();
-        let mut cfg = uavcomp::montecarlo::RunConfig::new(
-            base.network().clone(),
-            schemes,
+        let mut cfg = uavcomp::montecarlo::RunConfig::common_drops(
+            members,
             base.thresholds_db().to_vec(),
             base.drops(),
             base.seed(),

@@ -79,6 +79,10 @@ fn eval_rejects_bad_input_before_any_work_with_the_parameter_named() {
         (&["--seed", "18446744073709551615"], "seed"),
         (&["--thresholds-db", "1e300"], "threshold"),
         (&["--scheme", "delaunay", "--k", "4"], "CoMP set size"),
+        // k exists once: a number in the scheme's name that disagrees with --k is an error
+        // naming both (the old CLI let --k win silently).
+        (&["--scheme", "proposed3", "--k", "2"], "CoMP set size"),
+        (&["--scheme", "conventional3", "--k", "2"], "CoMP set size"),
         (&["--variant", "bogus"], "variant"),
         (&["--scheme", "bogus"], "scheme"),
     ];

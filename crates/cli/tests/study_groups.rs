@@ -78,12 +78,13 @@ fn a_group_is_one_engine_run_on_common_drops() {
         // The engine run directly: every scheme on the same drops, in the axis' order.
         let base = s.points()[leader].scenario.run_config();
         assert_eq!(base.network().alpha(), alpha);
-        let cfg = RunConfig::new(
-            base.network().clone(),
+        // Each member on its own network: proposed2 and nearest3d2 at k = 2, without at k = 1.
+        let net = |k: usize| base.network().to_builder().comp_size(k).build().unwrap();
+        let cfg = RunConfig::common_drops(
             vec![
-                Scheme::Proposed { k: 2 },
-                Scheme::WithoutComp,
-                Scheme::Nearest3d { n: 2 },
+                (net(2), Scheme::Proposed),
+                (net(1), Scheme::WithoutComp),
+                (net(2), Scheme::Nearest3d { n: 2 }),
             ],
             vec![-5.0, 0.0, 5.0],
             8242,

@@ -29,14 +29,8 @@ fn bench(c: &mut Criterion) {
             order.reverse();
         }
         for (name, net) in order {
-            let cfg = RunConfig::new(
-                net.clone(),
-                vec![Scheme::Proposed { k: 4 }],
-                th.clone(),
-                drops,
-                1,
-            )
-            .unwrap();
+            let cfg =
+                RunConfig::new(net.clone(), vec![Scheme::Proposed], th.clone(), drops, 1).unwrap();
             g.bench_function(format!("proposed_{name}_round{round}"), |b| {
                 b.iter(|| pool.install(|| run(&cfg, &|_, _| {}).unwrap()));
             });

@@ -12,14 +12,14 @@ fn bench(c: &mut Criterion) {
     let net = Network::builder().build().unwrap();
     let th: Vec<f64> = (-10..=20).map(f64::from).collect();
     let fig9 = vec![
-        Scheme::Proposed { k: 4 },
+        Scheme::Proposed,
         Scheme::WithoutComp,
         Scheme::Conventional { n: 1 },
         Scheme::Conventional { n: 2 },
         Scheme::Conventional { n: 3 },
         Scheme::Conventional { n: 4 },
     ];
-    let proposed = vec![Scheme::Proposed { k: 4 }];
+    let proposed = vec![Scheme::Proposed];
     // `drops`: 8 chunks of 4096 drops, the proposed scheme and the six Fig. 9 schemes.
     // `scaling`: twice the chunks (16 × 4096 drops), the proposed scheme: if 2 threads scale
     // better there than on the 8 chunks, the loss on 8 is the load balance of the last chunks

@@ -11,7 +11,8 @@
 //! the `interference` of a sample is I + σ² (normalised noise), so its SIR is the SINR.
 
 use crate::drop::{DropSample, Realisation, Samplers, Scratch, Uav, evaluate_all};
-use crate::{Error, Estimate, Result, Scheme};
+use crate::scheme::{Scheme, Target};
+use crate::{Error, Estimate, Result};
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Exp1, Gamma};
 use stochgeo::{Association, LinkState, Network, Propagation};
@@ -115,21 +116,19 @@ impl ChannelSamplers {
     pub(crate) fn evaluate(
         &self,
         drop: &Realisation,
-        schemes: &[Scheme],
+        targets: &[Target],
         scratch: &mut Scratch,
         idx: &mut Vec<usize>,
         out: &mut Vec<Option<DropSample>>,
     ) {
         out.clear();
-        out.extend_from_slice(evaluate_all(&self.base, drop, schemes, scratch));
+        out.extend_from_slice(evaluate_all(&self.base, drop, targets, scratch));
         if self.association == Association::StrongestAverage {
-            for (o, sc) in out.iter_mut().zip(schemes) {
-                let k = match sc {
-                    Scheme::Proposed { k } => *k,
-                    Scheme::WithoutComp => 1,
-                    _ => continue,
-                };
-                *o = strongest(drop, k, idx);
+            for (o, t) in out.iter_mut().zip(targets) {
+                if !matches!(t.scheme, Scheme::Proposed | Scheme::WithoutComp) {
+                    continue;
+                }
+                *o = strongest(drop, t.size(), idx);
             }
         }
         for s in out.iter_mut().flatten() {
@@ -185,13 +184,13 @@ impl ChannelSamplers {
         &self,
         rng: &mut R,
         n: u64,
-        schemes: &[Scheme],
+        targets: &[Target],
         est: &mut [Estimate],
         w: &mut ChannelWork,
     ) {
         for _ in 0..n {
             self.drop(rng, &mut w.drop);
-            self.evaluate(&w.drop, schemes, &mut w.scratch, &mut w.idx, &mut w.out);
+            self.evaluate(&w.drop, targets, &mut w.scratch, &mut w.idx, &mut w.out);
             for (e, x) in est.iter_mut().zip(w.out.iter().copied()) {
                 e.add(x);
             }
@@ -214,7 +213,7 @@ pub(crate) fn simulate_drop<R: Rng + ?Sized>(
     let mut out = Vec::new();
     s.evaluate(
         &d,
-        schemes,
+        &Target::all_of(schemes, net.k()),
         &mut Scratch::default(),
         &mut Vec::new(),
         &mut out,
@@ -245,7 +244,10 @@ mod tests {
             s.drop(&mut rng, &mut drop);
             s.evaluate(
                 &drop,
-                &[Scheme::Proposed { k: 3 }],
+                &[Target {
+                    scheme: Scheme::Proposed,
+                    k: 3,
+                }],
                 &mut scratch,
                 &mut idx,
                 &mut out,

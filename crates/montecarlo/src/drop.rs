@@ -3,10 +3,10 @@
 use geometry::{Containing, Point2, Triangulation2, simplex};
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Exp1, Gamma, Poisson};
-use serde::{Deserialize, Serialize};
 use stochgeo::{HeightLaw, Network};
 
 use crate::fastmath;
+use crate::scheme::{Scheme, Target};
 
 /// Largest mean UAV count per drop λπR² the engine accepts (dimensionless). A drop holds
 /// ≈ λπR² UAVs, 40 bytes each in the full drop: 10⁶ is ≈ 40 MB per worker and ≈ 10 ms a drop,
@@ -16,89 +16,6 @@ pub const MAX_MEAN_UAVS: f64 = 1e6;
 
 /// Largest CoMP set size of a scheme (a bound on per-drop work; the paper uses ≤ 4).
 pub const MAX_COMP_SIZE: usize = 1024;
-
-/// How the CoMP set Φ0 of the typical user is chosen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum Scheme {
-    /// The paper's scheme: the k nearest UAVs by horizontal distance (default k = 4).
-    Proposed {
-        /// CoMP set size.
-        k: usize,
-    },
-    /// No CoMP: the nearest UAV by horizontal distance.
-    WithoutComp,
-    /// Conventional CoMP: the n UAVs of largest instantaneous received power d^{−α}‖h‖²
-    /// (CSI-based exhaustive search).
-    Conventional {
-        /// CoMP set size.
-        n: usize,
-    },
-    /// The n nearest UAVs in 3D distance (largest mean received power).
-    Nearest3d {
-        /// CoMP set size.
-        n: usize,
-    },
-    /// The three UAVs whose projected Delaunay triangle contains the user (Fig. 2).
-    DelaunayTriangle,
-}
-
-impl Scheme {
-    /// CoMP set size.
-    pub fn size(&self) -> usize {
-        match self {
-            Self::Proposed { k } => *k,
-            Self::WithoutComp => 1,
-            Self::Conventional { n } | Self::Nearest3d { n } => *n,
-            Self::DelaunayTriangle => 3,
-        }
-    }
-
-    /// Stable name: `proposed`, `without`, `conventional{n}`, `nearest3d{n}`, `delaunay`
-    /// (`proposed{k}` for k ≠ 4).
-    pub fn name(&self) -> String {
-        match self {
-            Self::Proposed { k: 4 } => "proposed".into(),
-            Self::Proposed { k } => format!("proposed{k}"),
-            Self::WithoutComp => "without".into(),
-            Self::Conventional { n } => format!("conventional{n}"),
-            Self::Nearest3d { n } => format!("nearest3d{n}"),
-            Self::DelaunayTriangle => "delaunay".into(),
-        }
-    }
-
-    /// Parses [`Self::name`] (`None` for anything else; [`str::parse`] gives a typed error).
-    pub fn parse(s: &str) -> Option<Self> {
-        let num = |p: &str| {
-            s.strip_prefix(p)
-                .and_then(|r| r.parse::<usize>().ok())
-                .filter(|&n| n >= 1)
-        };
-        match s {
-            "proposed" => Some(Self::Proposed { k: 4 }),
-            "without" => Some(Self::WithoutComp),
-            "delaunay" => Some(Self::DelaunayTriangle),
-            _ => num("conventional")
-                .map(|n| Self::Conventional { n })
-                .or_else(|| num("nearest3d").map(|n| Self::Nearest3d { n }))
-                .or_else(|| num("proposed").map(|k| Self::Proposed { k })),
-        }
-    }
-}
-
-impl std::fmt::Display for Scheme {
-    /// The stable name of [`Scheme::name`].
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.name())
-    }
-}
-
-impl std::str::FromStr for Scheme {
-    type Err = crate::Error;
-    /// Parses the names of [`Scheme::name`].
-    fn from_str(s: &str) -> crate::Result<Self> {
-        Self::parse(s).ok_or_else(|| crate::Error::UnknownScheme(s.to_string()))
-    }
-}
 
 /// One UAV of a drop, in the unit-rate coordinates of the analysis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -455,11 +372,11 @@ impl Samplers {
     /// Whether the all-scheme kernel drop ([`Self::all_schemes_kernel`]) serves `schemes`: the
     /// f32 kernel applies (uniform or fixed heights, m ∈ {1, 2}) and no scheme needs the
     /// UAVs' azimuths (the Delaunay triangle keeps the full ordered drop).
-    pub(crate) fn all_schemes_kernel_applies(&self, schemes: &[Scheme]) -> bool {
+    pub(crate) fn all_schemes_kernel_applies(&self, targets: &[Target]) -> bool {
         self.kernel.is_some()
-            && !schemes
+            && !targets
                 .iter()
-                .any(|s| matches!(s, Scheme::DelaunayTriangle))
+                .any(|t| matches!(t.scheme, Scheme::DelaunayTriangle))
     }
 
     /// Every scheme of `schemes` (none the Delaunay triangle; the kernel must apply: see
@@ -474,7 +391,7 @@ impl Samplers {
     pub(crate) fn all_schemes_kernel<'a>(
         &self,
         rng: &mut (impl Rng + ?Sized),
-        schemes: &[Scheme],
+        targets: &[Target],
         key: &fastmath::PhiloxKey,
         stream: [u32; 3],
         w: &'a mut KernelWork,
@@ -482,10 +399,10 @@ impl Samplers {
         let (h_min, h_span, m2) = self
             .kernel
             .expect("all_schemes_kernel is only called where the kernel applies");
-        let k_near = schemes
+        let k_near = targets
             .iter()
-            .map(|s| match s {
-                Scheme::Proposed { k } => *k,
+            .map(|t| match t.scheme {
+                Scheme::Proposed => t.k,
                 _ => 1,
             })
             .max()
@@ -535,7 +452,8 @@ impl Samplers {
         let n_all = w.near.len() + n_ann;
         let near_total = w.near.iter().fold(0.0, |acc, x| acc + x.term);
         let total = near_total + c * ann_total;
-        let need = |f: fn(&Scheme) -> Option<usize>| schemes.iter().filter_map(f).max();
+        let need =
+            |f: fn(&Scheme) -> Option<usize>| targets.iter().map(|t| &t.scheme).filter_map(f).max();
         // Conventional: the largest received powers (ties: the lower index first).
         if let Some(n) = need(|s| match s {
             Scheme::Conventional { n } => Some(*n),
@@ -553,13 +471,14 @@ impl Samplers {
             select(&mut w.distance, n, near, &w.ann.q[..n_ann], d0sq, false);
         }
         w.samples.clear();
-        for &sc in schemes {
-            let n = sc.size();
+        for &t in targets {
+            let n = t.size();
             let sample = if n > n_all {
                 None
             } else {
-                match sc {
-                    Scheme::Proposed { k } => {
+                match t.scheme {
+                    Scheme::Proposed => {
+                        let k = t.k;
                         Some(proposed_sample(&w.near[..k], &w.near[k..], c * ann_total))
                     }
                     Scheme::WithoutComp => {
@@ -765,8 +684,9 @@ pub(crate) struct Rankings {
 impl Rankings {
     /// Ranks the drop's UAVs as far as the schemes need: one O(n) selection per key for all
     /// of `Conventional { 1..=n }` (and of `Nearest3d`), instead of one per scheme.
-    fn prepare(&mut self, drop: &Realisation, schemes: &[Scheme], lambda_pi: f64) {
-        let need = |f: fn(&Scheme) -> Option<usize>| schemes.iter().filter_map(f).max();
+    fn prepare(&mut self, drop: &Realisation, targets: &[Target], lambda_pi: f64) {
+        let need =
+            |f: fn(&Scheme) -> Option<usize>| targets.iter().map(|t| &t.scheme).filter_map(f).max();
         let keys = &mut self.keys;
         self.power.clear();
         self.distance.clear();
@@ -798,21 +718,21 @@ impl Rankings {
 /// scheme list containing `scheme`.
 fn evaluate(
     drop: &Realisation,
-    scheme: Scheme,
+    target: Target,
     lambda_pi: f64,
     total_interference: f64,
     rankings: &Rankings,
     scratch: &mut Vec<usize>,
     sorted: &mut Vec<usize>,
 ) -> Option<DropSample> {
-    let n = scheme.size();
+    let n = target.size();
     if drop.uavs.len() < n || n == 0 {
         return None;
     }
-    let set: &[usize] = match scheme {
-        Scheme::Proposed { k } => {
+    let set: &[usize] = match target.scheme {
+        Scheme::Proposed => {
             scratch.clear();
-            scratch.extend(0..k);
+            scratch.extend(0..n);
             scratch
         }
         Scheme::WithoutComp => {
@@ -911,8 +831,9 @@ fn delaunay_set(drop: &Realisation, lambda_pi: f64, out: &mut Vec<usize>) -> Opt
     }
 }
 
-/// Simulates one drop and evaluates every scheme on it (common random numbers). Entries are
-/// `None` for a scheme the drop cannot serve (too few UAVs).
+/// Simulates one drop of `net` and evaluates every scheme on it (common random numbers; the
+/// proposed scheme at the network's k). Entries are `None` for a scheme the drop cannot serve
+/// (too few UAVs).
 ///
 /// # Errors
 /// A network on the infinite plane.
@@ -928,7 +849,8 @@ pub fn simulate_drop<R: Rng + ?Sized>(
     let s = Samplers::new(net)?;
     let mut d = Realisation::default();
     s.full_drop(rng, &mut d);
-    Ok(evaluate_all(&s, &d, schemes, &mut Scratch::default()).to_vec())
+    let targets = Target::all_of(schemes, net.k());
+    Ok(evaluate_all(&s, &d, &targets, &mut Scratch::default()).to_vec())
 }
 
 /// Reusable buffers of the per-drop evaluation, so the Monte Carlo loop does not allocate.
@@ -943,19 +865,19 @@ pub(crate) struct Scratch {
 pub(crate) fn evaluate_all<'a>(
     s: &Samplers,
     d: &Realisation,
-    schemes: &[Scheme],
+    targets: &[Target],
     scratch: &'a mut Scratch,
 ) -> &'a [Option<DropSample>] {
     let total = d
         .uavs
         .iter()
         .fold(0.0, |acc, x| acc + x.path_gain * x.interference_gain);
-    scratch.rankings.prepare(d, schemes, s.lambda_pi);
+    scratch.rankings.prepare(d, targets, s.lambda_pi);
     scratch.samples.clear();
-    for &sc in schemes {
+    for &t in targets {
         let x = evaluate(
             d,
-            sc,
+            t,
             s.lambda_pi,
             total,
             &scratch.rankings,
@@ -1002,14 +924,15 @@ mod tests {
             let schemes: Vec<Scheme> = (1..=4)
                 .map(|n| Scheme::Conventional { n })
                 .chain((1..=4).map(|n| Scheme::Nearest3d { n }))
-                .chain([Scheme::Proposed { k: 3 }, Scheme::WithoutComp])
+                .chain([Scheme::Proposed, Scheme::WithoutComp])
                 .collect();
+            let targets = Target::all_of(&schemes, 3);
             let key = fastmath::PhiloxKey::from_seed(5);
             let mut rng = ChaCha8Rng::seed_from_u64(4);
             let mut w = KernelWork::default();
             for d in 0..200u32 {
                 let got = s
-                    .all_schemes_kernel(&mut rng, &schemes, &key, [d, 0, 0], &mut w)
+                    .all_schemes_kernel(&mut rng, &targets, &key, [d, 0, 0], &mut w)
                     .to_vec();
                 let (c, d0sq) = w.ann_scale;
                 // (power, term, d²) of every UAV, near first.
@@ -1022,7 +945,9 @@ mod tests {
                         d0sq * f64::from(w.ann.q[j]),
                     )
                 }));
-                for (sc, g) in schemes.iter().zip(&got) {
+                for (t, g) in targets.iter().zip(&got) {
+                    let sc = &t.scheme;
+                    let n = t.size();
                     let mut order: Vec<usize> = (0..all.len()).collect();
                     match sc {
                         Scheme::Conventional { .. } => {
@@ -1034,12 +959,12 @@ mod tests {
                         // The near UAVs are in order of horizontal distance.
                         _ => {}
                     }
-                    if sc.size() > all.len() {
+                    if n > all.len() {
                         assert_eq!(*g, None, "{sc:?}");
                         continue;
                     }
-                    let t: f64 = order[..sc.size()].iter().map(|&i| all[i].0.sqrt()).sum();
-                    let i: f64 = order[sc.size()..].iter().map(|&i| all[i].1).sum();
+                    let t: f64 = order[..n].iter().map(|&i| all[i].0.sqrt()).sum();
+                    let i: f64 = order[n..].iter().map(|&i| all[i].1).sum();
                     let g = g.unwrap();
                     assert!(((g.signal - t * t) / (t * t)).abs() < 1e-12, "{sc:?}");
                     if i == 0.0 {
@@ -1062,25 +987,28 @@ mod tests {
             .map(|n| Scheme::Conventional { n })
             .chain((1..=4).map(|n| Scheme::Nearest3d { n }))
             .collect();
+        let targets = Target::all_of(&schemes, net.k());
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut drop = Realisation::default();
         let mut scratch = Scratch::default();
         for _ in 0..50 {
             s.full_drop(&mut rng, &mut drop);
-            let got = evaluate_all(&s, &drop, &schemes, &mut scratch).to_vec();
-            for (sc, g) in schemes.iter().zip(&got) {
+            let got = evaluate_all(&s, &drop, &targets, &mut scratch).to_vec();
+            for (target, g) in targets.iter().zip(&got) {
+                let sc = &target.scheme;
+                let n = target.size();
                 let key = |x: &Uav| match sc {
                     Scheme::Conventional { .. } => -(x.path_gain * x.amplitude * x.amplitude),
                     _ => x.u / s.lambda_pi + x.h * x.h,
                 };
                 let mut order: Vec<usize> = (0..drop.uavs.len()).collect();
                 order.sort_by(|&a, &b| key(&drop.uavs[a]).total_cmp(&key(&drop.uavs[b])));
-                let chosen = &order[..sc.size()];
+                let chosen = &order[..n];
                 let t: f64 = chosen
                     .iter()
                     .map(|&i| drop.uavs[i].path_gain.sqrt() * drop.uavs[i].amplitude)
                     .sum();
-                let i: f64 = order[sc.size()..]
+                let i: f64 = order[n..]
                     .iter()
                     .map(|&i| drop.uavs[i].path_gain * drop.uavs[i].interference_gain)
                     .sum();
@@ -1088,7 +1016,7 @@ mod tests {
                 assert!(((g.signal - t * t) / (t * t)).abs() < 1e-12, "{sc:?}");
                 assert!(((g.interference - i) / i).abs() < 1e-9, "{sc:?}");
                 // And alone: the same bits as within the shared list.
-                let alone = evaluate_all(&s, &drop, &[*sc], &mut scratch)[0].unwrap();
+                let alone = evaluate_all(&s, &drop, &[*target], &mut scratch)[0].unwrap();
                 assert_eq!(alone, g, "{sc:?}");
             }
         }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use stochgeo::MAX_INTERFERENCE_FREE_PROBABILITY;
 
 use crate::exact::ExactSum;
+use crate::scheme::Target;
 use crate::{DropSample, Error, Result, Scheme};
 
 /// z of a two-sided 95 % interval.
@@ -225,6 +226,8 @@ impl RateEstimate {
 #[serde(try_from = "EstimateData", into = "EstimateData")]
 pub struct Estimate {
     scheme: Scheme,
+    /// The CoMP size k of the simulated network (the proposed scheme's set size).
+    k: usize,
     thresholds_db: Vec<f64>,
     /// Linear thresholds, derived from `thresholds_db` (not serialised).
     thresholds: Vec<f64>,
@@ -267,6 +270,7 @@ impl Sums {
 #[serde(deny_unknown_fields)]
 struct EstimateData {
     scheme: Scheme,
+    k: usize,
     thresholds_db: Vec<f64>,
     interference_free_probability: f64,
     drops: u64,
@@ -281,6 +285,7 @@ impl From<Estimate> for EstimateData {
     fn from(e: Estimate) -> Self {
         Self {
             scheme: e.scheme,
+            k: e.k,
             thresholds_db: e.thresholds_db,
             interference_free_probability: e.interference_free_probability,
             drops: e.drops,
@@ -298,7 +303,10 @@ impl TryFrom<EstimateData> for Estimate {
     fn try_from(d: EstimateData) -> Result<Self> {
         let bad = |why: String| Err(Error::InvalidEstimate(why));
         let mut e = Estimate::new(
-            d.scheme,
+            Target {
+                scheme: d.scheme,
+                k: d.k,
+            },
             &d.thresholds_db,
             d.interference_free_probability,
             None,
@@ -359,19 +367,20 @@ impl TryFrom<EstimateData> for Estimate {
 }
 
 impl Estimate {
-    /// An empty estimate of `scheme` at these thresholds (dB, |γ| ≤ [`MAX_THRESHOLD_DB`]), for a
-    /// network with P(N ≤ set size) = `interference_free_probability`.
+    /// An empty estimate of a scheme on a network of CoMP size k (`target`) at these thresholds
+    /// (dB, |γ| ≤ [`MAX_THRESHOLD_DB`]), for a network with P(N ≤ set size) =
+    /// `interference_free_probability`.
     pub(crate) fn new(
-        scheme: Scheme,
+        target: Target,
         thresholds_db: &[f64],
         interference_free_probability: f64,
         histograms: Option<[Histogram; 3]>,
     ) -> Result<Self> {
         validate_thresholds(thresholds_db)?;
-        if scheme.size() == 0 || scheme.size() > crate::MAX_COMP_SIZE {
+        if target.size() == 0 || target.size() > crate::MAX_COMP_SIZE {
             return Err(Error::InvalidParameter {
                 name: "CoMP set size",
-                value: scheme.size() as f64,
+                value: target.size() as f64,
                 valid: "1..=1024 (MAX_COMP_SIZE)",
             });
         }
@@ -383,7 +392,8 @@ impl Estimate {
             });
         }
         Ok(Self {
-            scheme,
+            scheme: target.scheme,
+            k: target.k,
             thresholds_db: thresholds_db.to_vec(),
             thresholds: thresholds_db
                 .iter()
@@ -446,8 +456,8 @@ impl Estimate {
                 what: what.to_string(),
             })
         };
-        if self.scheme != o.scheme {
-            return incompatible(&format!("schemes ({} vs {})", self.scheme, o.scheme));
+        if self.scheme != o.scheme || self.k != o.k {
+            return incompatible(&format!("schemes ({} vs {})", self.name(), o.name()));
         }
         if self.thresholds_db.len() != o.thresholds_db.len()
             || self
@@ -484,6 +494,22 @@ impl Estimate {
     /// The scheme estimated.
     pub fn scheme(&self) -> Scheme {
         self.scheme
+    }
+
+    /// The CoMP size k of the simulated network (the proposed scheme's set size).
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// The CoMP set size of the scheme on the simulated network ([`Scheme::size`] at k).
+    pub fn set_size(&self) -> usize {
+        self.scheme.size(self.k)
+    }
+
+    /// The scheme's stable name on the simulated network ([`Scheme::name`] at k: `proposed`
+    /// at the paper's k = 4, `proposed2` at k = 2, `conventional3`, …).
+    pub fn name(&self) -> String {
+        self.scheme.name(self.k)
     }
 
     /// Thresholds γ (dB).
@@ -612,7 +638,7 @@ impl Estimate {
                     "P(N <= {}) = {:.3e} > {MAX_INTERFERENCE_FREE_PROBABILITY:e}: drops without \
                      interferer (SIR = +inf) make the interference-limited mean rate infinite; \
                      enlarge the region or the density",
-                    self.scheme.size(),
+                    self.set_size(),
                     self.interference_free_probability
                 ),
             });

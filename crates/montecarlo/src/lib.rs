@@ -18,8 +18,8 @@
 //! ```
 //! use uavcomp_montecarlo::{run, RunConfig, Scheme};
 //! use stochgeo::Network;
-//! let net = Network::builder().build().unwrap();
-//! let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], vec![-5.0, 0.0, 5.0], 2_000, 1).unwrap();
+//! let net = Network::builder().comp_size(4).build().unwrap();
+//! let cfg = RunConfig::new(net, vec![Scheme::Proposed], vec![-5.0, 0.0, 5.0], 2_000, 1).unwrap();
 //! let out = run(&cfg, &|_, _| {}).unwrap();
 //! let p0 = out[0].coverage().unwrap()[1];
 //! assert!(p0.p > 0.0 && p0.p < 1.0 && p0.ci95 < 0.05);
@@ -31,13 +31,15 @@ mod estimate;
 mod exact;
 mod fastmath;
 mod runner;
+mod scheme;
 
-pub use drop::{DropSample, MAX_COMP_SIZE, MAX_MEAN_UAVS, Scheme, simulate_drop};
+pub use drop::{DropSample, MAX_COMP_SIZE, MAX_MEAN_UAVS, simulate_drop};
 pub use estimate::{
     CoverageEstimate, Estimate, Histogram, MAX_HISTOGRAM_BINS, MAX_THRESHOLD_DB, MAX_THRESHOLDS,
     RateEstimate,
 };
 pub use runner::{CHUNK, MAX_DROPS, MAX_SCHEMES, RunConfig, n_chunks, run, run_chunks};
+pub use scheme::{PAPER_K, Scheme};
 
 /// The engine's interferer kernel, for `benches/floor.rs` only (not a stable API).
 #[doc(hidden)]
@@ -60,10 +62,24 @@ pub enum Error {
     },
     /// A scheme name that [`Scheme::name`] does not produce.
     #[error(
-        "unknown scheme '{0}': use proposed, proposed<k>, without, conventional<n>, \
-         nearest3d<n> or delaunay (k, n >= 1)"
+        "unknown scheme '{0}': use proposed (the network's k), proposed<k> (k = the network's \
+         k), without, conventional, conventional<n>, nearest3d, nearest3d<n> or delaunay \
+         (n >= 1)"
     )]
     UnknownScheme(String),
+    /// A scheme text that states a CoMP size other than the network's k.
+    #[error(
+        "scheme '{scheme}' states k = {stated} but the network's CoMP size is k = {k}: use \
+         'proposed' (the network's k) or set the network's k to {stated}"
+    )]
+    SchemeConflict {
+        /// The scheme's text.
+        scheme: String,
+        /// The k the text states.
+        stated: usize,
+        /// The network's k.
+        k: usize,
+    },
     /// Estimates that cannot be merged.
     #[error("cannot merge estimates: their {what} differ")]
     Incompatible {

@@ -15,6 +15,7 @@ use crate::drop::{
 };
 use crate::estimate::validate_thresholds;
 use crate::fastmath::PhiloxKey;
+use crate::scheme::Target;
 use crate::{Error, Estimate, Histogram, Result, Scheme};
 
 /// Drops per chunk: chunk c holds drops c·CHUNK … (c+1)·CHUNK − 1 and draws them from stream c
@@ -29,12 +30,15 @@ pub const MAX_DROPS: u64 = 1 << 53;
 /// Most schemes evaluated on common drops in one run.
 pub const MAX_SCHEMES: usize = 64;
 
-/// What to simulate: a validated configuration (construct with [`RunConfig::new`], add
-/// densities with [`RunConfig::with_histograms`]).
+/// What to simulate: a validated configuration (construct with [`RunConfig::new`] or
+/// [`RunConfig::common_drops`], add densities with [`RunConfig::with_histograms`]).
 #[derive(Clone, Debug)]
 pub struct RunConfig {
+    /// The network whose drops are drawn (the first member's in a common-drops run).
     network: Network,
     schemes: Vec<Scheme>,
+    /// Each scheme with the CoMP size k of its network.
+    targets: Vec<Target>,
     thresholds_db: Vec<f64>,
     drops: u64,
     seed: u64,
@@ -43,7 +47,8 @@ pub struct RunConfig {
 
 impl RunConfig {
     /// A configuration without densities: `drops` drops of `network` (on a disk) for each of
-    /// `schemes` on common drops, coverage at `thresholds_db` (dB), streams from `seed`.
+    /// `schemes` on common drops, coverage at `thresholds_db` (dB), streams from `seed`. The
+    /// proposed scheme uses the network's k ([`Network::k`]).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the value and its valid range for: no scheme or more
@@ -54,6 +59,58 @@ impl RunConfig {
     pub fn new(
         network: Network,
         schemes: Vec<Scheme>,
+        thresholds_db: Vec<f64>,
+        drops: u64,
+        seed: u64,
+    ) -> Result<Self> {
+        let targets = Target::all_of(&schemes, network.k());
+        Self::build(network, schemes, targets, thresholds_db, drops, seed)
+    }
+
+    /// A configuration whose members — each a scheme on its own network — are simulated on
+    /// common drops: the networks must be equal except for their CoMP size k (the drops do not
+    /// depend on k), so the proposed scheme at several k, beside baselines, sees the same
+    /// drops. Estimates come in the members' order.
+    ///
+    /// # Errors
+    /// [`Error::Incompatible`] when two members' networks differ in anything but k; otherwise
+    /// those of [`RunConfig::new`].
+    pub fn common_drops(
+        members: Vec<(Network, Scheme)>,
+        thresholds_db: Vec<f64>,
+        drops: u64,
+        seed: u64,
+    ) -> Result<Self> {
+        let Some((first, _)) = members.first() else {
+            return Err(Error::InvalidParameter {
+                name: "number of schemes",
+                value: 0.0,
+                valid: "1..=64 (MAX_SCHEMES)",
+            });
+        };
+        let network = first.clone();
+        for (net, _) in &members {
+            if net.to_builder().comp_size(network.k()).build()? != network {
+                return Err(Error::Incompatible {
+                    what: "networks of a common-drops run (they may differ only in k)".into(),
+                });
+            }
+        }
+        let targets = members
+            .iter()
+            .map(|(net, scheme)| Target {
+                scheme: *scheme,
+                k: net.k(),
+            })
+            .collect();
+        let schemes = members.into_iter().map(|(_, s)| s).collect();
+        Self::build(network, schemes, targets, thresholds_db, drops, seed)
+    }
+
+    fn build(
+        network: Network,
+        schemes: Vec<Scheme>,
+        targets: Vec<Target>,
         thresholds_db: Vec<f64>,
         drops: u64,
         seed: u64,
@@ -73,11 +130,11 @@ impl RunConfig {
             });
         }
         validate_thresholds(&thresholds_db)?;
-        for s in &schemes {
-            if s.size() == 0 || s.size() > MAX_COMP_SIZE {
+        for t in &targets {
+            if t.size() == 0 || t.size() > MAX_COMP_SIZE {
                 return Err(Error::InvalidParameter {
                     name: "CoMP set size",
-                    value: s.size() as f64,
+                    value: t.size() as f64,
                     valid: "1..=1024 (MAX_COMP_SIZE)",
                 });
             }
@@ -86,6 +143,7 @@ impl RunConfig {
         Ok(Self {
             network,
             schemes,
+            targets,
             thresholds_db,
             drops,
             seed,
@@ -106,7 +164,8 @@ impl RunConfig {
         Ok(self)
     }
 
-    /// The network simulated.
+    /// The network simulated (in a common-drops run: the first member's; the others differ
+    /// from it only in k).
     pub fn network(&self) -> &Network {
         &self.network
     }
@@ -114,6 +173,12 @@ impl RunConfig {
     /// The schemes, evaluated on common drops (one [`Estimate`] each, in this order).
     pub fn schemes(&self) -> &[Scheme] {
         &self.schemes
+    }
+
+    /// The CoMP size k of each scheme's network, in the order of [`Self::schemes`] (all
+    /// [`Network::k`] of [`Self::network`] unless built by [`RunConfig::common_drops`]).
+    pub fn comp_sizes(&self) -> Vec<usize> {
+        self.targets.iter().map(|t| t.k).collect()
     }
 
     /// Coverage thresholds (dB).
@@ -138,9 +203,9 @@ impl RunConfig {
 
     /// Empty estimates, one per scheme.
     fn empty(&self) -> Result<Vec<Estimate>> {
-        self.schemes
+        self.targets
             .iter()
-            .map(|&sc| {
+            .map(|&t| {
                 let h = match self.histograms {
                     Some([a, b, c]) => Some([
                         Histogram::log_spaced(a.0, a.1, a.2)?,
@@ -150,9 +215,9 @@ impl RunConfig {
                     None => None,
                 };
                 Estimate::new(
-                    sc,
+                    t,
                     &self.thresholds_db,
-                    self.network.at_most_probability(sc.size()),
+                    self.network.at_most_probability(t.size()),
                     h,
                 )
             })
@@ -188,11 +253,15 @@ enum Path<'a> {
 }
 
 impl Path<'_> {
-    fn of(schemes: &[Scheme], s: &Samplers) -> Self {
-        match schemes {
-            [Scheme::Proposed { k }] => Self::Fast { k: *k },
-            [Scheme::WithoutComp] => Self::Fast { k: 1 },
-            _ if s.all_schemes_kernel_applies(schemes) => Self::Kernel,
+    fn of(targets: &[Target], s: &Samplers) -> Self {
+        match targets {
+            [
+                t @ Target {
+                    scheme: Scheme::Proposed | Scheme::WithoutComp,
+                    ..
+                },
+            ] => Self::Fast { k: t.size() },
+            _ if s.all_schemes_kernel_applies(targets) => Self::Kernel,
             _ => Self::Full,
         }
     }
@@ -236,7 +305,7 @@ fn simulate_chunk(
         ch.add_drops(
             &mut rng,
             cfg.chunk_drops(c),
-            &cfg.schemes,
+            &cfg.targets,
             est,
             &mut w.channel,
         );
@@ -264,7 +333,7 @@ fn simulate_chunk(
             }
             Path::Kernel => {
                 let samples =
-                    s.all_schemes_kernel(&mut rng, &cfg.schemes, key, stream(d), &mut w.kernel);
+                    s.all_schemes_kernel(&mut rng, &cfg.targets, key, stream(d), &mut w.kernel);
                 for (e, x) in est.iter_mut().zip(samples) {
                     e.add(*x);
                 }
@@ -272,7 +341,7 @@ fn simulate_chunk(
             Path::Channel(_) => unreachable!("the channel path returned above"),
             Path::Full => {
                 s.full_drop(&mut rng, &mut w.drop);
-                let samples = evaluate_all(s, &w.drop, &cfg.schemes, &mut w.scratch);
+                let samples = evaluate_all(s, &w.drop, &cfg.targets, &mut w.scratch);
                 for (e, x) in est.iter_mut().zip(samples) {
                     e.add(*x);
                 }
@@ -354,7 +423,7 @@ pub fn run_chunks(
     };
     let path = channel
         .as_ref()
-        .map_or_else(|| Path::of(&cfg.schemes, &s), Path::Channel);
+        .map_or_else(|| Path::of(&cfg.targets, &s), Path::Channel);
     let empty = cfg.empty()?;
     let key = PhiloxKey::from_seed(cfg.seed);
     let first = chunks.start * CHUNK;
@@ -410,9 +479,10 @@ mod tests {
             .build()
             .unwrap();
         for (net, k) in [(dense, 4), (sparse, 3)] {
+            let net = net.to_builder().comp_size(k).build().unwrap();
             let cfg = RunConfig::new(
                 net,
-                vec![Scheme::Proposed { k }],
+                vec![Scheme::Proposed],
                 vec![-5.0, 0.0, 5.0],
                 2 * CHUNK + 1000,
                 11,

@@ -13,29 +13,45 @@ fn run_with_threads(cfg: &RunConfig, threads: usize) -> String {
     serde_json::to_string(&out).unwrap()
 }
 
+/// `schemes` on `net`, the proposed scheme also at k = 2 when `with_k2`, on common drops.
+fn members(net: &Network, schemes: &[Scheme], with_k2: bool) -> Vec<(Network, Scheme)> {
+    let mut m: Vec<(Network, Scheme)> = schemes.iter().map(|&s| (net.clone(), s)).collect();
+    if with_k2 {
+        m.push((
+            net.to_builder().comp_size(2).build().unwrap(),
+            Scheme::Proposed,
+        ));
+    }
+    m
+}
+
 #[test]
 fn byte_identical_for_1_2_8_threads() {
     let net = Network::builder().build().unwrap();
-    for schemes in [
-        vec![Scheme::Proposed { k: 4 }],
-        vec![
-            Scheme::Proposed { k: 4 },
-            Scheme::Conventional { n: 2 },
-            Scheme::DelaunayTriangle,
-        ],
+    for (schemes, with_k2) in [
+        (vec![Scheme::Proposed], false),
+        (
+            vec![
+                Scheme::Proposed,
+                Scheme::Conventional { n: 2 },
+                Scheme::DelaunayTriangle,
+            ],
+            false,
+        ),
         // The all-scheme kernel drop (no Delaunay triangle): Fig. 9's schemes and more.
-        vec![
-            Scheme::Proposed { k: 4 },
-            Scheme::WithoutComp,
-            Scheme::Conventional { n: 1 },
-            Scheme::Conventional { n: 4 },
-            Scheme::Nearest3d { n: 3 },
-            Scheme::Proposed { k: 2 },
-        ],
+        (
+            vec![
+                Scheme::Proposed,
+                Scheme::WithoutComp,
+                Scheme::Conventional { n: 1 },
+                Scheme::Conventional { n: 4 },
+                Scheme::Nearest3d { n: 3 },
+            ],
+            true,
+        ),
     ] {
-        let cfg = RunConfig::new(
-            net.clone(),
-            schemes,
+        let cfg = RunConfig::common_drops(
+            members(&net, &schemes, with_k2),
             vec![-5.0, 0.0, 5.0],
             3 * 4096 + 17,
             42,
@@ -54,7 +70,7 @@ fn coverage_decreases_and_comp_beats_no_comp_on_common_drops() {
     let net = Network::builder().build().unwrap();
     let th: Vec<f64> = (-10..=20).step_by(5).map(f64::from).collect();
     let schemes = vec![
-        Scheme::Proposed { k: 4 },
+        Scheme::Proposed,
         Scheme::WithoutComp,
         Scheme::Conventional { n: 4 },
         Scheme::Nearest3d { n: 4 },
@@ -86,17 +102,18 @@ fn coverage_decreases_and_comp_beats_no_comp_on_common_drops() {
 
 #[test]
 fn scheme_names_round_trip_and_bad_config_is_an_error() {
-    for s in [
-        Scheme::Proposed { k: 4 },
-        Scheme::Proposed { k: 2 },
-        Scheme::WithoutComp,
-        Scheme::Conventional { n: 3 },
-        Scheme::Nearest3d { n: 1 },
-        Scheme::DelaunayTriangle,
-    ] {
-        assert_eq!(Scheme::parse(&s.name()), Some(s));
+    for k in [2, 4] {
+        for s in [
+            Scheme::Proposed,
+            Scheme::WithoutComp,
+            Scheme::Conventional { n: 3 },
+            Scheme::Nearest3d { n: 1 },
+            Scheme::DelaunayTriangle,
+        ] {
+            assert_eq!(Scheme::parse_for(&s.name(k), k).unwrap(), s);
+        }
     }
-    assert_eq!(Scheme::parse("conventional0"), None);
+    assert!(Scheme::parse_for("conventional0", 4).is_err());
     let net = Network::builder().build().unwrap();
     assert!(RunConfig::new(net.clone(), vec![], vec![0.0], 10, 1).is_err());
     assert!(
@@ -218,14 +235,13 @@ fn sparse_network_fast_path_agrees_with_the_full_drop_and_the_poisson_law() {
 #[test]
 fn kernel_drop_agrees_with_the_full_ordered_drop_for_every_scheme() {
     let schemes = vec![
-        Scheme::Proposed { k: 4 },
+        Scheme::Proposed,
         Scheme::WithoutComp,
         Scheme::Conventional { n: 1 },
         Scheme::Conventional { n: 2 },
         Scheme::Conventional { n: 4 },
         Scheme::Nearest3d { n: 1 },
         Scheme::Nearest3d { n: 4 },
-        Scheme::Proposed { k: 2 },
     ];
     let th = vec![-5.0, 0.0, 5.0, 10.0];
     let paper = Network::builder().build().unwrap();
@@ -234,14 +250,14 @@ fn kernel_drop_agrees_with_the_full_ordered_drop_for_every_scheme() {
     let drops = 30_000;
     for net in [paper, rayleigh, sparse] {
         let kernel = run(
-            &RunConfig::new(net.clone(), schemes.clone(), th.clone(), drops, 21).unwrap(),
+            &RunConfig::common_drops(members(&net, &schemes, true), th.clone(), drops, 21).unwrap(),
             &|_, _| {},
         )
         .unwrap();
-        let mut with_delaunay = schemes.clone();
-        with_delaunay.push(Scheme::DelaunayTriangle);
+        let mut with_delaunay = members(&net, &schemes, true);
+        with_delaunay.push((net.clone(), Scheme::DelaunayTriangle));
         let full = run(
-            &RunConfig::new(net.clone(), with_delaunay, th.clone(), drops, 22).unwrap(),
+            &RunConfig::common_drops(with_delaunay, th.clone(), drops, 22).unwrap(),
             &|_, _| {},
         )
         .unwrap();
@@ -253,7 +269,7 @@ fn kernel_drop_agrees_with_the_full_ordered_drop_for_every_scheme() {
                     drops,
                     b.p,
                     drops,
-                    &format!("{} at {} dB", k.scheme(), a.threshold_db),
+                    &format!("{} at {} dB", k.name(), a.threshold_db),
                 );
             }
         }
@@ -265,8 +281,8 @@ fn all_short_drops_give_errors_or_finite_numbers_never_nan() {
     // λ = 0.001 /km²: μ ≈ 0.028, nearly every drop holds fewer than 4 UAVs.
     let net = Network::builder().density_per_km2(0.001).build().unwrap();
     for schemes in [
-        vec![Scheme::Proposed { k: 4 }],
-        vec![Scheme::Proposed { k: 4 }, Scheme::DelaunayTriangle],
+        vec![Scheme::Proposed],
+        vec![Scheme::Proposed, Scheme::DelaunayTriangle],
     ] {
         let cfg = RunConfig::new(net.clone(), schemes, vec![0.0], 5_000, 1).unwrap();
         for e in run(&cfg, &|_, _| {}).unwrap() {
@@ -288,7 +304,7 @@ fn all_short_drops_give_errors_or_finite_numbers_never_nan() {
 fn bounds_are_typed_errors_naming_the_limit() {
     let net = Network::builder().build().unwrap();
     let new = |net: Network, th: Vec<f64>, drops: u64| {
-        RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], th, drops, 1)
+        RunConfig::new(net, vec![Scheme::Proposed], th, drops, 1)
     };
     // R = 1e6 m (the model's largest disk) at 16 /km² is ≈ 5e7 UAVs a drop: a valid network
     // that the engine refuses to simulate.
@@ -315,12 +331,54 @@ fn bounds_are_typed_errors_naming_the_limit() {
     ] {
         assert!(cfg.clone().with_histograms(bins).is_err(), "{bins:?}");
     }
-    let big_k = RunConfig::new(net, vec![Scheme::Proposed { k: 1025 }], vec![0.0], 10, 1);
-    assert!(big_k.unwrap_err().to_string().contains("MAX_COMP_SIZE"));
+    let big_n = RunConfig::new(
+        net,
+        vec![Scheme::Conventional { n: 1025 }],
+        vec![0.0],
+        10,
+        1,
+    );
+    assert!(big_n.unwrap_err().to_string().contains("MAX_COMP_SIZE"));
     assert_eq!(
-        "nearest3d2".parse::<Scheme>().unwrap(),
+        Scheme::parse_for("nearest3d2", 4).unwrap(),
         Scheme::Nearest3d { n: 2 }
     );
-    assert!("nearest3d0".parse::<Scheme>().is_err());
+    assert!(Scheme::parse_for("nearest3d0", 4).is_err());
     assert_eq!(Scheme::Conventional { n: 3 }.to_string(), "conventional3");
+}
+
+/// A common-drops run takes networks that differ only in k; anything else is refused, and each
+/// member's estimate carries its own k (the proposed scheme's set size).
+#[test]
+fn common_drops_members_differ_only_in_k() {
+    let net = Network::builder().build().unwrap();
+    let k2 = net.to_builder().comp_size(2).build().unwrap();
+    let cfg = RunConfig::common_drops(
+        vec![
+            (net.clone(), Scheme::Proposed),
+            (k2.clone(), Scheme::Proposed),
+        ],
+        vec![0.0],
+        100,
+        1,
+    )
+    .unwrap();
+    assert_eq!(cfg.comp_sizes(), [4, 2]);
+    let out = run(&cfg, &|_, _| {}).unwrap();
+    assert_eq!(
+        out.iter()
+            .map(|e| (e.set_size(), e.name()))
+            .collect::<Vec<_>>(),
+        [(4, "proposed".to_string()), (2, "proposed2".to_string())]
+    );
+    // Another α is another drop law: not on common drops.
+    let other = k2.to_builder().alpha(3.0).build().unwrap();
+    let e = RunConfig::common_drops(
+        vec![(net, Scheme::Proposed), (other, Scheme::Proposed)],
+        vec![0.0],
+        100,
+        1,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("differ only in k"), "{e}");
 }

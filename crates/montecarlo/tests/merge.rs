@@ -13,7 +13,7 @@ fn config() -> RunConfig {
     RunConfig::new(
         Network::builder().disk(1000.0).build().unwrap(),
         vec![
-            Scheme::Proposed { k: 4 },
+            Scheme::Proposed,
             Scheme::Conventional { n: 2 },
             Scheme::DelaunayTriangle,
         ],
@@ -95,9 +95,17 @@ fn merging_different_estimates_is_an_error() {
         let cfg = RunConfig::new(net.clone(), schemes, th, 100, 1).unwrap();
         run(&cfg, &|_, _| {}).unwrap().remove(0)
     };
-    let p = Scheme::Proposed { k: 4 };
+    let p = Scheme::Proposed;
     let base = est(vec![p], vec![0.0], &net);
     let mut a = base.clone();
+    // The same scheme on a network of another k is another estimate.
+    let k2 = est(
+        vec![p],
+        vec![0.0],
+        &net.to_builder().comp_size(2).build().unwrap(),
+    );
+    let msg = a.merge(&k2).unwrap_err().to_string();
+    assert!(msg.contains("schemes (proposed vs proposed2)"), "{msg}");
     for (other, what) in [
         (est(vec![Scheme::WithoutComp], vec![0.0], &net), "schemes"),
         (est(vec![p], vec![1.0], &net), "thresholds"),
@@ -127,7 +135,7 @@ fn merging_different_estimates_is_an_error() {
 fn deserialisation_checks_every_invariant() {
     let cfg = RunConfig::new(
         Network::builder().build().unwrap(),
-        vec![Scheme::Proposed { k: 4 }],
+        vec![Scheme::Proposed],
         vec![0.0, 5.0],
         500,
         2,

@@ -80,7 +80,9 @@ fn cli_error(e: uavcomp_cli::Error) -> PyErr {
 fn engine_error(e: montecarlo::Error) -> PyErr {
     match e {
         montecarlo::Error::Model(m) => model_error(m),
-        montecarlo::Error::InvalidParameter { .. } => PyValueError::new_err(e.to_string()),
+        montecarlo::Error::InvalidParameter { .. }
+        | montecarlo::Error::UnknownScheme(_)
+        | montecarlo::Error::SchemeConflict { .. } => PyValueError::new_err(e.to_string()),
         _ => PyRuntimeError::new_err(e.to_string()),
     }
 }
@@ -381,8 +383,9 @@ fn run_cancellable(
     Ok(total)
 }
 
-/// Monte Carlo simulation of one scheme on `drops` drops (seed `seed`, `threads` worker threads;
-/// the result does not depend on `threads`). Returns a dict of numpy arrays and numbers:
+/// Monte Carlo simulation of one scheme of `net` on `drops` drops (seed `seed`, `threads` worker
+/// threads; the result does not depend on `threads`). The proposed scheme is the network's k:
+/// `proposed<K>` is accepted only where K equals it (else ValueError naming both). Returns a dict of numpy arrays and numbers:
 /// thresholds_db, coverage, ci95 (Wilson 95 % half-widths), rate (nats) and rate_ci95 (None
 /// with `rate_note` saying why when the rate is undefined), short_drop_fraction (with its
 /// Wilson half-width short_drop_fraction_ci95), drops. Releases the GIL; Ctrl-C stops it within a second.
@@ -397,11 +400,8 @@ fn simulate<'py>(
     seed: u64,
     threads: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scheme = Scheme::parse(scheme).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "invalid scheme = '{scheme}': must be proposed, proposedK, without, conventional1..4, nearest3d1..4 or delaunay"
-        ))
-    })?;
+    // The proposed scheme is the network's k: `proposed<K>` only where K is that k.
+    let scheme = Scheme::parse_for(scheme, net.inner.k()).map_err(engine_error)?;
     let thresholds =
         thresholds_db.map_or_else(|| vec![-10.0, -5.0, 0.0, 5.0, 10.0], |t| to_vec(&t));
     db_to_linear(&thresholds)?;
@@ -417,18 +417,14 @@ fn simulate<'py>(
                 "invalid threads = {threads}: must be in 1..={MAX_THREADS}"
             ))
         })?;
-    let k = match scheme {
-        Scheme::Proposed { k } => k,
-        _ => net.inner.k(),
-    };
-    let network = net
-        .inner
-        .to_builder()
-        .comp_size(k)
-        .build()
-        .map_err(model_error)?;
-    let cfg = RunConfig::new(network, vec![scheme], thresholds.clone(), drops, seed)
-        .map_err(engine_error)?;
+    let cfg = RunConfig::new(
+        net.inner.clone(),
+        vec![scheme],
+        thresholds.clone(),
+        drops,
+        seed,
+    )
+    .map_err(engine_error)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -73,6 +73,25 @@ def test_simulation_equals_the_cli_byte_for_byte():
     assert sim["rate_ci95"] == j["ci95"]
 
 
+def test_simulate_follows_the_networks_k():
+    """k exists once, in the network: simulate(Network(k=2)) simulates k = 2 (the bytes of the
+    CLI's --k 2), `proposed2` is the same run, and a scheme naming another k is an error naming
+    both values (on the old engine the scheme's own k = 4 won silently)."""
+    net = uavcomp.Network(k=2)
+    th = ",".join(map(str, THRESHOLDS_DB))
+    sim = uavcomp.simulate(net, thresholds_db=THRESHOLDS_DB, drops=8192, seed=5)
+    j = cli_eval("--k", "2", "--scheme", "proposed", "--drops", "8192", "--seed", "5",
+                 "--thresholds-db", th)["simulation"]
+    assert sim["coverage"].tolist() == [c["p"] for c in j["coverage"]]
+    again = uavcomp.simulate(net, scheme="proposed2", thresholds_db=THRESHOLDS_DB, drops=8192, seed=5)
+    assert again["coverage"].tolist() == sim["coverage"].tolist()
+    k4 = uavcomp.simulate(uavcomp.Network(k=4), thresholds_db=THRESHOLDS_DB, drops=8192, seed=5)
+    assert k4["coverage"].tolist() != sim["coverage"].tolist()
+    with pytest.raises(ValueError) as e:
+        uavcomp.simulate(net, scheme="proposed4", drops=100)
+    assert "proposed4" in str(e.value) and "k = 2" in str(e.value)
+
+
 def test_simulation_does_not_depend_on_threads():
     net = uavcomp.Network()
     a = uavcomp.simulate(net, drops=10_000, seed=3, threads=1)

@@ -11,7 +11,7 @@
 //! // The paper's network: λ = 16 /km², α = 2.8, m = 2, heights U(50, 300) m, 3 km disk.
 //! let net = Network::builder().density_per_km2(16.0).alpha(2.8).build().unwrap();
 //! let analysis = net.coverage_probability(Analysis::ConditionalGamma, &[1.0]).unwrap()[0];
-//! let cfg = RunConfig::new(net, vec![Scheme::Proposed { k: 4 }], vec![0.0], 20_000, 7).unwrap();
+//! let cfg = RunConfig::new(net, vec![Scheme::Proposed], vec![0.0], 20_000, 7).unwrap();
 //! let sim = run(&cfg, &|_, _| {}).unwrap()[0].coverage().unwrap()[0];
 //! assert!((analysis - sim.p).abs() < 0.1);
 //! ```

@@ -8,7 +8,6 @@ use crate::common::{
 use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use std::fmt::Write as _;
 use std::time::Instant;
-use uavcomp::montecarlo::Scheme;
 use uavcomp::scenarios::{formation_settling_time, noisy_formation_mse};
 use uavcomp::serving::{self, Motion, ServingConfig, ServingEstimate, Strategy};
 use uavcomp::stochgeo::{Analysis, Network};
@@ -547,11 +546,9 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
         rows,
     )?;
     // The Delaunay-triangle CoMP set (Fig. 2's idea) beside the proposed 3 and 4 nearest.
-    let schemes = [
-        Scheme::DelaunayTriangle,
-        Scheme::Proposed { k: 3 },
-        Scheme::Proposed { k: 4 },
-    ];
+    // Each text states its network's k (delaunay 3, proposed3 3, proposed the paper's 4); the
+    // study runs the three members on common drops.
+    let schemes = ["delaunay", "proposed3", "proposed"].map(String::from);
     let th = vec![-5.0, 0.0, 5.0];
     let ddrops = ctx.drops(20_000, 1_000_000);
     // A study with a scheme axis on common drops (`common_drops`: one engine run applies the three
@@ -571,15 +568,15 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
     let mut dtable =
         String::from("| CoMP set (α = 3) | −5 dB | 0 dB | 5 dB |\n|---|---|---|---|\n");
     let mut drows = Vec::new();
-    for (s, e) in schemes.iter().zip(&est) {
+    for e in &est {
         let cov = e.coverage()?;
         let cells: Vec<String> = cov
             .iter()
             .map(|c| format!("{:.4} ± {:.4}", c.p, c.ci95))
             .collect();
-        let _ = writeln!(dtable, "| {} | {} |", s.name(), cells.join(" | "));
+        let _ = writeln!(dtable, "| {} | {} |", e.name(), cells.join(" | "));
         for c in &cov {
-            drows.push(vec![s.name(), f(c.threshold_db), f(c.p), f(c.ci95)]);
+            drows.push(vec![e.name(), f(c.threshold_db), f(c.p), f(c.ci95)]);
         }
     }
     write_csv(

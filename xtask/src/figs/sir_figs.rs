@@ -11,7 +11,7 @@ use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::time::Instant;
-use uavcomp::montecarlo::Scheme;
+use uavcomp::montecarlo::{PAPER_K, Scheme};
 use uavcomp::stochgeo::{Analysis, Network, Quantity};
 use uavcomp_cli::ScenarioArgs;
 use uavcomp_cli::study::DensityOutput;
@@ -74,7 +74,7 @@ pub fn fig7(ctx: &Ctx) -> JobResult<JobReport> {
         ScenarioArgs {
             alpha: Some(alpha),
             lambda: Some(16.0),
-            scheme: Some(Scheme::Proposed { k: 4 }.name()),
+            scheme: Some(Scheme::Proposed.name(PAPER_K)),
             thresholds_db: Some(vec![0.0]),
             drops: Some(drops),
             seed: Some(ctx.seed),
@@ -622,7 +622,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
         t_axis(),
         p_axis(),
     );
-    let mut all = vec![Scheme::Proposed { k: 4 }, Scheme::WithoutComp];
+    let mut all = vec![Scheme::Proposed, Scheme::WithoutComp];
     all.extend((1..=4).map(|n| Scheme::Conventional { n }));
     all.extend((1..=4).map(|n| Scheme::Nearest3d { n }));
     let mut at3 = Vec::new();
@@ -647,14 +647,14 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
                 seed: Some(ctx.seed + 10 + ai as u64),
                 ..ScenarioArgs::default()
             },
-            &schemes,
+            &schemes.iter().map(|s| s.name(PAPER_K)).collect::<Vec<_>>(),
         )?;
         studies.push(study);
         for (s, e) in schemes.iter().zip(&est) {
             let cov = e.coverage()?;
             for c in &cov {
                 rows.push(vec![
-                    s.name(),
+                    e.name(),
                     f(alpha),
                     f(lambda),
                     f(c.threshold_db),
@@ -665,14 +665,14 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
             let pts: Vec<(f64, f64)> = cov.iter().map(|c| (c.threshold_db, c.p)).collect();
             let src = Source::new(
                 "coverage.csv",
-                &[("scheme", &s.name()), ("alpha", &f(alpha))],
+                &[("scheme", &e.name()), ("alpha", &f(alpha))],
                 &["threshold_db", "coverage"],
             );
             let series = |label: String, style: Style| {
                 Series::new(label, pts.clone(), style).with_source(src.clone())
             };
             match s {
-                Scheme::Proposed { .. } => {
+                Scheme::Proposed => {
                     left.series.push(series(
                         format!("proposed, α = {alpha}"),
                         Style::solid(ai).with_marker(Marker::Disc),
@@ -706,7 +706,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
             at3 = schemes
                 .iter()
                 .zip(&est)
-                .map(|(s, e)| Ok((s.name(), e.coverage()?)))
+                .map(|(_, e)| Ok((e.name(), e.coverage()?)))
                 .collect::<JobResult<Vec<_>>>()?;
         }
     }
@@ -736,7 +736,7 @@ pub fn fig9(ctx: &Ctx) -> JobResult<JobReport> {
         &Meta {
             fig: "fig9",
             run_id: &ctx.run_id,
-            parameters: serde_json::json!({"alphas": [2.0, 3.0], "lambda_per_km2": lambda, "schemes": all.iter().map(Scheme::name).collect::<Vec<_>>(), "thresholds_db": th}),
+            parameters: serde_json::json!({"alphas": [2.0, 3.0], "lambda_per_km2": lambda, "schemes": all.iter().map(|s| s.name(PAPER_K)).collect::<Vec<_>>(), "thresholds_db": th}),
             seed: ctx.seed,
             drops,
             analysis_variant: "none (simulation only)",

@@ -84,9 +84,11 @@ def simulate(
     seed: int = 1,
     threads: int = 1,
 ) -> SimulationResult:
-    """Monte Carlo of one scheme: coverage with Wilson 95 % half-widths, rate (nats) with its 95 %
-    half-width, the short-drop fraction. Independent of `threads`; equal to the CLI's JSON for
-    the same inputs and seed. Ctrl-C stops it within a second."""
+    """Monte Carlo of one scheme on `net`: coverage with Wilson 95 % half-widths, rate (nats)
+    with its 95 % half-width, the short-drop fraction. `proposed` uses the network's k
+    (`proposed<K>` only where K equals it, else ValueError); bare `conventional` / `nearest3d`
+    select the network's k UAVs. Independent of `threads`; equal to the CLI's JSON for the same
+    inputs and seed. Ctrl-C stops it within a second."""
 
 def study(study: Any, out: Any = None, threads: int = 1) -> dict[str, Any]:
     """Runs a study (TOML path or dict) as `uavcomp study` does; returns coverage / rate /
