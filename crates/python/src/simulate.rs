@@ -42,32 +42,12 @@ fn run_cancellable(
     Ok(total)
 }
 
-/// The scheme a name means on a network of CoMP set size `k`: `proposed` is the network's k;
-/// `proposed<K>` is accepted only when K = k (a CoMP set size lives in the network, once);
-/// `conventional` / `nearest3d` without a number take n = k; `without` and `delaunay` are
-/// fixed by definition.
+/// The scheme a name means on a network of CoMP set size `k` (the engine's one rule,
+/// [`Scheme::parse_for`]): `proposed` is the network's k; `proposed<K>` only where K = k;
+/// `conventional` / `nearest3d` without a number take n = k; `without` and `delaunay` are fixed
+/// by definition.
 fn resolve_scheme(name: &str, k: usize) -> PyResult<Scheme> {
-    let valid = "proposed, without, conventional, conventional<n>, nearest3d, nearest3d<n>, \
-                 delaunay, or proposed<k> with k the network's k (n, k >= 1)";
-    let scheme = match name {
-        "proposed" => Scheme::Proposed { k },
-        "conventional" => Scheme::Conventional { n: k },
-        "nearest3d" => Scheme::Nearest3d { n: k },
-        other => {
-            Scheme::parse(other).ok_or_else(|| invalid("scheme", format!("'{other}'"), valid))?
-        }
-    };
-    match scheme {
-        Scheme::Proposed { k: given } if given != k => Err(invalid(
-            "scheme",
-            format!("'{name}'"),
-            format!(
-                "'proposed' or 'proposed{k}': the network's CoMP set size is k = {k}, the scheme \
-                 names k = {given} (set k in uavcomp.Network)"
-            ),
-        )),
-        s => Ok(s),
-    }
+    Scheme::parse_for(name, k).map_err(engine_error)
 }
 
 /// The engine's run of one scheme; the Python wrapper `uavcomp.simulate` documents it and turns
@@ -108,12 +88,8 @@ pub(crate) fn _simulate<'py>(
     let drops = integer("drops", &drops, 1, MAX_DROPS)?;
     let seed = crate::args::seed(&seed)?;
     let threads = crate::args::threads(&threads)?;
-    let network = net
-        .to_builder()
-        .comp_size(scheme.size())
-        .build()
-        .map_err(crate::errors::model_error)?;
-    let cfg = RunConfig::new(network, vec![scheme], thresholds.clone(), drops, seed)
+    let k = net.k();
+    let cfg = RunConfig::new(net, vec![scheme], thresholds.clone(), drops, seed)
         .map_err(engine_error)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -126,8 +102,8 @@ pub(crate) fn _simulate<'py>(
     let e = &est[0];
     let cov = e.coverage().map_err(engine_error)?;
     let out = PyDict::new(py);
-    out.set_item("scheme", scheme.name())?;
-    out.set_item("k", scheme.size())?;
+    out.set_item("scheme", scheme.name(k))?;
+    out.set_item("k", scheme.size(k))?;
     out.set_item("seed", seed)?;
     out.set_item("thresholds_db", thresholds.into_pyarray(py))?;
     out.set_item(

@@ -526,7 +526,7 @@ def test_simulate_uses_the_networks_k():
                  "--thresholds-db", ",".join(map(str, THRESHOLDS_DB)))["simulation"]
     assert sim.coverage.tolist() == [c["p"] for c in j["coverage"]]
     assert uavcomp.simulate(net, scheme="proposed2", drops=10).k == 2
-    with pytest.raises(ValueError, match=r"k = 2.*k = 3"):
+    with pytest.raises(ValueError, match=r"k = 3.*k = 2"):
         uavcomp.simulate(net, scheme="proposed3", drops=10)
     assert uavcomp.simulate(net, scheme="conventional", drops=10).scheme == "conventional2"
 
