@@ -5,12 +5,12 @@
 use serde::{Deserialize, Serialize};
 use stochgeo::MAX_INTERFERENCE_FREE_PROBABILITY;
 
-use crate::exact::ExactSum;
+use crate::exact_sum::ExactSum;
 use crate::scheme::Target;
+use crate::stats::{mean_ci, wilson};
 use crate::{DropSample, Error, Result, Scheme};
 
-/// z of a two-sided 95 % interval.
-const Z95: f64 = 1.959_963_984_540_054;
+use crate::stats::Z95;
 
 /// Largest |threshold| in dB the engine accepts (±200 dB: linear 10⁻²⁰ … 10²⁰, far beyond any
 /// physical SIR, and far from overflow in 10^(γ/10)).
@@ -559,19 +559,8 @@ impl Estimate {
     }
 
     fn wilson(&self, count: u64, quantity: &'static str) -> Result<(f64, f64, f64)> {
-        if self.drops == 0 {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: "no drops".into(),
-            });
-        }
-        let n = self.drops as f64;
-        let p = count as f64 / n;
-        let z2 = Z95 * Z95;
-        let denom = 1.0 + z2 / n;
-        let centre = (p + z2 / (2.0 * n)) / denom;
-        let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
-        Ok((p, half, centre))
+        let w = wilson(count, self.drops, quantity)?;
+        Ok((w.p, w.ci95, w.centre))
     }
 
     /// Coverage P(SIR > γ) per threshold over all drops (outages not covered), with Wilson 95 %
@@ -595,33 +584,6 @@ impl Estimate {
             .collect()
     }
 
-    /// Mean and 95 % half-width of a quantity with exact sums `s`, `s2` over `n` drops.
-    fn mean_ci(n: u64, s: &ExactSum, s2: &ExactSum, quantity: &'static str) -> Result<(f64, f64)> {
-        if n < 2 {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: format!("{n} drops enter it: at least 2 are needed for an interval"),
-            });
-        }
-        let (Some(s), Some(s2)) = (s.value(), s2.value()) else {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: "a sum overflowed the double range".into(),
-            });
-        };
-        let nf = n as f64;
-        let m = s / nf;
-        let var = (s2 / nf - m * m).max(0.0) * nf / (nf - 1.0);
-        let ci = Z95 * (var / nf).sqrt();
-        if !(m.is_finite() && ci.is_finite()) {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: "a moment overflowed the double range".into(),
-            });
-        }
-        Ok((m, ci))
-    }
-
     /// Ergodic rate E[ln(1 + SIR)] (nats per channel use) with its 95 % interval: the mean over
     /// the drops that have an interferer or are outages (rate 0); drops without interferer are
     /// left out (their rate is infinite), which is within every interval the engine can reach
@@ -643,7 +605,7 @@ impl Estimate {
                 ),
             });
         }
-        let (nats, ci95) = Self::mean_ci(
+        let (nats, ci95) = mean_ci(
             self.drops - self.interference_free,
             &self.sums.rate,
             &self.sums.rate2,
@@ -657,7 +619,7 @@ impl Estimate {
     /// # Errors
     /// [`Error::NoEstimate`] with fewer than two served drops, or on overflow.
     pub fn signal_mean(&self) -> Result<(f64, f64)> {
-        let (m, c) = Self::mean_ci(
+        let (m, c) = mean_ci(
             self.served_drops(),
             &self.sums.signal,
             &self.sums.signal2,
@@ -671,7 +633,7 @@ impl Estimate {
     /// # Errors
     /// [`Error::NoEstimate`] with fewer than two served drops, or on overflow.
     pub fn interference_mean(&self) -> Result<(f64, f64)> {
-        let (m, c) = Self::mean_ci(
+        let (m, c) = mean_ci(
             self.served_drops(),
             &self.sums.interference,
             &self.sums.interference2,

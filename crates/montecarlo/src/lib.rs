@@ -1,14 +1,22 @@
-//! Monte Carlo engine for the SIR of UAV CoMP schemes (Section VI of the paper).
+//! Monte Carlo engine for the SINR of UAV CoMP schemes (Section VI of the paper), for any link
+//! model of the network.
 //!
-//! * [`Scheme`]: which UAVs form the CoMP set Φ0 of the typical user at the origin;
-//! * [`simulate_drop`]: one realisation of the marked PPP on the disk with per-UAV serving and
-//!   interference fading, and the (S, I, SIR) of each scheme on it ([`DropSample`]) — several
-//!   schemes on the same drop (common random numbers);
-//! * a fast path for the proposed scheme alone that generates the k nearest distances directly
-//!   and the interferers beyond them as a PPP on the annulus (same law, no sorting);
+//! * [`Scheme`]: how the CoMP set Φ0 of the typical user at the origin is chosen (the proposed
+//!   scheme at the network's k);
+//! * [`LinkModel`]: the network's channel as the engine samples it — per UAV a link state
+//!   (the paper's single state, or LoS/NLoS with P_LoS(θ)), the state's path gain, a serving
+//!   amplitude (MRT over N antennas) and an interference gain; noise; association;
+//! * one drop type, [`Realisation`] (every UAV with its [`Link`]), drawn by [`DropSampler`] and
+//!   evaluated for every scheme at once ([`simulate_drop`]; [`association_set`] and
+//!   [`set_sample`] for a given set): S and I + σ² ([`DropSample`]) on common random numbers;
+//! * the paper channel's fast paths, the same law drawn faster and chosen by the runner when
+//!   the link model is the paper's: batched transcendental functions, the proposed scheme's
+//!   k nearest plus a PPP on the annulus beyond (no sorting), a counter-based f32 interferer
+//!   kernel whose error bound is derived in its module docs;
 //! * [`Estimate`]: coverage with Wilson 95 % intervals, ergodic rate with a 95 % interval,
 //!   log-binned densities of S, I and SIR, the short-drop (outage) fraction — merged exactly
-//!   (integer counts, exact float sums), serialisable for shards;
+//!   (integer counts, exact float sums), serialisable for shards; the interval estimators are
+//!   [`stats`], the one implementation of the workspace;
 //! * [`run`] / [`run_chunks`]: rayon over fixed-size chunks ([`CHUNK`]), one ChaCha8 stream per
 //!   chunk from (seed, chunk) — and, on the proposed scheme's fast path, the interferers from
 //!   Philox4x32-7 counters (interferer, drop within the chunk, chunk) under key = seed:
@@ -25,20 +33,28 @@
 //! assert!(p0.p > 0.0 && p0.p < 1.0 && p0.ci95 < 0.05);
 //! ```
 
-mod channel_drop;
-mod drop;
 mod estimate;
-mod exact;
+mod evaluate;
+mod exact_sum;
 mod fastmath;
+mod link;
+mod paper;
+mod realisation;
 mod runner;
 mod scheme;
+pub mod stats;
 
-pub use drop::{DropSample, MAX_COMP_SIZE, MAX_MEAN_UAVS, simulate_drop};
 pub use estimate::{
     CoverageEstimate, Estimate, Histogram, MAX_HISTOGRAM_BINS, MAX_THRESHOLD_DB, MAX_THRESHOLDS,
     RateEstimate,
 };
-pub use runner::{CHUNK, MAX_DROPS, MAX_SCHEMES, RunConfig, n_chunks, run, run_chunks};
+pub use evaluate::{association_set, set_sample};
+pub use link::LinkModel;
+pub use realisation::{DropSample, Link, Realisation, Uav};
+pub use runner::{
+    CHUNK, DropSampler, MAX_COMP_SIZE, MAX_DROPS, MAX_MEAN_UAVS, MAX_SCHEMES, RunConfig,
+    interference_free_probability, n_chunks, run, run_chunks, simulate_drop,
+};
 pub use scheme::{PAPER_K, Scheme};
 
 /// The engine's interferer kernel, for `benches/floor.rs` only (not a stable API).

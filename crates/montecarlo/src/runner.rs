@@ -8,15 +8,116 @@ use rand::rngs::ChaCha8Rng;
 use rayon::prelude::*;
 use stochgeo::Network;
 
-use crate::channel_drop::{ChannelSamplers, ChannelWork};
-use crate::drop::{
-    FastBuffers, FastKernel, KernelWork, MAX_COMP_SIZE, Realisation, Samplers, Scratch, Serving,
-    evaluate_all,
-};
 use crate::estimate::validate_thresholds;
+use crate::evaluate::{Rules, Scratch, evaluate_all};
 use crate::fastmath::PhiloxKey;
+use crate::link::LinkModel;
+use crate::paper::{FastBuffers, FastKernel, KernelWork, Samplers, Serving};
+use crate::realisation::{DropSample, Realisation};
 use crate::scheme::Target;
 use crate::{Error, Estimate, Histogram, Result, Scheme};
+
+/// Largest mean UAV count per drop λπR² the engine accepts (dimensionless). A drop holds
+/// ≈ λπR² UAVs, 56 bytes each in the full drop: 10⁶ is ≈ 56 MB per worker and ≈ 10 ms a drop,
+/// 2 200× the paper's 452 — beyond that a run would exhaust memory or time long before it
+/// converged.
+pub const MAX_MEAN_UAVS: f64 = 1e6;
+
+/// Largest CoMP set size of a scheme (a bound on per-drop work; the paper uses ≤ 4).
+pub const MAX_COMP_SIZE: usize = 1024;
+
+/// The mean UAV count λπR² of a network the engine can simulate.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for the infinite plane (λπR² = +∞: `Region::Plane` is a valid
+/// network, the analysis' plane) or λπR² above [`MAX_MEAN_UAVS`]. NaN cannot occur: the
+/// builder keeps λ in [1e-12, 1e-2] /m² and a disk's R in [1, 1e6] m.
+pub(crate) fn check_mean_count(net: &Network) -> Result<f64> {
+    let u_max = net.mean_count();
+    if !u_max.is_finite() {
+        return Err(Error::InvalidParameter {
+            name: "region radius (m)",
+            value: f64::INFINITY,
+            valid: "finite: simulate on a disk",
+        });
+    }
+    if u_max > MAX_MEAN_UAVS {
+        return Err(Error::InvalidParameter {
+            name: "mean UAV count per drop λπR²",
+            value: u_max,
+            valid: "<= 1e6 (MAX_MEAN_UAVS): lower the density or the radius",
+        });
+    }
+    Ok(u_max)
+}
+
+/// The probability that a served drop of a CoMP set of `set_size` UAVs has SINR = +∞
+/// (dimensionless): P(N ≤ set size) without noise (no interferer), 0 with noise (σ² > 0 keeps
+/// the SINR finite). It decides whether an ergodic rate is reported ([`Estimate::rate`]).
+pub fn interference_free_probability(net: &Network, set_size: usize) -> f64 {
+    if net.channel().normalized_noise() > 0.0 {
+        0.0
+    } else {
+        net.at_most_probability(set_size)
+    }
+}
+
+/// The engine's full drop of a network: every UAV on the disk with its link, nearest first —
+/// the paper channel's batched drop for the paper's channel, the link model's drop otherwise
+/// (one law, [`LinkModel::drop`]).
+#[derive(Clone, Debug)]
+pub struct DropSampler {
+    paper: Option<Samplers>,
+    model: LinkModel,
+}
+
+impl DropSampler {
+    /// The drop of `net`.
+    ///
+    /// # Errors
+    /// A network on the infinite plane or with λπR² above [`MAX_MEAN_UAVS`].
+    pub fn new(net: &Network) -> Result<Self> {
+        check_mean_count(net)?;
+        Ok(Self {
+            paper: if net.channel().is_paper() {
+                Some(Samplers::new(net)?)
+            } else {
+                None
+            },
+            model: LinkModel::new(net)?,
+        })
+    }
+
+    /// The network's link model.
+    pub fn link_model(&self) -> &LinkModel {
+        &self.model
+    }
+
+    /// Fills `drop` with one realisation drawn from `rng`.
+    pub fn drop<R: rand::Rng + ?Sized>(&self, rng: &mut R, drop: &mut Realisation) {
+        match &self.paper {
+            Some(s) => s.full_drop(rng, drop),
+            None => self.model.drop(rng, drop),
+        }
+    }
+}
+
+/// Simulates one drop of `net` and evaluates every scheme on it (common random numbers; the
+/// proposed scheme at the network's k). Entries are `None` for a scheme the drop cannot serve
+/// (too few UAVs).
+///
+/// # Errors
+/// A network on the infinite plane or with λπR² above [`MAX_MEAN_UAVS`].
+pub fn simulate_drop<R: rand::Rng + ?Sized>(
+    net: &Network,
+    schemes: &[Scheme],
+    rng: &mut R,
+) -> Result<Vec<Option<DropSample>>> {
+    let mut d = Realisation::default();
+    DropSampler::new(net)?.drop(rng, &mut d);
+    let targets = Target::all_of(schemes, net.k());
+    Ok(evaluate_all(&d, &targets, &Rules::of(net), &mut Scratch::default()).to_vec())
+}
 
 /// Drops per chunk: chunk c holds drops c·CHUNK … (c+1)·CHUNK − 1 and draws them from stream c
 /// of the seed's ChaCha8 generator (the interferers beyond the K nearest, on the fast and the
@@ -43,6 +144,10 @@ pub struct RunConfig {
     drops: u64,
     seed: u64,
     histograms: Option<[(f64, f64, usize); 3]>,
+    /// Tests only: the link model's drop also on the paper's channel (the check that the paper
+    /// channel's fast paths draw the same law).
+    #[cfg(test)]
+    link_model_path: bool,
 }
 
 impl RunConfig {
@@ -139,7 +244,8 @@ impl RunConfig {
                 });
             }
         }
-        Samplers::new(&network)?;
+        check_mean_count(&network)?;
+        LinkModel::new(&network)?;
         Ok(Self {
             network,
             schemes,
@@ -148,6 +254,8 @@ impl RunConfig {
             drops,
             seed,
             histograms: None,
+            #[cfg(test)]
+            link_model_path: false,
         })
     }
 
@@ -217,7 +325,7 @@ impl RunConfig {
                 Estimate::new(
                     t,
                     &self.thresholds_db,
-                    self.network.at_most_probability(t.size()),
+                    interference_free_probability(&self.network, t.size()),
                     h,
                 )
             })
@@ -241,19 +349,20 @@ fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
     r
 }
 
-/// Which drop path a run takes: the channel's drop for a non-default channel, the fast one when
-/// the only scheme is the proposed one (or no CoMP), the all-scheme kernel drop when the f32
-/// kernel applies and no scheme is the Delaunay triangle, the full ordered drop otherwise.
+/// Which drop path a run takes. Any channel: the link model's drop ([`LinkModel::drop`]).
+/// The paper's channel, the same law by faster paths: the fast one when the only scheme is the
+/// proposed one (or no CoMP), the all-scheme kernel drop when the f32 kernel applies and no
+/// scheme is the Delaunay triangle, the batched full ordered drop otherwise.
 #[derive(Clone, Copy)]
 enum Path<'a> {
     Fast { k: usize },
     Kernel,
     Full,
-    Channel(&'a ChannelSamplers),
+    Link(&'a LinkModel),
 }
 
 impl Path<'_> {
-    fn of(targets: &[Target], s: &Samplers) -> Self {
+    fn paper(targets: &[Target], s: &Samplers) -> Self {
         match targets {
             [
                 t @ Target {
@@ -274,7 +383,6 @@ struct Work {
     scratch: Scratch,
     fast: FastBuffers,
     kernel: KernelWork,
-    channel: ChannelWork,
     /// The serving parts of a chunk's fast-path drops, in drop order.
     serving: Vec<Option<Serving>>,
 }
@@ -291,6 +399,7 @@ const KERNEL_TASK_MIN_DROPS: usize = 64;
 fn simulate_chunk(
     cfg: &RunConfig,
     s: &Samplers,
+    rules: &Rules,
     path: Path<'_>,
     key: &PhiloxKey,
     c: u64,
@@ -301,16 +410,6 @@ fn simulate_chunk(
     let mut rng = chunk_rng(cfg.seed, c);
     // The fast path's interferers: Philox counters (j, drop within the chunk, chunk).
     let stream = |d: u64| [d as u32, c as u32, (c >> 32) as u32];
-    if let Path::Channel(ch) = path {
-        ch.add_drops(
-            &mut rng,
-            cfg.chunk_drops(c),
-            &cfg.targets,
-            est,
-            &mut w.channel,
-        );
-        return Ok(());
-    }
     if let (Path::Fast { k }, Some(kernel)) = (path, s.fast_kernel()) {
         // Two stages with the same draws as one drop at a time: the serving parts from the
         // chunk's ChaCha8 stream in drop order (≈ 15 % of the work), then the kernel, which
@@ -338,10 +437,16 @@ fn simulate_chunk(
                     e.add(*x);
                 }
             }
-            Path::Channel(_) => unreachable!("the channel path returned above"),
+            Path::Link(model) => {
+                model.drop(&mut rng, &mut w.drop);
+                let samples = evaluate_all(&w.drop, &cfg.targets, rules, &mut w.scratch);
+                for (e, x) in est.iter_mut().zip(samples) {
+                    e.add(*x);
+                }
+            }
             Path::Full => {
                 s.full_drop(&mut rng, &mut w.drop);
-                let samples = evaluate_all(s, &w.drop, &cfg.targets, &mut w.scratch);
+                let samples = evaluate_all(&w.drop, &cfg.targets, rules, &mut w.scratch);
                 for (e, x) in est.iter_mut().zip(samples) {
                     e.add(*x);
                 }
@@ -415,15 +520,20 @@ pub fn run_chunks(
         });
     }
     let s = Samplers::new(&cfg.network)?;
-    // A non-default channel (Issue 12) has its own drop: same chunks, streams and merge.
-    let channel = if cfg.network.channel().is_paper() {
+    let rules = Rules::of(&cfg.network);
+    // Any other channel draws from its link model: same chunks, streams and merge.
+    #[cfg(test)]
+    let paper = cfg.network.channel().is_paper() && !cfg.link_model_path;
+    #[cfg(not(test))]
+    let paper = cfg.network.channel().is_paper();
+    let model = if paper {
         None
     } else {
-        Some(ChannelSamplers::new(&cfg.network)?)
+        Some(LinkModel::new(&cfg.network)?)
     };
-    let path = channel
+    let path = model
         .as_ref()
-        .map_or_else(|| Path::of(&cfg.targets, &s), Path::Channel);
+        .map_or_else(|| Path::paper(&cfg.targets, &s), Path::Link);
     let empty = cfg.empty()?;
     let key = PhiloxKey::from_seed(cfg.seed);
     let first = chunks.start * CHUNK;
@@ -435,7 +545,7 @@ pub fn run_chunks(
             || (Ok(empty.clone()), Work::default()),
             |(est, mut work), c| {
                 let est = est.and_then(|mut est| {
-                    simulate_chunk(cfg, &s, path, &key, c, &mut est, &empty, &mut work)?;
+                    simulate_chunk(cfg, &s, &rules, path, &key, c, &mut est, &empty, &mut work)?;
                     Ok(est)
                 });
                 let d = cfg.chunk_drops(c);
@@ -512,6 +622,56 @@ mod tests {
                     reference,
                     "k = {k}, {threads} threads"
                 );
+            }
+        }
+    }
+
+    /// The paper channel's paths and the link model's drop draw one law: coverage, short
+    /// drops and rate of every path (fast, all-scheme kernel, batched full drop) against the
+    /// link model's drop on the same network, within 4σ (independent seeds), at m = 2 and at a
+    /// non-integer m with fixed heights (the f64 annulus of the fast path).
+    #[test]
+    fn the_paper_paths_and_the_link_model_draw_one_law() {
+        let nets = [
+            Network::builder().disk(1500.0).build().unwrap(),
+            Network::builder()
+                .disk(1500.0)
+                .nakagami(1.7, 1.0)
+                .heights(stochgeo::HeightLaw::Fixed(80.0))
+                .comp_size(2)
+                .build()
+                .unwrap(),
+        ];
+        let drops = 40_000;
+        let th = vec![-5.0, 0.0, 5.0];
+        for net in nets {
+            for schemes in [
+                vec![Scheme::Proposed],
+                vec![Scheme::Proposed, Scheme::Conventional { n: 2 }],
+                vec![Scheme::Proposed, Scheme::DelaunayTriangle],
+            ] {
+                let fast =
+                    RunConfig::new(net.clone(), schemes.clone(), th.clone(), drops, 5).unwrap();
+                let mut link = RunConfig::new(net.clone(), schemes, th.clone(), drops, 6).unwrap();
+                link.link_model_path = true;
+                let a = run(&fast, &|_, _| {}).unwrap();
+                let b = run(&link, &|_, _| {}).unwrap();
+                for (x, y) in a.iter().zip(&b) {
+                    for (p, q) in x.coverage().unwrap().iter().zip(y.coverage().unwrap()) {
+                        let sd = (p.p * (1.0 - p.p) * 2.0 / drops as f64).sqrt().max(1e-4);
+                        assert!(
+                            (p.p - q.p).abs() < 4.0 * sd,
+                            "{} at {} dB: {} vs {}",
+                            x.name(),
+                            p.threshold_db,
+                            p.p,
+                            q.p
+                        );
+                    }
+                    let (r, s) = (x.rate().unwrap(), y.rate().unwrap());
+                    let sd = (r.ci95.powi(2) + s.ci95.powi(2)).sqrt() / 1.96;
+                    assert!((r.nats - s.nats).abs() < 4.0 * sd, "{}: rate", x.name());
+                }
             }
         }
     }
