@@ -326,7 +326,9 @@ impl ScenarioArgs {
             seed,
         )?;
         let k = scheme.size(network.k());
-        let rate_defined = network.at_most_probability(k) <= MAX_INTERFERENCE_FREE_PROBABILITY;
+        // The engine's rule: with noise every served drop has a finite SINR.
+        let rate_defined = uavcomp::montecarlo::interference_free_probability(&network, k)
+            <= MAX_INTERFERENCE_FREE_PROBABILITY;
         Ok(Scenario {
             params: Params {
                 alpha,
