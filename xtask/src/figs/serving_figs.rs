@@ -1,4 +1,4 @@
-//! Extensions (not figures of the paper): the tracking swarm serving a moving user (Issue 13),
+//! Extensions (not figures of the paper): the tracking swarm serving a moving user,
 //! and the numbers behind the paper's untested claims.
 
 use crate::common::{
@@ -88,8 +88,14 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
     let est = serving_run(&zig, drops, ctx.seed + 1, "zigzag over time")?;
     let cov_t: Vec<Vec<Vec<(f64, f64)>>> = Strategy::ALL
         .iter()
-        .map(|&s| est.coverage_over_time(s))
-        .collect();
+        .map(|&s| {
+            Ok(est
+                .coverage_over_time(s)?
+                .into_iter()
+                .map(|row| row.into_iter().map(|w| (w.p, w.ci95)).collect())
+                .collect())
+        })
+        .collect::<JobResult<_>>()?;
     write_csv(
         &dir.join("over_time.csv"),
         &[
@@ -101,7 +107,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             "rate_nats",
         ],
         Strategy::ALL.iter().enumerate().flat_map(|(si, &s)| {
-            let rate = est.rate_over_time(s);
+            let rate = est.rate_over_time(s).ok();
             let cov = &cov_t[si];
             let th = est.thresholds_db.clone();
             times.iter().enumerate().flat_map(move |(j, &t)| {
@@ -223,7 +229,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             )?;
             let mut cells = Vec::new();
             for (si, &s) in Strategy::ALL.iter().enumerate() {
-                let (p, ci) = e.time_averaged_coverage(s)[1];
+                let (p, ci) = e.time_averaged_coverage(s)?[1];
                 let (r, rci) = e.time_averaged_rate(s).unwrap_or((f64::NAN, f64::NAN));
                 speed_rows.push(vec![
                     name.into(),
@@ -236,8 +242,8 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
                     f(e.handovers_per_drop(s)),
                     f(e.impulses_per_drop(s)),
                     f(e.effort_per_drop(s)),
-                    f(e.sir_quantile_db(s, 0.05)),
-                    f(e.sir_quantile_db(s, 0.5)),
+                    f(e.sir_quantile_db(s, 0.05)?),
+                    f(e.sir_quantile_db(s, 0.5)?),
                 ]);
                 pts[si].push((v, p));
                 cells.push(format!("{p:.3} ± {ci:.3}"));
@@ -311,7 +317,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             ctx.seed + 200 + ti as u64,
             &format!("τ = {tau} s"),
         )?;
-        let (p, ci) = e.time_averaged_coverage(Strategy::Track)[1];
+        let (p, ci) = e.time_averaged_coverage(Strategy::Track)?[1];
         tau_rows.push(vec![
             f(tau),
             f(p),
@@ -366,8 +372,8 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
     )?;
 
     let avg = |s: Strategy| {
-        let (p, ci) = est.time_averaged_coverage(s)[1];
-        format!("{p:.3} ± {ci:.3}")
+        est.time_averaged_coverage(s)
+            .map_or("—".into(), |c| format!("{:.3} ± {:.3}", c[1].0, c[1].1))
     };
     let rate = |s: Strategy| {
         est.time_averaged_rate(s)

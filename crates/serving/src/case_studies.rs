@@ -1,5 +1,5 @@
-//! End-to-end scenarios: the control case studies with their formation drawn from a 3D
-//! Poisson–Delaunay tetrahedralization, and the theorem numbers beside the paper's.
+//! The control case studies with their formation drawn from a 3D Poisson–Delaunay
+//! tetrahedralization of the network's sampling, and the theorem numbers beside the paper's.
 
 use control::theorems::{Theorem1, Theorem2, Theorem2Inputs, theorem1, theorem2};
 use control::{
@@ -11,32 +11,7 @@ use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// Errors of the facade's scenarios.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum Error {
-    /// From the control crate.
-    #[error(transparent)]
-    Control(#[from] control::Error),
-    /// From the network model.
-    #[error(transparent)]
-    Model(#[from] stochgeo::Error),
-    /// From the Monte Carlo engine.
-    #[error(transparent)]
-    Engine(#[from] montecarlo::Error),
-    /// An invalid scenario parameter.
-    #[error("invalid {name} = {value}: must be {valid}")]
-    InvalidParameter {
-        /// Parameter name (with its unit).
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Valid range in words.
-        valid: &'static str,
-    },
-}
-
-/// Result alias.
-pub type Result<T> = std::result::Result<T, Error>;
+pub use crate::error::{Error, Result};
 
 /// Density of the 3D PPP of candidate UAV positions (per m³) from which the formation cell is
 /// drawn: 2e-6 /m³ in the 50–300 m slab, ≈ 80 m between neighbours.
