@@ -1,4 +1,4 @@
-//! The default channel costs the engine nothing (Issue 12, see docs/performance.md, "channel"):
+//! The default channel costs the engine nothing (see docs/performance.md, "channel"):
 //! the proposed scheme on the builder's network (no channel set) against the same network with
 //! `.channel(Channel::default())` (the `is_paper()` branch), alternated in one run.
 #![allow(missing_docs)]

@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
     // `drops`: 8 chunks of 4096 drops, the proposed scheme and the six Fig. 9 schemes.
     // `scaling`: twice the chunks (16 × 4096 drops), the proposed scheme: if 2 threads scale
     // better there than on the 8 chunks, the loss on 8 is the load balance of the last chunks
-    // (docs/performance.md, "Session 7").
+    // (docs/performance.md).
     let groups: [Group<'_>; 2] = [
         (
             "drops",

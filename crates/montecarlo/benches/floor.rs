@@ -9,9 +9,9 @@
 //! x86-v3 (AVX2 + FMA, 4 lanes of f64), also on machines that have AVX-512.
 //!
 //! Two generators: a counter-based SplitMix64 hash (vectorises, seekable) and `ChaCha8Rng`
-//! words (the engine's generator before Issue 15) filling the same buffer: the f64 floors.
+//! words (the engine's former generator) filling the same buffer: the f64 floors.
 //!
-//! `kernel_f32_philox_*`: the engine's own interferer kernel since Issue 15
+//! `kernel_f32_philox_*`: the engine's own interferer kernel
 //! (`uavcomp_montecarlo::bench_support`, the very function `proposed_fast` calls): Philox4x32-7
 //! words, f32 arithmetic over 16 logical lanes, f64 sums — on AVX-512 (x86-v4), AVX2 (x86-v3)
 //! and scalar, in calls of 448 interferers (one drop's worth, as the engine calls it). This is

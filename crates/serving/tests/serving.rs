@@ -114,7 +114,7 @@ fn first_sinr_is_the_engines_sample_of_the_same_drop() {
     }
 }
 
-/// Issue 32's test: at t = 0 the serving simulation's coverage equals the snapshot engine's
+/// At t = 0 the serving simulation's coverage equals the snapshot engine's
 /// (`montecarlo::run`, independent seeds) within 4σ, for the paper's channel and two
 /// Al-Hourani environments — the serving swarm draws its links from the network's link model,
 /// not from a channel of its own (the old simulator always used the paper's).
