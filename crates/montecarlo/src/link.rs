@@ -17,7 +17,7 @@ use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Gamma};
 use stochgeo::{Association, HeightLaw, LinkState, LosProbability, Network, Propagation};
 
-use crate::realisation::{Link, Realisation, Uav, ordered_points};
+use crate::realisation::{Link, Realisation, Uav, check_mean_count, ordered_points};
 use crate::{Error, Result};
 
 /// The fading laws of one link state.
@@ -47,17 +47,11 @@ impl LinkModel {
     /// The link model of `net` (any channel, the paper's included).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a network on the infinite plane (nothing to sample) or a
-    /// fading law Gamma refuses (not reachable from a validated network).
+    /// [`Error::InvalidParameter`] for a network on the infinite plane (nothing to sample) or
+    /// with λπR² above [`crate::MAX_MEAN_UAVS`], or a fading law Gamma refuses (not reachable
+    /// from a validated network).
     pub fn new(net: &Network) -> Result<Self> {
-        let u_max = net.mean_count();
-        if !u_max.is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "region radius (m)",
-                value: f64::INFINITY,
-                valid: "finite: simulate on a disk",
-            });
-        }
+        let u_max = check_mean_count(net)?;
         let ch = net.channel();
         let f = net.fading();
         let n = ch.antennas() as f64;

@@ -5,6 +5,40 @@
 
 use rand::{Rng, RngExt};
 use rand_distr::Exp1;
+use stochgeo::Network;
+
+use crate::{Error, Result};
+
+/// Largest mean UAV count per drop λπR² the engine accepts (dimensionless). A drop holds
+/// ≈ λπR² UAVs, 56 bytes each in the full drop: 10⁶ is ≈ 56 MB per worker and ≈ 10 ms a drop,
+/// 2 200× the paper's 452 — beyond that a run would exhaust memory or time long before it
+/// converged.
+pub const MAX_MEAN_UAVS: f64 = 1e6;
+
+/// The mean UAV count λπR² of a network the engine can simulate.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for the infinite plane (λπR² = +∞: `Region::Plane` is a valid
+/// network, the analysis' plane) or λπR² above [`MAX_MEAN_UAVS`]. NaN cannot occur: the
+/// builder keeps λ in [1e-12, 1e-2] /m² and a disk's R in [1, 1e6] m.
+pub(crate) fn check_mean_count(net: &Network) -> Result<f64> {
+    let u_max = net.mean_count();
+    if !u_max.is_finite() {
+        return Err(Error::InvalidParameter {
+            name: "region radius (m)",
+            value: f64::INFINITY,
+            valid: "finite: simulate on a disk",
+        });
+    }
+    if u_max > MAX_MEAN_UAVS {
+        return Err(Error::InvalidParameter {
+            name: "mean UAV count per drop λπR²",
+            value: u_max,
+            valid: "<= 1e6 (MAX_MEAN_UAVS): lower the density or the radius",
+        });
+    }
+    Ok(u_max)
+}
 
 /// The link of one UAV to the user: its state and the gains drawn for it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -13,43 +13,13 @@ use crate::evaluate::{Rules, Scratch, evaluate_all};
 use crate::fastmath::PhiloxKey;
 use crate::link::LinkModel;
 use crate::paper::{FastBuffers, FastKernel, KernelWork, Samplers, Serving};
-use crate::realisation::{DropSample, Realisation};
+pub use crate::realisation::MAX_MEAN_UAVS;
+use crate::realisation::{DropSample, Realisation, check_mean_count};
 use crate::scheme::Target;
 use crate::{Error, Estimate, Histogram, Result, Scheme};
 
-/// Largest mean UAV count per drop λπR² the engine accepts (dimensionless). A drop holds
-/// ≈ λπR² UAVs, 56 bytes each in the full drop: 10⁶ is ≈ 56 MB per worker and ≈ 10 ms a drop,
-/// 2 200× the paper's 452 — beyond that a run would exhaust memory or time long before it
-/// converged.
-pub const MAX_MEAN_UAVS: f64 = 1e6;
-
 /// Largest CoMP set size of a scheme (a bound on per-drop work; the paper uses ≤ 4).
 pub const MAX_COMP_SIZE: usize = 1024;
-
-/// The mean UAV count λπR² of a network the engine can simulate.
-///
-/// # Errors
-/// [`Error::InvalidParameter`] for the infinite plane (λπR² = +∞: `Region::Plane` is a valid
-/// network, the analysis' plane) or λπR² above [`MAX_MEAN_UAVS`]. NaN cannot occur: the
-/// builder keeps λ in [1e-12, 1e-2] /m² and a disk's R in [1, 1e6] m.
-pub(crate) fn check_mean_count(net: &Network) -> Result<f64> {
-    let u_max = net.mean_count();
-    if !u_max.is_finite() {
-        return Err(Error::InvalidParameter {
-            name: "region radius (m)",
-            value: f64::INFINITY,
-            valid: "finite: simulate on a disk",
-        });
-    }
-    if u_max > MAX_MEAN_UAVS {
-        return Err(Error::InvalidParameter {
-            name: "mean UAV count per drop λπR²",
-            value: u_max,
-            valid: "<= 1e6 (MAX_MEAN_UAVS): lower the density or the radius",
-        });
-    }
-    Ok(u_max)
-}
 
 /// The probability that a served drop of a CoMP set of `set_size` UAVs has SINR = +∞
 /// (dimensionless): P(N ≤ set size) without noise (no interferer), 0 with noise (σ² > 0 keeps

@@ -15,8 +15,7 @@ use rand_distr::{Distribution, Gamma, Poisson};
 use stochgeo::{HeightLaw, Network};
 
 use crate::fastmath;
-use crate::realisation::{DropSample, Link, Realisation, Uav, ordered_points};
-use crate::runner::check_mean_count;
+use crate::realisation::{DropSample, Link, Realisation, Uav, check_mean_count, ordered_points};
 
 mod kernel_drop;
 
