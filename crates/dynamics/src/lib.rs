@@ -5,7 +5,14 @@
 //!   elementary step-size control with rtol/atol), Euler–Maruyama for additive noise;
 //! * [`integrate`]: lands **exactly** on every stop time — impulse instants t_k, breakpoints of
 //!   piecewise-constant parameters, output times — applies the jump x(t_k⁺) = J(t_k, x(t_k)) and
-//!   continues from x(t_k⁺). Recorded values at an impulse instant are the left limits x(t_k).
+//!   continues from x(t_k⁺). Recorded values at an impulse instant are the left limits x(t_k);
+//! * [`System::project`]: a constraint set the discrete solution is projected onto after every
+//!   accepted step (Hairer, Lubich & Wanner, *Geometric Numerical Integration*, §IV.4);
+//! * [`integrate_observed`]: the same integration shown to an [`Observer`] — every accepted
+//!   step with its continuous extension ([`Step::poly`]: Shampine's order-4 extension for RK45,
+//!   the cubic Hermite interpolant for RK4) and both limits at every impulse — so that events
+//!   (a last crossing, a largest speed) are measured on the integrator's own steps, not on
+//!   the recorded output times.
 //!
 //! ```
 //! use uavcomp_dynamics::{integrate, Method, Problem, System};
@@ -21,6 +28,13 @@
 
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
+
+mod dense;
+mod run;
+mod stepper;
+
+pub use dense::{NoObserver, Observer, Poly, Step};
+pub use run::{integrate, integrate_observed};
 
 /// Errors of the integrators.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -104,6 +118,15 @@ pub trait System {
     }
     /// Adds G(t, x)·dW to `dx` for the Wiener increments `dw` (length [`Self::noise_dim`]).
     fn diffusion(&self, _t: f64, _x: &[f64], _dw: &[f64], _dx: &mut [f64]) {}
+    /// Projects the state onto the system's constraint set after every accepted step (time t,
+    /// the step's end, in s) and returns whether it changed anything. A constraint that the
+    /// right-hand side keeps invariant (e.g. a speed limit enforced on the acceleration) holds
+    /// for the exact flow, but a discrete step drifts off it by the local error; projecting
+    /// keeps every accepted step on it at a cost of the same order (Hairer, Lubich & Wanner,
+    /// §IV.4). Default: no constraint.
+    fn project(&self, _t: f64, _x: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// The integration method.
@@ -174,314 +197,6 @@ pub fn equidistant(t0: f64, tau: f64, t_end: f64) -> Result<Vec<f64>> {
     }
     let n = ((t_end - t0) / tau + 1e-9).floor() as usize;
     Ok((1..=n).map(|k| t0 + k as f64 * tau).collect())
-}
-
-struct Stepper<'a, S: System> {
-    sys: &'a S,
-    segment: (f64, f64),
-    k: Vec<Vec<f64>>,
-    tmp: Vec<f64>,
-    evals: u64,
-}
-
-impl<S: System> Stepper<'_, S> {
-    fn f(&mut self, t: f64, x: &[f64], i: usize) {
-        self.sys.rhs_on_segment(t, self.segment, x, &mut self.k[i]);
-        self.evals += 1;
-    }
-
-    fn rk4(&mut self, t: f64, x: &mut [f64], h: f64) {
-        let n = x.len();
-        self.f(t, x, 0);
-        for (j, stage) in [(1usize, 0.5), (2, 0.5), (3, 1.0)] {
-            for i in 0..n {
-                self.tmp[i] = x[i] + stage * h * self.k[j - 1][i];
-            }
-            let tmp = std::mem::take(&mut self.tmp);
-            self.f(t + stage * h, &tmp, j);
-            self.tmp = tmp;
-        }
-        for i in 0..n {
-            x[i] +=
-                h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
-        }
-    }
-
-    /// One Dormand–Prince attempt from (t, x) with step h: writes the 5th-order solution into
-    /// `out` and returns the scaled error norm.
-    fn dopri(&mut self, t: f64, x: &[f64], h: f64, rtol: f64, atol: f64, out: &mut [f64]) -> f64 {
-        const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
-        const A: [[f64; 6]; 7] = [
-            [0.0; 6],
-            [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-            [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-            [
-                19372.0 / 6561.0,
-                -25360.0 / 2187.0,
-                64448.0 / 6561.0,
-                -212.0 / 729.0,
-                0.0,
-                0.0,
-            ],
-            [
-                9017.0 / 3168.0,
-                -355.0 / 33.0,
-                46732.0 / 5247.0,
-                49.0 / 176.0,
-                -5103.0 / 18656.0,
-                0.0,
-            ],
-            [
-                35.0 / 384.0,
-                0.0,
-                500.0 / 1113.0,
-                125.0 / 192.0,
-                -2187.0 / 6784.0,
-                11.0 / 84.0,
-            ],
-        ];
-        const E: [f64; 7] = [
-            71.0 / 57600.0,
-            0.0,
-            -71.0 / 16695.0,
-            71.0 / 1920.0,
-            -17253.0 / 339200.0,
-            22.0 / 525.0,
-            -1.0 / 40.0,
-        ];
-        let n = x.len();
-        self.f(t, x, 0);
-        for s in 1..7 {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for j in 0..s {
-                    acc += A[s][j] * self.k[j][i];
-                }
-                self.tmp[i] = x[i] + h * acc;
-            }
-            let tmp = std::mem::take(&mut self.tmp);
-            self.f(t + C[s] * h, &tmp, s);
-            if s == 6 {
-                out.copy_from_slice(&tmp);
-            }
-            self.tmp = tmp;
-        }
-        let mut err: f64 = 0.0;
-        for i in 0..n {
-            let mut e = 0.0;
-            for j in 0..7 {
-                e += E[j] * self.k[j][i];
-            }
-            let sc = atol + rtol * x[i].abs().max(out[i].abs());
-            err = err.max((h * e / sc).abs());
-        }
-        err
-    }
-}
-
-/// Integrates `sys` over the problem's horizon with `method`, calling `jump(t_k, x)` at each
-/// impulse instant (x is x(t_k) on entry and must become x(t_k⁺)). `rng` is required for
-/// Euler–Maruyama and ignored otherwise.
-///
-/// # Errors
-/// Invalid method parameters or schedule; a deterministic method for a system with diffusion
-/// ([`Error::DiffusionIgnored`]); step-size underflow or the RK45 step budget
-/// ([`Error::StepBudget`]); non-finite state.
-pub fn integrate<S: System>(
-    sys: &S,
-    method: &Method,
-    p: &Problem,
-    jump: &mut dyn FnMut(f64, &mut [f64]),
-    mut rng: Option<&mut dyn RngLike>,
-) -> Result<Trajectory> {
-    let n = sys.dim();
-    if p.x0.len() != n {
-        return Err(Error::InvalidParameter {
-            name: "initial state length",
-            value: p.x0.len() as f64,
-            valid: "equal to System::dim()",
-        });
-    }
-    if !(p.t_end >= p.t0 && p.t0.is_finite() && p.t_end.is_finite()) {
-        return Err(Error::InvalidParameter {
-            name: "end time (s)",
-            value: p.t_end,
-            valid: ">= t0, finite",
-        });
-    }
-    for w in p.impulses.windows(2) {
-        if w[1] <= w[0] {
-            return Err(Error::InvalidParameter {
-                name: "impulse instant (s)",
-                value: w[1],
-                valid: "strictly increasing",
-            });
-        }
-    }
-    match method {
-        Method::Rk4 { dt } | Method::EulerMaruyama { dt, .. } if !(*dt > 0.0 && dt.is_finite()) => {
-            return Err(Error::InvalidParameter {
-                name: "step dt (s)",
-                value: *dt,
-                valid: "> 0 and finite",
-            });
-        }
-        Method::Rk45 { rtol, atol } if !(*rtol > 0.0 && *atol >= 0.0) => {
-            return Err(Error::InvalidParameter {
-                name: "rtol",
-                value: *rtol,
-                valid: "rtol > 0, atol >= 0",
-            });
-        }
-        Method::Rk4 { .. } | Method::Rk45 { .. } if sys.noise_dim() > 0 => {
-            // Why an error and not a silent switch to Euler–Maruyama: the caller chose the
-            // step control (dt, or rtol/atol) and supplied no rng; a different method with a
-            // different accuracy order would answer another question than the one asked.
-            return Err(Error::DiffusionIgnored {
-                method: if matches!(method, Method::Rk4 { .. }) {
-                    "RK4"
-                } else {
-                    "RK45"
-                },
-                noise_dim: sys.noise_dim(),
-            });
-        }
-        Method::EulerMaruyama { sigma, .. } if sigma.len() != n || rng.is_none() => {
-            return Err(Error::InvalidParameter {
-                name: "noise amplitudes σ / rng",
-                value: sigma.len() as f64,
-                valid: "one σ per state component, and an rng",
-            });
-        }
-        _ => {}
-    }
-    // Stop times: impulses, breakpoints, outputs, end — merged, deduplicated.
-    let mut stops: Vec<f64> = p
-        .impulses
-        .iter()
-        .chain(&p.breakpoints)
-        .chain(&p.outputs)
-        .copied()
-        .filter(|&t| t > p.t0 && t <= p.t_end)
-        .collect();
-    stops.push(p.t_end);
-    stops.sort_by(f64::total_cmp);
-    stops.dedup();
-    let mut st = Stepper {
-        sys,
-        segment: (p.t0, p.t0),
-        k: vec![vec![0.0; n]; 7],
-        tmp: vec![0.0; n],
-        evals: 0,
-    };
-    let mut x = p.x0.clone();
-    let mut t = p.t0;
-    let mut tr = Trajectory::default();
-    let (mut oi, mut ii) = (0usize, 0usize);
-    let record = |tr: &mut Trajectory, oi: &mut usize, t: f64, x: &[f64]| {
-        while *oi < p.outputs.len() && p.outputs[*oi] <= t {
-            if p.outputs[*oi] == t {
-                tr.times.push(t);
-                tr.states.push(x.to_vec());
-            }
-            *oi += 1;
-        }
-    };
-    record(&mut tr, &mut oi, t, &x);
-    let mut h_adapt: Option<f64> = None;
-    let mut attempts = 0usize;
-    let mut out = vec![0.0; n];
-    for &stop in &stops {
-        let len = stop - t;
-        st.segment = (t, stop);
-        if len > 0.0 {
-            match method {
-                Method::Rk4 { dt } => {
-                    let steps = (len / dt).ceil().max(1.0) as usize;
-                    let h = len / steps as f64;
-                    for s in 0..steps {
-                        st.rk4(t + s as f64 * h, &mut x, h);
-                    }
-                }
-                Method::EulerMaruyama { dt, sigma } => {
-                    let steps = (len / dt).ceil().max(1.0) as usize;
-                    let h = len / steps as f64;
-                    let sq = h.sqrt();
-                    let r = rng.as_deref_mut().expect("checked");
-                    let mut dw = vec![0.0; sys.noise_dim()];
-                    let mut incr = vec![0.0; n];
-                    for s in 0..steps {
-                        let ts = t + s as f64 * h;
-                        st.f(ts, &x, 0);
-                        // Itô: drift and diffusion both evaluated at the start of the step.
-                        for i in 0..n {
-                            incr[i] = h * st.k[0][i] + sigma[i] * sq * r.normal();
-                        }
-                        if !dw.is_empty() {
-                            for w in &mut dw {
-                                *w = sq * r.normal();
-                            }
-                            sys.diffusion(ts, &x, &dw, &mut incr);
-                        }
-                        for i in 0..n {
-                            x[i] += incr[i];
-                        }
-                    }
-                }
-                Method::Rk45 { rtol, atol } => {
-                    let mut tc = t;
-                    let mut h = h_adapt
-                        .unwrap_or_else(|| (len * 1e-3).max(1e-6 * len))
-                        .min(len);
-                    while tc < stop {
-                        attempts += 1;
-                        if attempts > MAX_ADAPTIVE_STEPS {
-                            return Err(Error::StepBudget {
-                                t: tc,
-                                h,
-                                budget: MAX_ADAPTIVE_STEPS,
-                            });
-                        }
-                        let last = tc + h >= stop * (1.0 - 1e-15) - 1e-300;
-                        let hh = if last { stop - tc } else { h };
-                        let err = st.dopri(tc, &x, hh, *rtol, *atol, &mut out);
-                        if err <= 1.0 {
-                            tc = if last { stop } else { tc + hh };
-                            x.copy_from_slice(&out);
-                            let fac = if err == 0.0 {
-                                5.0
-                            } else {
-                                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-                            };
-                            if !last || fac < 1.0 {
-                                h = hh * fac;
-                            }
-                        } else {
-                            h = hh * (0.9 * err.powf(-0.2)).clamp(0.1, 0.9);
-                            if h < 1e-14 * stop.abs().max(1.0) {
-                                return Err(Error::StepUnderflow { t: tc, h });
-                            }
-                        }
-                    }
-                    h_adapt = Some(h);
-                }
-            }
-            t = stop;
-            if x.iter().any(|v| !v.is_finite()) {
-                return Err(Error::NonFinite { t });
-            }
-        }
-        record(&mut tr, &mut oi, t, &x);
-        while ii < p.impulses.len() && p.impulses[ii] <= t {
-            if p.impulses[ii] == t {
-                jump(t, &mut x);
-            }
-            ii += 1;
-        }
-    }
-    tr.evaluations = st.evals;
-    Ok(tr)
 }
 
 /// A source of standard normal variates (object-safe wrapper over any `Rng`).
