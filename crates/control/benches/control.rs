@@ -75,6 +75,8 @@ fn bench(c: &mut Criterion) {
         f_leader: 1e-4,
         g_ue: 0.0,
         r0: 0.0,
+        vmax: 20.0,
+        ue_speed: 10.0,
     };
     grp.bench_function("theorem2", |bch| {
         bch.iter(|| theorem2(black_box(&g), &inp).unwrap());

@@ -6,7 +6,8 @@ use crate::formation::{Formation, FormationBuilder, LeaderGuidance};
 use crate::graph::Graph;
 use crate::intrinsic::{CaseStudyDynamics, Vec3};
 use crate::swarm::GainSchedule;
-use crate::tracking::{GainSharing, Tracking, TrackingBuilder, UePath};
+use crate::tracking::{GainSharing, Tracking, TrackingBuilder};
+use crate::ue::UePath;
 use rand::{Rng, RngExt};
 
 /// Altitude of the leader above the UE (m).

@@ -1,12 +1,17 @@
 //! Formation control of a static UE (Section III): the leader–follower system
 //! `Eq: C1-general` with the pinning law `Eq: C1-pining control`, a gain schedule, a speed
-//! limit, an optional multiplicative-noise variant (`Eq: AWGN`).
+//! limit (on the acceleration, with every accepted step projected onto |v| ≤ vmax), an
+//! optional multiplicative-noise variant (`Eq: AWGN`).
 
 use crate::graph::Graph;
 use crate::intrinsic::{Intrinsic, Vec3};
-use crate::swarm::{AgentSample, GainSchedule, initial_state, limit_speed, output_times, pos, vel};
+use crate::measure::{Kinematics, Settling};
+use crate::swarm::{
+    AgentSample, GainSchedule, capped, initial_state_within, limit_speed, output_times, pos,
+    project_speeds, vel,
+};
 use crate::{Error, Result};
-use dynamics::{Method, Problem, System, integrate};
+use dynamics::{Method, NoObserver, Observer, Problem, System, integrate_observed};
 use geometry::{Point3, Tetrahedralization};
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
@@ -268,9 +273,13 @@ impl System for Formation {
                 }
             }
             limit_speed(&v, &mut acc, self.vmax);
-            dx[6 * agent..6 * agent + 3].copy_from_slice(&v);
+            dx[6 * agent..6 * agent + 3].copy_from_slice(&capped(&v, self.vmax));
             dx[6 * agent + 3..6 * agent + 6].copy_from_slice(&acc);
         }
+    }
+
+    fn project(&self, _t: f64, x: &mut [f64]) -> bool {
+        project_speeds(x, self.vmax)
     }
 
     fn noise_dim(&self) -> usize {
@@ -306,16 +315,19 @@ pub struct FormationRun {
     pub samples: Vec<AgentSample>,
     /// Right-hand-side evaluations.
     pub evaluations: u64,
+    /// The largest UAV speed (m/s) over the initial state and every accepted integrator
+    /// step: at most vmax (up to rounding).
+    pub max_speed: f64,
 }
 
 impl Formation {
-    /// Integrates from the initial state `x0` (agents' positions and velocities, layout of
-    /// [`System`]) over [0, t_end] (s), recording every `dt_out` (s). With `noise > 0` the
+    /// Integrates from `initial` (agents' positions m and velocities m/s, leader first, every
+    /// speed ≤ vmax) over [0, t_end] (s), recording every `dt_out` (s). With `noise > 0` the
     /// method must be Euler–Maruyama and `rng` given.
     ///
     /// # Errors
-    /// Wrong number of initial states, invalid horizon or output interval, noise with a
-    /// deterministic method, or integration failure.
+    /// Wrong number of initial states, an initial speed above vmax, invalid horizon or output
+    /// interval, noise with a deterministic method, or integration failure.
     pub fn simulate(
         &self,
         initial: &[(Vec3, Vec3)],
@@ -324,6 +336,24 @@ impl Formation {
         method: &Method,
         rng: Option<&mut dyn dynamics::RngLike>,
     ) -> Result<FormationRun> {
+        self.simulate_observed(initial, t_end, dt_out, method, rng, &mut NoObserver)
+    }
+
+    /// [`Self::simulate`] with an `observer` of every accepted integrator step (state layout:
+    /// agent a at `x[6a..6a+3]` position, `x[6a+3..6a+6]` velocity, leader first) — e.g. a
+    /// [`Self::velocity_settling`].
+    ///
+    /// # Errors
+    /// As [`Self::simulate`].
+    pub fn simulate_observed(
+        &self,
+        initial: &[(Vec3, Vec3)],
+        t_end: f64,
+        dt_out: f64,
+        method: &Method,
+        rng: Option<&mut dyn dynamics::RngLike>,
+        observer: &mut dyn Observer,
+    ) -> Result<FormationRun> {
         if self.noise > 0.0 && !matches!(method, Method::EulerMaruyama { .. }) {
             return Err(Error::InvalidParameter {
                 name: "noise intensity σ (1/s^1.5) with a deterministic method",
@@ -331,7 +361,7 @@ impl Formation {
                 valid: "0 unless the method is Euler–Maruyama",
             });
         }
-        let x0 = initial_state(initial, self.graph.len())?;
+        let x0 = initial_state_within(initial, self.graph.len(), self.vmax)?;
         let outputs = output_times(t_end, dt_out)?;
         let p = Problem {
             t0: 0.0,
@@ -341,7 +371,15 @@ impl Formation {
             breakpoints: self.gain.breakpoints.clone(),
             outputs,
         };
-        let tr = integrate(self, method, &p, &mut |_, _| {}, rng)?;
+        let mut kin = Kinematics::new(self.dynamics.as_ref());
+        let tr = integrate_observed(
+            self,
+            method,
+            &p,
+            &mut |_, _| {},
+            rng,
+            &mut (&mut kin, observer),
+        )?;
         let mut samples = Vec::with_capacity(tr.times.len() * (self.graph.len() + 1));
         for (t, x) in tr.times.iter().zip(&tr.states) {
             samples.push(AgentSample {
@@ -367,7 +405,22 @@ impl Formation {
         Ok(FormationRun {
             samples,
             evaluations: tr.evaluations,
+            max_speed: kin.max_speed,
         })
+    }
+
+    /// An observer for [`Self::simulate_observed`] that measures when the followers'
+    /// velocity errors ξv_i = v_i − v₀ (`Eq: C1-error-v`) settle within `tol` (m/s), in each of
+    /// the `windows` [a, b) (s; b may be +∞), on the integrator's own steps: see [`Settling`].
+    /// (With Euler–Maruyama the steps are interpolated linearly.)
+    ///
+    /// # Errors
+    /// tol ≤ 0 or non-finite, no window, a window with a non-finite start or b ≤ a.
+    pub fn velocity_settling(&self, tol: f64, windows: &[(f64, f64)]) -> Result<Settling> {
+        let terms = (1..=self.graph.len())
+            .flat_map(|a| (0..3).map(move |c| Settling::relative(6 * a + 3 + c, 3 + c)))
+            .collect();
+        Settling::new(tol, windows, terms, None)
     }
 }
 

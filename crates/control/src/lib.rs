@@ -6,7 +6,10 @@
 //! * [`Formation`]: `Eq: C1-general` with `Eq: C1-pining control`, gain schedule, speed limit,
 //!   leader guidance, the noisy variant `Eq: AWGN`;
 //! * [`Tracking`]: `Eq: C2-general` with saturated impulses `Eq: C2-impulse`/`Eq: C2-l`, after a
-//!   [`UePath`] (zigzag, straight line, waypoint walk, static);
+//!   [`UePath`] (zigzag, straight line, waypoint walk, static); the speed limit holds between
+//!   and through the impulses;
+//! * [`Settling`]: when the velocity errors settle, measured on the integrator's own steps
+//!   (independent of the output step);
 //! * both are built through validating builders ([`Formation::builder`],
 //!   [`Tracking::builder`]): their fields are private, so no unchecked value reaches a simulation;
 //! * [`theorems`]: Theorem 1 (`Eq: thm`) and Theorem 2 quantities, with faer;
@@ -22,17 +25,21 @@ pub mod case_study;
 mod formation;
 mod graph;
 mod intrinsic;
+mod measure;
 mod swarm;
 pub mod theorems;
 mod tracking;
+mod ue;
 
 pub use formation::{
     Formation, FormationBuilder, FormationRun, LeaderGuidance, formation_from_tetrahedralization,
 };
 pub use graph::Graph;
 pub use intrinsic::{CaseStudyDynamics, Free, Intrinsic, Vec3, estimate_lipschitz};
-pub use swarm::{AgentSample, GainSchedule, MAX_OUTPUTS, output_times, settling_time};
-pub use tracking::{GainSharing, MAX_LEGS, Tracking, TrackingBuilder, TrackingRun, UePath};
+pub use measure::Settling;
+pub use swarm::{AgentSample, GainSchedule, MAX_OUTPUTS, output_times};
+pub use tracking::{GainSharing, Tracking, TrackingBuilder, TrackingRun};
+pub use ue::{MAX_LEGS, UePath};
 
 /// Errors of the control crate.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

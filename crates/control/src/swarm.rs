@@ -59,9 +59,33 @@ pub(crate) fn initial_state(initial: &[(Vec3, Vec3)], followers: usize) -> crate
         .collect())
 }
 
+/// Flattens (position, velocity) per agent, leader first, into the state layout, and checks
+/// that no agent starts above the speed limit `vmax` (m/s): a limit that every integrator
+/// step keeps cannot hold for a state that starts outside it.
+pub(crate) fn initial_state_within(
+    initial: &[(Vec3, Vec3)],
+    followers: usize,
+    vmax: f64,
+) -> crate::Result<Vec<f64>> {
+    let x = initial_state(initial, followers)?;
+    if let Some((_, v)) = initial.iter().find(|(_, v)| norm(v) > vmax) {
+        return Err(crate::Error::InvalidParameter {
+            name: "initial speed (m/s)",
+            value: norm(v),
+            valid: "at most the speed limit vmax",
+        });
+    }
+    Ok(x)
+}
+
+/// Euclidean norm.
+pub(crate) fn norm(v: &Vec3) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
 /// Speed limit as a constraint on the acceleration: when |v| ≥ vmax the component of the
 /// commanded acceleration that would increase the speed is removed (the speed never exceeds
-/// vmax, and nothing changes below it).
+/// vmax for the exact flow, and nothing changes below it).
 pub(crate) fn limit_speed(v: &Vec3, a: &mut Vec3, vmax: f64) {
     let s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
     if s2 >= vmax * vmax {
@@ -71,6 +95,62 @@ pub(crate) fn limit_speed(v: &Vec3, a: &mut Vec3, vmax: f64) {
                 a[c] -= va / s2 * v[c];
             }
         }
+    }
+}
+
+/// The position's rate ẋ = v·min(1, vmax/|v|) (m/s): v itself on the exact flow, where
+/// |v| ≤ vmax, but a Runge–Kutta stage evaluated off it (v + h·a/2 can leave the sphere
+/// |v| = vmax by O(h²)) still moves at most vmax. With RK4's positive weights summing to 1 a
+/// step's displacement is then at most vmax·h (convexity of the ball).
+pub(crate) fn capped(v: &Vec3, vmax: f64) -> Vec3 {
+    let s = norm(v);
+    if s > vmax {
+        v.map(|c| c * (vmax / s))
+    } else {
+        *v
+    }
+}
+
+/// The projection that keeps the speed limit on every accepted step ([`System::project`]):
+/// an agent whose discrete velocity ended above `vmax` (m/s) — by the O(h²) outward drift of
+/// a step tangent to the sphere |v| = vmax — is scaled back onto it; positions are untouched.
+/// Returns whether any velocity changed.
+///
+/// [`System::project`]: dynamics::System::project
+pub(crate) fn project_speeds(x: &mut [f64], vmax: f64) -> bool {
+    let mut changed = false;
+    for v in x.chunks_exact_mut(6).map(|a| &mut a[3..]) {
+        let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if s > vmax {
+            for c in v.iter_mut() {
+                *c *= vmax / s;
+            }
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// The largest ℓ ≥ 0 with |base − ℓ·dir| ≤ radius, for |base| ≤ radius (a start inside the
+/// ball; rounding above it is treated as on it); +∞ when dir = 0. The ray leaves the ball at
+/// the larger root of |dir|²ℓ² − 2(base·dir)ℓ + |base|² − radius² = 0, taken in the form
+/// without cancellation: (b + √Δ)/|dir|² for b = base·dir ≥ 0, (radius² − |base|²)/(√Δ − b)
+/// otherwise, Δ = b² + |dir|²(radius² − |base|²).
+pub(crate) fn largest_gain(base: &Vec3, dir: &Vec3, radius: f64) -> f64 {
+    let d2 = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
+    if d2 == 0.0 {
+        return f64::INFINITY;
+    }
+    let b = base[0] * dir[0] + base[1] * dir[1] + base[2] * dir[2];
+    let slack =
+        (radius * radius - (base[0] * base[0] + base[1] * base[1] + base[2] * base[2])).max(0.0);
+    let disc = (b * b + d2 * slack).sqrt();
+    if b >= 0.0 {
+        (b + disc) / d2
+    } else if slack == 0.0 {
+        0.0
+    } else {
+        slack / (disc - b)
     }
 }
 
@@ -150,16 +230,4 @@ pub struct AgentSample {
     pub ex: Vec3,
     /// Velocity error (m/s).
     pub ev: Vec3,
-}
-
-/// The last time (s) at which any |velocity-error component| of any follower exceeded `tol`
-/// (m/s) in `samples`, i.e. the time after which they all stay below it; 0 if never.
-pub fn settling_time(samples: &[AgentSample], tol: f64, after: f64, include_leader: bool) -> f64 {
-    samples
-        .iter()
-        .filter(|s| {
-            s.t >= after && (include_leader || s.uav > 0) && s.ev.iter().any(|e| e.abs() > tol)
-        })
-        .map(|s| s.t)
-        .fold(after, f64::max)
 }

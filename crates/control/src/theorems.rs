@@ -1,5 +1,8 @@
 //! The theorems' conditions, computed: Theorem 1 (`Eq: thm`) and Theorem 2 (`Eq: C2-thm1`,
-//! `Eq: C2-thm1-parameter1`, `Eq: C2-thm1-parameter2`, `Eq: C2-thm2`).
+//! `Eq: C2-thm1-parameter1`, `Eq: C2-thm1-parameter2`, `Eq: C2-thm2`), the latter with what the
+//! speed limit changes: the smallest impulse gain for which the condition can hold, the error
+//! radius inside which the speed limit never binds, and the condition checked impulse by
+//! impulse along a run ([`theorem2_along`]).
 //!
 //! Dense linear algebra runs in faer (LU solve, self-adjoint eigenvalues), so n = 1 000
 //! followers is a matter of seconds. The Kronecker factor ⊗ I_m only repeats eigenvalues m
@@ -101,6 +104,18 @@ pub struct Theorem2 {
     pub rho_max_derived: f64,
     /// R_Q of `Eq: C2-thm2` (m), with ε = 0.
     pub radius_q: f64,
+    /// The smallest ℓ for which some ρ > 1 satisfies `Eq: C2-thm1` with the printed η and
+    /// β = 1 − ℓ: ℓ > 1 − e^{−ητ}. An impulse the saturation or the speed limit cuts to
+    /// ℓ_k ≤ this breaks the theorem's "for all k".
+    pub ell_critical_printed: f64,
+    /// The same with the derived η and β = (1 − ℓ)²: ℓ > 1 − e^{−ητ/2}.
+    pub ell_critical_derived: f64,
+    /// R_sat (m) = (vmax − ‖v_g‖∞)·τ/(τ + ℓ), 0 if the UE is faster than vmax: while every
+    /// agent's position and velocity errors are within R_sat, neither the speed limit between
+    /// impulses nor its terms in ℓ bind (docs/model.md, "Swarm tracking"), so the swarm
+    /// follows the paper's dynamics exactly and Theorem 2 holds as printed inside Q whenever
+    /// R_Q ≤ R_sat.
+    pub saturation_free_radius: f64,
 }
 
 /// Inputs of Theorem 2 (sup norms are over the trajectory, m/s²).
@@ -120,6 +135,10 @@ pub struct Theorem2Inputs {
     pub g_ue: f64,
     /// R₀, the radius of Q₀ (m).
     pub r0: f64,
+    /// The UAVs' speed limit vmax (m/s), > 0 (+∞: none).
+    pub vmax: f64,
+    /// ‖v_g‖∞, the UE's largest speed (m/s), ≥ 0.
+    pub ue_speed: f64,
 }
 
 /// Theorem 2 for a graph.
@@ -139,6 +158,20 @@ pub fn theorem2(graph: &Graph, inp: &Theorem2Inputs) -> Result<Theorem2> {
             name: "impulse gain ℓ",
             value: inp.ell,
             valid: "in [0, 1]",
+        });
+    }
+    if inp.vmax.is_nan() || inp.vmax <= 0.0 {
+        return Err(Error::InvalidParameter {
+            name: "speed limit vmax (m/s)",
+            value: inp.vmax,
+            valid: "> 0",
+        });
+    }
+    if !(inp.ue_speed >= 0.0 && inp.ue_speed.is_finite()) {
+        return Err(Error::InvalidParameter {
+            name: "UE speed (m/s)",
+            value: inp.ue_speed,
+            valid: ">= 0 and finite",
         });
     }
     let n = graph.len();
@@ -170,6 +203,8 @@ pub fn theorem2(graph: &Graph, inp: &Theorem2Inputs) -> Result<Theorem2> {
     };
     let fg = inp.f_leader + inp.g_ue;
     let radius_q = inp.r0 + (fg * inp.tau).max(inp.r0 * inp.tau + 0.5 * fg * inp.tau * inp.tau);
+    let saturation_free_radius =
+        ((inp.vmax - inp.ue_speed) * inp.tau / (inp.tau + inp.ell)).max(0.0);
     Ok(Theorem2 {
         lambda_sym_printed: lp,
         lambda_sym_derived: ld,
@@ -180,7 +215,43 @@ pub fn theorem2(graph: &Graph, inp: &Theorem2Inputs) -> Result<Theorem2> {
         rho_max_printed: rho_max(eta_p, beta_p),
         rho_max_derived: rho_max(eta_d, beta_q),
         radius_q,
+        ell_critical_printed: -(-eta_p * inp.tau).exp_m1(),
+        ell_critical_derived: -(-0.5 * eta_d * inp.tau).exp_m1(),
+        saturation_free_radius,
     })
+}
+
+/// Theorem 2's condition `Eq: C2-thm1` impulse by impulse along a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Theorem2Along {
+    /// Impulses that acted (ℓ_k > 0: some agent outside Q₀).
+    pub acting: usize,
+    /// The smallest ℓ_k among them (1 if none acted).
+    pub min_ell: f64,
+    /// Acting impulses with ℓ_k ≤ [`Theorem2::ell_critical_printed`].
+    pub failing_printed: usize,
+    /// Acting impulses with ℓ_k ≤ [`Theorem2::ell_critical_derived`].
+    pub failing_derived: usize,
+}
+
+/// Checks `Eq: C2-thm1` at every acting impulse of a run whose applied gains are `ells` (one
+/// per impulse, 0 where no agent was outside Q₀ and Lemma 2 instead of the condition applies):
+/// the theorem needs ρ > 1 with η·τ + ln(ρβ_k) < 0 for all k, i.e. ℓ_k above the critical
+/// gain at every acting impulse; ρ can then be min_k e^{−ητ}/β_k.
+pub fn theorem2_along(t: &Theorem2, ells: &[f64]) -> Theorem2Along {
+    let acting: Vec<f64> = ells.iter().copied().filter(|&l| l > 0.0).collect();
+    Theorem2Along {
+        acting: acting.len(),
+        min_ell: acting.iter().copied().fold(1.0, f64::min),
+        failing_printed: acting
+            .iter()
+            .filter(|&&l| l <= t.ell_critical_printed)
+            .count(),
+        failing_derived: acting
+            .iter()
+            .filter(|&&l| l <= t.ell_critical_derived)
+            .count(),
+    }
 }
 
 #[cfg(test)]
@@ -222,6 +293,8 @@ mod tests {
             f_leader: 0.0,
             g_ue: 0.0,
             r0: 0.0,
+            vmax: 20.0,
+            ue_speed: 10.0,
         };
         let t = theorem2(&g, &inp).unwrap();
         // c = 0: G + Gᵀ = [[0, I], [I, 0]] has λ_max = 1.
@@ -229,5 +302,56 @@ mod tests {
         assert_eq!((t.beta_printed, t.beta_proof), (0.5, 0.25));
         assert!(theorem2(&g, &Theorem2Inputs { tau: 0.0, ..inp }).is_err());
         assert!(theorem2(&g, &Theorem2Inputs { ell: 1.5, ..inp }).is_err());
+        assert!(theorem2(&g, &Theorem2Inputs { vmax: 0.0, ..inp }).is_err());
+        assert!(
+            theorem2(
+                &g,
+                &Theorem2Inputs {
+                    ue_speed: -1.0,
+                    ..inp
+                }
+            )
+            .is_err()
+        );
+        // η = 1, τ = 0.02: ℓ_crit = 1 − e^{−0.02} (printed), 1 − e^{−0.01} (derived);
+        // R_sat = (20 − 10)·0.02/0.52.
+        assert!((t.ell_critical_printed - (1.0 - (-0.02f64).exp())).abs() < 1e-15);
+        assert!((t.ell_critical_derived - (1.0 - (-0.01f64).exp())).abs() < 1e-15);
+        assert!((t.saturation_free_radius - 0.2 / 0.52).abs() < 1e-15);
+        // At ℓ just above the critical gain ρ_max exceeds 1, just below it does not.
+        for (crit, printed) in [
+            (t.ell_critical_printed, true),
+            (t.ell_critical_derived, false),
+        ] {
+            for (l, above) in [(crit * (1.0 + 1e-6), true), (crit * (1.0 - 1e-6), false)] {
+                let u = theorem2(&g, &Theorem2Inputs { ell: l, ..inp }).unwrap();
+                let rho = if printed {
+                    u.rho_max_printed
+                } else {
+                    u.rho_max_derived
+                };
+                assert_eq!(rho > 1.0, above, "ℓ = {l}: ρ_max = {rho}");
+            }
+        }
+        let along = theorem2_along(&t, &[0.0, 0.5, t.ell_critical_derived, 0.012, 0.0]);
+        assert_eq!(
+            along,
+            Theorem2Along {
+                acting: 3,
+                min_ell: t.ell_critical_derived,
+                failing_printed: 2,
+                failing_derived: 1
+            }
+        );
+        // A UE faster than the limit leaves no saturation-free radius.
+        let fast = theorem2(
+            &g,
+            &Theorem2Inputs {
+                ue_speed: 30.0,
+                ..inp
+            },
+        )
+        .unwrap();
+        assert_eq!(fast.saturation_free_radius, 0.0);
     }
 }

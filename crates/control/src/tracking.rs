@@ -7,223 +7,32 @@
 //! `Eq: C2-l` with absolute values; ℓ is further capped at `ell_max` (< 1: a jump never
 //! overshoots) and, as `Eq: C2-l` takes the minimum over i, shared by all agents by default so
 //! that a jump moves the whole formation rigidly.
+//!
+//! The speed limit holds through the impulses (not in the paper; derivation in
+//! `docs/model.md`, "Swarm tracking"). Two more terms enter the minimum of `Eq: C2-l` for
+//! each agent, both the largest ℓ that keeps a ball:
+//! * **velocity**: |v − ℓ·e_v| ≤ vmax — the post-impulse velocity is within the limit. Since
+//!   v − ℓe_v = (1 − ℓ)v + ℓv_g, this binds only when the UE is faster than vmax;
+//! * **displacement**: |D − ℓ·e_x| ≤ vmax·(t_k − t_{k−1}), D = x(t_k) − x(t_{k−1}⁺) the flight
+//!   since the previous impulse instant — the flight plus the jump of one impulse interval is
+//!   a displacement a UAV at ≤ vmax can fly in that interval, so the post-impulse positions are
+//!   those of a path that never exceeds vmax.
+//!
+//! Between impulses the acceleration is constrained (`limit_speed`) and every accepted step is
+//! projected onto |v| ≤ vmax ([`System::project`]), so no integrator step, impulses included,
+//! has a UAV faster than vmax (up to rounding).
 
 use crate::graph::Graph;
 use crate::intrinsic::{Intrinsic, Vec3};
-use crate::swarm::{AgentSample, initial_state, limit_speed, output_times, pos, vel};
+use crate::measure::{Kinematics, Settling};
+use crate::swarm::{
+    AgentSample, capped, initial_state_within, largest_gain, limit_speed, output_times, pos,
+    project_speeds, vel,
+};
+use crate::ue::UePath;
 use crate::{Error, Result};
-use dynamics::{Method, Problem, System, equidistant, integrate};
+use dynamics::{Method, NoObserver, Observer, Problem, System, equidistant, integrate_observed};
 use serde::{Deserialize, Serialize};
-
-/// Largest number of legs of a [`UePath`] (bounds every loop over its turns).
-pub const MAX_LEGS: usize = 1_000_000;
-
-/// A UE moving at constant speed on the ground plane along straight legs: heading
-/// `headings[k]` (rad from the x axis) between `turns[k−1]` and `turns[k]` (s). The zigzag of
-/// Section IV-C, a straight line, a waypoint walk and a static UE are all such paths.
-///
-/// Validated at construction (private fields; deserialised through the same checks).
-///
-/// ```
-/// use uavcomp_control::UePath;
-/// let z = UePath::case_study();
-/// let c = 0.5f64.sqrt();
-/// let (p, _) = z.state(20.0); // the first turn
-/// assert!((p[0] - 200.0 * c).abs() < 1e-9 && (p[1] - 200.0 * c).abs() < 1e-9);
-/// let (_, v) = z.state(22.0); // heading −45° after it
-/// assert!((v[1] + 10.0 * c).abs() < 1e-9);
-/// assert!(UePath::new([0.0, 0.0], -1.0, vec![0.0], vec![]).is_err());
-/// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "UePathRaw")]
-pub struct UePath {
-    start: [f64; 2],
-    speed: f64,
-    headings: Vec<f64>,
-    turns: Vec<f64>,
-}
-
-#[derive(Deserialize)]
-struct UePathRaw {
-    start: [f64; 2],
-    speed: f64,
-    headings: Vec<f64>,
-    turns: Vec<f64>,
-}
-
-impl TryFrom<UePathRaw> for UePath {
-    type Error = Error;
-    fn try_from(r: UePathRaw) -> Result<Self> {
-        Self::new(r.start, r.speed, r.headings, r.turns)
-    }
-}
-
-impl UePath {
-    /// A path from `start` (m) at `speed` (m/s, ≥ 0) with `headings` (rad), one more than the
-    /// `turns` (s, finite, strictly increasing, > 0).
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] naming the offending value.
-    pub fn new(start: [f64; 2], speed: f64, headings: Vec<f64>, turns: Vec<f64>) -> Result<Self> {
-        if let Some(c) = start.iter().find(|c| !c.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "UE start coordinate (m)",
-                value: *c,
-                valid: "finite",
-            });
-        }
-        if !(speed >= 0.0 && speed.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "UE speed (m/s)",
-                value: speed,
-                valid: ">= 0 and finite",
-            });
-        }
-        if headings.len() != turns.len() + 1 || headings.len() > MAX_LEGS {
-            return Err(Error::InvalidParameter {
-                name: "number of UE headings",
-                value: headings.len() as f64,
-                valid: "one more than the turn times, at most MAX_LEGS = 1e6",
-            });
-        }
-        if let Some(h) = headings.iter().find(|h| !h.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "UE heading (rad)",
-                value: *h,
-                valid: "finite",
-            });
-        }
-        let mut prev = 0.0;
-        for &t in &turns {
-            if !(t.is_finite() && t > prev) {
-                return Err(Error::InvalidParameter {
-                    name: "UE turn time (s)",
-                    value: t,
-                    valid: "finite, > 0 and strictly increasing",
-                });
-            }
-            prev = t;
-        }
-        Ok(Self {
-            start,
-            speed,
-            headings,
-            turns,
-        })
-    }
-
-    /// The case study: from the origin at 10 m/s, headings +45°, −45°, +45°, turns at 20 s and
-    /// 25 s.
-    pub fn case_study() -> Self {
-        Self::zigzag([0.0, 0.0], 10.0).expect("valid case study")
-    }
-
-    /// The case study's zigzag (headings +45°, −45°, +45°, turns at 20 s and 25 s) from `start`
-    /// (m) at `speed` (m/s).
-    ///
-    /// # Errors
-    /// As [`Self::new`].
-    pub fn zigzag(start: [f64; 2], speed: f64) -> Result<Self> {
-        let q = std::f64::consts::FRAC_PI_4;
-        Self::new(start, speed, vec![q, -q, q], vec![20.0, 25.0])
-    }
-
-    /// A straight line from `start` (m) at `speed` (m/s) with `heading` (rad).
-    ///
-    /// # Errors
-    /// As [`Self::new`].
-    pub fn straight(start: [f64; 2], speed: f64, heading: f64) -> Result<Self> {
-        Self::new(start, speed, vec![heading], vec![])
-    }
-
-    /// A static UE at `start` (m).
-    ///
-    /// # Errors
-    /// A non-finite start.
-    pub fn stationary(start: [f64; 2]) -> Result<Self> {
-        Self::new(start, 0.0, vec![0.0], vec![])
-    }
-
-    /// The walk from `start` through `waypoints` (m) at `speed` (m/s, > 0), without pauses,
-    /// continuing along the last leg after the last waypoint. Waypoints equal to their
-    /// predecessor are skipped.
-    ///
-    /// # Errors
-    /// Speed ≤ 0 or non-finite, non-finite waypoints, more than [`MAX_LEGS`] legs.
-    pub fn through_waypoints(start: [f64; 2], waypoints: &[[f64; 2]], speed: f64) -> Result<Self> {
-        if !(speed > 0.0 && speed.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "UE waypoint speed (m/s)",
-                value: speed,
-                valid: "> 0 and finite",
-            });
-        }
-        let mut headings = Vec::new();
-        let mut turns = Vec::new();
-        let (mut p, mut t) = (start, 0.0);
-        for w in waypoints {
-            if let Some(c) = w.iter().find(|c| !c.is_finite()) {
-                return Err(Error::InvalidParameter {
-                    name: "UE waypoint coordinate (m)",
-                    value: *c,
-                    valid: "finite",
-                });
-            }
-            let (dx, dy) = (w[0] - p[0], w[1] - p[1]);
-            let len = dx.hypot(dy);
-            if len == 0.0 {
-                continue;
-            }
-            if !headings.is_empty() {
-                turns.push(t);
-            }
-            headings.push(dy.atan2(dx));
-            t += len / speed;
-            p = *w;
-        }
-        if headings.is_empty() {
-            headings.push(0.0);
-        }
-        Self::new(start, speed, headings, turns)
-    }
-
-    /// Start position (m).
-    pub fn start(&self) -> [f64; 2] {
-        self.start
-    }
-    /// Speed (m/s).
-    pub fn speed(&self) -> f64 {
-        self.speed
-    }
-    /// Headings (rad from the x axis), one per leg.
-    pub fn headings(&self) -> &[f64] {
-        &self.headings
-    }
-    /// Turn times (s), increasing.
-    pub fn turns(&self) -> &[f64] {
-        &self.turns
-    }
-
-    /// Position (m) and velocity (m/s) at t (s).
-    pub fn state(&self, t: f64) -> ([f64; 2], [f64; 2]) {
-        let mut p = self.start;
-        let mut t0 = 0.0;
-        let mut k = 0;
-        for (i, &tt) in self.turns.iter().enumerate() {
-            if t <= tt {
-                break;
-            }
-            let h = self.headings[i];
-            p[0] += self.speed * (tt - t0) * h.cos();
-            p[1] += self.speed * (tt - t0) * h.sin();
-            t0 = tt;
-            k = i + 1;
-        }
-        let h = self.headings[k];
-        let v = [self.speed * h.cos(), self.speed * h.sin()];
-        ([p[0] + v[0] * (t - t0), p[1] + v[1] * (t - t0)], v)
-    }
-}
 
 /// How the impulse gain is shared.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -293,7 +102,7 @@ impl TrackingBuilder {
         self.t.c = c;
         self
     }
-    /// Speed limit between impulses (m/s), > 0.
+    /// Speed limit (m/s), > 0: between impulses and through them (see the module docs).
     pub fn vmax(mut self, v: f64) -> Self {
         self.t.vmax = v;
         self
@@ -391,7 +200,7 @@ impl Tracking {
     pub fn c(&self) -> f64 {
         self.c
     }
-    /// Speed limit between impulses (m/s).
+    /// Speed limit (m/s), between and through the impulses.
     pub fn vmax(&self) -> f64 {
         self.vmax
     }
@@ -447,6 +256,16 @@ pub struct TrackingRun {
     /// consensus acceleration between impulses is not included (it vanishes for a swarm that
     /// starts in formation: the common ℓ moves it rigidly).
     pub impulse_effort: f64,
+    /// Impulses whose ℓ the speed limit cut below what `Eq: C2-l` and the caps give.
+    pub speed_limited_impulses: usize,
+    /// The largest UAV speed (m/s) over the initial state, every accepted integrator step and
+    /// every post-impulse state: at most vmax (up to rounding).
+    pub max_speed: f64,
+    /// ‖f₀‖∞ (m/s²): the largest |component| of the leader's intrinsic dynamics over the
+    /// same states (Theorem 2's input).
+    pub sup_f_leader: f64,
+    /// ‖F‖∞ (m/s²): the same over the followers.
+    pub sup_f_followers: f64,
 }
 
 impl Tracking {
@@ -535,12 +354,12 @@ impl Tracking {
     }
 
     /// Simulates over [0, t_end] (s), recording every `dt_out` (s), from `initial` (leader
-    /// first; positions m, velocities m/s). Impulses at t_k = kτ; the UE's turns are
-    /// breakpoints.
+    /// first; positions m, velocities m/s, every speed ≤ vmax). Impulses at t_k = kτ; the UE's
+    /// turns are breakpoints.
     ///
     /// # Errors
-    /// Wrong number of initial states, invalid horizon or output interval, or integration
-    /// failure.
+    /// Wrong number of initial states, an initial speed above vmax, invalid horizon or output
+    /// interval, or integration failure.
     pub fn simulate(
         &self,
         initial: &[(Vec3, Vec3)],
@@ -548,52 +367,53 @@ impl Tracking {
         dt_out: f64,
         method: &Method,
     ) -> Result<TrackingRun> {
-        let x0 = initial_state(initial, self.followers())?;
+        self.simulate_observed(initial, t_end, dt_out, method, &mut NoObserver)
+    }
+
+    /// [`Self::simulate`] with an `observer` of every accepted integrator step and impulse
+    /// (state layout: agent a at `x[6a..6a+3]` position, `x[6a+3..6a+6]` velocity, leader
+    /// first) — e.g. a [`Self::velocity_settling`].
+    ///
+    /// # Errors
+    /// As [`Self::simulate`].
+    pub fn simulate_observed(
+        &self,
+        initial: &[(Vec3, Vec3)],
+        t_end: f64,
+        dt_out: f64,
+        method: &Method,
+        observer: &mut dyn Observer,
+    ) -> Result<TrackingRun> {
+        let x0 = initial_state_within(initial, self.followers(), self.vmax)?;
         let outputs = output_times(t_end, dt_out)?;
         let impulses = equidistant(0.0, self.tau, t_end)?;
+        let n = self.followers();
+        let mut jumps = Jumps {
+            tracking: self,
+            ells: Vec::with_capacity(impulses.len()),
+            applied: 0,
+            limited: 0,
+            effort: 0.0,
+            prev_t: 0.0,
+            prev_x: x0.clone(),
+        };
         let p = Problem {
             t0: 0.0,
             t_end,
             x0,
             impulses,
-            breakpoints: self.ue.turns.clone(),
+            breakpoints: self.ue.turns().to_vec(),
             outputs,
         };
-        let n = self.followers();
-        let mut ells = Vec::new();
-        let mut applied = 0usize;
-        let mut effort = 0.0;
-        let mut jump = |t: f64, x: &mut [f64]| {
-            let errs: Vec<(Vec3, Vec3)> = (0..=n).map(|a| self.errors(t, x, a)).collect();
-            let outside = errs
-                .iter()
-                .any(|(ex, _)| (ex[0] * ex[0] + ex[1] * ex[1] + ex[2] * ex[2]).sqrt() > self.r0);
-            if !outside {
-                ells.push(0.0);
-                return;
-            }
-            applied += 1;
-            let per: Vec<f64> = errs.iter().map(|(ex, ev)| self.ell_of(ex, ev)).collect();
-            let common = per.iter().copied().fold(self.ell_max, f64::min);
-            for (a, (ex, ev)) in errs.iter().enumerate() {
-                let l = if self.sharing == GainSharing::Common {
-                    common
-                } else {
-                    per[a]
-                };
-                for c in 0..3 {
-                    x[6 * a + c] -= l * ex[c];
-                    x[6 * a + 3 + c] -= l * ev[c];
-                    effort += (l * ev[c]).powi(2) / self.tau;
-                }
-            }
-            ells.push(if self.sharing == GainSharing::Common {
-                common
-            } else {
-                per.iter().copied().fold(0.0, f64::max)
-            });
-        };
-        let tr = integrate(self, method, &p, &mut jump, None)?;
+        let mut kin = Kinematics::new(self.dynamics.as_ref());
+        let tr = integrate_observed(
+            self,
+            method,
+            &p,
+            &mut |t, x| jumps.apply(t, x),
+            None,
+            &mut (&mut kin, observer),
+        )?;
         let mut samples = Vec::with_capacity(tr.times.len() * (n + 1));
         let mut ue = Vec::with_capacity(tr.times.len());
         for (t, x) in tr.times.iter().zip(&tr.states) {
@@ -614,11 +434,103 @@ impl Tracking {
         Ok(TrackingRun {
             samples,
             ue,
-            ells,
+            ells: jumps.ells,
             evaluations: tr.evaluations,
-            impulses: applied,
-            impulse_effort: effort,
+            impulses: jumps.applied,
+            impulse_effort: jumps.effort,
+            speed_limited_impulses: jumps.limited,
+            max_speed: kin.max_speed,
+            sup_f_leader: kin.sup_f_leader,
+            sup_f_followers: kin.sup_f_followers,
         })
+    }
+
+    /// An observer for [`Self::simulate_observed`] that measures when the velocity errors
+    /// e_v = v − v_g of every agent (followers only unless `include_leader`) settle within
+    /// `tol` (m/s), in each of the `windows` [a, b) (s; b may be +∞), on the integrator's own
+    /// steps: see [`Settling`].
+    ///
+    /// # Errors
+    /// tol ≤ 0 or non-finite, no window, a window with a non-finite start or b ≤ a.
+    pub fn velocity_settling(
+        &self,
+        tol: f64,
+        include_leader: bool,
+        windows: &[(f64, f64)],
+    ) -> Result<Settling> {
+        let first = usize::from(!include_leader);
+        let terms = (first..=self.followers())
+            .flat_map(|a| (0..3).map(move |c| Settling::ue(6 * a + 3 + c, c)))
+            .collect();
+        Settling::new(tol, windows, terms, Some(self.ue.clone()))
+    }
+}
+
+/// The impulses of one run: `Eq: C2-impulse` with ℓ from `Eq: C2-l`, the caps and the speed
+/// limit, and the run's impulse records.
+struct Jumps<'a> {
+    tracking: &'a Tracking,
+    ells: Vec<f64>,
+    applied: usize,
+    limited: usize,
+    effort: f64,
+    /// The previous impulse instant (s) and the state right after it (t = 0: the start).
+    prev_t: f64,
+    prev_x: Vec<f64>,
+}
+
+impl Jumps<'_> {
+    fn apply(&mut self, t: f64, x: &mut [f64]) {
+        let tr = self.tracking;
+        let n = tr.followers();
+        let errs: Vec<(Vec3, Vec3)> = (0..=n).map(|a| tr.errors(t, x, a)).collect();
+        let outside = errs
+            .iter()
+            .any(|(ex, _)| (ex[0] * ex[0] + ex[1] * ex[1] + ex[2] * ex[2]).sqrt() > tr.r0);
+        if outside {
+            self.applied += 1;
+            // Per agent: (ℓ of Eq. C2-l and the caps, ℓ the speed limit allows).
+            let budget = tr.vmax * (t - self.prev_t);
+            let per: Vec<(f64, f64)> = errs
+                .iter()
+                .enumerate()
+                .map(|(a, (ex, ev))| {
+                    let (p, v, p_prev) = (pos(x, a), vel(x, a), pos(&self.prev_x, a));
+                    let flown: Vec3 = std::array::from_fn(|c| p[c] - p_prev[c]);
+                    let speed = largest_gain(&v, ev, tr.vmax).min(largest_gain(&flown, ex, budget));
+                    (tr.ell_of(ex, ev), speed)
+                })
+                .collect();
+            let gain = |(l, s): (f64, f64)| l.min(s);
+            let common = per.iter().copied().map(gain).fold(tr.ell_max, f64::min);
+            let common_unlimited = per.iter().map(|p| p.0).fold(tr.ell_max, f64::min);
+            let shared = tr.sharing == GainSharing::Common;
+            let cut = if shared {
+                common < common_unlimited
+            } else {
+                per.iter().any(|&(l, s)| s < l)
+            };
+            self.limited += usize::from(cut);
+            for (a, (ex, ev)) in errs.iter().enumerate() {
+                let l = if shared { common } else { gain(per[a]) };
+                for c in 0..3 {
+                    x[6 * a + c] -= l * ex[c];
+                    x[6 * a + 3 + c] -= l * ev[c];
+                    self.effort += (l * ev[c]).powi(2) / tr.tau;
+                }
+            }
+            // The ball test above is exact; this removes only a rounding-level excess.
+            project_speeds(x, tr.vmax);
+            self.ells.push(if shared {
+                common
+            } else {
+                per.iter().copied().map(gain).fold(0.0, f64::max)
+            });
+        } else {
+            self.ells.push(0.0);
+        }
+        self.prev_t = t;
+        self.prev_x.copy_from_slice(x);
     }
 }
 
@@ -648,8 +560,12 @@ impl System for Tracking {
                 }
             }
             limit_speed(&v, &mut acc, self.vmax);
-            dx[6 * agent..6 * agent + 3].copy_from_slice(&v);
+            dx[6 * agent..6 * agent + 3].copy_from_slice(&capped(&v, self.vmax));
             dx[6 * agent + 3..6 * agent + 6].copy_from_slice(&acc);
         }
+    }
+
+    fn project(&self, _t: f64, x: &mut [f64]) -> bool {
+        project_speeds(x, self.vmax)
     }
 }

@@ -5,7 +5,7 @@ use dynamics::Method;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use uavcomp_control::theorems::{Theorem2Inputs, theorem1, theorem2};
-use uavcomp_control::{CaseStudyDynamics, Graph, case_study, estimate_lipschitz, settling_time};
+use uavcomp_control::{CaseStudyDynamics, Graph, case_study, estimate_lipschitz};
 
 fn offsets() -> Vec<[f64; 3]> {
     vec![[-60.0, 20.0, 40.0], [-30.0, 50.0, 90.0], [10.0, 70.0, 10.0]]
@@ -19,8 +19,9 @@ fn speed(v: &[f64; 3]) -> f64 {
 fn formation_case_study_converges_within_the_speed_limit() {
     let f = case_study::formation(offsets()).unwrap();
     let init = case_study::formation_initial(3, &mut ChaCha8Rng::seed_from_u64(1));
+    let mut settling = f.velocity_settling(0.1, &[(0.0, f64::INFINITY)]).unwrap();
     let run = f
-        .simulate(
+        .simulate_observed(
             &init,
             800.0,
             1.0,
@@ -29,14 +30,16 @@ fn formation_case_study_converges_within_the_speed_limit() {
                 atol: 1e-8,
             },
             None,
+            &mut settling,
         )
         .unwrap();
     assert!(
         run.samples
             .iter()
-            .all(|s| speed(&s.v) <= case_study::VMAX * (1.0 + 1e-6))
+            .all(|s| speed(&s.v) <= case_study::VMAX * (1.0 + 1e-12))
     );
-    let settle = settling_time(&run.samples, 0.1, 0.0, false);
+    assert!(run.max_speed <= case_study::VMAX * (1.0 + 1e-12));
+    let settle = settling.times()[0];
     assert!(settle > 100.0 && settle < 800.0, "settling {settle}");
     let last = &run.samples[run.samples.len() - 4..];
     // Velocity errors vanish; the leader sits 150 m above the UE.
@@ -100,8 +103,21 @@ fn noisy_formation_mean_square_error_settles_near_zero() {
 fn tracking_jumps_respect_the_saturation_and_the_swarm_follows_the_turns() {
     let tr = case_study::tracking(offsets()).unwrap();
     let init = case_study::tracking_initial(&offsets(), &mut ChaCha8Rng::seed_from_u64(4));
+    let turns = tr.ue().turns().to_vec();
+    let windows: Vec<(f64, f64)> = turns
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| (t, turns.get(k + 1).copied().unwrap_or(f64::INFINITY)))
+        .collect();
+    let mut settling = tr.velocity_settling(0.1, true, &windows).unwrap();
     let run = tr
-        .simulate(&init, 40.0, tr.tau(), &Method::Rk4 { dt: 0.002 })
+        .simulate_observed(
+            &init,
+            40.0,
+            tr.tau(),
+            &Method::Rk4 { dt: 0.002 },
+            &mut settling,
+        )
         .unwrap();
     assert_eq!(run.ells.len(), 2000);
     // Outputs every τ are the left limits at the impulses: |ℓ·e| ≤ δ per component.
@@ -117,14 +133,8 @@ fn tracking_jumps_respect_the_saturation_and_the_swarm_follows_the_turns() {
         }
         assert!((0.0..=tr.ell_max()).contains(&l));
     }
-    for &turn in tr.ue().turns() {
-        let win: Vec<_> = run
-            .samples
-            .iter()
-            .copied()
-            .filter(|s| s.t >= turn && s.t < turn + 5.0)
-            .collect();
-        let settle = settling_time(&win, 0.1, turn, true) - turn;
+    for (&turn, settled) in turns.iter().zip(settling.times()) {
+        let settle = settled - turn;
         assert!(
             settle > 0.0 && settle < 2.0,
             "after the turn at {turn} s: {settle} s"
@@ -185,6 +195,8 @@ fn theorems_for_a_large_swarm() {
             f_leader: 1e-4,
             g_ue: 0.0,
             r0: 0.0,
+            vmax: 20.0,
+            ue_speed: 10.0,
         },
     )
     .unwrap();
