@@ -83,12 +83,12 @@ pub(crate) fn norm(v: &Vec3) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// Speed limit as a constraint on the acceleration: when |v| ≥ vmax the component of the
-/// commanded acceleration that would increase the speed is removed (the speed never exceeds
-/// vmax for the exact flow, and nothing changes below it).
+/// Speed limit as a constraint on the acceleration: when |v| ≥ vmax·(1 − [`LIMIT_BAND`]) the
+/// component of the commanded acceleration that would increase the speed is removed (the
+/// speed never exceeds vmax for the exact flow, and nothing changes below the band).
 pub(crate) fn limit_speed(v: &Vec3, a: &mut Vec3, vmax: f64) {
     let s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    if s2 >= vmax * vmax {
+    if s2 >= (vmax * (1.0 - LIMIT_BAND)).powi(2) {
         let va = v[0] * a[0] + v[1] * a[1] + v[2] * a[2];
         if va > 0.0 {
             for c in 0..3 {
@@ -97,6 +97,18 @@ pub(crate) fn limit_speed(v: &Vec3, a: &mut Vec3, vmax: f64) {
         }
     }
 }
+
+/// The relative band below vmax in which the acceleration constraint already acts: 1e-6.
+///
+/// Why a band: the projection ([`project_speeds`]) puts a limited UAV exactly on |v| = vmax,
+/// where the constraint switches. A Runge–Kutta stage lies O((h·|a|/vmax)²) off the state's
+/// sphere, on either side; a stage just inside saw the unconstrained acceleration, the error
+/// estimate saw the switch, and the adaptive RK45 shrank its step without end (the formation
+/// of seed 1 at vmax = 5 m/s ran out of its step budget at t = 79.6 s with h = 3.4e-5 s). With
+/// the band the stages of a step at the limit agree once h·|a|/vmax ≲ √(8·1e-6); the price is
+/// that a UAV accelerating from below stops gaining speed at vmax·(1 − 1e-6) (20 µm/s below
+/// 20 m/s).
+pub(crate) const LIMIT_BAND: f64 = 1e-6;
 
 /// The position's rate ẋ = v·min(1, vmax/|v|) (m/s): v itself on the exact flow, where
 /// |v| ≤ vmax, but a Runge–Kutta stage evaluated off it (v + h·a/2 can leave the sphere

@@ -269,6 +269,40 @@ fn a_ue_faster_than_the_limit_is_followed_at_the_limit() {
 }
 
 #[test]
+fn a_formation_at_a_low_limit_keeps_every_step_within_it() {
+    // At 5 m/s the limit binds for most of the flight. The adaptive RK45 follows the sliding
+    // motion on |v| = vmax without shrinking its step (it once ran out of its 10⁶-attempt
+    // budget there), and every accepted step is within the limit.
+    let offsets = vec![[-60.0, 20.0, 40.0], [-30.0, 50.0, 90.0], [10.0, 70.0, 10.0]];
+    let f = case_study::formation_builder(offsets)
+        .vmax(5.0)
+        .build()
+        .unwrap();
+    let init = case_study::formation_initial(3, &mut ChaCha8Rng::seed_from_u64(1));
+    let mut w = Watch::new(5.0);
+    let run = f
+        .simulate_observed(
+            &init,
+            800.0,
+            800.0,
+            &Method::Rk45 {
+                rtol: 1e-8,
+                atol: 1e-8,
+            },
+            None,
+            &mut w,
+        )
+        .unwrap();
+    assert!(w.speed_ratio <= 1.0 + 1e-12, "{}", w.speed_ratio);
+    assert!(
+        w.speed_ratio > 1.0 - 1e-5,
+        "the limit binds: {}",
+        w.speed_ratio
+    );
+    assert!(run.evaluations < 50_000, "{} evaluations", run.evaluations);
+}
+
+#[test]
 fn an_initial_speed_above_the_limit_is_refused() {
     let tr = case_study::tracking(vec![[10.0, 0.0, 0.0]; 3]).unwrap();
     let mut init = vec![([0.0, 0.0, 150.0], [0.0; 3]); 4];

@@ -1,10 +1,10 @@
 //! End-to-end scenarios: the control case studies with their formation drawn from a 3D
 //! Poisson–Delaunay tetrahedralization, and the theorem numbers beside the paper's.
 
-use control::theorems::{Theorem1, Theorem2, Theorem2Inputs, theorem1, theorem2};
-use control::{
-    FormationRun, TrackingRun, Vec3, case_study, formation_from_tetrahedralization, settling_time,
+use control::theorems::{
+    Theorem1, Theorem2, Theorem2Along, Theorem2Inputs, theorem1, theorem2, theorem2_along,
 };
+use control::{FormationRun, TrackingRun, Vec3, case_study, formation_from_tetrahedralization};
 use dynamics::Method;
 use geometry::Point3;
 use rand::SeedableRng;
@@ -70,12 +70,13 @@ pub struct FormationStudy {
     pub run: FormationRun,
     /// Theorem 1 for the case study.
     pub theorem1: Theorem1,
-    /// Time (s) after which every velocity error component stays below 0.1 m/s.
+    /// Time (s) after which every follower's velocity error component stays below 0.1 m/s,
+    /// located on the integrator's steps (the same whatever `dt_out`).
     pub velocity_settling_s: f64,
 }
 
 /// The formation case study (Section III-C) over 800 s, recorded every `dt_out` s, RK45 at
-/// rtol 1e-8.
+/// rtol 1e-8; the settling time is measured on the integrator's steps, not on the record.
 ///
 /// # Errors
 /// Scenario errors.
@@ -84,7 +85,8 @@ pub fn formation_case_study(seed: u64, dt_out: f64) -> Result<FormationStudy> {
     let f = case_study::formation(offsets.clone())?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let init = case_study::formation_initial(offsets.len(), &mut rng);
-    let run = f.simulate(
+    let mut settling = f.velocity_settling(0.1, &[(0.0, f64::INFINITY)])?;
+    let run = f.simulate_observed(
         &init,
         800.0,
         dt_out,
@@ -93,13 +95,14 @@ pub fn formation_case_study(seed: u64, dt_out: f64) -> Result<FormationStudy> {
             atol: 1e-8,
         },
         None,
+        &mut settling,
     )?;
     let (r1, r2) = f
         .dynamics()
         .lipschitz()
         .expect("analytic for the case study");
     let theorem1 = theorem1(f.graph(), r1, r2)?;
-    let velocity_settling_s = settling_time(&run.samples, 0.1, 0.0, false);
+    let velocity_settling_s = settling.times()[0];
     Ok(FormationStudy {
         offsets,
         run,
@@ -115,19 +118,24 @@ pub struct TrackingStudy {
     pub offsets: Vec<Vec3>,
     /// The trajectory.
     pub run: TrackingRun,
-    /// Theorem 2 with ℓ = the cap (steady state) and the sup norms seen on the trajectory.
+    /// Theorem 2 with ℓ = the cap (steady state) and the sup norms over the integrator's steps.
     pub theorem2: Theorem2,
     /// Inputs used for Theorem 2.
     pub theorem2_inputs: Theorem2Inputs,
+    /// Theorem 2's condition at every acting impulse of the run (the saturation and the speed
+    /// limit cut ℓ_k below the cap in the transients).
+    pub theorem2_along: Theorem2Along,
     /// Time (s) after which every agent's velocity error components stay below 0.1 m/s before
-    /// the first turn.
+    /// the first turn, located on the integrator's steps (the same whatever `dt_out`).
     pub velocity_settling_s: f64,
-    /// After each UE turn: time (s) until the velocity errors are back below 0.1 m/s.
+    /// After each UE turn: time (s) until the velocity errors are back below 0.1 m/s (for
+    /// good, up to the next turn), located the same way.
     pub turn_settling_s: Vec<f64>,
 }
 
-/// The tracking case study (Section IV-C) over 40 s, recorded every `dt_out` s (a multiple of
-/// τ is best), RK4 with step 2 ms.
+/// The tracking case study (Section IV-C) over 40 s, recorded every `dt_out` s, RK4 with step
+/// 2 ms; settling times and Theorem 2's sup norms are measured on the integrator's steps, so
+/// they do not depend on `dt_out`.
 ///
 /// # Errors
 /// Scenario errors.
@@ -136,60 +144,49 @@ pub fn tracking_case_study(seed: u64, dt_out: f64) -> Result<TrackingStudy> {
     let tr = case_study::tracking(offsets.clone())?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7ac);
     let init = case_study::tracking_initial(&offsets, &mut rng);
-    let run = tr.simulate(&init, 40.0, dt_out, &Method::Rk4 { dt: 0.002 })?;
     let turns = tr.ue().turns().to_vec();
-    let first = turns.first().copied().unwrap_or(f64::INFINITY);
-    let before: Vec<_> = run
-        .samples
-        .iter()
-        .copied()
-        .filter(|s| s.t < first)
-        .collect();
-    let velocity_settling_s = settling_time(&before, 0.1, 0.0, true);
+    // [0, first turn), then [turn k, turn k+1), the last one open.
+    let mut bounds = vec![0.0];
+    bounds.extend(&turns);
+    bounds.push(f64::INFINITY);
+    let windows: Vec<(f64, f64)> = bounds.windows(2).map(|w| (w[0], w[1])).collect();
+    let mut settling = tr.velocity_settling(0.1, true, &windows)?;
+    let run = tr.simulate_observed(
+        &init,
+        40.0,
+        dt_out,
+        &Method::Rk4 { dt: 0.002 },
+        &mut settling,
+    )?;
+    let settled = settling.times();
+    let velocity_settling_s = settled[0];
     let turn_settling_s = turns
         .iter()
-        .enumerate()
-        .map(|(k, &t0)| {
-            let end = turns.get(k + 1).copied().unwrap_or(f64::INFINITY);
-            let win: Vec<_> = run
-                .samples
-                .iter()
-                .copied()
-                .filter(|s| s.t >= t0 && s.t < end)
-                .collect();
-            settling_time(&win, 0.1, t0, true) - t0
-        })
+        .zip(&settled[1..])
+        .map(|(t0, s)| s - t0)
         .collect();
-    let sup = |which: usize| -> f64 {
-        run.samples
-            .iter()
-            .filter(|s| (which == 0) == (s.uav == 0))
-            .map(|s| {
-                tr.dynamics()
-                    .f(s.t, &s.x, &s.v)
-                    .iter()
-                    .fold(0.0f64, |m, c| m.max(c.abs()))
-            })
-            .fold(0.0, f64::max)
-    };
     let theorem2_inputs = Theorem2Inputs {
         c: tr.c(),
         tau: tr.tau(),
         ell: tr.ell_max(),
-        f_followers: sup(1),
-        f_leader: sup(0),
+        f_followers: run.sup_f_followers,
+        f_leader: run.sup_f_leader,
         g_ue: 0.0,
         r0: tr.r0(),
+        vmax: tr.vmax(),
+        ue_speed: tr.ue().speed(),
     };
     let theorem2 = theorem2(
         tr.graph().expect("the case study has followers"),
         &theorem2_inputs,
     )?;
+    let theorem2_along = theorem2_along(&theorem2, &run.ells);
     Ok(TrackingStudy {
         offsets,
         run,
         theorem2,
         theorem2_inputs,
+        theorem2_along,
         velocity_settling_s,
         turn_settling_s,
     })
@@ -197,9 +194,9 @@ pub fn tracking_case_study(seed: u64, dt_out: f64) -> Result<TrackingStudy> {
 
 /// The formation case study of `seed` (same formation and initial state as
 /// [`formation_case_study`]) with the speed limit `vmax` (m/s) instead of 20 m/s: the time (s)
-/// after which every follower's velocity-error component stays below 0.1 m/s, over `t_end` (s)
-/// sampled every second. Tests the paper's "this convergence time decreases with higher UAV
-/// speed" (Section III-C).
+/// after which every follower's velocity-error component stays below 0.1 m/s within `t_end`
+/// (s), located on the integrator's steps. Tests the paper's "this convergence time decreases
+/// with higher UAV speed" (Section III-C).
 ///
 /// # Errors
 /// vmax ≤ 0 or NaN, t_end invalid, integration failure.
@@ -210,17 +207,20 @@ pub fn formation_settling_time(seed: u64, vmax: f64, t_end: f64) -> Result<f64> 
         .build()?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let init = case_study::formation_initial(offsets.len(), &mut rng);
-    let run = f.simulate(
+    let mut settling = f.velocity_settling(0.1, &[(0.0, f64::INFINITY)])?;
+    // Nothing is recorded but the ends: the measurement is on the steps.
+    f.simulate_observed(
         &init,
         t_end,
-        1.0,
+        t_end.max(f64::MIN_POSITIVE),
         &Method::Rk45 {
             rtol: 1e-8,
             atol: 1e-8,
         },
         None,
+        &mut settling,
     )?;
-    Ok(settling_time(&run.samples, 0.1, 0.0, false))
+    Ok(settling.times()[0])
 }
 
 /// The noisy formation of `Eq: AWGN` as an output: the mean over `runs` Euler–Maruyama runs

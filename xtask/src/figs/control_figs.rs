@@ -372,15 +372,14 @@ fn tracking_with_r0(
     seed: u64,
     offsets: &[[f64; 3]],
     r0: f64,
-) -> JobResult<(uavcomp::control::TrackingRun, uavcomp::control::Tracking)> {
+) -> JobResult<uavcomp::control::TrackingRun> {
     let tr = case_study::tracking_builder(offsets.to_vec())
         .r0(r0)
         .build()?;
     // The facade's initial-state stream (scenarios.rs: `seed ^ 0x7ac`).
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7ac);
     let init = case_study::tracking_initial(offsets, &mut rng);
-    let run = tr.simulate(&init, 40.0, 0.02, &Method::Rk4 { dt: 0.002 })?;
-    Ok((run, tr))
+    Ok(tr.simulate(&init, 40.0, 0.02, &Method::Rk4 { dt: 0.002 })?)
 }
 
 pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
@@ -390,23 +389,12 @@ pub fn fig5(ctx: &Ctx) -> JobResult<JobReport> {
     // Q0: the 10 m disk the leader starts in (Section IV-C); the run below uses it as R0, and Q
     // follows from `Eq: C2-thm2` with the sup norms of that same run.
     let r0 = 10.0;
-    let (run, tr) = tracking_with_r0(ctx.seed, &base.offsets, r0)?;
-    let sup = |leader: bool| -> f64 {
-        run.samples
-            .iter()
-            .filter(|s| (s.uav == 0) == leader)
-            .map(|s| {
-                tr.dynamics()
-                    .f(s.t, &s.x, &s.v)
-                    .iter()
-                    .fold(0.0f64, |m, c| m.max(c.abs()))
-            })
-            .fold(0.0, f64::max)
-    };
+    let run = tracking_with_r0(ctx.seed, &base.offsets, r0)?;
+    // Sup norms over the integrator's steps, as for the base run.
     let inputs = uavcomp::control::theorems::Theorem2Inputs {
         r0,
-        f_followers: sup(false),
-        f_leader: sup(true),
+        f_followers: run.sup_f_followers,
+        f_leader: run.sup_f_leader,
         ..base.theorem2_inputs
     };
     let th = uavcomp::control::theorems::theorem2(&Graph::case_study(), &inputs)?;
@@ -652,7 +640,7 @@ pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
         "fig6",
         ctx,
         t0,
-        serde_json::json!({"offsets_m": study.offsets, "theorem2": t2, "theorem2_inputs": study.theorem2_inputs, "integrator": "RK4 2 ms", "t_end_s": 40.0, "turns_s": turns}),
+        serde_json::json!({"offsets_m": study.offsets, "theorem2": t2, "theorem2_inputs": study.theorem2_inputs, "theorem2_along": study.theorem2_along, "speed_limited_impulses": study.run.speed_limited_impulses, "max_speed_mps": study.run.max_speed, "integrator": "RK4 2 ms", "t_end_s": 40.0, "turns_s": turns}),
     )?;
     let turns_md = study
         .turn_settling_s
@@ -664,15 +652,25 @@ pub fn fig6(ctx: &Ctx) -> JobResult<JobReport> {
         fig: "fig6",
         title: "Swarm tracking of a mobile UE".into(),
         body: format!(
-            "![fig6](fig6/fig6.png)\n\n| quantity | paper | ours (printed form / derived form, errata E9) |\n|---|---|---|\n| η | 23 | {} / {} |\n| β | 0.5 | {} / {} |\n| admissible ρ | ≥ 1.3 | (1, {}) / (1, {}) |\n| velocity errors < 0.1 m/s after | ≈ 30 s | {} s |\n| settling after the turns at 20 s, 25 s | < 2 s | {turns_md} |\n| impulses applied | — | {} |\n",
+            "![fig6](fig6/fig6.png)\n\n| quantity | paper | ours (printed form / derived form, errata E9, E10) |\n|---|---|---|\n| η | 23 | {} / {} |\n| β | 0.5 | {} / {} |\n| admissible ρ | ≥ 1.3 | (1, {}) / (1, {}) |\n| smallest ℓ_k for which `Eq: C2-thm1` can hold | — | {} / {} |\n| acting impulses with ℓ_k below it (smallest ℓ_k = {}) | — | {} / {} of {} |\n| error radius where the speed limit cannot bind (R_Q = {} m) | — | {} m |\n| velocity errors < 0.1 m/s after | ≈ 30 s | {} s |\n| settling after the turns at 20 s, 25 s | < 2 s | {turns_md} |\n| impulses applied (cut by the speed limit) | — | {} ({}) |\n| largest UAV speed at any step (limit 20 m/s) | — | {} m/s |\n",
             h(t2.eta_printed, 4),
             h(t2.eta_derived, 4),
             h(t2.beta_printed, 3),
             h(t2.beta_proof, 3),
             h(t2.rho_max_printed, 4),
             h(t2.rho_max_derived, 4),
+            h(t2.ell_critical_printed, 3),
+            h(t2.ell_critical_derived, 3),
+            h(study.theorem2_along.min_ell, 3),
+            study.theorem2_along.failing_printed,
+            study.theorem2_along.failing_derived,
+            study.theorem2_along.acting,
+            h(t2.radius_q, 3),
+            h(t2.saturation_free_radius, 3),
             h(study.velocity_settling_s, 3),
-            study.run.impulses
+            study.run.impulses,
+            study.run.speed_limited_impulses,
+            h(study.run.max_speed, 4)
         ),
     })
 }
