@@ -87,6 +87,16 @@ fn validate<S: System>(sys: &S, method: &Method, p: &Problem, has_rng: bool) -> 
     }
 }
 
+/// The steps (t₀, t₁, h) of a fixed-step method on [t, stop]: ⌈(stop − t)/dt⌉ equal steps of
+/// h = (stop − t)/steps, step s from t + s·h; t₁ is where the next one starts (`stop` for the
+/// last), so reported steps tile the segment exactly.
+fn fixed_steps(t: f64, stop: f64, dt: f64) -> impl Iterator<Item = (f64, f64, f64)> {
+    let steps = ((stop - t) / dt).ceil().max(1.0) as usize;
+    let h = (stop - t) / steps as f64;
+    let at = move |s: usize| if s == steps { stop } else { t + s as f64 * h };
+    (0..steps).map(move |s| (at(s), at(s + 1), h))
+}
+
 /// Buffers of the loop that an observer's [`Step`] borrows.
 struct Buffers {
     /// State at the start of the current step (or before a jump).
@@ -181,15 +191,7 @@ pub fn integrate_observed<S: System>(
         if len > 0.0 {
             match method {
                 Method::Rk4 { dt } => {
-                    let steps = (len / dt).ceil().max(1.0) as usize;
-                    let h = len / steps as f64;
-                    for s in 0..steps {
-                        let t0 = t + s as f64 * h;
-                        let t1 = if s + 1 == steps {
-                            stop
-                        } else {
-                            t + (s + 1) as f64 * h
-                        };
+                    for (t0, t1, h) in fixed_steps(t, stop, *dt) {
                         buf.prev.copy_from_slice(&x);
                         st.rk4(t0, &mut x, h);
                         sys.project(t1, &mut x);
@@ -213,19 +215,11 @@ pub fn integrate_observed<S: System>(
                     }
                 }
                 Method::EulerMaruyama { dt, sigma } => {
-                    let steps = (len / dt).ceil().max(1.0) as usize;
-                    let h = len / steps as f64;
-                    let sq = h.sqrt();
                     let r = rng.as_deref_mut().expect("checked");
                     let mut dw = vec![0.0; sys.noise_dim()];
                     let mut incr = vec![0.0; n];
-                    for s in 0..steps {
-                        let ts = t + s as f64 * h;
-                        let t1 = if s + 1 == steps {
-                            stop
-                        } else {
-                            t + (s + 1) as f64 * h
-                        };
+                    for (ts, t1, h) in fixed_steps(t, stop, *dt) {
+                        let sq = h.sqrt();
                         buf.prev.copy_from_slice(&x);
                         st.f(ts, &x, 0);
                         // Itô: drift and diffusion both evaluated at the start of the step.

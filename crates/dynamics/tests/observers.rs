@@ -55,6 +55,16 @@ impl Observer for Interior {
     }
 }
 
+/// The oscillator integrated under an [`Interior`] observer.
+fn interior(m: &Method, p: &Problem, dense: bool) -> Interior {
+    let mut obs = Interior {
+        dense,
+        ..Interior::default()
+    };
+    integrate_observed(&Oscillator, m, p, &mut |_, _| {}, None, &mut obs).unwrap();
+    obs
+}
+
 #[test]
 fn shampine_extension_stays_within_the_tolerance_between_steps() {
     // The dense output of order 4 has errors of the order of the local error: within a small
@@ -62,32 +72,11 @@ fn shampine_extension_stays_within_the_tolerance_between_steps() {
     // steps is off by h²/8 (large steps: ≈ 1e-3 at rtol 1e-9 … here far above).
     for rtol in [1e-6, 1e-9] {
         let m = Method::Rk45 { rtol, atol: rtol };
-        let mut obs = Interior {
-            dense: true,
-            ..Interior::default()
-        };
-        integrate_observed(
-            &Oscillator,
-            &m,
-            &problem(10.0, vec![10.0]),
-            &mut |_, _| {},
-            None,
-            &mut obs,
-        )
-        .unwrap();
+        let obs = interior(&m, &problem(10.0, vec![10.0]), true);
         assert_eq!(obs.order, 4);
         assert!(obs.max_end_mismatch < 1e-15, "{}", obs.max_end_mismatch);
         assert!(obs.max_err < 50.0 * rtol, "rtol {rtol}: {}", obs.max_err);
-        let mut lin = Interior::default();
-        integrate_observed(
-            &Oscillator,
-            &m,
-            &problem(10.0, vec![10.0]),
-            &mut |_, _| {},
-            None,
-            &mut lin,
-        )
-        .unwrap();
+        let lin = interior(&m, &problem(10.0, vec![10.0]), false);
         assert_eq!(lin.order, 1);
         assert!(lin.max_err > 1e3 * rtol, "linear {}", lin.max_err);
     }
@@ -102,22 +91,14 @@ fn shampine_extension_is_of_order_four() {
         let outputs: Vec<f64> = (0..=(4.0 / dt).round() as u32)
             .map(|i| f64::from(i) * dt)
             .collect();
-        let mut obs = Interior {
-            dense: true,
-            ..Interior::default()
-        };
-        integrate_observed(
-            &Oscillator,
+        let obs = interior(
             &Method::Rk45 {
                 rtol: 1.0,
                 atol: 1.0,
             },
             &problem(4.0, outputs),
-            &mut |_, _| {},
-            None,
-            &mut obs,
-        )
-        .unwrap();
+            true,
+        );
         // Skip the first segment, where the initial step size is still growing.
         assert!(
             obs.steps
@@ -135,19 +116,7 @@ fn shampine_extension_is_of_order_four() {
 fn hermite_extension_of_rk4_is_of_order_three() {
     // The Hermite cubic's error is O(h⁴): halving the step divides it by ≈ 16.
     let err = |dt: f64| {
-        let mut obs = Interior {
-            dense: true,
-            ..Interior::default()
-        };
-        integrate_observed(
-            &Oscillator,
-            &Method::Rk4 { dt },
-            &problem(6.0, vec![6.0]),
-            &mut |_, _| {},
-            None,
-            &mut obs,
-        )
-        .unwrap();
+        let obs = interior(&Method::Rk4 { dt }, &problem(6.0, vec![6.0]), true);
         assert_eq!(obs.order, 3);
         obs.max_err
     };
