@@ -371,7 +371,7 @@ impl Formation {
             breakpoints: self.gain.breakpoints.clone(),
             outputs,
         };
-        let mut kin = Kinematics::new(self.dynamics.as_ref());
+        let mut kin = Kinematics::new(None);
         let tr = integrate_observed(
             self,
             method,
@@ -405,7 +405,7 @@ impl Formation {
         Ok(FormationRun {
             samples,
             evaluations: tr.evaluations,
-            max_speed: kin.max_speed,
+            max_speed: kin.max_speed(),
         })
     }
 

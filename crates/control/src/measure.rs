@@ -6,7 +6,7 @@
 //! the trajectory is recorded.
 
 use crate::intrinsic::{Intrinsic, Vec3};
-use crate::swarm::{norm, pos, vel};
+use crate::swarm::{pos, vel};
 use crate::ue::UePath;
 use crate::{Error, Result};
 use dynamics::{Observer, Step};
@@ -193,32 +193,40 @@ impl Observer for Settling {
     }
 }
 
-/// The largest speed (m/s) and the sup norms ‖f‖∞ of the intrinsic dynamics (m/s², the
-/// leader's and the followers' apart: Theorem 2's ‖f₀‖∞ and ‖F‖∞) over the initial state,
-/// every accepted step's end and every post-impulse state of a run.
+/// The largest speed (m/s) and, if given the intrinsic dynamics, the sup norms ‖f‖∞ (m/s²,
+/// the leader's and the followers' apart: Theorem 2's ‖f₀‖∞ and ‖F‖∞) over the initial
+/// state, every accepted step's end and every post-impulse state of a run.
 pub(crate) struct Kinematics<'a> {
-    pub(crate) dynamics: &'a dyn Intrinsic,
-    pub(crate) max_speed: f64,
+    dynamics: Option<&'a dyn Intrinsic>,
+    max_speed2: f64,
     pub(crate) sup_f_leader: f64,
     pub(crate) sup_f_followers: f64,
 }
 
 impl<'a> Kinematics<'a> {
-    pub(crate) fn new(dynamics: &'a dyn Intrinsic) -> Self {
+    pub(crate) fn new(dynamics: Option<&'a dyn Intrinsic>) -> Self {
         Self {
             dynamics,
-            max_speed: 0.0,
+            max_speed2: 0.0,
             sup_f_leader: 0.0,
             sup_f_followers: 0.0,
         }
     }
 
+    /// The largest speed (m/s).
+    pub(crate) fn max_speed(&self) -> f64 {
+        self.max_speed2.sqrt()
+    }
+
     fn at(&mut self, t: f64, x: &[f64]) {
         for a in 0..x.len() / 6 {
             let (p, v): (Vec3, Vec3) = (pos(x, a), vel(x, a));
-            self.max_speed = self.max_speed.max(norm(&v));
-            let f = self
-                .dynamics
+            // Squared here, the root once in `max_speed`.
+            self.max_speed2 = self.max_speed2.max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            let Some(dynamics) = self.dynamics else {
+                continue;
+            };
+            let f = dynamics
                 .f(t, &p, &v)
                 .iter()
                 .fold(0.0f64, |m, c| m.max(c.abs()));

@@ -115,9 +115,10 @@ pub(crate) const LIMIT_BAND: f64 = 1e-6;
 /// |v| = vmax by O(h²)) still moves at most vmax. With RK4's positive weights summing to 1 a
 /// step's displacement is then at most vmax·h (convexity of the ball).
 pub(crate) fn capped(v: &Vec3, vmax: f64) -> Vec3 {
-    let s = norm(v);
-    if s > vmax {
-        v.map(|c| c * (vmax / s))
+    let s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    if s2 > vmax * vmax {
+        let f = vmax / s2.sqrt();
+        v.map(|c| c * f)
     } else {
         *v
     }
@@ -132,10 +133,11 @@ pub(crate) fn capped(v: &Vec3, vmax: f64) -> Vec3 {
 pub(crate) fn project_speeds(x: &mut [f64], vmax: f64) -> bool {
     let mut changed = false;
     for v in x.chunks_exact_mut(6).map(|a| &mut a[3..]) {
-        let s = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        if s > vmax {
+        let s2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        if s2 > vmax * vmax {
+            let f = vmax / s2.sqrt();
             for c in v.iter_mut() {
-                *c *= vmax / s;
+                *c *= f;
             }
             changed = true;
         }
@@ -143,27 +145,31 @@ pub(crate) fn project_speeds(x: &mut [f64], vmax: f64) -> bool {
     changed
 }
 
-/// The largest ℓ ≥ 0 with |base − ℓ·dir| ≤ radius, for |base| ≤ radius (a start inside the
-/// ball; rounding above it is treated as on it); +∞ when dir = 0. The ray leaves the ball at
-/// the larger root of |dir|²ℓ² − 2(base·dir)ℓ + |base|² − radius² = 0, taken in the form
-/// without cancellation: (b + √Δ)/|dir|² for b = base·dir ≥ 0, (radius² − |base|²)/(√Δ − b)
-/// otherwise, Δ = b² + |dir|²(radius² − |base|²).
-pub(crate) fn largest_gain(base: &Vec3, dir: &Vec3, radius: f64) -> f64 {
-    let d2 = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
-    if d2 == 0.0 {
-        return f64::INFINITY;
+/// min(cap, the largest ℓ ≥ 0 with |base − ℓ·dir| ≤ radius), for |base| ≤ radius (a start
+/// inside the ball; rounding above it is treated as on it) and cap ≥ 0. The ball is convex,
+/// so the whole segment ℓ ∈ [0, cap] is inside when its end is (no square root then);
+/// otherwise the ray leaves the ball at the larger root of
+/// |dir|²ℓ² − 2(base·dir)ℓ + |base|² − radius² = 0, taken in the form without cancellation:
+/// (b + √Δ)/|dir|² for b = base·dir ≥ 0, (radius² − |base|²)/(√Δ − b) otherwise,
+/// Δ = b² + |dir|²(radius² − |base|²).
+pub(crate) fn largest_gain(base: &Vec3, dir: &Vec3, radius: f64, cap: f64) -> f64 {
+    let end: Vec3 = std::array::from_fn(|c| base[c] - cap * dir[c]);
+    if end[0] * end[0] + end[1] * end[1] + end[2] * end[2] <= radius * radius {
+        return cap;
     }
+    let d2 = dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2];
     let b = base[0] * dir[0] + base[1] * dir[1] + base[2] * dir[2];
     let slack =
         (radius * radius - (base[0] * base[0] + base[1] * base[1] + base[2] * base[2])).max(0.0);
     let disc = (b * b + d2 * slack).sqrt();
-    if b >= 0.0 {
+    let root = if b >= 0.0 {
         (b + disc) / d2
     } else if slack == 0.0 {
         0.0
     } else {
         slack / (disc - b)
-    }
+    };
+    root.min(cap)
 }
 
 /// A piecewise-constant gain c(t): `values[k]` on (b_{k−1}, b_k] with b = `breakpoints`.
@@ -242,4 +248,60 @@ pub struct AgentSample {
     pub ex: Vec3,
     /// Velocity error (m/s).
     pub ev: Vec3,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::ChaCha8Rng;
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn largest_gain_against_bisection() {
+        // Random starts inside the ball (on its surface too), random directions of any scale:
+        // the closed form against a bisection on |base − ℓ·dir| ≤ radius.
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for case in 0..2000 {
+            let r = 10f64.powf(rng.random_range(-3.0..3.0));
+            let mut base: Vec3 = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            let n = norm(&base).max(1e-300);
+            let depth = if case % 5 == 0 {
+                1.0
+            } else {
+                rng.random::<f64>()
+            };
+            base = base.map(|c| c / n * r * depth);
+            let scale = 10f64.powf(rng.random_range(-4.0..4.0));
+            let dir: Vec3 = std::array::from_fn(|_| scale * rng.random_range(-1.0..1.0));
+            let cap = if case % 3 == 0 {
+                f64::INFINITY
+            } else {
+                rng.random_range(0.0..2.0)
+            };
+            let got = largest_gain(&base, &dir, r, cap);
+            let inside = |l: f64| norm(&std::array::from_fn(|c| base[c] - l * dir[c])) <= r;
+            // Bisection between an inside and an outside gain (the root is below 2r/|dir| + 1).
+            let (mut lo, mut hi) = (0.0f64, 2.0 * r / norm(&dir) + 1.0);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if inside(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let want = lo.min(cap);
+            let tol = 1e-12 * (r / norm(&dir)).max(want);
+            assert!(
+                (got - want).abs() <= tol || (depth == 1.0 && got <= tol),
+                "case {case}: {got} vs {want} (r {r}, |dir| {})",
+                norm(&dir)
+            );
+            if got.is_finite() {
+                let end: Vec3 = std::array::from_fn(|c| base[c] - got * dir[c]);
+                assert!(norm(&end) <= r * (1.0 + 1e-12), "case {case}");
+            }
+        }
+        assert_eq!(largest_gain(&[1.0, 0.0, 0.0], &[0.0; 3], 2.0, 0.5), 0.5);
+    }
 }

@@ -405,7 +405,7 @@ impl Tracking {
             breakpoints: self.ue.turns().to_vec(),
             outputs,
         };
-        let mut kin = Kinematics::new(self.dynamics.as_ref());
+        let mut kin = Kinematics::new(Some(self.dynamics.as_ref()));
         let tr = integrate_observed(
             self,
             method,
@@ -439,7 +439,7 @@ impl Tracking {
             impulses: jumps.applied,
             impulse_effort: jumps.effort,
             speed_limited_impulses: jumps.limited,
-            max_speed: kin.max_speed,
+            max_speed: kin.max_speed(),
             sup_f_leader: kin.sup_f_leader,
             sup_f_followers: kin.sup_f_followers,
         })
@@ -497,8 +497,10 @@ impl Jumps<'_> {
                 .map(|(a, (ex, ev))| {
                     let (p, v, p_prev) = (pos(x, a), vel(x, a), pos(&self.prev_x, a));
                     let flown: Vec3 = std::array::from_fn(|c| p[c] - p_prev[c]);
-                    let speed = largest_gain(&v, ev, tr.vmax).min(largest_gain(&flown, ex, budget));
-                    (tr.ell_of(ex, ev), speed)
+                    let l = tr.ell_of(ex, ev);
+                    let speed =
+                        largest_gain(&v, ev, tr.vmax, l).min(largest_gain(&flown, ex, budget, l));
+                    (l, speed)
                 })
                 .collect();
             let gain = |(l, s): (f64, f64)| l.min(s);
