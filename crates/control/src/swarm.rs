@@ -102,9 +102,10 @@ pub(crate) fn limit_speed(v: &Vec3, a: &mut Vec3, vmax: f64) {
 ///
 /// Why a band: the projection ([`project_speeds`]) puts a limited UAV exactly on |v| = vmax,
 /// where the constraint switches. A Runge–Kutta stage lies O((h·|a|/vmax)²) off the state's
-/// sphere, on either side; a stage just inside saw the unconstrained acceleration, the error
-/// estimate saw the switch, and the adaptive RK45 shrank its step without end (the formation
-/// of seed 1 at vmax = 5 m/s ran out of its step budget at t = 79.6 s with h = 3.4e-5 s). With
+/// sphere, on either side; a stage just inside sees the unconstrained acceleration, the error
+/// estimate sees the switch, and the adaptive RK45 shrinks its step without end (without the
+/// band the formation of seed 1 at vmax = 5 m/s runs out of its step budget at t = 79.6 s with
+/// h = 3.4e-5 s). With
 /// the band the stages of a step at the limit agree once h·|a|/vmax ≲ √(8·1e-6); the price is
 /// that a UAV accelerating from below stops gaining speed at vmax·(1 − 1e-6) (20 µm/s below
 /// 20 m/s).

@@ -271,8 +271,9 @@ fn a_ue_faster_than_the_limit_is_followed_at_the_limit() {
 #[test]
 fn a_formation_at_a_low_limit_keeps_every_step_within_it() {
     // At 5 m/s the limit binds for most of the flight. The adaptive RK45 follows the sliding
-    // motion on |v| = vmax without shrinking its step (it once ran out of its 10⁶-attempt
-    // budget there), and every accepted step is within the limit.
+    // motion on |v| = vmax without shrinking its step (with the constraint acting only from
+    // vmax itself, it runs out of its 10⁶-attempt budget at t ≈ 52 s), and every accepted step
+    // is within the limit.
     let offsets = vec![[-60.0, 20.0, 40.0], [-30.0, 50.0, 90.0], [10.0, 70.0, 10.0]];
     let f = case_study::formation_builder(offsets)
         .vmax(5.0)

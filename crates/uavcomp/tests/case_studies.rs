@@ -6,7 +6,8 @@ use uavcomp::scenarios::{formation_case_study, formation_settling_time, tracking
 
 #[test]
 fn tracking_case_study_reports_the_same_whatever_the_output_step() {
-    // Sampled on the record these were 0.96 / 0.9 / 0.5 / 0.0 s for dt_out 0.02 / 0.1 / 0.5 / 1.
+    // Read off the recorded samples instead, the same run gives 0.96 / 0.9 / 0.5 / 0.0 s for
+    // dt_out 0.02 / 0.1 / 0.5 / 1.
     let base = tracking_case_study(1, 0.02).unwrap();
     for dt_out in [0.1, 0.5, 1.0] {
         let s = tracking_case_study(1, dt_out).unwrap();
@@ -33,7 +34,7 @@ fn tracking_case_study_reports_the_same_whatever_the_output_step() {
 
 #[test]
 fn formation_case_study_reports_the_same_whatever_the_output_step() {
-    // Sampled on the record: 466.3 s at dt_out 0.1, 450 s at dt_out 10.
+    // Read off the recorded samples instead: 466.3 / 466 / 460 s for dt_out 0.1 / 1 / 10.
     let a = formation_case_study(1, 1.0).unwrap();
     let b = formation_case_study(1, 10.0).unwrap();
     assert!(
