@@ -544,9 +544,9 @@ def test_the_keyword_is_analysis():
 # --- case studies do not depend on the output step (the control helper's fix) --------------
 
 
-@pytest.mark.xfail(reason="settling is measured on the sampled output until the control "
-                          "crate measures it on the integrator's steps", strict=False)
 def test_settling_does_not_depend_on_the_output_step():
+    """Settling is located on the integrator's own steps (control::Settling), so the output
+    step only decides what is recorded: main read it off the samples (0.96 / 0.9 / 0.5 s)."""
     s = [uavcomp.tracking_case_study(dt_out=dt).velocity_settling_s for dt in (0.02, 0.1, 0.5)]
     assert max(s) - min(s) <= 0.02, s
     f = [uavcomp.formation_case_study(dt_out=dt).velocity_settling_s for dt in (1.0, 10.0)]
