@@ -1,4 +1,4 @@
-//! The larger sweep of the randomized analysis-against-simulation cross-check (Issue 10):
+//! The larger sweep of the randomized analysis-against-simulation cross-check:
 //! `cargo run --release -p uavcomp-tests --example analysis_sweep [scenarios] [drops] [first]`
 //! (defaults 200 scenarios, 40 000 drops each, from scenario 0; `first` runs the window
 //! first..first + scenarios, e.g. to time one slow scenario). Prints one line per scenario and

@@ -1,4 +1,4 @@
-//! The larger sweep of the channel analysis against the channel simulation (Issue 12):
+//! The larger sweep of the channel analysis against the channel simulation:
 //! `cargo run --profile test -p uavcomp-tests --example channel_sweep [scenarios] [drops] [first]`
 //! (defaults 128 scenarios from scenario 0, 20 000 drops each; `first` runs a window of the
 //! design, e.g. the N ≥ 6 scenarios 80..128). Scenario i takes its association, environment,
@@ -42,7 +42,7 @@ fn scenario(i: u64) -> Result<Network, String> {
     let lo = rng.random_range(30.0..120.0);
     let hi = lo + rng.random_range(0.0..250.0);
     Network::builder()
-        .comp_size(rng.random_range(1..=4))
+        .k(rng.random_range(1..=4))
         .heights(HeightLaw::Uniform { min: lo, max: hi })
         .disk(rng.random_range(800.0..2000.0))
         .density_per_km2(rng.random_range(8.0..30.0))

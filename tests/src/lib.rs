@@ -5,7 +5,7 @@ use rand::{Rng, RngExt};
 use uavcomp::montecarlo::{RunConfig, Scheme, run};
 use uavcomp::stochgeo::{HeightLaw, Network};
 
-/// A random network of the cross-check (Issue 10): α in (2, 6], λ log-uniform in
+/// A random network of the cross-check: α in (2, 6], λ log-uniform in
 /// [1, 100] /km², m in [0.5, 30] (a quarter below 1, a quarter integers 1..=8, the rest
 /// continuous), k in 1..=8, one of five height laws (the default band, a low Hmin of 1 m,
 /// Hmin = 0, a fixed height, a tabulated triangle), and a disk holding λπR² = μ UAVs on
@@ -40,7 +40,7 @@ pub fn random_network(rng: &mut impl Rng) -> Network {
         .alpha(alpha)
         .density_per_km2(lambda_km2)
         .nakagami(m, 1.0)
-        .comp_size(k)
+        .k(k)
         .heights(heights)
         .disk(radius)
         .build()

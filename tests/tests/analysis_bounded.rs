@@ -1,4 +1,4 @@
-//! Bounded work (Issue 10, item 3) for every non-exact route: on random accepted networks
+//! Bounded work for every non-exact route: on random accepted networks
 //! across the model's domain, each public call of the Gamma variants of Theorem 3 and of the
 //! conditional-Gamma route — building the evaluator, the coverage, the ergodic rate, the
 //! densities — returns a finite value in range or a typed error: never NaN or ±∞, never a
@@ -72,7 +72,7 @@ fn wide_network(rng: &mut ChaCha8Rng) -> Network {
         .alpha(alpha)
         .density_per_km2(lambda_km2)
         .nakagami(m, 0.1 + 3.0 * rng.random::<f64>())
-        .comp_size(k)
+        .k(k)
         .heights(heights);
     let b = if rng.random_range(0..6u32) == 0 {
         b.region(uavcomp::stochgeo::Region::Plane)
@@ -180,7 +180,7 @@ fn conditional_gamma_with_small_heights_is_refused_promptly() {
             max: 117.88997851221478,
         })
         .disk(1038.794907631404)
-        .comp_size(2)
+        .k(2)
         .build()
         .unwrap();
     let r = guarded("fuzz find", move || {

@@ -1,4 +1,4 @@
-//! The randomized cross-check of the default analysis against the simulation (Issue 10):
+//! The randomized cross-check of the default analysis against the simulation:
 //! random scenarios (see `uavcomp_tests::random_network`), fixed seeds, each threshold within
 //! 4σ + 0.003 absolute of the simulation. Sized for CI (≈ a minute on one core); the larger
 //! sweep is `cargo run --release -p uavcomp-tests --example analysis_sweep`.

@@ -23,7 +23,7 @@ fn no_comp_rayleigh_matches_andrews_baccelli_ganti() {
         .heights(HeightLaw::Fixed(0.0))
         .alpha(4.0)
         .nakagami(1.0, 1.0)
-        .comp_size(1)
+        .k(1)
         .disk(radius)
         .build()
         .unwrap();
@@ -98,7 +98,7 @@ fn signal_and_interference_means_match_the_exact_moments() {
         .build()
         .unwrap();
     moments_check(&fixed, false);
-    moments_check(&fixed.to_builder().comp_size(2).build().unwrap(), true);
+    moments_check(&fixed.to_builder().k(2).build().unwrap(), true);
 }
 
 #[test]
@@ -157,7 +157,7 @@ fn exact_route_with_non_integer_fading_matches_simulation() {
     // m = 1.5 (no closed form for the Laplace derivatives), k = 2, α = 3.2.
     let net = Network::builder()
         .nakagami(1.5, 1.0)
-        .comp_size(2)
+        .k(2)
         .alpha(3.2)
         .build()
         .unwrap();
@@ -171,7 +171,7 @@ fn sparse_network_without_comp_matches_the_exact_route_with_outages_and_empty_dr
     // not covered (I = −0.0) and left the former out; both sides now follow docs/model.md.
     let net = Network::builder()
         .density_per_km2(0.1)
-        .comp_size(1)
+        .k(1)
         .build()
         .unwrap();
     let th = vec![-10.0, 0.0, 5.0, 20.0];

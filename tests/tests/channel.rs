@@ -1,4 +1,4 @@
-//! Channels (Issue 12): the extended exact analysis against the channel simulation over a
+//! Channels: the extended exact analysis against the channel simulation over a
 //! randomised set of settings, and the default channel leaving the paper's paths untouched.
 #![allow(missing_docs)]
 
@@ -40,7 +40,7 @@ fn settings() -> Vec<Network> {
             let lo = rng.random_range(30.0..120.0);
             let hi = lo + rng.random_range(0.0..250.0);
             Network::builder()
-                .comp_size(rng.random_range(1..=4))
+                .k(rng.random_range(1..=4))
                 .heights(HeightLaw::Uniform { min: lo, max: hi })
                 .disk(1000.0)
                 .channel(ch)
@@ -97,7 +97,7 @@ fn channel_rate_matches_simulation() {
         .with_antennas(2)
         .with_noise(Noise::new(20.0, 2e9, 10e6, 7.0).unwrap());
     let net = Network::builder()
-        .comp_size(2)
+        .k(2)
         .disk(1000.0)
         .channel(ch)
         .build()
@@ -242,7 +242,7 @@ fn strongest_association_with_a_height_spread_matches_simulation() {
             .with_association(Association::StrongestAverage)
             .with_noise(Noise::new(18.0, 2e9, 10e6, 7.0).unwrap());
         let net = Network::builder()
-            .comp_size(k)
+            .k(k)
             .heights(HeightLaw::Uniform { min: lo, max: hi })
             .disk(radius)
             .density_per_km2(density)

@@ -299,7 +299,7 @@ impl ScenarioArgs {
             .nakagami(m, omega)
             .heights(heights)
             .disk(radius)
-            .comp_size(analysis_k.unwrap_or(1))
+            .k(analysis_k.unwrap_or(1))
             .channel(self.channel.channel().map_err(|message| {
                 Error::invalid(
                     "channel",
@@ -328,11 +328,7 @@ impl ScenarioArgs {
             seed,
         )?;
         let k = scheme.size();
-        let rate_defined = network
-            .to_builder()
-            .comp_size(k)
-            .build()?
-            .at_most_probability(k)
+        let rate_defined = network.to_builder().k(k).build()?.at_most_probability(k)
             <= MAX_INTERFERENCE_FREE_PROBABILITY;
         Ok(Scenario {
             params: Params {

@@ -115,7 +115,7 @@ fn density_rows_are_the_engines_histogram_and_the_models_density() {
                 max: 300.0,
             })
             .disk(1500.0)
-            .comp_size(2)
+            .k(2)
             .build()
             .unwrap();
         for (qi, (qname, q)) in quantities.iter().enumerate() {

@@ -205,7 +205,7 @@ impl Network {
             .density_per_km2(density_per_km2)
             .alpha(alpha)
             .nakagami(m, omega)
-            .comp_size(k)
+            .k(k)
             .heights(heights)
             .region(region)
             .build()
@@ -421,12 +421,7 @@ fn simulate<'py>(
         Scheme::Proposed { k } => k,
         _ => net.inner.k(),
     };
-    let network = net
-        .inner
-        .to_builder()
-        .comp_size(k)
-        .build()
-        .map_err(model_error)?;
+    let network = net.inner.to_builder().k(k).build().map_err(model_error)?;
     let cfg = RunConfig::new(network, vec![scheme], thresholds.clone(), drops, seed)
         .map_err(engine_error)?;
     let pool = rayon::ThreadPoolBuilder::new()

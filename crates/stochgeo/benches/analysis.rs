@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
                 .unwrap()
         });
     });
-    let k1 = net.to_builder().comp_size(1).build().unwrap();
+    let k1 = net.to_builder().k(1).build().unwrap();
     g.bench_function("exact_k1", |b| {
         b.iter(|| {
             k1.coverage_probability(Analysis::Exact, black_box(&th))
@@ -67,7 +67,7 @@ fn bench(c: &mut Criterion) {
             });
         });
     }
-    // One exact ergodic rate at the paper's defaults (k = 4), one thread (Issue 15: ≤ 50 ms).
+    // One exact ergodic rate at the paper's defaults (k = 4), one thread (target: ≤ 50 ms).
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

@@ -1,4 +1,4 @@
-//! The default channel costs the analysis nothing (Issue 12, see docs/performance.md,
+//! The default channel costs the analysis nothing (see docs/performance.md,
 //! "channel"): coverage curves on the builder's network (no channel set) against the same
 //! network with `.channel(Channel::default())` (the `is_paper()` branch), alternated in one run.
 #![allow(missing_docs)]

@@ -14,7 +14,6 @@
 //! *path gain* of a link is 10^{−η_ξ/10}·d^{−α_ξ} (m^{−α_ξ}) and the noise is σ²/(P_t·G₁).
 
 use crate::error::check;
-use crate::network::Region;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -569,13 +568,13 @@ impl Channel {
         self.association
     }
 
-    /// Validates the channel for a network on `region` whose single-state exponent is
-    /// `alpha`.
+    /// Validates the channel on its own (the link model is a leaf: it knows nothing of the
+    /// region; the network's builder adds the checks that need one, e.g. α > 2 for every
+    /// state on the infinite plane).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`]: antennas outside 1..=64, a bad LoS law, a state exponent
-    /// ≤ 2 on the infinite plane.
-    pub fn validate(&self, region: Region) -> Result<()> {
+    /// [`Error::InvalidParameter`]: antennas outside 1..=64, a bad LoS law, a bad link state.
+    pub fn validate(&self) -> Result<()> {
         if !(1..=MAX_ANTENNAS).contains(&self.antennas) {
             return Err(Error::InvalidParameter {
                 name: "transmit antennas N",
@@ -592,17 +591,41 @@ impl Channel {
             probability.validate()?;
             for s in [los, nlos] {
                 LinkState::new(s.alpha, s.excess_loss_db, s.m)?;
-                if region == Region::Plane {
-                    check(
-                        "link-state path-loss exponent α (infinite plane)",
-                        s.alpha,
-                        s.alpha > 2.0,
-                        "> 2 on the infinite plane (interference diverges otherwise)",
-                    )?;
-                }
             }
         }
         Ok(())
+    }
+
+    /// The link states of the channel, in a fixed order (index ξ of
+    /// [`Self::state_probability`]): one for a single-state channel, built from the network's
+    /// exponent `alpha` and Nakagami `m` with no excess loss; LoS then NLoS otherwise.
+    pub fn states(&self, alpha: f64, m: f64) -> Vec<LinkState> {
+        match &self.propagation {
+            Propagation::Single => vec![LinkState {
+                alpha,
+                excess_loss_db: 0.0,
+                m,
+            }],
+            Propagation::LosNlos { los, nlos, .. } => vec![*los, *nlos],
+        }
+    }
+
+    /// P(state ξ) (dimensionless) of a link to a UAV at horizontal distance r and height h
+    /// (m), ξ indexing [`Self::states`]: 1 for the single state; P_LoS(θ) for ξ = 0 and
+    /// 1 − P_LoS(θ) for ξ = 1 of a LoS/NLoS channel; 0 for any other index.
+    pub fn state_probability(&self, xi: usize, r: f64, h: f64) -> f64 {
+        match (&self.propagation, xi) {
+            (Propagation::Single, 0) => 1.0,
+            (Propagation::LosNlos { probability, .. }, 0) => probability.at(r, h),
+            (Propagation::LosNlos { probability, .. }, 1) => 1.0 - probability.at(r, h),
+            _ => 0.0,
+        }
+    }
+
+    /// Whether the state probabilities depend on the geometry (r, h): false for the single
+    /// state, true for LoS/NLoS.
+    pub fn is_state_mixture(&self) -> bool {
+        matches!(self.propagation, Propagation::LosNlos { .. })
     }
 
     /// The link states with their probabilities for a UAV at horizontal distance r and height
@@ -778,14 +801,29 @@ mod tests {
     fn validation_names_the_parameter() {
         let e = Channel::paper()
             .with_antennas(0)
-            .validate(Region::Plane)
+            .validate()
             .unwrap_err()
             .to_string();
         assert!(e.contains("antennas"), "{e}");
-        // α = 2 (the presets) is fine on a disk, not on the plane.
+        // α = 2 (the presets) is fine on a disk, not on the plane (the network's check).
         let ch = Channel::environment(Environment::Urban);
-        assert!(ch.validate(Region::Disk { radius: 1e3 }).is_ok());
-        assert!(ch.validate(Region::Plane).is_err());
+        assert!(ch.validate().is_ok());
+        let on = |r: crate::Region| {
+            crate::Network::builder()
+                .region(r)
+                .channel(ch.clone())
+                .build()
+        };
+        assert!(on(crate::Region::Disk { radius: 1e3 }).is_ok());
+        let e = on(crate::Region::Plane).unwrap_err().to_string();
+        assert!(e.contains("infinite plane"), "{e}");
+        assert_eq!(ch.states(2.8, 2.0).len(), 2);
+        assert_eq!(Channel::paper().states(2.8, 2.0)[0].alpha(), 2.8);
+        let p = ch.state_probability(0, 100.0, 100.0);
+        assert!(p > 0.0 && p < 1.0);
+        assert!((ch.state_probability(1, 100.0, 100.0) - (1.0 - p)).abs() < 1e-15);
+        assert_eq!(Channel::paper().state_probability(0, 1.0, 1.0), 1.0);
+        assert_eq!(Channel::paper().state_probability(1, 1.0, 1.0), 0.0);
         assert!(LinkState::new(2.0, -1.0, 1.0).is_err());
         assert!("urban".parse::<Environment>().unwrap() == Environment::Urban);
         assert!("rural".parse::<Environment>().is_err());

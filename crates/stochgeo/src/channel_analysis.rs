@@ -147,7 +147,7 @@ impl Table {
     }
 
     /// Ψ(s), complex s with Re s > 0 (per s: the reference of [`Self::psi_euler`]'s test).
-    #[cfg_attr(not(test), allow(dead_code))]
+    #[cfg(test)]
     fn psi(&self, s: Complex64) -> Complex64 {
         let one = Complex64::new(1.0, 0.0);
         let cut = SMALL_SP / s.norm();
@@ -1321,7 +1321,7 @@ mod tests {
     fn paper_channel_through_the_channel_route_matches_exact_rs() {
         for (k, m) in [(1usize, 2.0), (4, 2.0), (2, 1.5)] {
             let net = Network::builder()
-                .comp_size(k)
+                .k(k)
                 .nakagami(m, 1.0)
                 .disk(1500.0)
                 .build()
@@ -1355,7 +1355,7 @@ mod tests {
         let h = 100.0;
         let radius = 1000.0;
         let net = Network::builder()
-            .comp_size(1)
+            .k(1)
             .nakagami(1.0, 1.0)
             .heights(HeightLaw::Fixed(h))
             .disk(radius)
@@ -1447,7 +1447,7 @@ mod tests {
         use crate::channel::{Channel, Environment, LosProbability};
         for (k, m) in [(3usize, 2.0), (2, 1.5)] {
             let paper = Network::builder()
-                .comp_size(k)
+                .k(k)
                 .alpha(3.0)
                 .nakagami(m, 1.0)
                 .disk(1500.0)
@@ -1505,7 +1505,7 @@ mod tests {
         use crate::channel::{Association, Channel};
         Network::builder()
             .disk(1000.0)
-            .comp_size(1)
+            .k(1)
             .heights(heights)
             .channel(Channel::environment(env).with_association(Association::StrongestAverage))
             .build()
@@ -1751,7 +1751,7 @@ mod tests {
                 ch = ch.with_noise(Noise::new(p, 2e9, 10e6, 7.0).unwrap());
             }
             let net = Network::builder()
-                .comp_size(k)
+                .k(k)
                 .disk(1500.0)
                 .channel(ch)
                 .build()

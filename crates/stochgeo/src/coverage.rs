@@ -146,7 +146,7 @@ impl Theorem3 {
         let h_q = 2.0 * log_gamma_step(s.shape, 0.5, 1e-13);
         let rule = LogGammaRule::new(i.shape, h_q.min(0.5), 1e-13);
         work.charge(rule.nodes.len())?;
-        let p = rule.expect("Eq: CP", |y| Ok(gamma_q(s.shape, c * y.sqrt())))?;
+        let p = rule.mean_of("Eq: CP", |y| Ok(gamma_q(s.shape, c * y.sqrt())))?;
         Ok(p.clamp(0.0, 1.0))
     }
 
@@ -162,7 +162,7 @@ impl Theorem3 {
         let h_p = 0.5 * log_gamma_step(i.shape, 1.0, 1e-13);
         let rule = LogGammaRule::new(s.shape, h_p.min(0.5), 1e-13);
         work.charge(rule.nodes.len())?;
-        let p = rule.expect("Eq: CP (over the signal)", |x| {
+        let p = rule.mean_of("Eq: CP (over the signal)", |x| {
             Ok(gamma_p(i.shape, d * x * x))
         })?;
         Ok(p.clamp(0.0, 1.0))
@@ -214,7 +214,8 @@ impl Theorem3 {
         (log_gamma_pdf(&self.signal, t) - (2.0 * t).ln()).exp()
     }
 
-    /// A typical SIR scale E[T²]/E[I] used to place the quadrature.
+    /// A typical SIR scale E[T²]/E[I] used to place the quadrature (the reference routes').
+    #[cfg(test)]
     pub(crate) fn sir_scale(&self) -> f64 {
         let (s, i) = (self.signal, self.interference);
         (s.shape * (s.shape + 1.0) * s.scale * s.scale / i.mean()).max(1e-6)
@@ -222,6 +223,7 @@ impl Theorem3 {
 
     /// ∫₀^∞ g(z) dz for a function concentrated around `scale`, via z = scale·e^t (adaptive,
     /// rtol 1e-10; the first error of g is returned, a non-finite value is an error).
+    #[cfg(test)]
     pub(crate) fn integrate_log(
         what: &'static str,
         g: impl Fn(f64) -> Result<f64>,
@@ -900,7 +902,7 @@ mod tests {
                 max: 117.88997851221478,
             })
             .disk(1038.794907631404)
-            .comp_size(2)
+            .k(2)
             .build()
             .unwrap();
         let t = net.conditional_theorem3(4.0).unwrap();
@@ -923,7 +925,7 @@ mod tests {
         // threshold sharing one memo of the conditional laws' coverages; it must give the bits
         // of separate, uncached integrals. Fewer interferers than on a large disk: higher.
         let small = Network::builder()
-            .comp_size(2)
+            .k(2)
             .disk((40.0 / (16e-6 * std::f64::consts::PI)).sqrt())
             .build()
             .unwrap();
@@ -1000,13 +1002,9 @@ mod tests {
     #[test]
     fn tabulated_laplace_functional_matches_adaptive_reference() {
         for net in [
+            Network::builder().k(1).nakagami(3.0, 1.0).build().unwrap(),
             Network::builder()
-                .comp_size(1)
-                .nakagami(3.0, 1.0)
-                .build()
-                .unwrap(),
-            Network::builder()
-                .comp_size(1)
+                .k(1)
                 .nakagami(2.0, 1.5)
                 .alpha(2.4)
                 .region(crate::Region::Plane)
@@ -1035,7 +1033,7 @@ mod tests {
     fn general_exact_route_reproduces_the_k1_closed_route() {
         // The grid/inversion route (built for k > 1) against the k = 1 route, which uses
         // neither a grid nor a Laplace inversion.
-        let net = Network::builder().comp_size(1).build().unwrap();
+        let net = Network::builder().k(1).build().unwrap();
         let th = [0.1, 1.0, 3.0, 10.0];
         let general = net.exact_coverage_curve(&th).unwrap();
         let mut fails = Vec::new();
@@ -1052,7 +1050,7 @@ mod tests {
     #[test]
     fn andrews_baccelli_ganti_from_the_exact_route() {
         let net = Network::builder()
-            .comp_size(1)
+            .k(1)
             .nakagami(1.0, 1.0)
             .heights(crate::HeightLaw::Fixed(0.0))
             .alpha(4.0)

@@ -253,7 +253,7 @@ impl Network {
             t_hi.max(t_lo + 1e-9),
             1e-13,
         )?;
-        let v = outer.expect(what, |u| {
+        let v = outer.mean_of(what, |u| {
             let mut g = 0.0;
             let mut big = 0.0;
             for &(h, w) in &nodes {

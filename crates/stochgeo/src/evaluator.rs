@@ -366,7 +366,7 @@ impl Evaluator {
     /// τ = 0 (edges 0, 1e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.2, 0.35, 0.5, 0.75, 1, then unit
     /// panels), and the coverage at τ_end: the tests' independent route to the rate, through
     /// the coverage curve. The grading matters: P(SIR > x) can fall from 1 to 0.8 within
-    /// x < 0.05 (k = 1), and unit panels from τ = 0 (6 points each, this route before Issue 15)
+    /// x < 0.05 (k = 1), and unit panels from τ = 0 (6 points each, the earlier form of this route)
     /// were 6.3e-4 nats off there.
     #[cfg(test)]
     fn rate_by_thresholds(&self, tau_end: u32) -> Result<(f64, f64)> {
@@ -429,7 +429,7 @@ mod tests {
 
     #[test]
     fn thresholds_outside_the_range_are_typed_errors_not_panics() {
-        let net = Network::builder().comp_size(2).build().unwrap();
+        let net = Network::builder().k(2).build().unwrap();
         for a in [Analysis::Exact, Analysis::ConditionalGamma, Analysis::PAPER] {
             let ev = net.evaluator(a).unwrap();
             for g in [
@@ -456,13 +456,7 @@ mod tests {
     #[test]
     fn non_integer_m_at_k1_takes_the_general_route() {
         // The closed form needs an integer m; m = 1.5 used to be truncated to 1.
-        let at = |m: f64| {
-            Network::builder()
-                .comp_size(1)
-                .nakagami(m, 1.0)
-                .build()
-                .unwrap()
-        };
+        let at = |m: f64| Network::builder().k(1).nakagami(m, 1.0).build().unwrap();
         let ev = at(1.5).evaluator(Analysis::Exact).unwrap();
         assert!(matches!(ev.route, Route::ExactGeneral));
         assert!(matches!(
@@ -486,7 +480,7 @@ mod tests {
         // Laplace derivatives, the general one a T grid and Euler inversion.
         for m in [1u32, 3, MAX_CLOSED_K1_M] {
             let net = Network::builder()
-                .comp_size(1)
+                .k(1)
                 .nakagami(f64::from(m), 1.0)
                 .build()
                 .unwrap();
@@ -507,7 +501,7 @@ mod tests {
         // k = 1, m = 2: the closed form (exact Laplace derivatives, no T grid, no inversion;
         // its rate as a threshold integral over graded panels) against the general route (T
         // grid, Euler inversion; the rate as one logistic convolution per u node).
-        let net = Network::builder().comp_size(1).build().unwrap();
+        let net = Network::builder().k(1).build().unwrap();
         let th: Vec<f64> = (-10..=30).step_by(4).map(|d| db(f64::from(d))).collect();
         let general = net.exact_coverage_curve(&th).unwrap();
         let mut worst: f64 = 0.0;
@@ -565,7 +559,7 @@ mod tests {
                 .alpha(alpha)
                 .density_per_km2(lambda)
                 .nakagami(f64::from(m), 1.0)
-                .comp_size(1)
+                .k(1)
                 .heights(heights)
                 .disk(radius)
                 .build()
@@ -599,11 +593,7 @@ mod tests {
         // route's coverage curve.
         for net in [
             Network::builder().build().unwrap(),
-            Network::builder()
-                .comp_size(2)
-                .nakagami(1.5, 1.0)
-                .build()
-                .unwrap(),
+            Network::builder().k(2).nakagami(1.5, 1.0).build().unwrap(),
             Network::builder()
                 .alpha(4.0)
                 .density_per_km2(8.0)

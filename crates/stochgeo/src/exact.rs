@@ -6,7 +6,7 @@ use crate::distance::unit_gamma_density;
 use crate::network::{HeightLaw, Network};
 use crate::numerics::{
     EULER_A, EULER_POINTS, GaussLegendre, add_integer_m_euler_terms_nodes_from, euler_abscissae,
-    euler_combine_checked, euler_combine_long, euler_max_abs_s, gamma_p, integer_m_term, ln_gamma,
+    euler_combine_checked, euler_combine_long, euler_max_abs_s, gamma_p, ln_gamma,
 };
 use crate::{Error, Result};
 use num_complex::Complex64;
@@ -403,7 +403,7 @@ impl InterferenceTable {
     /// precomputed suffix sums of jac·p and jac·p², so the cost per s is the number of nodes
     /// that matter for that s.
     // The per-s form: the tests' reference for [`Self::cdf`] and [`Self::cdf_long`].
-    #[cfg_attr(not(test), allow(dead_code))]
+    #[cfg(test)]
     pub(crate) fn log_laplace_complex(&self, s: Complex64) -> Complex64 {
         let one = Complex64::new(1.0, 0.0);
         let m = self.m;
@@ -420,7 +420,7 @@ impl InterferenceTable {
         if integer_m {
             let mi = self.m as u32;
             for &(jac, p) in explicit {
-                acc += integer_m_term(s * p, mi) * jac;
+                acc += crate::numerics::integer_m_term(s * p, mi) * jac;
             }
         } else {
             // General m: −expm1(−m·ln(1+z)) on the principal branch (Re(1+z) > 0 here).
@@ -843,7 +843,7 @@ const SERIES_TERMS: usize = 4;
 /// Why this value: the remainder after four terms is at most (m)_5/5!·ζ⁵/(1 − ζ(m + 5)/6)
 /// per node, i.e. relative to the node's term (≈ m·z) ≤ (m + 1)(m + 2)(m + 3)(m + 4)/120 ·
 /// ζ⁴·(1 + 2ζ(m + 5)/6), the same bound as that of the two-term expansion below 10⁻⁶ used
-/// before Issue 15 session 8 ((m + 1)(m + 2)/6 · 10⁻¹², i.e. ≤ 2e-12 at m = 2) up to the
+/// before ((m + 1)(m + 2)/6 · 10⁻¹², i.e. ≤ 2e-12 at m = 2) up to the
 /// factor 1 + 2ζ(m + 5)/6 ≤ 1.02. The cut moves by (10³·ζ)^{2/α} in w: at m = 2, α = 2.8,
 /// ≈ 5 units of ln w, a quarter of the explicit nodes of the paper's tables.
 fn series_cut(m: f64) -> f64 {
@@ -1347,8 +1347,8 @@ const CDF_FLOOR: f64 = 1e-12;
 /// grid going up: beyond it the density falls faster than geometrically (a Gaussian factor),
 /// so the remaining mass is below ~1e-16 × a few cells of the peak's, ≲ 1e-16 of the
 /// component's mass (a resolved component's sd is ≥ 1 cell) — against the route's 1e-6, and
-/// the endpoint correction puts even that back at t = 0. (It was 1e-25 before Issue 15
-/// session 6: 20 % more points for m = 2, nothing measurable gained.)
+/// the endpoint correction puts even that back at t = 0. (A floor of 1e-25 gave
+/// 20 % more points for m = 2, nothing measurable gained.)
 const DENSITY_FLOOR: f64 = 1e-16;
 
 /// Shared per-curve tables of the T grid: ln j, ((j+1)/j)^{2m−1} (for j < n + 2: the
@@ -1676,7 +1676,7 @@ enum InnerRule {
     /// [`Network::signal_scales`]: the rule in w where it applies.
     Best,
     /// [`Network::inner_scales_product`] (the tests' reference).
-    #[cfg_attr(not(test), allow(dead_code))]
+    #[cfg(test)]
     Product,
 }
 
@@ -1696,7 +1696,7 @@ impl Network {
     /// graded as (i/P)³, (i/P)⁵ at k = 1) of [0, min(k + 8√k + 12, λπR²)] ([`U_TOP`]; the
     /// Gamma(k) mass above the top is ≤ 7.6e-10).
     ///
-    /// Accuracy (scan `u_rule_scan`, session 8 round 2): against 144 nodes (24 panels graded
+    /// Accuracy (scan `u_rule_scan`): against 144 nodes (24 panels graded
     /// (i/P)³ on the wider top k + 12√k + 20), coverage over −10…30 dB (21 thresholds) and
     /// the rate truncated at e¹⁴ − 1, on 12 networks (k = 1…16, m = 0.5…5, α = 2.5 and 4,
     /// λ = 1…100 /km², fixed heights and Hmin = 5 m): ≤ 4.2e-7 in coverage and ≤ 7e-7 nats in
@@ -2020,8 +2020,7 @@ impl Network {
     }
 
     /// The inner UAV's scale mixture by the product rule: [`INNER_POINTS`] Gauss–Legendre
-    /// nodes in v ∈ [0, u] × the height law's nodes (the route's rule before Issue 15
-    /// session 7; the reference of the tests of [`Self::inner_scales_by_w`]).
+    /// nodes in v ∈ [0, u] × the height law's nodes (the route's earlier rule; the reference of the tests of [`Self::inner_scales_by_w`]).
     pub(crate) fn inner_scales_product(&self, u: f64) -> Scales {
         let lp = self.lambda_pi();
         let a = self.alpha();
@@ -2144,6 +2143,7 @@ impl Network {
         };
         let (kth, inner) = match rule {
             InnerRule::Best => self.signal_scales(u),
+            #[cfg(test)]
             InnerRule::Product => {
                 let (kth, _) = self.signal_scales(u);
                 let inner = if self.k() > 1 {
@@ -2721,7 +2721,7 @@ mod tests {
             Network::builder().build().unwrap(),
             Network::builder()
                 .alpha(2.1)
-                .comp_size(2)
+                .k(2)
                 .nakagami(1.5, 1.0)
                 .build()
                 .unwrap(),
@@ -2806,7 +2806,7 @@ mod tests {
 
     #[test]
     fn uniform_route_agrees_with_the_ln_t_grid_where_t_sits_in_the_first_cell() {
-        // Heights from 0, α = 5.9, m = 0.6, λ = 100 /km², k = 8 (an Issue 10 corner): the
+        // Heights from 0, α = 5.9, m = 0.6, λ = 100 /km², k = 8 (a corner of the randomized cross-check): the
         // rate's grid at x_max = e¹⁴ − 1 spans ~10⁵ times T's typical value, so T's mass sits
         // within a cell of 0, where the trapezoid convolutions drop the atom products. Before
         // the check on that loss (and on `lost` against the moments' tail bound) the uniform
@@ -2818,7 +2818,7 @@ mod tests {
             .alpha(5.9)
             .density_per_km2(100.0)
             .nakagami(0.6, 1.0)
-            .comp_size(8)
+            .k(8)
             .heights(HeightLaw::Uniform {
                 min: 0.0,
                 max: 300.0,
@@ -2869,7 +2869,7 @@ mod tests {
             .alpha(5.0)
             .density_per_km2(100.0)
             .nakagami(0.5, 1.0)
-            .comp_size(4)
+            .k(4)
             .heights(HeightLaw::Uniform {
                 min: 0.0,
                 max: 200.0,
@@ -3010,7 +3010,8 @@ mod tests {
                                         for (x, wx) in gl.on(x0, x0 + xp) {
                                             let w = x.exp();
                                             let z = sk * (q * w.powf(-alpha / 2.0));
-                                            inner += integer_m_term(z, mi) * (wx * w);
+                                            inner +=
+                                                crate::numerics::integer_m_term(z, mi) * (wx * w);
                                         }
                                     }
                                 }
@@ -3045,7 +3046,7 @@ mod tests {
     fn skipping_negligible_u_nodes_moves_the_sums_by_at_most_their_weight() {
         // At k = 16 the first u_k nodes carry Gamma(16) weights < 1e-20 and are skipped: the
         // curve and the rate against the full sums with those nodes computed.
-        let net = Network::builder().comp_size(16).build().unwrap();
+        let net = Network::builder().k(16).build().unwrap();
         let nodes = net.exact_u_rule();
         let skipped: Vec<(f64, f64)> = nodes
             .iter()
@@ -3242,13 +3243,13 @@ mod tests {
     }
 
     /// α = 2.59, λ = 93.6 /km², m = 39.92, k = 16, U(10.9, 169.6) m: I | u_k concentrated
-    /// about its mean (sd/mean 0.05…0.2), the random scan's case of session 10.
+    /// about its mean (sd/mean 0.05…0.2), a case of the random scan.
     fn concentrated_network() -> Network {
         Network::builder()
             .alpha(2.59)
             .density_per_km2(93.6)
             .nakagami(39.92, 1.0)
-            .comp_size(16)
+            .k(16)
             .heights(HeightLaw::Uniform {
                 min: 10.9,
                 max: 169.6,
@@ -3620,7 +3621,7 @@ mod tests {
     fn scan_networks() -> Vec<Network> {
         let b = |k: usize, m: f64, alpha: f64, lambda: f64, h: HeightLaw| {
             Network::builder()
-                .comp_size(k)
+                .k(k)
                 .nakagami(m, 1.0)
                 .alpha(alpha)
                 .density_per_km2(lambda)

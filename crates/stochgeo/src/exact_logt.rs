@@ -31,7 +31,7 @@
 //!   faster than 2³ = 8, so the estimate is conservative; the F_I table's Δy contributes
 //!   ≤ 1e-7 at Δy = 1/32.) The first attempt is at h = 0.04, Δy = 1/8; else up to two
 //!   refinements (h and Δy halved each time), else a typed error. (At h = 0.02 the estimates
-//!   over the accepted nodes of three Issue 10 corners were 3e-11…6e-8, ≥ 80 times below the
+//!   over the accepted nodes of three corners of the randomized cross-check were 3e-11…6e-8, ≥ 80 times below the
 //!   tolerance; from h = 0.04 every one of those nodes is accepted at the first attempt, its
 //!   values within 6e-7 of the h = 0.02 ones, for ~1/3 of the work: the band of the shift
 //!   operator is N·d0 with N ∝ 1/h and d0 ≈ ln(1/h)/h.)
@@ -337,7 +337,7 @@ fn two_grids(
                         phi = grid.apply_fast(&phi, shift);
                     }
                 }
-                wk.expect(&phi) * t.scale()
+                wk.mean_of(&phi) * t.scale()
             })
             .collect::<Vec<f64>>();
         values.push(cover);
@@ -438,7 +438,7 @@ const P_TABLE_X0: f64 = -18.420_680_743_952_367;
 /// the attempts (0.04, 0.02, 0.01): the nodes of one mixture component, ln z = ln z₀ + 2(i − 1)h, then all sit
 /// at the same fraction of a table cell, and [`PartialMoments::new`] computes the six
 /// Lagrange weights once per component. Measured against gamma_p over the window
-/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`, session 9 with δ = 1/500): ≤ 3.2e-15
+/// (`tests::tabulated_incomplete_gamma_matches_gamma_p`, with δ = 1/500): ≤ 3.2e-15
 /// for m ≤ 2, 3.1e-14 at m = 9.54, 2.1e-14 at 28.06, 2.6e-14 at 50 (gamma_p's own ~1e-14
 /// relative), 5.8e-14 at m = 100 (with a fixed step it was 7e-13 at m = 100: hence the
 /// scaling).
@@ -712,7 +712,7 @@ struct Weights {
 
 impl Weights {
     /// E φ(X), X this mixture, φ given at the grid's nodes.
-    fn expect(&self, phi: &[f64]) -> f64 {
+    fn mean_of(&self, phi: &[f64]) -> f64 {
         self.top + (self.lo..self.hi).map(|j| self.w[j] * phi[j]).sum::<f64>()
     }
 }
@@ -1325,7 +1325,7 @@ mod tests {
             .alpha(alpha)
             .density_per_km2(lambda)
             .nakagami(m, 1.0)
-            .comp_size(k)
+            .k(k)
             .heights(heights)
             .disk(r)
             .build()
@@ -1824,11 +1824,7 @@ mod tests {
         let th = thresholds();
         for net in [
             Network::builder().build().unwrap(),
-            Network::builder()
-                .comp_size(2)
-                .nakagami(1.5, 1.0)
-                .build()
-                .unwrap(),
+            Network::builder().k(2).nakagami(1.5, 1.0).build().unwrap(),
         ] {
             let uniform = net.exact_coverage_curve(&th).unwrap();
             let logt = logt_curve(&net, &th).unwrap();

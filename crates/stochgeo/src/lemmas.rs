@@ -418,7 +418,7 @@ mod tests {
                 crate::HeightLaw::Fixed(0.0),
             ] {
                 let net = Network::builder()
-                    .comp_size(k)
+                    .k(k)
                     .heights(heights.clone())
                     .build()
                     .unwrap();

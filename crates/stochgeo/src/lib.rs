@@ -7,8 +7,8 @@
 //! * Lemma 1 / Lemma 2 Gamma approximations in every variant ([`SignalFit`],
 //!   [`InterferenceFit`]), Theorem 3 ([`Theorem3`]) and the [`Analysis`] routes;
 //! * [`Evaluator`] ([`Network::evaluator`]): one prepared route, the only place that decides
-//!   whether a route can evaluate a network; [`reference`]: the slow independent routes that
-//!   the tests use as oracles;
+//!   whether a route can evaluate a network; `reference` (compiled for the unit tests only): the
+//!   slow independent routes that the tests use as oracles;
 //! * [`numerics`]: incomplete gamma of any order, parabolic cylinder D, quadrature, Laplace
 //!   inversion.
 //!
@@ -30,7 +30,8 @@ mod exact_logt;
 mod lemmas;
 mod network;
 pub mod numerics;
-pub mod reference;
+#[cfg(test)]
+mod reference;
 pub mod sampling;
 
 pub use channel::{

@@ -405,7 +405,7 @@ pub struct Network {
     fading: Nakagami,
     k: usize,
     region: Region,
-    /// The channel (Issue 12); the default is exactly the paper's model.
+    /// The channel; the default is exactly the paper's model.
     channel: crate::channel::Channel,
 }
 
@@ -488,7 +488,7 @@ impl NetworkBuilder {
         self
     }
     /// CoMP set size k (UAVs), valid in [1, 1000].
-    pub fn comp_size(mut self, k: usize) -> Self {
+    pub fn k(mut self, k: usize) -> Self {
         self.net.k = k;
         self
     }
@@ -515,7 +515,17 @@ impl NetworkBuilder {
     /// first parameter out of range in the order λ, m, Ω, heights, k, R, α.
     pub fn build(self) -> Result<Network> {
         let n = self.net;
-        n.channel.validate(n.region)?; // channel (Issue 12)
+        n.channel.validate()?;
+        if n.region == Region::Plane {
+            for s in n.channel.states(n.alpha, n.fading.m) {
+                check(
+                    "link-state path-loss exponent α (infinite plane)",
+                    s.alpha(),
+                    !n.channel.is_state_mixture() || s.alpha() > 2.0,
+                    "> 2 on the infinite plane (interference diverges otherwise)",
+                )?;
+            }
+        }
         check(
             "density λ (per m²)",
             n.lambda,
@@ -579,7 +589,7 @@ impl Network {
                 fading: Nakagami { m: 2.0, omega: 1.0 },
                 k: 4,
                 region: Region::Disk { radius: 3000.0 },
-                channel: crate::channel::Channel::paper(), // channel (Issue 12)
+                channel: crate::channel::Channel::paper(),
             },
         }
     }
@@ -615,7 +625,7 @@ impl Network {
     pub fn region(&self) -> Region {
         self.region
     }
-    /// The air-to-ground channel (Issue 12); [`crate::Channel::paper`] unless set.
+    /// The air-to-ground channel; [`crate::Channel::paper`] unless set.
     pub fn channel(&self) -> &crate::channel::Channel {
         &self.channel
     }
@@ -706,7 +716,7 @@ mod tests {
         }
     }
 
-    /// Issue 11 item 4: every parameter has an upper bound, and the error blames the parameter
+    /// Every parameter has an upper bound, and the error blames the parameter
     /// that is out of range (main accepted α = 1e308 and blamed the radius for λ = 1e308).
     #[test]
     fn out_of_range_parameters_are_refused_by_name() {
@@ -751,7 +761,7 @@ mod tests {
                 2e5,
             ),
             (b().disk(1e300).build(), "disk radius R (m)", 1e300),
-            (b().comp_size(1001).build(), "CoMP set size k", 1001.0),
+            (b().k(1001).build(), "CoMP set size k", 1001.0),
         ];
         for (r, want, value) in cases {
             let (name, got) = invalid_name(r);
@@ -769,14 +779,14 @@ mod tests {
             .disk(limits::RADIUS_MAX_M)
             .alpha(limits::ALPHA_MAX)
             .nakagami(limits::NAKAGAMI_M_MAX, limits::OMEGA_MAX)
-            .comp_size(limits::K_MAX)
+            .k(limits::K_MAX)
             .heights(HeightLaw::Fixed(limits::HEIGHT_MAX_M))
             .build()
             .unwrap();
         assert!(corner.mean_count().is_finite() && corner.mean_count() < 3.2e10);
     }
 
-    /// Issue 11 item 5: deserialisation goes through the builder's checks (main accepted a
+    /// Deserialisation goes through the builder's checks (main accepted a
     /// JSON network with m = 0.1 and an empty tabulated height law), and round-trips.
     #[test]
     fn deserialisation_validates_and_round_trips() {

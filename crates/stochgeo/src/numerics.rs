@@ -622,7 +622,7 @@ impl LogGammaRule {
     }
 
     /// Whether the nodes reached the tail tolerance within [`MAX_LOG_RULE_NODES`] (shapes
-    /// below ≈ 0.005 do not: their left tail is too long). [`Self::expect`] refuses an
+    /// below ≈ 0.005 do not: their left tail is too long). [`Self::mean_of`] refuses an
     /// incomplete rule; callers that use `nodes` directly must check it.
     pub fn is_complete(&self) -> bool {
         self.complete
@@ -633,7 +633,7 @@ impl LogGammaRule {
     /// # Errors
     /// The first error of g (in node order); [`Error::Quadrature`] named `what` when the rule
     /// is incomplete (see [`Self::is_complete`]) or the sum is not finite.
-    pub fn expect(&self, what: &'static str, g: impl Fn(f64) -> Result<f64>) -> Result<f64> {
+    pub fn mean_of(&self, what: &'static str, g: impl Fn(f64) -> Result<f64>) -> Result<f64> {
         if !self.complete {
             return Err(Error::Quadrature {
                 what,
@@ -977,7 +977,7 @@ struct EulerTerms<'a> {
 impl pulp::WithSimd for EulerTerms<'_> {
     type Output = ();
     // `inline(always)` is what compiles the loops inside pulp's target-feature function (out
-    // of line they run without AVX: measured, see docs/performance.md, session 8 round 2).
+    // of line they run without AVX: measured, see docs/performance.md).
     #[allow(clippy::inline_always)]
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
@@ -1303,7 +1303,7 @@ mod tests {
         let r = LogGammaRule::new(2.0, 0.5, 1e-13);
         assert!(r.is_complete());
         assert!(
-            r.expect("t", |y| if y > 3.0 {
+            r.mean_of("t", |y| if y > 3.0 {
                 Err(Error::Divergent {
                     quantity: "g",
                     reason: String::new(),
@@ -1419,7 +1419,7 @@ mod tests {
     #[test]
     fn euler_terms_paths_agree_bitwise() {
         use rand::{RngExt, SeedableRng};
-        // The per-node function as it was before session 8 round 2 (unpadded arrays, no
+        // The per-node function as it was before the padded SIMD form (unpadded arrays, no
         // dispatch), verbatim: the new paths must reproduce its bits.
         fn main_add_integer_m_euler_terms(
             (re, im): (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),

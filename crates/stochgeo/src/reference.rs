@@ -20,7 +20,7 @@ use crate::numerics::{
 ///
 /// # Errors
 /// [`crate::Error::Quadrature`].
-pub fn coverage_adaptive(t: &Theorem3, gamma_th: f64) -> Result<f64> {
+pub(crate) fn coverage_adaptive(t: &Theorem3, gamma_th: f64) -> Result<f64> {
     if gamma_th <= 0.0 {
         return Ok(1.0);
     }
@@ -49,7 +49,7 @@ pub fn coverage_adaptive(t: &Theorem3, gamma_th: f64) -> Result<f64> {
 ///
 /// # Errors
 /// [`crate::Error::Quadrature`].
-pub fn ergodic_rate_double(t: &Theorem3) -> Result<f64> {
+pub(crate) fn ergodic_rate_double(t: &Theorem3) -> Result<f64> {
     Theorem3::integrate_log(
         "Eq: ADR (reference)",
         |z| Ok(z.ln_1p() * t.sir_pdf(z)?),
@@ -64,7 +64,7 @@ pub fn ergodic_rate_double(t: &Theorem3) -> Result<f64> {
 ///
 /// # Errors
 /// [`crate::Error::Quadrature`].
-pub fn ergodic_rate_pcf(t: &Theorem3) -> Result<f64> {
+pub(crate) fn ergodic_rate_pcf(t: &Theorem3) -> Result<f64> {
     let (s, i) = (t.signal, t.interference);
     let p = s.shape + 2.0 * i.shape;
     let ln_c = (2.0f64).ln() + ln_gamma(p)
@@ -87,7 +87,7 @@ pub fn ergodic_rate_pcf(t: &Theorem3) -> Result<f64> {
 ///
 /// # Errors
 /// [`crate::Error::Quadrature`].
-pub fn ergodic_rate_by_coverage(t: &Theorem3) -> Result<f64> {
+pub(crate) fn ergodic_rate_by_coverage(t: &Theorem3) -> Result<f64> {
     let scale = t.sir_scale().ln_1p().max(0.1);
     try_integrate_to_infinity(
         "ergodic rate by coverage (reference)",

@@ -26,7 +26,7 @@
 //! ```
 //! use uavcomp::serving::{Motion, ServingConfig, Strategy, run};
 //! use uavcomp::stochgeo::Network;
-//! let net = Network::builder().comp_size(2).build().unwrap();
+//! let net = Network::builder().k(2).build().unwrap();
 //! let cfg = ServingConfig::builder(net)
 //!     .motion(Motion::Straight { speed: 10.0 })
 //!     .horizon(2.0)

@@ -10,7 +10,7 @@ use uavcomp::serving::{Motion, ServingConfig, Strategy, run, simulate_drop};
 use uavcomp::stochgeo::{Analysis, Network, Region};
 
 fn static_cfg(k: usize, tau: f64) -> ServingConfig {
-    let net = Network::builder().comp_size(k).build().unwrap();
+    let net = Network::builder().k(k).build().unwrap();
     ServingConfig::builder(net)
         .motion(Motion::Static)
         .horizon(2.0)
@@ -99,7 +99,7 @@ fn short_drops_are_outages_at_the_poisson_rate() {
     let net = Network::builder()
         .density_per_km2(16.0)
         .disk(250.0)
-        .comp_size(4)
+        .k(4)
         .build()
         .unwrap();
     let cfg = ServingConfig::builder(net.clone())
@@ -125,7 +125,7 @@ fn short_drops_are_outages_at_the_poisson_rate() {
 /// chunk order).
 #[test]
 fn results_are_identical_for_any_thread_count() {
-    let net = Network::builder().comp_size(3).build().unwrap();
+    let net = Network::builder().k(3).build().unwrap();
     let cfg = ServingConfig::builder(net)
         .motion(Motion::RandomWaypoint {
             speed: 15.0,

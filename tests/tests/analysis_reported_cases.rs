@@ -1,4 +1,4 @@
-//! The cases listed at the top of Issue 10, each against the simulation (within 4σ + 0.002
+//! The reported disagreement cases, each against the simulation (within 4σ + 0.002
 //! absolute: the exact route's own error is ~1e-6, the absolute part covers the binomial σ's
 //! floor near 0 and 1) or as a typed error.
 #![allow(missing_docs)]
@@ -31,11 +31,7 @@ fn check(net: &Network, th: &[f64], drops: u64, seed: u64) {
 #[test]
 fn non_integer_m_at_k1_matches_simulation() {
     // `--scheme without --m 2.5`: 0.309 (the m = 2 curve) against a simulated 0.276 at −5 dB.
-    let net = Network::builder()
-        .comp_size(1)
-        .nakagami(2.5, 1.0)
-        .build()
-        .unwrap();
+    let net = Network::builder().k(1).nakagami(2.5, 1.0).build().unwrap();
     check(&net, &[-5.0, 0.0, 5.0], 30_000, 41);
 }
 
