@@ -42,12 +42,15 @@
 //! strongest association) return typed errors.
 
 use crate::channel::{Association, LinkState, Propagation};
-use crate::coverage::Analysis;
-use crate::exact::Hermite;
 use crate::network::{HeightLaw, Network, Region};
 use crate::numerics::{
     EULER_POINTS, GaussLegendre, add_integer_m_euler_terms, euler_abscissae, euler_combine,
     ln_gamma,
+};
+use crate::toolkit::fft::Convolver;
+use crate::toolkit::interp::Hermite;
+use crate::toolkit::rate::{
+    RATE_TAIL_TOLERANCE, check_rate_tail, checked_rate, threshold_integral,
 };
 use crate::{Error, Result};
 use num_complex::Complex64;
@@ -712,42 +715,16 @@ fn mixture_masses(scales: &[Scale], laws: &[AmplitudeLaw], dt: f64, n: usize) ->
     out
 }
 
-/// Linear convolutions of cell-mass vectors of length n by FFT, zero-padded to L ≥ 2n. A product
-/// of several spectra wraps around only the mass beyond L·dt, which is part of the mass on
-/// [n, L) that [`Spectra::back`] reports (the caller's mass check bounds it).
-struct Spectra {
-    n: usize,
-    fwd: std::sync::Arc<dyn rustfft::Fft<f64>>,
-    inv: std::sync::Arc<dyn rustfft::Fft<f64>>,
-}
-
-impl Spectra {
-    fn new(n: usize) -> Self {
-        let len = (2 * n).next_power_of_two();
-        let mut planner = rustfft::FftPlanner::<f64>::new();
-        Self {
-            n,
-            fwd: planner.plan_fft_forward(len),
-            inv: planner.plan_fft_inverse(len),
-        }
-    }
-    fn of(&self, masses: &[f64]) -> Vec<Complex64> {
-        let mut out: Vec<Complex64> = masses.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-        out.resize(self.fwd.len(), Complex64::new(0.0, 0.0));
-        self.fwd.process(&mut out);
-        out
-    }
-    /// The masses on [0, n) (round-off negatives clamped to 0) and the mass on [n, L).
-    fn back(&self, mut spec: Vec<Complex64>) -> (Vec<f64>, f64) {
-        self.inv.process(&mut spec);
-        let norm = 1.0 / spec.len() as f64;
-        let masses = spec[..self.n]
-            .iter()
-            .map(|z| (z.re * norm).max(0.0))
-            .collect();
-        let tail = spec[self.n..].iter().map(|z| (z.re * norm).max(0.0)).sum();
-        (masses, tail)
-    }
+/// The cell masses on [0, n) of the linear convolution whose spectrum (zero-padded to the
+/// convolver's L ≥ 2n) is `spec`: round-off negatives (~1e-16) clamped to 0. A product of
+/// several spectra wraps around only the mass beyond L·dt, which the caller's mass check of
+/// the masses on [0, n) bounds.
+fn masses_from_spectrum(conv: &mut Convolver, mut spec: Vec<Complex64>, n: usize) -> Vec<f64> {
+    let norm = 1.0 / conv.len() as f64;
+    conv.inverse(&mut spec)[..n]
+        .iter()
+        .map(|z| (z.re * norm).max(0.0))
+        .collect()
 }
 
 /// One part of T's law: cell masses on [j·dt, (j+1)·dt) of the sum of k amplitudes, each term
@@ -832,7 +809,7 @@ impl Prepared<'_> {
             .collect();
         // Both resolutions at once: the coarse grid (cells) has twice the fine grid's step over
         // the same span, so a component's coarse cell masses are sums of fine pairs.
-        let spectra = [Spectra::new(cells), Spectra::new(2 * cells)];
+        let mut spectra = [Convolver::new(cells), Convolver::new(2 * cells)];
         let masses = |sc: &[Scale], dt_fine: f64| {
             let fine = mixture_masses(sc, laws, dt_fine, 2 * cells);
             let coarse: Vec<f64> = fine.chunks(2).map(|c| c[0] + c[1]).collect();
@@ -852,18 +829,19 @@ impl Prepared<'_> {
             let f = masses(kg, dt_fine);
             let g = (kin > 0).then(|| masses(ig, dt_fine));
             for r in 0..2 {
-                let mut spec = spectra[r].of(&f[r]);
+                let mut spec = spectra[r].spectrum(&f[r]);
                 match &g {
                     Some(g) => {
-                        let g = spectra[r].of(&g[r]);
+                        let g = spectra[r].spectrum(&g[r]);
                         for (x, y) in spec.iter_mut().zip(&g) {
                             *x *= powk(*y) * w;
                         }
                     }
                     None => spec.iter_mut().for_each(|x| *x *= w),
                 }
+                let n = cells * (r + 1);
                 pieces[r].push(Piece {
-                    masses: spectra[r].back(spec).0,
+                    masses: masses_from_spectrum(&mut spectra[r], spec, n),
                     dt: dt_fine * (2 - r) as f64,
                 });
             }
@@ -874,8 +852,10 @@ impl Prepared<'_> {
             let gm: Vec<[Vec<f64>; 2]> = inner_by.iter().map(|(s, _)| masses(s, dt_fine)).collect();
             let (p, q) = ([kth_by[0].1, kth_by[1].1], [inner_by[0].1, inner_by[1].1]);
             for r in 0..2 {
-                let f: Vec<Vec<Complex64>> = fm.iter().map(|m| spectra[r].of(&m[r])).collect();
-                let g: Vec<Vec<Complex64>> = gm.iter().map(|m| spectra[r].of(&m[r])).collect();
+                let f: Vec<Vec<Complex64>> =
+                    fm.iter().map(|m| spectra[r].spectrum(&m[r])).collect();
+                let g: Vec<Vec<Complex64>> =
+                    gm.iter().map(|m| spectra[r].spectrum(&m[r])).collect();
                 let spec = (0..f[0].len())
                     .map(|i| {
                         let (g0, g1) = (g[0][i] * q[0], g[1][i] * q[1]);
@@ -883,8 +863,9 @@ impl Prepared<'_> {
                         f[0][i] * p[0] * (all - powk(g0)) + f[1][i] * p[1] * (all - powk(g1))
                     })
                     .collect();
+                let n = cells * (r + 1);
                 pieces[r].push(Piece {
-                    masses: spectra[r].back(spec).0,
+                    masses: masses_from_spectrum(&mut spectra[r], spec, n),
                     dt: dt_fine * (2 - r) as f64,
                 });
             }
@@ -1148,23 +1129,12 @@ impl Prepared<'_> {
     }
 }
 
-/// Whether `analysis` can evaluate `net`'s (non-default) channel.
+/// What the channel route needs beyond the exact route's domain (checked by the evaluator):
+/// heights above 0 where the serving path gains would be unbounded.
 ///
 /// # Errors
-/// [`Error::Unsupported`] for the Gamma and conditional-Gamma routes (why: `docs/model.md`,
-/// "Channels" — a two-moment Gamma fit of the serving signal cannot represent the LoS/NLoS
-/// mixture, whose modes lie 20–34 dB apart); [`Error::InvalidParameter`] for zero heights with
-/// k > 1 or the strongest association.
-pub(crate) fn check_route(net: &Network, analysis: Analysis) -> Result<()> {
-    if analysis != Analysis::Exact {
-        return Err(Error::Unsupported {
-            route: match analysis {
-                Analysis::ConditionalGamma => "conditional-gamma",
-                _ => "a Gamma variant of Theorem 3",
-            },
-            reason: "a non-default channel (LoS/NLoS, noise, antennas, association) is analysed by the exact route only; the Gamma fits of Lemmas 1-2 are not extended (docs/model.md, Channels)".into(),
-        });
-    }
+/// [`Error::InvalidParameter`] for zero heights with k > 1 or the strongest association.
+pub(crate) fn check_channel(net: &Network) -> Result<()> {
     let hmin = net.heights().range().0;
     let zero_h = hmin == 0.0;
     if zero_h && (net.k() > 1 || net.channel().association() == Association::StrongestAverage) {
@@ -1201,67 +1171,44 @@ fn rate_top(net: &Network) -> Result<u32> {
 }
 
 impl Network {
-    /// Coverage P(SINR > γ) at linear thresholds for a non-default channel (exact route).
+    /// Coverage P(SINR > γ) at linear thresholds for a non-default channel (exact route; the
+    /// evaluator has checked the domain).
     ///
     /// # Errors
-    /// A route other than `Exact`, the plane, zero heights (k > 1 or strongest association),
-    /// numerical self-checks.
-    pub(crate) fn channel_coverage(
-        &self,
-        analysis: Analysis,
-        thresholds: &[f64],
-    ) -> Result<Vec<f64>> {
-        check_route(self, analysis)?;
+    /// The plane, numerical self-checks.
+    pub(crate) fn channel_coverage(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
         Prepared::new(self)?.coverage_curve(thresholds)
     }
 
-    /// Ergodic rate E[ln(1 + SINR)] (nats) for a non-default channel: R = ∫₀^∞ P(SINR >
-    /// e^t − 1) dt on composite Gauss–Legendre (6 points a panel; panels graded geometrically
-    /// towards t = 0 inside [0, 1], unit panels above) up to t = 20 (SIR, 87 dB) or to the
-    /// largest SINR on T's grid (noise), all thresholds in one pass. Accuracy: within 2e-5
-    /// nats of an independent log-threshold integral of the same coverage (tests).
+    /// Ergodic rate E[ln(1 + SINR)] (nats) for a non-default channel: the toolkit's threshold
+    /// integral R = ∫₀^{τ_end} P(SINR > e^τ − 1) dτ ([`threshold_integral`]: panels graded
+    /// towards τ = 0, unit panels above, all thresholds in one pass) with its tail check:
+    /// τ_end = 20 (SIR, 87 dB), extended to 50 when P(SINR > e^20 − 1) > 1e-6, or with noise
+    /// the largest SINR on T's grid ([`rate_top`]); refused when the coverage at τ_end is still
+    /// above 1e-6. Accuracy: that of the coverage times τ_end plus ≤ 1e-7 nats of quadrature.
     ///
     /// # Errors
-    /// As [`Self::channel_coverage`]; without noise, the project's convention for
-    /// interference-free drops (P(N ≤ k) above [`crate::MAX_INTERFERENCE_FREE_PROBABILITY`]).
-    pub(crate) fn channel_ergodic_rate(&self, analysis: Analysis) -> Result<f64> {
-        check_route(self, analysis)?;
-        let sigma2 = self.channel().normalized_noise();
-        if sigma2 == 0.0 {
-            let p = self.at_most_probability(self.k());
-            if p > crate::MAX_INTERFERENCE_FREE_PROBABILITY {
-                return Err(Error::Divergent {
-                    quantity: "ergodic rate (SIR)",
-                    reason: format!(
-                        "P(N ≤ k) = {p:e} > 1e-6: drops without interferer have SIR = ∞; add noise or enlarge the disk"
-                    ),
-                });
-            }
-        }
+    /// As [`Self::channel_coverage`]; [`Error::Quadrature`] when the tail is not resolved.
+    pub(crate) fn channel_ergodic_rate(&self) -> Result<f64> {
         let prep = Prepared::new(self)?;
         let t_top = rate_top(self)?;
-        // Panels graded towards t = 0 in [0, 1] (edges 0, 1e-6, 1e-5, …, 0.1, 1), unit panels
-        // above. Why: P(SINR > x) can fall steeply at small x (a serving NLoS link against LoS
-        // interferers gives SIR ≪ 1 with a power-law tail), and 6 points on [0, 1] missed
-        // that: 1.7e-3 nats at high-rise urban, k = 1, SIR, against the log-threshold
-        // integral of `channel_rate_matches_a_log_threshold_integral`.
-        let gl = GaussLegendre::new(6);
-        let mut edges: Vec<f64> = vec![0.0];
-        edges.extend((0..=6).rev().map(|j| 10f64.powi(-j)));
-        edges.extend((2..=t_top).map(f64::from));
-        let nodes: Vec<(f64, f64)> = edges
-            .windows(2)
-            .flat_map(|e| gl.on(e[0], e[1]).collect::<Vec<_>>())
-            .collect();
-        let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
-        let p = prep.coverage_curve(&th)?;
-        Ok(nodes.iter().zip(p).map(|(&(_, w), p)| w * p).sum())
+        let curve = |th: &[f64]| prep.coverage_curve(th);
+        let (mut rate, mut tail) = threshold_integral(t_top, curve)?;
+        if tail > RATE_TAIL_TOLERANCE && t_top < 50 {
+            (rate, tail) = threshold_integral(50, curve)?;
+        }
+        check_rate_tail(
+            "channel ergodic rate: P(SINR > e^τ_end − 1) is above 1e-6, the tail is not resolved",
+            tail,
+        )?;
+        checked_rate("channel ergodic rate", rate)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Analysis;
 
     /// The one-pass Ψ at all Euler abscissae against the per-s sum, on a table mixing integer
     /// (LoS m = 2, NLoS m = 1, m = 20) and non-integer (m = 1.5, 0.7) nodes whose s·p spans
@@ -1366,7 +1313,7 @@ mod tests {
         let lp = net.lambda_pi();
         let pil = std::f64::consts::PI * net.lambda();
         let th = [0.1, 1.0, 5.0];
-        let got = net.channel_coverage(Analysis::Exact, &th).unwrap();
+        let got = net.channel_coverage(&th).unwrap();
         let psi = |s: f64, w0: f64| {
             let f = |x: f64| {
                 let w = x.exp();
@@ -1464,7 +1411,7 @@ mod tests {
                 .build()
                 .unwrap();
             let th = [0.1, 1.0, 4.0];
-            let a = split.channel_coverage(Analysis::Exact, &th).unwrap();
+            let a = split.channel_coverage(&th).unwrap();
             let b = paper.exact_coverage_curve(&th).unwrap();
             for i in 0..th.len() {
                 assert!(
@@ -1756,7 +1703,7 @@ mod tests {
                 .channel(ch)
                 .build()
                 .unwrap();
-            let got = net.channel_ergodic_rate(Analysis::Exact).unwrap();
+            let got = net.channel_ergodic_rate().unwrap();
             let top = rate_top(&net).unwrap();
             let gl = GaussLegendre::new(8);
             let v_lo = -20.0;

@@ -13,7 +13,8 @@ use crate::coverage::{Analysis, Quantity, Theorem3};
 use crate::lemmas::{InterferenceFit, SignalFit};
 use crate::network::{HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Network};
 #[cfg(test)]
-use crate::numerics::GaussLegendre;
+use crate::toolkit::rate::threshold_integral;
+use crate::toolkit::rate::{RATE_TAIL_TOLERANCE, check_rate_tail, checked_rate};
 use crate::{Error, Result};
 
 /// The smallest SIR threshold (linear) the evaluators accept: 1e-5 = −50 dB.
@@ -38,11 +39,6 @@ pub const MAX_CLOSED_K1_M: u32 = 8;
 /// (Gamma, conditional Gamma): Hmin < 1e-3·Hmax. Their height integrands grow like h^(2−α)
 /// towards h = 0, which 24 Gauss–Legendre nodes cannot resolve.
 const MOMENT_ROUTE_MIN_HEIGHT_RATIO: f64 = 1e-3;
-
-/// The tail tolerance of the exact ergodic rate: P(SIR > e^t − 1) must fall below this at the
-/// end of the t-range integrated. It is the coverage's own accuracy (~1e-6: the truncated-mass
-/// term of the grid carries up to that much at every threshold), so the rate is good to ~1e-5.
-const RATE_TAIL_TOLERANCE: f64 = 1e-6;
 
 /// The factor by which the lower bound on P(SIR > e¹⁴ − 1) must exceed
 /// [`RATE_TAIL_TOLERANCE`] before the exact rate skips its first pass: far beyond the route's
@@ -116,20 +112,7 @@ impl Network {
     /// [`Error::Divergent`] / [`Error::InvalidGammaFit`] from the Gamma parameters.
     pub fn evaluator(&self, analysis: Analysis) -> Result<Evaluator> {
         let name = route_name(analysis);
-        if !self.channel().is_paper() {
-            // Only the exact route knows the channel; its own checks say what it cannot do.
-            crate::channel_analysis::check_route(self, analysis)?;
-            return Ok(Evaluator {
-                net: self.clone(),
-                analysis,
-                route: Route::Channel,
-                rate_unsupported: None,
-                density_unsupported: Some(unsupported(
-                    name,
-                    "densities are not implemented for a non-default channel".into(),
-                )),
-            });
-        }
+        let paper = self.channel().is_paper();
         let (hmin, hmax) = self.heights().range();
         let continuous = !matches!(self.heights(), HeightLaw::Fixed(_));
         let low_heights = continuous && hmin < MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax;
@@ -139,11 +122,17 @@ impl Network {
                 MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax
             )
         };
+        let channel_reason = || {
+            "a non-default channel (LoS/NLoS, noise, antennas, association) is analysed by the exact route only; the Gamma fits of Lemmas 1-2 are not extended (docs/model.md, Channels)".to_string()
+        };
         let route = match analysis {
             Analysis::Gamma {
                 signal,
                 interference,
             } => {
+                if !paper {
+                    return Err(unsupported(name, channel_reason()));
+                }
                 if low_heights {
                     return Err(unsupported(name, low_reason()));
                 }
@@ -153,6 +142,9 @@ impl Network {
                 Route::Gamma(t)
             }
             Analysis::ConditionalGamma => {
+                if !paper {
+                    return Err(unsupported(name, channel_reason()));
+                }
                 if low_heights && self.k() > 1 {
                     return Err(unsupported(name, low_reason()));
                 }
@@ -160,52 +152,82 @@ impl Network {
                 Route::ConditionalGamma
             }
             Analysis::Exact => {
-                let m = self.fading().m;
-                if self.k() > MAX_EXACT_K {
-                    return Err(unsupported(
-                        name,
-                        format!(
-                            "CoMP set size k = {} is above {MAX_EXACT_K}, the range the route is tested on",
-                            self.k()
-                        ),
-                    ));
-                }
-                if m > MAX_EXACT_M {
-                    return Err(unsupported(
-                        name,
-                        format!(
-                            "Nakagami m = {m} is above {MAX_EXACT_M}, the range the route is tested on"
-                        ),
-                    ));
-                }
-                match closed_k1_order(self.k(), m) {
-                    Some(m) => Route::ExactClosedK1 { m },
-                    None => Route::ExactGeneral,
+                self.check_exact_domain()?;
+                if paper {
+                    match closed_k1_order(self.k(), self.fading().m) {
+                        Some(m) => Route::ExactClosedK1 { m },
+                        None => Route::ExactGeneral,
+                    }
+                } else {
+                    crate::channel_analysis::check_channel(self)?;
+                    Route::Channel
                 }
             }
         };
-        let p_free = self.at_most_probability(self.k());
-        let rate_unsupported = (p_free > MAX_INTERFERENCE_FREE_PROBABILITY).then(|| {
-            Error::Divergent {
-                quantity: "ergodic rate (interference-limited)",
-                reason: format!(
-                    "P(N <= k) = {p_free:e} > {MAX_INTERFERENCE_FREE_PROBABILITY:e}: drops with no interferer have SIR = +inf (enlarge the region or raise the density; see docs/model.md, 'Short and interference-free drops')"
-                ),
-            }
-        });
-        let density_unsupported = matches!(analysis, Analysis::Exact).then(|| {
-            unsupported(
+        let rate_unsupported = self.rate_refusal();
+        let density_unsupported = if matches!(analysis, Analysis::Exact) {
+            Some(unsupported(
                 name,
                 "densities (Fig. 7) are not implemented for the exact route; use conditional-gamma"
                     .into(),
-            )
-        });
+            ))
+        } else {
+            None
+        };
         Ok(Evaluator {
             net: self.clone(),
             analysis,
             route,
             rate_unsupported,
             density_unsupported,
+        })
+    }
+
+    /// The exact route's domain, the same for every channel (checked in this one place): k ≤
+    /// [`MAX_EXACT_K`] and every link state's Nakagami m ≤ [`MAX_EXACT_M`] (the network's m
+    /// for the paper's single state).
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] naming the parameter, its value and the supported range.
+    fn check_exact_domain(&self) -> Result<()> {
+        let name = route_name(Analysis::Exact);
+        if self.k() > MAX_EXACT_K {
+            return Err(unsupported(
+                name,
+                format!(
+                    "CoMP set size k = {} is above {MAX_EXACT_K}, the range the route is tested on",
+                    self.k()
+                ),
+            ));
+        }
+        for s in self.channel().states(self.alpha(), self.fading().m) {
+            let m = s.m();
+            if m > MAX_EXACT_M {
+                return Err(unsupported(
+                    name,
+                    format!(
+                        "Nakagami m = {m} is above {MAX_EXACT_M}, the range the route is tested on"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Why the ergodic rate cannot be reported, if it cannot (the same rule for every route
+    /// and channel): without noise, drops with no interferer have SIR = +∞, so the rate is
+    /// refused when P(N ≤ k) > [`MAX_INTERFERENCE_FREE_PROBABILITY`]; with noise the SINR is
+    /// finite in every drop and the rate is defined.
+    fn rate_refusal(&self) -> Option<Error> {
+        if self.channel().normalized_noise() > 0.0 {
+            return None;
+        }
+        let p_free = self.at_most_probability(self.k());
+        (p_free > MAX_INTERFERENCE_FREE_PROBABILITY).then(|| Error::Divergent {
+            quantity: "ergodic rate (interference-limited)",
+            reason: format!(
+                "P(N <= k) = {p_free:e} > {MAX_INTERFERENCE_FREE_PROBABILITY:e}: drops with no interferer have SIR = +inf (add noise, enlarge the region or raise the density; see docs/model.md, 'Short and interference-free drops')"
+            ),
         })
     }
 
@@ -291,7 +313,7 @@ impl Evaluator {
                 .map(|&g| net.exact_coverage_k1(*m, g))
                 .collect(),
             Route::ExactGeneral => net.exact_coverage_curve(thresholds),
-            Route::Channel => net.channel_coverage(self.analysis, thresholds),
+            Route::Channel => net.channel_coverage(thresholds),
         }
     }
 
@@ -315,17 +337,9 @@ impl Evaluator {
             Route::Gamma(t) => t.ergodic_rate()?,
             Route::ConditionalGamma => net.conditional_gamma_rate()?,
             Route::ExactClosedK1 { .. } | Route::ExactGeneral => self.exact_rate()?,
-            Route::Channel => net.channel_ergodic_rate(self.analysis)?,
+            Route::Channel => net.channel_ergodic_rate()?,
         };
-        if rate.is_finite() && rate >= 0.0 {
-            Ok(rate)
-        } else {
-            Err(Error::Quadrature {
-                what: "ergodic rate",
-                value: rate,
-                error: f64::NAN,
-            })
-        }
+        checked_rate("ergodic rate", rate)
     }
 
     /// The exact rate, for both exact routes (the closed k = 1 form has no rate of its own):
@@ -352,38 +366,19 @@ impl Evaluator {
             Some((rate, end)) if end <= RATE_TAIL_TOLERANCE => (rate, end),
             _ => self.net.exact_rate_truncated(50f64.exp_m1())?,
         };
-        if end > RATE_TAIL_TOLERANCE {
-            return Err(Error::Quadrature {
-                what: "exact ergodic rate: P(SIR > e^50) is above 1e-6, the tail is not resolved",
-                value: end,
-                error: f64::NAN,
-            });
-        }
+        check_rate_tail(
+            "exact ergodic rate: P(SIR > e^50) is above 1e-6, the tail is not resolved",
+            end,
+        )?;
         Ok(rate)
     }
 
-    /// R ≈ ∫₀^{τ_end} P(SIR > e^τ − 1) dτ by 8-point Gauss–Legendre on panels graded towards
-    /// τ = 0 (edges 0, 1e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.2, 0.35, 0.5, 0.75, 1, then unit
-    /// panels), and the coverage at τ_end: the tests' independent route to the rate, through
-    /// the coverage curve. The grading matters: P(SIR > x) can fall from 1 to 0.8 within
-    /// x < 0.05 (k = 1), and unit panels from τ = 0 (6 points each, the earlier form of this route)
-    /// were 6.3e-4 nats off there.
+    /// R ≈ ∫₀^{τ_end} P(SIR > e^τ − 1) dτ and the coverage at τ_end, by the toolkit's
+    /// threshold integral ([`threshold_integral`]) over this evaluator's coverage: the tests'
+    /// independent route to the rate, through the coverage curve.
     #[cfg(test)]
     fn rate_by_thresholds(&self, tau_end: u32) -> Result<(f64, f64)> {
-        let gl = GaussLegendre::new(8);
-        let mut edges = vec![
-            0.0, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0,
-        ];
-        edges.extend((2..=tau_end).map(f64::from));
-        let nodes: Vec<(f64, f64)> = edges
-            .windows(2)
-            .flat_map(|w| gl.on(w[0], w[1]).collect::<Vec<_>>())
-            .collect();
-        let mut th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
-        th.push(f64::from(tau_end).exp_m1());
-        let p = self.coverage_unchecked(&th)?;
-        let integral = nodes.iter().zip(&p).map(|(&(_, w), p)| w * p).sum();
-        Ok((integral, p[nodes.len()]))
+        threshold_integral(tau_end, |th| self.coverage_unchecked(th))
     }
 
     /// Density of S (per W), I (per W) or the SIR (dimensionless) at each x ≥ 0: `Eq: S-ccdf`,

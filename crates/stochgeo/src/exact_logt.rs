@@ -54,7 +54,7 @@ use crate::network::Network;
 use crate::numerics::{euler_max_abs_s, gamma_p, gamma_q, ln_gamma};
 use crate::{Error, Result};
 use num_complex::Complex64;
-use rustfft::{Fft, FftPlanner};
+use rustfft::Fft;
 use std::sync::Arc;
 
 /// The largest accepted a-posteriori error estimate of P(SIR > γ | u_k): the two grids'
@@ -170,7 +170,10 @@ pub(crate) fn rate_given_uk(
     }
     let tests = [Test::Rate(x_max), Test::Coverage(x_max)];
     match solve(net, u, &tests, (kth, inner), y_q)? {
-        Some(v) => Ok(vec![v[0].max(0.0), v[1].clamp(0.0, 1.0)]),
+        Some(v) => Ok(vec![
+            crate::toolkit::rate::checked_nonnegative("ln t grid: conditional rate", v[0])?,
+            crate::toolkit::rate::checked_probability("ln t grid: P(SIR > x_max | u_k)", v[1])?,
+        ]),
         // No interferer beyond r_k: SIR = ∞, min(SIR, x_max) = x_max.
         None => Ok(vec![x_max.ln_1p(), 1.0]),
     }
@@ -868,10 +871,7 @@ impl Grid {
         let n = self.n;
         let d0 = self.base.iter().position(|&b| b == 0).unwrap_or(n).max(1);
         let len = (2 * n).next_power_of_two();
-        let (fwd, inv) = FFT_PLANNER.with(|p| {
-            let mut p = p.borrow_mut();
-            (p.plan_fft_forward(len), p.plan_fft_inverse(len))
-        });
+        let (fwd, inv) = crate::toolkit::fft::plans(len);
         let jlo = wt.lo.max(1);
         // w′: the weights of the nodes j ≥ 1 (node 0, t = 0, is φ itself).
         let mut wp = vec![Complex64::new(0.0, 0.0); len];
@@ -1049,12 +1049,6 @@ struct Shift<'a> {
     k_pairs: [(Vec<Complex64>, Vec<Complex64>); 2],
     fwd: Arc<dyn Fft<f64>>,
     inv: Arc<dyn Fft<f64>>,
-}
-
-thread_local! {
-    /// One FFT planner per thread (plans are cached by length; the same plan, the same bits).
-    static FFT_PLANNER: std::cell::RefCell<FftPlanner<f64>> =
-        std::cell::RefCell::new(FftPlanner::new());
 }
 
 /// The rate's test function before scaling, G(a) = ∫_{a − ln x_max}^{∞} F_I(e^v)·σ(a − v) dv

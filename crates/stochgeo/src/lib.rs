@@ -33,6 +33,7 @@ pub mod numerics;
 #[cfg(test)]
 mod reference;
 pub mod sampling;
+mod toolkit;
 
 pub use channel::{
     Association, Channel, Environment, LinkState, LosProbability, MAX_ANTENNAS, Noise, Propagation,

@@ -1,0 +1,14 @@
+//! The analysis toolkit: the numerical parts that every analysis route shares, each written
+//! once, so that a fix made here reaches every route.
+//!
+//! * [`rate`]: the threshold integral of the ergodic rate with its tail check, and the checks
+//!   that keep a failed computation from becoming a number;
+//! * [`interp`]: the cubic Hermite interpolation rules of the tabulated CDFs;
+//! * [`fft`]: the FFT convolver with cached plans.
+//!
+//! Nothing here knows the network: the routes (`exact`, `exact_logt`, `channel_analysis`)
+//! bring the model and call these parts.
+
+pub(crate) mod fft;
+pub(crate) mod interp;
+pub(crate) mod rate;
