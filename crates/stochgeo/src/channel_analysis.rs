@@ -43,14 +43,13 @@
 
 use crate::channel::{Association, LinkState, Propagation};
 use crate::network::{HeightLaw, Network, Region};
-use crate::numerics::{
-    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms, euler_abscissae, euler_combine,
-    ln_gamma,
-};
+use crate::numerics::{GaussLegendre, ln_gamma};
 use crate::toolkit::fft::Convolver;
+use crate::toolkit::grids::{Y_GRID, y_points_per_unit};
 use crate::toolkit::interp::Hermite;
+use crate::toolkit::psi::{InterferenceLaw, InterferenceTable};
 use crate::toolkit::rate::{
-    RATE_TAIL_TOLERANCE, check_rate_tail, checked_rate, threshold_integral,
+    RATE_TAIL_TOLERANCE, check_rate_tail, checked_probability, checked_rate, threshold_integral,
 };
 use crate::{Error, Result};
 use num_complex::Complex64;
@@ -58,9 +57,6 @@ use rayon::prelude::*;
 
 /// Cells of T's coarse grids (the fine ones have twice as many; `conditional_coverage`).
 const T_GRID: usize = 8192;
-/// Minimum points of the F_I grid and points per unit of ln y.
-const Y_GRID: usize = 96;
-const Y_PER_UNIT: f64 = 6.0;
 /// Conditioning nodes: panels (graded as (i/P)³) × Gauss points.
 const U_PANELS: usize = 10;
 const U_POINTS: usize = 5;
@@ -73,9 +69,6 @@ const PANEL_POINTS: usize = 8;
 const TABLE_HEIGHTS: usize = 10;
 /// Gauss points per smooth height piece of the strongest association (`Prepared::heights_for`).
 const STRONGEST_HEIGHT_POINTS: usize = 16;
-/// Below this |s|·p a node's 1 − (1 + sp)^{−m} is its two-term expansion (relative error
-/// ≤ (m + 1)(m + 2)/6·1e-12, the cubic term's share: < 1e-12 for m ≤ 1.4, 1.7e-10 at m = 30).
-const SMALL_SP: f64 = 1e-6;
 /// Gamma(M, 1) upper quantile used to bound the amplitude: P(X > M + 12√M + 40) < 1e-16.
 fn gamma_upper_bound(m: f64) -> f64 {
     m + 12.0 * m.sqrt() + 40.0
@@ -113,127 +106,6 @@ struct Scale {
     c: f64,
     w: f64,
     state: usize,
-}
-
-/// The interference Laplace functional given the conditioning variable.
-struct Table {
-    /// (jac, p, m) in decreasing p.
-    nodes: Vec<(f64, f64, f64)>,
-    /// Suffix sums of jac·m·p and jac·m(m+1)/2·p².
-    suffix: Vec<(f64, f64)>,
-    /// Expected number of interferers Σ jac.
-    count: f64,
-}
-
-impl Table {
-    fn new(mut nodes: Vec<(f64, f64, f64)>) -> Self {
-        nodes.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let mut suffix = vec![(0.0, 0.0); nodes.len() + 1];
-        for i in (0..nodes.len()).rev() {
-            let (jac, p, m) = nodes[i];
-            suffix[i] = (
-                suffix[i + 1].0 + jac * m * p,
-                suffix[i + 1].1 + jac * 0.5 * m * (m + 1.0) * p * p,
-            );
-        }
-        let count = nodes.iter().map(|n| n.0).sum();
-        Self {
-            nodes,
-            suffix,
-            count,
-        }
-    }
-
-    /// E[I] = Ψ′(0).
-    fn mean(&self) -> f64 {
-        self.suffix[0].0
-    }
-
-    /// Ψ(s), complex s with Re s > 0 (per s: the reference of [`Self::psi_euler`]'s test).
-    #[cfg(test)]
-    fn psi(&self, s: Complex64) -> Complex64 {
-        let one = Complex64::new(1.0, 0.0);
-        let cut = SMALL_SP / s.norm();
-        let n = self.nodes.partition_point(|&(_, p, _)| p >= cut);
-        let mut acc = Complex64::new(0.0, 0.0);
-        for &(jac, p, m) in &self.nodes[..n] {
-            let z = s * p;
-            let zp = one + z;
-            if m.fract() == 0.0 && m <= 20.0 {
-                // 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m: no cancellation.
-                let mut geo = Complex64::new(0.0, 0.0);
-                let mut pow = one;
-                for _ in 0..m as usize {
-                    geo += pow;
-                    pow *= zp;
-                }
-                acc += z * geo / pow * jac;
-            } else {
-                let l = zp.ln() * -m;
-                let e = Complex64::new(
-                    l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                    l.re.exp() * l.im.sin(),
-                );
-                acc -= e * jac;
-            }
-        }
-        let (s1, s2) = self.suffix[n];
-        acc + s * s1 - s * s * s2
-    }
-
-    /// Ψ(s_k) at every abscissa s_k of [`euler_abscissae`]`(y)` in one pass: the sums of
-    /// [`Self::psi`] at each s_k, with the work that does not depend on k shared. Nodes of
-    /// integer m ≤ 20 go through [`add_integer_m_euler_terms`] (vectorised over k), explicit for
-    /// every k down to the cut of the largest |s_k| (a superset of each s_k's own explicit
-    /// nodes; the rest keep the two-term expansion, as in `psi`); other
-    /// m keep each s_k's own cut (their explicit terms cost transcendentals), and their nodes
-    /// between that cut and the common one are added through the same expansion.
-    fn psi_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {
-        const K: usize = EULER_POINTS;
-        let s = euler_abscissae(y);
-        let (x, h) = (s[0].re, std::f64::consts::PI / y);
-        let n_all = self
-            .nodes
-            .partition_point(|&(_, p, _)| p >= SMALL_SP / s[K - 1].norm());
-        let (mut re, mut im) = ([0.0f64; K], [0.0f64; K]);
-        let one = Complex64::new(1.0, 0.0);
-        let mut other = [Complex64::new(0.0, 0.0); K];
-        for &(jac, p, m) in &self.nodes[..n_all] {
-            if m.fract() == 0.0 && m <= 20.0 {
-                add_integer_m_euler_terms((&mut re, &mut im), (x, h), (jac, p), m as u32);
-                continue;
-            }
-            for (k, acc) in other.iter_mut().enumerate() {
-                let sk = s[k];
-                if p * sk.norm() >= SMALL_SP {
-                    let l = (one + sk * p).ln() * -m;
-                    let e = Complex64::new(
-                        l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                        l.re.exp() * l.im.sin(),
-                    );
-                    *acc -= e * jac;
-                } else {
-                    *acc += sk * (jac * m * p) - sk * sk * (jac * 0.5 * m * (m + 1.0) * p * p);
-                }
-            }
-        }
-        let (s1, s2) = self.suffix[n_all];
-        std::array::from_fn(|k| {
-            Complex64::new(re[k], im[k]) + other[k] + s[k] * s1 - s[k] * s[k] * s2
-        })
-    }
-
-    /// F_I(y) = P(I ≤ y) for y > 0: the Euler inversion of e^{−Ψ(s)}/s ([`euler_combine`] of
-    /// [`Self::psi_euler`]; ~1e-8 absolute, that of the inversion).
-    fn cdf(&self, y: f64) -> f64 {
-        if self.nodes.is_empty() {
-            return 1.0;
-        }
-        let s = euler_abscissae(y);
-        let psi = self.psi_euler(y);
-        let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
-        euler_combine(&re, y).clamp(0.0, 1.0)
-    }
 }
 
 /// Gauss–Legendre nodes (x, weight) on [a, b] in panels of width ≤ [`PANEL_WIDTH`].
@@ -412,18 +284,26 @@ impl<'a> Prepared<'a> {
         out
     }
 
-    /// The interference table from interferer nodes.
-    fn table(&self, nodes: &[(f64, usize, f64, f64)]) -> Table {
+    /// The interference law from interferer nodes: one Ψ table per link state, with that
+    /// state's Nakagami m and p = Ω·G/m ([`InterferenceTable::from_nodes`]), summed.
+    fn table(&self, nodes: &[(f64, usize, f64, f64)]) -> InterferenceLaw {
         let omega = self.net.fading().omega;
-        Table::new(
-            nodes
-                .iter()
-                .map(|&(_, xi, mass, g)| {
-                    let m = self.states.laws[xi].m();
-                    (mass, omega * g / m, m)
-                })
-                .collect(),
-        )
+        let tables = self
+            .states
+            .laws
+            .iter()
+            .enumerate()
+            .map(|(xi, law)| {
+                let m = law.m();
+                let own: Vec<(f64, f64)> = nodes
+                    .iter()
+                    .filter(|n| n.1 == xi)
+                    .map(|&(_, _, mass, g)| (mass, omega * g / m))
+                    .collect();
+                InterferenceTable::from_nodes(own, m)
+            })
+            .collect();
+        InterferenceLaw::new(tables)
     }
 
     /// w*(ξ, g): the w at which state ξ's path gain equals g.
@@ -441,7 +321,7 @@ impl<'a> Prepared<'a> {
     }
 
     /// The conditional law given the conditioning variable `u` (u_k or v_k).
-    fn conditional(&self, u: f64) -> Result<(Vec<Scale>, Vec<Scale>, Table)> {
+    fn conditional(&self, u: f64) -> Result<(Vec<Scale>, Vec<Scale>, InterferenceLaw)> {
         let k = self.net.k();
         match self.net.channel().association() {
             Association::NearestHorizontal => {
@@ -744,9 +624,13 @@ const MIN_PIECE_WEIGHT: f64 = 1e-15;
 const MAX_MASS_DEFECT: f64 = 1e-7;
 
 /// The largest Richardson estimate |c₂ₙ − cₙ|/3 of the fine grid's coverage error accepted
-/// (observed ≤ 2e-5 at n = 8 192 over the extension figure's scenarios; the extrapolated value
-/// is then accurate to ~1e-6).
-const MAX_GRID_ERROR: f64 = 1e-4;
+/// at a grid size (observed ≤ 2e-5 at n = 8 192 over the extension figure's scenarios; the
+/// extrapolated value, one order higher, is then accurate to ~1e-6). Above it the grid is
+/// refined ([`GRID_REFINEMENTS`]); 1e-4 was accepted without refinement before.
+const MAX_GRID_ERROR: f64 = 1e-5;
+
+/// How often [`Prepared::conditional_coverage`] doubles T's grid before its typed error.
+const GRID_REFINEMENTS: usize = 2;
 
 impl Prepared<'_> {
     /// T's law given the conditional serving laws, as [`Piece`]s on their own grids.
@@ -884,9 +768,40 @@ impl Prepared<'_> {
         Ok(pieces)
     }
 
-    /// P(SINR > γ | u) for each threshold.
+    /// P(SINR > γ | u) for each threshold: the Richardson-extrapolated value of T's grids of
+    /// n and 2n cells, accepted when the estimate |c₂ₙ − cₙ|/3 of the fine grid's error is
+    /// ≤ [`MAX_GRID_ERROR`] at every threshold; otherwise n doubles, up to
+    /// [`GRID_REFINEMENTS`] times, then a typed error.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] when the grid does not converge; the conditional laws' errors.
     fn conditional_coverage(&self, u: f64, thresholds: &[f64]) -> Result<Vec<f64>> {
-        let (kth, inner, table) = self.conditional(u)?;
+        let conditional = self.conditional(u)?;
+        let mut cells = self.t_grid;
+        let mut worst = f64::NAN;
+        for _ in 0..=GRID_REFINEMENTS {
+            let (values, err) = self.coverage_on_grid(&conditional, thresholds, cells)?;
+            if err <= MAX_GRID_ERROR {
+                return Ok(values);
+            }
+            worst = err;
+            cells *= 2;
+        }
+        Err(Error::Quadrature {
+            what: "channel route: coverage on T's grid (Richardson error estimate after the refinements)",
+            value: u,
+            error: worst,
+        })
+    }
+
+    /// One attempt of [`Self::conditional_coverage`] on T's grids of `cells` and 2·`cells`:
+    /// the extrapolated values and the largest error estimate.
+    fn coverage_on_grid(
+        &self,
+        (kth, inner, table): &(Vec<Scale>, Vec<Scale>, InterferenceLaw),
+        thresholds: &[f64],
+        cells: usize,
+    ) -> Result<(Vec<f64>, f64)> {
         let ch = self.net.channel();
         let n_ant = ch.antennas() as f64;
         let omega = self.net.fading().omega;
@@ -900,7 +815,7 @@ impl Prepared<'_> {
         // T's law on grids of n and 2n cells: the coverage converges as dt² (cell-midpoint
         // rounding of each term, a variance k·dt²/12), so c₂ₙ + (c₂ₙ − cₙ)/3 removes the leading
         // term and |c₂ₙ − cₙ|/3 estimates the error of c₂ₙ (checked below).
-        let [coarse, fine] = self.serving_law(&kth, &inner, &laws, self.t_grid)?;
+        let [coarse, fine] = self.serving_law(kth, inner, &laws, cells)?;
         let half_k = 0.5 * self.net.k() as f64;
         // The first cell of each piece below which its mass is < 1e-14 (skipped).
         let first = |p: &Piece| {
@@ -925,13 +840,13 @@ impl Prepared<'_> {
             .fold(0.0, f64::max);
         let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
         if pos.is_empty() {
-            return Ok(vec![1.0; thresholds.len()]);
+            return Ok((vec![1.0; thresholds.len()], 0.0));
         }
         let (gmin, gmax) = pos
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), &g| (a.min(g), b.max(g)));
-        let void = (-table.count).exp();
-        let e_i = table.mean();
+        let void = (-table.count()).exp();
+        let (e_i, var_i) = table.moments();
         let y_floor = 1e-9 * e_i;
         let y_lo = (t_lo * t_lo / gmax - sigma2).max(y_floor);
         let y_hi = (t_max * t_max / gmin - sigma2).max(y_lo * std::f64::consts::E);
@@ -943,7 +858,7 @@ impl Prepared<'_> {
             let mut y = e_i;
             for _ in 0..12 {
                 y *= 10.0;
-                if y >= y_hi || table.cdf(y) > 1.0 - 1e-9 {
+                if y >= y_hi || table.cdf(y)? > 1.0 - 1e-9 {
                     y_hi = y_hi.min(y);
                     break;
                 }
@@ -951,7 +866,7 @@ impl Prepared<'_> {
             let mut y = e_i;
             for _ in 0..12 {
                 y /= 10.0;
-                if y <= y_lo || table.cdf(y) < void + 1e-9 {
+                if y <= y_lo || table.cdf(y)? < void + 1e-9 {
                     y_lo = y_lo.max(y);
                     break;
                 }
@@ -959,12 +874,18 @@ impl Prepared<'_> {
             y_hi = y_hi.max(y_lo * std::f64::consts::E);
         }
         let (ly_lo, ly_hi) = (y_lo.ln(), y_hi.ln());
-        let ny = ((ly_hi - ly_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize;
+        // The exact route's lattice rule: ≥ 8 points per unit of ln y, more where I is
+        // concentrated about its mean (the Hermite error grows like (step/width)⁴).
+        let per_unit = y_points_per_unit(e_i, var_i);
+        let ny = ((ly_hi - ly_lo) * per_unit).ceil().max(Y_GRID as f64) as usize;
         let dy = (ly_hi - ly_lo) / (ny - 1) as f64;
         let cdf: Vec<f64> = if e_i > 0.0 {
             (0..ny)
-                .map(|i| table.cdf((ly_lo + i as f64 * dy).exp()))
-                .collect()
+                .map(|i| {
+                    let v = table.cdf((ly_lo + i as f64 * dy).exp())?;
+                    checked_probability("channel route: F_I on its grid", v)
+                })
+                .collect::<Result<_>>()?
         } else {
             vec![1.0; ny]
         };
@@ -1012,40 +933,77 @@ impl Prepared<'_> {
                         }
                         lo
                     };
-                    let a = first_at(first(p), &|y| y > 0.0);
-                    if e_i <= 0.0 {
-                        return pre[n] - pre[a];
+                    let lowest = first(p);
+                    let a = first_at(lowest, &|y| y > 0.0);
+                    let base = if e_i <= 0.0 {
+                        pre[n] - pre[a]
+                    } else {
+                        let b = first_at(a, &|y| y >= y_floor);
+                        let c = first_at(b, &|y| y >= y_lo);
+                        let d = first_at(c, &|y| y >= y_hi);
+                        let run = |lo: usize, hi: usize| pre[hi] - pre[lo];
+                        let inside: f64 = (c..d)
+                            .map(|j| p.masses[j] * cdf_at.eval(y_of(j).ln()).clamp(0.0, 1.0))
+                            .sum();
+                        void * run(a, b) + below * run(b, c) + inside + above * run(d, n)
+                    };
+                    if sigma2 <= 0.0 {
+                        return base;
                     }
-                    let b = first_at(a, &|y| y >= y_floor);
-                    let c = first_at(b, &|y| y >= y_lo);
-                    let d = first_at(c, &|y| y >= y_hi);
-                    let run = |lo: usize, hi: usize| pre[hi] - pre[lo];
-                    let inside: f64 = (c..d)
-                        .map(|j| p.masses[j] * cdf_at.eval(y_of(j).ln()).clamp(0.0, 1.0))
-                        .sum();
-                    void * run(a, b) + below * run(b, c) + inside + above * run(d, n)
+                    // With noise F_I(t²/g − σ²) jumps at t* = √(gσ²), from 0 to at least the
+                    // void probability (to 1 without interferers). Counted per cell at its
+                    // lattice point, the jump gives an O(dt) sawtooth in g (T's cells are a
+                    // lattice), which the Richardson step then misjudges; as in the rest of
+                    // the sum, each cell's mass stands for a uniform spread over
+                    // [t_j − dt/2, t_j + dt/2), so the cell holding t* counts only its share
+                    // above t* (at F's value at the cell's top): second order in dt again.
+                    let t_star = (g * sigma2).sqrt();
+                    let cell = (t_star / p.dt - half_k + 0.5).floor();
+                    if !(cell >= lowest as f64 && cell < n as f64) {
+                        return base;
+                    }
+                    let cj = cell as usize;
+                    let value_at = |y: f64| {
+                        if y <= 0.0 {
+                            0.0
+                        } else if e_i <= 0.0 {
+                            1.0
+                        } else if y < y_floor {
+                            void
+                        } else if y < y_lo {
+                            below
+                        } else if y >= y_hi {
+                            above
+                        } else {
+                            cdf_at.eval(y.ln()).clamp(0.0, 1.0)
+                        }
+                    };
+                    let top = (cell + half_k + 0.5) * p.dt;
+                    let share = ((top - t_star) / p.dt).clamp(0.0, 1.0);
+                    let counted = p.masses[cj] * value_at(y_of(cj));
+                    base - counted + p.masses[cj] * value_at(top * top / g - sigma2) * share
                 })
                 .sum()
         };
         let (pre_coarse, pre_fine) = prefix.split_at(coarse.len());
-        thresholds
+        let mut worst: f64 = 0.0;
+        let values = thresholds
             .iter()
             .map(|&g| {
                 if g <= 0.0 {
-                    return Ok(1.0);
+                    return 1.0;
                 }
                 let (c1, c2) = (sum(&coarse, pre_coarse, g), sum(&fine, pre_fine, g));
                 let err = (c2 - c1).abs() / 3.0;
-                if err > MAX_GRID_ERROR {
-                    return Err(Error::Quadrature {
-                        what: "channel route: coverage on T's grid (Richardson error estimate)",
-                        value: c2,
-                        error: err,
-                    });
-                }
-                Ok(c2 + (c2 - c1) / 3.0)
+                worst = if err.is_nan() {
+                    f64::NAN
+                } else {
+                    worst.max(err)
+                };
+                c2 + (c2 - c1) / 3.0
             })
-            .collect()
+            .collect();
+        Ok((values, worst))
     }
 
     /// Conditioning nodes (u, weight) on [0, min(k + 12√k + 20, λπR²)]: [`U_PANELS`] panels
@@ -1209,57 +1167,6 @@ impl Network {
 mod tests {
     use super::*;
     use crate::Analysis;
-
-    /// The one-pass Ψ at all Euler abscissae against the per-s sum, on a table mixing integer
-    /// (LoS m = 2, NLoS m = 1, m = 20) and non-integer (m = 1.5, 0.7) nodes whose s·p spans
-    /// the explicit terms, the common cut and the expansion, from y far below to far above the
-    /// table's scale.
-    #[test]
-    fn psi_at_all_euler_abscissae_matches_the_per_s_sum() {
-        let ms = [2.0, 1.0, 1.5, 20.0, 0.7];
-        let nodes: Vec<(f64, f64, f64)> = (0..400)
-            .map(|i| {
-                let x = f64::from(i) / 399.0;
-                (
-                    0.3 + x,
-                    10f64.powf(4.0 - 16.0 * x),
-                    ms[i as usize % ms.len()],
-                )
-            })
-            .collect();
-        let table = Table::new(nodes);
-        let (mut worst, mut compared) = (0.0f64, 0);
-        for y in [1e-6, 1e-3, 0.1, 1.0, 37.0, 1e4, 1e8] {
-            let one_pass = table.psi_euler(y);
-            assert!(
-                one_pass
-                    .iter()
-                    .all(|z| z.re.is_finite() && z.im.is_finite())
-            );
-            assert!(table.cdf(y).is_finite());
-            let direct: Vec<Complex64> = euler_abscissae(y).map(|s| table.psi(s)).to_vec();
-            // Where |1 + z|^20 passes 1e154 (|z| ≳ 5e7, the small y here) the per-s sum's
-            // complex division (1 + z)^m squares it and gives NaN; the one pass divides by
-            // |1 + z|² only (see `add_integer_m_euler_terms`). Compared where it is finite.
-            if direct
-                .iter()
-                .any(|z| !z.re.is_finite() || !z.im.is_finite())
-            {
-                continue;
-            }
-            compared += 1;
-            for (a, b) in one_pass.iter().zip(&direct) {
-                worst = worst.max((a - b).norm() / b.norm());
-            }
-            let direct_cdf =
-                crate::numerics::euler_inversion(|s| (-table.psi(s)).exp() / s, y).clamp(0.0, 1.0);
-            assert!((table.cdf(y) - direct_cdf).abs() < 1e-12, "F_I({y})");
-        }
-        assert!(compared >= 4, "only {compared} ordinates compared");
-        // The two differ in the order of products and where a node's expansion replaces its
-        // explicit term (relative < 1e-12 by the expansion's bound).
-        assert!(worst < 1e-12, "relative difference {worst:e}");
-    }
 
     /// The channel route forced onto the paper's channel against `exact.rs`'s route
     /// (`Network::exact_coverage_curve`), which folds heights into one step density and uses

@@ -1,13 +1,13 @@
 //! Theorem 3 (`Thm: typical`): coverage probability (`Eq: CP`) and ergodic rate (`Eq: ADR`,
 //! `Eq: ADR1`) from Gamma laws of T and I, plus the conditional-Gamma and exact routes.
 
-use crate::exact::InterferenceTable;
 use crate::lemmas::{GammaParams, InterferenceFit, SignalFit};
 use crate::network::Network;
 use crate::numerics::{
     LogGammaRule, MAX_LOG_RULE_NODES, gamma_p, gamma_q, ln_gamma, log_gamma_step,
     try_integrate_real_line,
 };
+use crate::toolkit::psi::InterferenceTable;
 use crate::{Error, Result, Value};
 use serde::{Deserialize, Serialize};
 

@@ -49,9 +49,9 @@
 //! inversions by the one-pass [`InterferenceTable::cdf`] (≤ 1e-10 from the per-s inversion),
 //! now the largest part (~300 inversions at heights near 0).
 
-use crate::exact::InterferenceTable;
 use crate::network::Network;
 use crate::numerics::{euler_max_abs_s, gamma_p, gamma_q, ln_gamma};
+use crate::toolkit::psi::InterferenceTable;
 use crate::{Error, Result};
 use num_complex::Complex64;
 use rustfft::Fft;

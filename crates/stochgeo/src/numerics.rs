@@ -906,6 +906,7 @@ pub(crate) fn integer_m_term(z: Complex64, mi: u32) -> Complex64 {
 /// sums as [`integer_m_term`] per k up to the order of a few products (relative ~1e-15); a node
 /// whose |1 + z_k|² could reach 1e300 is done per k by [`integer_m_term`] (its scaling).
 /// One node; [`add_integer_m_euler_terms_nodes`] does a slice of nodes with the same bits.
+#[cfg(test)]
 pub(crate) fn add_integer_m_euler_terms(
     acc: (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
     xh: (f64, f64),
@@ -925,6 +926,7 @@ pub(crate) fn add_integer_m_euler_terms(
 /// FMA, and the lane operations (+, −, ×, ÷) are IEEE-correctly rounded whatever the vector
 /// width, so every instruction set gives the same bits (tested:
 /// `tests::euler_terms_paths_agree_bitwise`): results do not depend on the CPU.
+#[cfg(test)]
 pub(crate) fn add_integer_m_euler_terms_nodes(
     acc: (&mut [f64; EULER_POINTS], &mut [f64; EULER_POINTS]),
     xh: (f64, f64),

@@ -4,11 +4,16 @@
 //! * [`rate`]: the threshold integral of the ergodic rate with its tail check, and the checks
 //!   that keep a failed computation from becoming a number;
 //! * [`interp`]: the cubic Hermite interpolation rules of the tabulated CDFs;
-//! * [`fft`]: the FFT convolver with cached plans.
+//! * [`fft`]: the FFT convolver with cached plans;
+//! * [`grids`]: the named grid constants shared by the routes, each with its reason;
+//! * [`psi`]: the interference's Ψ / Laplace table and its checked Euler inversion (with its
+//!   block extensions).
 //!
-//! Nothing here knows the network: the routes (`exact`, `exact_logt`, `channel_analysis`)
-//! bring the model and call these parts.
+//! The routes (`exact`, `exact_logt`, `channel_analysis`) bring the model and call these parts;
+//! only the Ψ table's builders read the network's geometry.
 
 pub(crate) mod fft;
+pub(crate) mod grids;
 pub(crate) mod interp;
+pub(crate) mod psi;
 pub(crate) mod rate;
