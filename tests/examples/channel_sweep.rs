@@ -1,13 +1,17 @@
-//! The larger sweep of the channel analysis against the channel simulation:
-//! `cargo run --profile test -p uavcomp-tests --example channel_sweep [scenarios] [drops] [first]`
-//! (defaults 128 scenarios from scenario 0, 20 000 drops each; `first` runs a window of the
-//! design, e.g. the N ≥ 6 scenarios 80..128). Scenario i takes its association, environment,
-//! SIR or SINR and antenna count N ∈ 1..=8 from the full factorial design 2 × 4 × 2 × 8 (i mod
-//! 128, the association varying fastest), and draws the rest from ChaCha8 seeded 3000 + i: k ∈ 1..=4, heights U(lo, lo + Δ) with
-//! lo ∈ [30, 120] m, Δ ∈ [0, 250] m, the disk radius in [800, 2000] m, the density in
-//! [8, 30] /km², the transmit power in [5, 30] dBm (SINR; 2 GHz, 10 MHz, NF 7 dB).
-//! Prints one line per scenario and the summary table of docs/reproduction.md ("Channels").
-//! σ of a coverage estimate is √(p(1 − p)/drops) with the analysis' p (floor 1/drops).
+//! The randomized cross-check of the default analysis against the simulation over
+//! non-default channels: `cargo run --profile test -p uavcomp-tests --example channel_sweep
+//! [scenarios] [drops] [first]` (defaults 208 scenarios from scenario 0, 20 000 drops each).
+//! Scenario i takes its association (fastest), environment, link budget (SIR; SINR
+//! interference-limited, 20–40 dBm on a dense network; SINR noise-limited, −10–10 dBm on a
+//! sparse one) from the factorial design 2 × 4 × 3 (i mod 24), and draws the rest from ChaCha8
+//! seeded 3000 + i: antennas N log-uniform in 1..=64, k log-uniform in 1..=16, the LoS and
+//! NLoS Nakagami m (the environment's 2 and 1 in one scenario of three, else log-uniform in
+//! [0.5, 50] each), heights fixed or uniform with the lower end log-uniform in [0.5, 150] m
+//! (near 0 included), the disk radius in [500, 3000] m, the density log-uniform in the budget's
+//! range. The analysis is the default one ([`Network::best_evaluator`]); the check is
+//! |simulation − analysis| ≤ 4σ + 0.005 at −5, 0, 5, 10 dB, σ = √(p(1 − p)/drops) with the
+//! analysis' p (floor 1/drops). Prints one line per scenario and the summary table of
+//! docs/reproduction.md ("Channels").
 #![allow(missing_docs)]
 
 use rand::rngs::ChaCha8Rng;
@@ -15,13 +19,18 @@ use rand::{RngExt, SeedableRng};
 use std::collections::BTreeMap;
 use std::time::Instant;
 use uavcomp::montecarlo::{RunConfig, Scheme, run};
-use uavcomp::stochgeo::{Analysis, Association, Channel, Environment, HeightLaw, Network, Noise};
+use uavcomp::stochgeo::{
+    Association, Channel, Environment, HeightLaw, LinkState, Network, Noise,
+};
 
-const DESIGN: usize = 4 * 2 * 8 * 2;
+const DESIGN: usize = 2 * 4 * 3;
+
+/// Log-uniform in [lo, hi].
+fn log_uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+    (rng.random_range(lo.ln()..hi.ln())).exp()
+}
 
 fn scenario(i: u64) -> Result<Network, String> {
-    // Association fastest, then environment, SIR/SINR, N: any prefix of 16 scenarios holds
-    // every environment with both associations and both SIR and SINR.
     let d = (i as usize) % DESIGN;
     let association = if d.is_multiple_of(2) {
         Association::NearestHorizontal
@@ -29,23 +38,52 @@ fn scenario(i: u64) -> Result<Network, String> {
         Association::StrongestAverage
     };
     let env = Environment::ALL[(d / 2) % 4];
-    let sinr = (d / 8) % 2 == 1;
-    let antennas = (d / 16) % 8 + 1;
+    let budget = (d / 8) % 3;
     let mut rng = ChaCha8Rng::seed_from_u64(3000 + i);
+    let antennas = (log_uniform(&mut rng, 1.0, 64.99).floor() as usize).clamp(1, 64);
+    let k = (log_uniform(&mut rng, 1.0, 16.99).floor() as usize).clamp(1, 16);
+    let (_, _, el, en) = env.parameters();
+    let (m_los, m_nlos) = if rng.random_range(0..3) == 0 {
+        (2.0, 1.0)
+    } else {
+        (
+            log_uniform(&mut rng, 0.5, 50.0),
+            log_uniform(&mut rng, 0.5, 50.0),
+        )
+    };
+    let los = LinkState::new(2.0, el, m_los).map_err(|e| e.to_string())?;
+    let nlos = LinkState::new(2.0, en, m_nlos).map_err(|e| e.to_string())?;
     let mut ch = Channel::environment(env)
+        .with_states(los, nlos)
         .with_antennas(antennas)
         .with_association(association);
-    if sinr {
-        let p = rng.random_range(5.0..30.0);
-        ch = ch.with_noise(Noise::new(p, 2e9, 10e6, 7.0).map_err(|e| e.to_string())?);
-    }
-    let lo = rng.random_range(30.0..120.0);
-    let hi = lo + rng.random_range(0.0..250.0);
+    let density = match budget {
+        0 => log_uniform(&mut rng, 2.0, 60.0),
+        1 => {
+            let p = rng.random_range(20.0..40.0);
+            ch = ch.with_noise(Noise::new(p, 2e9, 10e6, 7.0).map_err(|e| e.to_string())?);
+            log_uniform(&mut rng, 10.0, 100.0)
+        }
+        _ => {
+            let p = rng.random_range(-10.0..10.0);
+            ch = ch.with_noise(Noise::new(p, 2e9, 10e6, 7.0).map_err(|e| e.to_string())?);
+            log_uniform(&mut rng, 0.5, 5.0)
+        }
+    };
+    let lo = log_uniform(&mut rng, 0.5, 150.0);
+    let heights = if rng.random_range(0..2) == 0 {
+        HeightLaw::Fixed(lo)
+    } else {
+        HeightLaw::Uniform {
+            min: lo,
+            max: lo + rng.random_range(10.0..250.0),
+        }
+    };
     Network::builder()
-        .k(rng.random_range(1..=4))
-        .heights(HeightLaw::Uniform { min: lo, max: hi })
-        .disk(rng.random_range(800.0..2000.0))
-        .density_per_km2(rng.random_range(8.0..30.0))
+        .k(k)
+        .heights(heights)
+        .disk(rng.random_range(500.0..3000.0))
+        .density_per_km2(density)
         .channel(ch)
         .build()
         .map_err(|e| e.to_string())
@@ -62,12 +100,12 @@ fn main() {
         .skip(1)
         .map(|a| a.parse().expect("integer arguments"))
         .collect();
-    let scenarios = args.first().copied().unwrap_or(DESIGN as u64);
+    let scenarios = args.first().copied().unwrap_or(208);
     let drops = args.get(1).copied().unwrap_or(20_000);
     let first = args.get(2).copied().unwrap_or(0);
     let th_db = [-5.0, 0.0, 5.0, 10.0];
     let lin: Vec<f64> = th_db.iter().map(|&t: &f64| 10f64.powf(t / 10.0)).collect();
-    let (mut evaluated, mut beyond, mut values) = (0u64, 0u64, 0u64);
+    let (mut evaluated, mut beyond, mut values, mut outside) = (0u64, 0u64, 0u64, 0u64);
     let (mut worst_sigma, mut worst_abs, mut slowest) = (0.0f64, 0.0f64, 0.0f64);
     let mut worst_line = String::new();
     let mut errors: BTreeMap<String, Vec<u64>> = BTreeMap::new();
@@ -81,8 +119,12 @@ fn main() {
             }
         };
         let ch = net.channel();
+        let (m_los, m_nlos) = match ch.propagation() {
+            uavcomp::stochgeo::Propagation::LosNlos { los, nlos, .. } => (los.m(), nlos.m()),
+            uavcomp::stochgeo::Propagation::Single => (net.fading().m, net.fading().m),
+        };
         let desc = format!(
-            "{} {} N={} {} k={} h={:?} R={:.0} m λ={:.1}/km²",
+            "{} {} N={} {} k={} m={m_los:.2}/{m_nlos:.2} h={:?} R={:.0} m λ={:.2}/km²",
             Environment::ALL[(i as usize % DESIGN / 2) % 4],
             ch.noise().map_or("SIR".into(), |n| format!(
                 "SINR {:.1} dBm",
@@ -96,7 +138,7 @@ fn main() {
             net.lambda_per_km2()
         );
         let t0 = Instant::now();
-        let ana = match net.coverage_probability(Analysis::Exact, &lin) {
+        let ana = match net.best_evaluator().and_then(|ev| ev.coverage(&lin)) {
             Ok(a) => a,
             Err(e) => {
                 let e = e.to_string();
@@ -126,7 +168,7 @@ fn main() {
         };
         evaluated += 1;
         slowest = slowest.max(secs);
-        let (mut s_max, mut a_max) = (0.0f64, 0.0f64);
+        let (mut s_max, mut a_max, mut out) = (0.0f64, 0.0f64, 0);
         for (c, &a) in cov.iter().zip(&ana) {
             values += 1;
             let sigma = (a * (1.0 - a) / drops as f64)
@@ -138,22 +180,29 @@ fn main() {
             if z > 4.0 {
                 beyond += 1;
             }
+            if (c.p - a).abs() > 4.0 * sigma + 0.005 {
+                out += 1;
+            }
         }
         if s_max > worst_sigma {
             worst_sigma = s_max;
             worst_line.clone_from(&desc);
         }
         worst_abs = worst_abs.max(a_max);
-        println!("{i:4} {desc}: worst {s_max:.2}σ {a_max:.4} abs ({secs:.2} s)");
+        outside += out;
+        println!(
+            "{i:4} {desc}: worst {s_max:.2}σ {a_max:.4} abs{} ({secs:.2} s)",
+            if out > 0 { " OUTSIDE 4σ + 0.005" } else { "" }
+        );
     }
     let n_err: usize = errors.values().map(Vec::len).sum();
     println!();
     println!(
-        "| scenarios | evaluated | typed errors | values | beyond 4σ | worst error (σ) | worst \\|error\\| | slowest analysis |"
+        "| scenarios | evaluated | typed errors | values | beyond 4σ | beyond 4σ + 0.005 | worst error (σ) | worst \\|error\\| | slowest analysis |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     println!(
-        "| {scenarios} | {evaluated} | {n_err} | {values} | {beyond} | {worst_sigma:.2} | {worst_abs:.4} | {slowest:.2} s |"
+        "| {scenarios} | {evaluated} | {n_err} | {values} | {beyond} | {outside} | {worst_sigma:.2} | {worst_abs:.4} | {slowest:.2} s |"
     );
     println!("worst scenario: {worst_line}");
     for (r, ids) in &errors {

@@ -365,7 +365,7 @@ impl<'a> Prepared<'a> {
             }
             Association::StrongestAverage => {
                 let g = self.gain_for_count(u)?;
-                let kth = self.kth_strongest(g)?;
+                let kth = self.kth_strongest_near(g)?;
                 let mut inner = Vec::new();
                 if k > 1 {
                     let nodes = self.nodes_by_state(|xi| (0.0, self.w_star(xi, g)));
@@ -393,6 +393,42 @@ impl<'a> Prepared<'a> {
     /// # Errors
     /// [`Error::Quadrature`] when no state has mass at g.
     fn kth_strongest(&self, g: f64) -> Result<Vec<Scale>> {
+        self.kth_strongest_weights(g)?.ok_or(Error::Quadrature {
+            what: "law of the k-th strongest UAV's state",
+            value: g,
+            error: f64::NAN,
+        })
+    }
+
+    /// [`Self::kth_strongest`] at g, or where the path-gain density vanishes at g (the end of
+    /// a state's gain range: a fixed height with the states' gain ranges apart, where the
+    /// conditioning count v maps onto the edge of the gap between them and the NLoS UAVs
+    /// straight overhead have P_NLoS ≈ 0) its one-sided limit: the state law at the nearest of
+    /// g·(1 ∓ δ), δ = 1e-9, 1e-7, …, 1e-3, with positive density. The state law is piecewise
+    /// continuous in g, so this is the value at g's side of the edge; the serving scale stays
+    /// √g.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] when no state has mass within 1e-3 of g.
+    fn kth_strongest_near(&self, g: f64) -> Result<Vec<Scale>> {
+        if let Some(kth) = self.kth_strongest_weights(g)? {
+            return Ok(kth);
+        }
+        for delta in [1e-9, 1e-7, 1e-5, 1e-3] {
+            for side in [1.0 - delta, 1.0 + delta] {
+                if let Some(mut kth) = self.kth_strongest_weights(g * side)? {
+                    for s in &mut kth {
+                        s.c = g.sqrt();
+                    }
+                    return Ok(kth);
+                }
+            }
+        }
+        self.kth_strongest(g)
+    }
+
+    /// The weights of [`Self::kth_strongest`], `None` when every state's density vanishes at g.
+    fn kth_strongest_weights(&self, g: f64) -> Result<Option<Vec<Scale>>> {
         let mut kth = Vec::new();
         if self.height_pieces.is_empty() {
             for &(h, wt) in &self.heights {
@@ -440,17 +476,20 @@ impl<'a> Prepared<'a> {
             }
         }
         let total: f64 = kth.iter().map(|s| s.w).sum();
-        if total.is_nan() || total <= 0.0 {
+        if total.is_nan() {
             return Err(Error::Quadrature {
                 what: "law of the k-th strongest UAV's state",
                 value: total,
                 error: f64::NAN,
             });
         }
+        if total <= 0.0 {
+            return Ok(None);
+        }
         for s in &mut kth {
             s.w /= total;
         }
-        Ok(kth)
+        Ok(Some(kth))
     }
 
     /// g_k with Λ(G > g_k) = v, by bisection in ln g (100 halvings, bounded).
@@ -629,8 +668,13 @@ const MAX_MASS_DEFECT: f64 = 1e-7;
 /// refined ([`GRID_REFINEMENTS`]); 1e-4 was accepted without refinement before.
 const MAX_GRID_ERROR: f64 = 1e-5;
 
-/// How often [`Prepared::conditional_coverage`] doubles T's grid before its typed error.
-const GRID_REFINEMENTS: usize = 2;
+/// How often [`Prepared::conditional_coverage`] doubles T's grid before its typed error
+/// (8 192 → 65 536 coarse cells: heights near 0 with the strongest association need three).
+const GRID_REFINEMENTS: usize = 3;
+
+/// The most F_I inversions of one conditioning node's grid (a bound on the work: 128 points
+/// per unit over 128 units of ln y).
+const MAX_Y_POINTS: usize = 16_384;
 
 impl Prepared<'_> {
     /// T's law given the conditional serving laws, as [`Piece`]s on their own grids.
@@ -873,11 +917,25 @@ impl Prepared<'_> {
             }
             y_hi = y_hi.max(y_lo * std::f64::consts::E);
         }
-        let (ly_lo, ly_hi) = (y_lo.ln(), y_hi.ln());
+        // Without interferers (E[I] = 0: e.g. the strongest association's far conditioning
+        // counts) F_I = 1 on y > 0 and the sums below never read the grid: a placeholder.
+        let (ly_lo, ly_hi) = if e_i > 0.0 {
+            (y_lo.ln(), y_hi.ln())
+        } else {
+            (0.0, 1.0)
+        };
         // The exact route's lattice rule: ≥ 8 points per unit of ln y, more where I is
         // concentrated about its mean (the Hermite error grows like (step/width)⁴).
         let per_unit = y_points_per_unit(e_i, var_i);
-        let ny = ((ly_hi - ly_lo) * per_unit).ceil().max(Y_GRID as f64) as usize;
+        let span = (ly_hi - ly_lo) * per_unit;
+        if !(span.is_finite() && span <= MAX_Y_POINTS as f64) {
+            return Err(Error::Quadrature {
+                what: "channel route: the F_I grid in ln y would exceed its point budget",
+                value: span,
+                error: f64::NAN,
+            });
+        }
+        let ny = span.ceil().max(Y_GRID as f64) as usize;
         let dy = (ly_hi - ly_lo) / (ny - 1) as f64;
         let cdf: Vec<f64> = if e_i > 0.0 {
             (0..ny)
