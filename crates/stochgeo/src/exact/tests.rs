@@ -1,0 +1,959 @@
+//! Unit tests of `exact` (a sibling file: the module itself holds no test code).
+
+use super::*;
+use crate::HeightLaw;
+use crate::numerics::{EULER_POINTS, euler_abscissae, euler_combine_checked, euler_inversion};
+use crate::toolkit::psi::{EULER_CHECK_TOLERANCE, LARGE_Z_CUT};
+use num_complex::Complex64;
+
+/// Networks for the inner-rule tests: the paper's, heavy tails (α = 2.1), a narrow
+/// amplitude law (m = 50, α = 6), a low Hmin, a dense network.
+fn inner_rule_networks() -> Vec<Network> {
+    vec![
+        Network::builder().build().unwrap(),
+        Network::builder().alpha(2.1).build().unwrap(),
+        Network::builder()
+            .nakagami(50.0, 1.0)
+            .alpha(6.0)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .nakagami(0.6, 1.0)
+            .heights(HeightLaw::Uniform {
+                min: 1.0,
+                max: 120.0,
+            })
+            .build()
+            .unwrap(),
+        Network::builder()
+            .density_per_km2(100.0)
+            .alpha(4.0)
+            .build()
+            .unwrap(),
+    ]
+}
+
+#[test]
+fn inner_rule_in_w_matches_a_fine_product_rule() {
+    // The rule in w against an independent product rule in (h, v): composite
+    // Gauss–Legendre in ln h (24 panels × 12) and, per h, in y = ln(v + λπh²) (32 panels
+    // × 12; in these variables the integrand has no nearby singularity even at a low Hmin,
+    // where the plain (v, h) product rule converges slowly), compared for the total
+    // weight, the moments E[c^p] and the mixture density Σ w·f_c(t) at fixed t (the values
+    // the T grid takes), relative to the mixture's peak.
+    let gl = GaussLegendre::new(12);
+    let composite = |lo: f64, hi: f64, panels: usize| -> Vec<(f64, f64)> {
+        let h = (hi - lo) / panels as f64;
+        (0..panels)
+            .flat_map(|i| {
+                gl.on(lo + i as f64 * h, lo + (i + 1) as f64 * h)
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let mut worst_moment: f64 = 0.0;
+    let mut worst_density: f64 = 0.0;
+    for net in inner_rule_networks() {
+        let HeightLaw::Uniform { min, max } = *net.heights() else {
+            unreachable!()
+        };
+        let (l, a) = (net.lambda_pi(), net.alpha());
+        let f = net.fading();
+        let (m, omega) = (f.m, f.omega);
+        let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m) - m * omega.ln();
+        let dens = |sc: &[(f64, f64)], t: f64| -> f64 {
+            sc.iter()
+                .map(|&(c, w)| {
+                    let x = t / c;
+                    w * (ln_norm + (2.0 * m - 1.0) * x.ln() - m * x * x / omega - c.ln()).exp()
+                })
+                .sum()
+        };
+        for u in [1e-3, 0.05, 1.0, 4.0, 20.0] {
+            let mut fine = Vec::new();
+            for (s, ws) in composite(min.ln(), max.ln(), 24) {
+                let h = s.exp();
+                let w0 = l * h * h;
+                for (y, wy) in composite(w0.ln(), (w0 + u).ln(), 32) {
+                    let w = y.exp();
+                    // dh = h ds, dv = w dy; densities 1/(max − min) and 1/u.
+                    let wt = ws * h / (max - min) * wy * w / u;
+                    fine.push((l.powf(a / 4.0) * w.powf(-a / 4.0), wt));
+                }
+            }
+            let by_w = net.inner_scales_by_w(u).expect("uniform heights, Hmin > 0");
+            assert!(by_w.len() < INNER_POINTS * 24, "{}", by_w.len());
+            let mass: f64 = by_w.iter().map(|&(_, w)| w).sum();
+            assert!((mass - 1.0).abs() < 1e-13, "mass {mass} at u = {u}");
+            for p in [-2.0, -1.0, 1.0, 2.0, 4.0] {
+                let mom = |sc: &[(f64, f64)]| sc.iter().map(|&(c, w)| w * c.powf(p)).sum::<f64>();
+                let (x, y) = (mom(&by_w), mom(&fine));
+                worst_moment = worst_moment.max((x / y - 1.0).abs());
+            }
+            let mean: f64 = fine.iter().map(|&(c, w)| w * c).sum::<f64>() * f.mean_amplitude();
+            let ts: Vec<f64> = (1..60).map(|i| mean * f64::from(i) / 20.0).collect();
+            let peak = ts.iter().map(|&t| dens(&fine, t)).fold(0.0, f64::max);
+            for &t in &ts {
+                worst_density = worst_density.max((dens(&by_w, t) - dens(&fine, t)).abs() / peak);
+            }
+            eprintln!(
+                "α = {a}, m = {m}, H ≥ {min}, u = {u}: {} nodes (worst so far: moments {worst_moment:e}, density {worst_density:e})",
+                by_w.len()
+            );
+        }
+    }
+    eprintln!("rule in w: worst moment {worst_moment:e}, worst density {worst_density:e}");
+    assert!(worst_moment < 1e-10, "{worst_moment}");
+    assert!(worst_density < 1e-9, "{worst_density}");
+}
+
+#[test]
+fn inner_rule_in_w_keeps_the_coverage_and_the_rate_of_the_product_rule() {
+    // The route with the rule in w against the same route with the product rule it
+    // replaced: the paper's k = 4 curve, heavy tails at k = 2, a large α at a low density
+    // (the fig8 point whose rate stays on the product rule, see `exact_rate_truncated`).
+    let th: Vec<f64> = (0..16)
+        .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
+        .collect();
+    let nets = [
+        Network::builder().build().unwrap(),
+        Network::builder()
+            .alpha(2.1)
+            .k(2)
+            .nakagami(1.5, 1.0)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .alpha(3.6)
+            .density_per_km2(8.0)
+            .build()
+            .unwrap(),
+    ];
+    let mut worst_cov: f64 = 0.0;
+    let mut worst_rate: f64 = 0.0;
+    for net in &nets {
+        let u_nodes = net.exact_u_rule();
+        let want = Want::Coverage(&th);
+        let a = net
+            .exact_over_uk(want, th.len(), InnerRule::Best, &u_nodes)
+            .unwrap();
+        let b = net
+            .exact_over_uk(want, th.len(), InnerRule::Product, &u_nodes)
+            .unwrap();
+        for (x, y) in a.iter().zip(&b) {
+            worst_cov = worst_cov.max((x - y).abs());
+        }
+        let want = Want::Rate {
+            x_max: 14f64.exp_m1(),
+        };
+        let a = net
+            .exact_over_uk(want, 2, InnerRule::Best, &u_nodes)
+            .unwrap();
+        let b = net
+            .exact_over_uk(want, 2, InnerRule::Product, &u_nodes)
+            .unwrap();
+        worst_rate = worst_rate.max((a[0] - b[0]).abs());
+    }
+    eprintln!("rule in w vs product: coverage {worst_cov:e}, rate {worst_rate:e} nats");
+    assert!(worst_cov < 1e-7, "{worst_cov}");
+    assert!(worst_rate < 1e-6, "{worst_rate}");
+}
+
+#[test]
+fn trapezoid_convolution_reports_the_atoms_it_drops_at_zero() {
+    // f = a·δ₀, g = b·δ₀ + q·δ₃ on a grid of step dt (trapezoid values: 2a/dt at node 0,
+    // q/dt inside). By hand: f ∗ g = ab·δ₀ + aq·δ₃ and (f ∗ g) ∗ g = ab²·δ₀ + 2abq·δ₃ +
+    // aq²·δ₆. The trapezoid rule drops the atom products at node 0: after one step it
+    // keeps aq (reports ab), after two aq(b + q) (reports ab: the second step has no atom
+    // at 0 left, and what the first lost would have been carried by a factor
+    // mass(g) = b + q ≤ 1, so the report bounds the total loss).
+    let (a, b, q, dt) = (0.3, 0.25, 0.5, 0.01);
+    let n = 16;
+    let mut f = vec![0.0; n];
+    f[0] = 2.0 * a / dt;
+    let mut g = vec![0.0; n];
+    g[0] = 2.0 * b / dt;
+    g[3] = q / dt;
+    let (one, loss1) = convolve_repeatedly(f.clone(), &g, 1, dt);
+    assert!((loss1 - a * b).abs() < 1e-15, "{loss1}");
+    assert!((trapezoid_mass(&one, dt) - a * q).abs() < 1e-14);
+    let (two, loss2) = convolve_repeatedly(f, &g, 2, dt);
+    assert!((loss2 - a * b).abs() < 1e-15, "{loss2}");
+    assert!((trapezoid_mass(&two, dt) - a * q * (b + q)).abs() < 1e-14);
+    let missing = a * (b + q).powi(2) - trapezoid_mass(&two, dt);
+    assert!(missing <= loss2 + 1e-15, "{missing} {loss2}");
+}
+
+#[test]
+fn signal_tail_bound_holds_for_known_laws() {
+    // Exponential(1) (mean 1, variance 1): P(T > t) = e^{−t} ≤ the bound; the bound is
+    // Markov's 1/t below the mean's Cantelli crossover and 1/(1 + (t − 1)²) above.
+    for t in [0.1, 0.5, 1.0, 2.0, 3.0, 10.0, 100.0] {
+        let bound = signal_tail_bound((1.0, 1.0), t);
+        assert!((-t).exp() <= bound, "t = {t}: {bound}");
+        let want = (1.0 / t).min(1.0).min(if t > 1.0 {
+            1.0 / (1.0 + (t - 1.0) * (t - 1.0))
+        } else {
+            1.0
+        });
+        assert!((bound - want).abs() < 1e-15, "t = {t}: {bound} vs {want}");
+    }
+    assert_eq!(signal_tail_bound((f64::NAN, 1.0), 1.0), 1.0);
+    assert_eq!(signal_tail_bound((1.0, f64::INFINITY), 5.0), 0.2);
+}
+
+#[test]
+fn uniform_route_agrees_with_the_ln_t_grid_where_t_sits_in_the_first_cell() {
+    // Heights from 0, α = 5.9, m = 0.6, λ = 100 /km², k = 8 (a corner of the randomized cross-check): the
+    // rate's grid at x_max = e¹⁴ − 1 spans ~10⁵ times T's typical value, so T's mass sits
+    // within a cell of 0, where the trapezoid convolutions drop the atom products. Before
+    // the check on that loss (and on `lost` against the moments' tail bound) the uniform
+    // route accepted these nodes with 52 % of T's mass "beyond t_max": conditional rates
+    // of 9.55 nats where the ln t grid (exact_logt, an independent method: test-function
+    // convolutions against exact partial moments) gives 4.16, and P(SIR > e¹⁴ | u_k) of
+    // 0.53 instead of 1.9e-3. Whatever route answers, the values must agree with it.
+    let net = Network::builder()
+        .alpha(5.9)
+        .density_per_km2(100.0)
+        .nakagami(0.6, 1.0)
+        .k(8)
+        .heights(HeightLaw::Uniform {
+            min: 0.0,
+            max: 300.0,
+        })
+        .build()
+        .unwrap();
+    let tabs = GridTables::new(T_GRID, net.fading().m);
+    let x_max = 14f64.exp_m1();
+    let th = [10f64.powf(5.5)];
+    for u in [1.2683, 4.1557, 9.5468] {
+        let (kth, inner) = net.signal_scales(u);
+        let y_q = net.interference_upper_point(u).unwrap();
+        let rate = net
+            .exact_conditional(u, Want::Rate { x_max }, &tabs, InnerRule::Best)
+            .unwrap();
+        let logt = crate::exact_logt::rate_given_uk(&net, u, x_max, &kth, &inner, y_q).unwrap();
+        let cover = net
+            .exact_conditional(u, Want::Coverage(&th), &tabs, InnerRule::Best)
+            .unwrap();
+        let logt_cover =
+            crate::exact_logt::coverage_given_uk(&net, u, &th, &kth, &inner, y_q).unwrap();
+        eprintln!(
+            "u = {u}: rate {} vs {}, end {:e} vs {:e}, P(SIR > 55 dB) {:e} vs {:e}",
+            rate[0], logt[0], rate[1], logt[1], cover[0], logt_cover[0]
+        );
+        assert!(
+            (rate[0] - logt[0]).abs() < 2e-5,
+            "u = {u}: {rate:?} vs {logt:?}"
+        );
+        assert!(
+            (rate[1] - logt[1]).abs() < 1e-5,
+            "u = {u}: {rate:?} vs {logt:?}"
+        );
+        assert!(
+            (cover[0] - logt_cover[0]).abs() < 1e-5,
+            "u = {u}: {cover:?} vs {logt_cover:?}"
+        );
+    }
+}
+
+#[test]
+fn atom_skip_fires_only_where_the_finest_uniform_grid_refuses() {
+    // `atoms_unresolvable` sends a u_k node to the ln t grid without any uniform attempt.
+    // Where it fires, the finest attempt any path can reach (16 384 points at the first
+    // attempt's t_max) must refuse, so the skip changes nothing but the time; on the
+    // paper's network it must never fire.
+    let corner = Network::builder()
+        .alpha(5.0)
+        .density_per_km2(100.0)
+        .nakagami(0.5, 1.0)
+        .k(4)
+        .heights(HeightLaw::Uniform {
+            min: 0.0,
+            max: 200.0,
+        })
+        .build()
+        .unwrap();
+    let paper = Network::builder().build().unwrap();
+    let x_max = 50f64.exp_m1();
+    let th = [0.1, 1.0, 10.0];
+    let tabs = GridTables::new(MAX_T_GRID, 0.5);
+    let mut fired = 0;
+    for (net, expect_skip) in [(&corner, true), (&paper, false)] {
+        let tabs_net = GridTables::new(MAX_T_GRID, net.fading().m);
+        let tabs = if expect_skip { &tabs } else { &tabs_net };
+        for u in [2e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 4.0] {
+            let (kth, inner) = net.signal_scales(u);
+            let (mean, var) = net.grid_signal_moments(&kth, &inner);
+            let y_q = net.interference_upper_point(u).unwrap();
+            for want in [Want::Coverage(&th), Want::Rate { x_max }] {
+                let gmax = match want {
+                    Want::Coverage(_) => 10.0,
+                    Want::Rate { x_max } => x_max,
+                };
+                let gmin = match want {
+                    Want::Coverage(_) => 0.1,
+                    Want::Rate { .. } => RATE_LOW_THRESHOLD,
+                };
+                let t_max = (mean + 14.0 * var.sqrt()).min((gmax * y_q).sqrt());
+                let skip = net.atoms_unresolvable(&kth, &inner, t_max);
+                if !expect_skip {
+                    assert!(!skip, "paper network, u = {u}");
+                    continue;
+                }
+                if !skip {
+                    continue;
+                }
+                fired += 1;
+                let mut fi = InterferenceGrid::new(u);
+                let outcome = net
+                    .conditional_on_grid(
+                        want,
+                        (gmin, gmax, y_q),
+                        (t_max, false, (mean, var)),
+                        MAX_T_GRID,
+                        tabs,
+                        &kth,
+                        &inner,
+                        &mut fi,
+                    )
+                    .unwrap();
+                assert!(
+                    matches!(outcome, GridOutcome::Refine),
+                    "u = {u}: the finest grid answered where the skip fired"
+                );
+            }
+        }
+    }
+    eprintln!("the atom skip fired at {fired} of 14 (u_k, quantity) pairs of the corner");
+    assert!(fired >= 4, "{fired}");
+}
+
+#[test]
+fn uniform_height_table_matches_a_direct_double_quadrature() {
+    // Ψ(s) of the table (the closed-form height density for uniform heights, and the step
+    // table it replaced) against an independent double quadrature of its definition,
+    // πλ·E_h∫_{r₀²+h²}^{R²+h²} [1 − (1 + s·p(w))^{−m}] dw: composite Gauss–Legendre in h
+    // (8 panels × 20) and, per h, in ln w (panels of 0.25 × 20 up to where |s|·p < 1e-10,
+    // then the two-term expansion in closed form, error ~1e-30 relative), at the Euler
+    // abscissae k = 0, 1, 6, 13, 26 of y = 0.01 and 0.3 × E[I | u] (both sides of the
+    // cut's range) — through both evaluators (`cdf`'s
+    // batched one with its four-term cut, and the per-s one). Networks: the paper's, m = 1,
+    // a low Hmin (wide ramp), a small disk (the ramps r₀² + h² and R² + h² overlap), the
+    // plane, large α with m = 3.
+    let nets = [
+        Network::builder().build().unwrap(),
+        Network::builder().nakagami(1.0, 1.0).build().unwrap(),
+        Network::builder()
+            .heights(HeightLaw::Uniform {
+                min: 1.0,
+                max: 120.0,
+            })
+            .alpha(2.2)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .disk(200.0)
+            .density_per_km2(100.0)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .region(crate::Region::Plane)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .nakagami(3.0, 1.0)
+            .alpha(5.0)
+            .build()
+            .unwrap(),
+    ];
+    let gl = GaussLegendre::new(20);
+    let (mut worst_new, mut worst_old, mut worst_euler): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for net in &nets {
+        let HeightLaw::Uniform { min: a, max: b } = *net.heights() else {
+            unreachable!()
+        };
+        let f = net.fading();
+        let (m, omega, alpha) = (f.m, f.omega, net.alpha());
+        let mi = m as u32;
+        let q = omega / m;
+        let big2 = net.radius().powi(2);
+        let pil = std::f64::consts::PI * net.lambda();
+        for u in [0.05, 2.0, (0.5 * net.mean_count()).min(9.0)] {
+            let r0sq = u / net.lambda_pi();
+            let (mean, _) = net.interference_mean_var_given(u).unwrap();
+            let s_max = euler_max_abs_s(1e-3 * mean);
+            let new = InterferenceTable::new(net, u, s_max).unwrap();
+            let old = InterferenceTable::build(net, u, s_max, false).unwrap();
+            for yf in [0.01, 0.3] {
+                let y = yf * mean;
+                let abscissae = euler_abscissae(y);
+                let batched = new.log_laplace_euler(y);
+                for k in [0, 1, 6, 13, EULER_POINTS - 1] {
+                    let sk = abscissae[k];
+                    let w_far = (1e10 * sk.norm() * q).powf(2.0 / alpha);
+                    let mut reference = Complex64::new(0.0, 0.0);
+                    let hp = (b - a) / 8.0;
+                    for i in 0..8u32 {
+                        for (h, wh) in gl.on(a + f64::from(i) * hp, a + f64::from(i + 1) * hp) {
+                            let (lo, hi) = (r0sq + h * h, big2 + h * h);
+                            let top = hi.min(w_far.max(lo));
+                            let mut inner = Complex64::new(0.0, 0.0);
+                            if top > lo {
+                                let (xa, xb) = (lo.ln(), top.ln());
+                                let panels = ((xb - xa) / 0.25).ceil().max(1.0) as usize;
+                                let xp = (xb - xa) / panels as f64;
+                                for j in 0..panels {
+                                    let x0 = xa + j as f64 * xp;
+                                    for (x, wx) in gl.on(x0, x0 + xp) {
+                                        let w = x.exp();
+                                        let z = sk * (q * w.powf(-alpha / 2.0));
+                                        inner += crate::numerics::integer_m_term(z, mi) * (wx * w);
+                                    }
+                                }
+                            }
+                            if hi > top {
+                                let e1 = InterferenceTable::power_integral(alpha / 2.0, top, hi);
+                                let e2 = InterferenceTable::power_integral(alpha, top, hi);
+                                inner += sk * (m * q * e1)
+                                    - sk * sk * (0.5 * m * (m + 1.0) * q * q * e2);
+                            }
+                            reference += inner * (pil * wh / (b - a));
+                        }
+                    }
+                    let rel = |v: Complex64| (v - reference).norm() / reference.norm();
+                    worst_new = worst_new.max(rel(new.log_laplace_complex(sk)));
+                    worst_old = worst_old.max(rel(old.log_laplace_complex(sk)));
+                    worst_euler = worst_euler.max(rel(batched[k]));
+                }
+            }
+            eprintln!(
+                "α = {alpha}, m = {m}, H ∈ [{a}, {b}], R² = {big2:e}, u = {u}: {} nodes (step table {}); worst so far: closed ρ {worst_new:e} (batched {worst_euler:e}), step table {worst_old:e}",
+                new.nodes.len(),
+                old.nodes.len()
+            );
+        }
+    }
+    assert!(worst_new < 1e-11, "{worst_new}");
+    assert!(worst_euler < 1e-11, "{worst_euler}");
+}
+
+#[test]
+fn skipping_negligible_u_nodes_moves_the_sums_by_at_most_their_weight() {
+    // At k = 16 the first u_k nodes carry Gamma(16) weights < 1e-20 and are skipped: the
+    // curve and the rate against the full sums with those nodes computed.
+    let net = Network::builder().k(16).build().unwrap();
+    let nodes = net.exact_u_rule();
+    let skipped: Vec<(f64, f64)> = nodes
+        .iter()
+        .copied()
+        .filter(|&(_, w)| w.abs() <= NEGLIGIBLE_U_WEIGHT)
+        .collect();
+    assert!(skipped.len() >= 3, "{}", skipped.len());
+    let tabs = GridTables::new(T_GRID, net.fading().m);
+    let th = [0.1, 1.0, 10.0];
+    let x_max = 14f64.exp_m1();
+    let full = |want: Want<'_>, len: usize| -> Vec<f64> {
+        let mut total = vec![0.0; len];
+        for &(u, w) in &nodes {
+            let v = net
+                .exact_conditional(u, want, &tabs, InnerRule::Best)
+                .unwrap();
+            for (t, x) in total.iter_mut().zip(v) {
+                *t += w * x;
+            }
+        }
+        total
+    };
+    let got = net
+        .exact_over_uk(Want::Coverage(&th), 3, InnerRule::Best, &nodes)
+        .unwrap();
+    let want = full(Want::Coverage(&th), 3);
+    let bound: f64 = skipped.iter().map(|&(_, w)| w.abs()).sum::<f64>() + 1e-16;
+    for (a, b) in got.iter().zip(&want) {
+        assert!((a - b).abs() <= bound, "{a} vs {b}");
+    }
+    let got = net
+        .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, &nodes)
+        .unwrap();
+    let want = full(Want::Rate { x_max }, 2);
+    assert!((got[0] - want[0]).abs() <= bound * x_max.ln_1p() + 1e-14);
+    assert!((got[1] - want[1]).abs() <= bound);
+}
+
+#[test]
+fn non_integer_batched_log_laplace_matches_the_per_s_form() {
+    // The real-arithmetic non-integer-m branch of `log_laplace_euler` against the
+    // per-s complex-logarithm form `log_laplace_complex` (the same cut per s_k, so the
+    // same explicit nodes; only the arithmetic differs): m < 1, m just above an integer,
+    // large m; heights from 0 (nodes with |s·p| up to ~1e30) and a small α; u_k from
+    // 0.01 to 20; y across the CDF's rise. Relative to |Ψ(s_k)|, worst over all k.
+    let nets = [
+        (0.5, 6.0, 0.0),
+        (0.6, 5.9, 0.0),
+        (0.75, 4.79, 1.0),
+        (2.7, 2.1, 50.0),
+        (7.3, 4.5, 0.0),
+        (30.5, 3.0, 50.0),
+    ]
+    .map(|(m, alpha, hmin)| {
+        Network::builder()
+            .nakagami(m, 1.0)
+            .alpha(alpha)
+            .heights(HeightLaw::Uniform {
+                min: hmin,
+                max: 200.0,
+            })
+            .build()
+            .unwrap()
+    });
+    let (mut worst, mut worst_raw): (f64, f64) = (0.0, 0.0);
+    for net in &nets {
+        for u in [0.01, 1.0, 20.0] {
+            let (mean, _) = net.interference_mean_var_given(u).unwrap();
+            let y_min = 1e-4 * mean;
+            let table = InterferenceTable::new(net, u, euler_max_abs_s(y_min)).unwrap();
+            for f in [1e-4, 1e-2, 0.3, 1.0, 3.0, 100.0] {
+                let y = f * mean;
+                let batched = table.log_laplace_euler(y);
+                for (k, s) in euler_abscissae(y).into_iter().enumerate() {
+                    let per_s = table.log_laplace_complex(s);
+                    // `log_laplace_complex`'s ln(1 + z) = ln|1 + z| + i·arg loses
+                    // ε/|z| of relative accuracy in ln|1 + z| at small |z|: its explicit
+                    // terms with |z| < 0.01 are replaced by ln(1 + z) from its Taylor
+                    // series (30 terms: error < 0.01³⁰) — independent of both forms.
+                    let cut = 1e-6 / s.norm();
+                    let fix: Complex64 = table
+                        .nodes
+                        .iter()
+                        .take_while(|&&(_, p)| p >= cut)
+                        .filter(|&&(_, p)| (s * p).norm() < 0.01)
+                        .map(|&(jac, p)| {
+                            let z = s * p;
+                            let (mut ln1p, mut pow) = (Complex64::new(0.0, 0.0), z);
+                            for j in 1..=30 {
+                                let sign = if j % 2 == 1 { 1.0 } else { -1.0 };
+                                ln1p += pow * (sign / f64::from(j));
+                                pow *= z;
+                            }
+                            let term = |l: Complex64| {
+                                -(l * -net.fading().m).exp() + Complex64::new(1.0, 0.0)
+                            };
+                            let one = Complex64::new(1.0, 0.0);
+                            (term(ln1p) - term((one + z).ln())) * jac
+                        })
+                        .sum();
+                    // Below the cut `log_laplace_complex` keeps the two-term expansion
+                    // mz − m(m+1)z²/2, whose relative error (m+1)(m+2)|z|²/6 reaches
+                    // ~1e-10 at m = 30.5, while `log_laplace_euler` sums four terms below
+                    // its own cut (fi7's series): the reference adds the binomial series'
+                    // terms j = 3..=8 of 1 − (1 + z)^{−m} = Σ (−1)^{j+1}·m(m+1)⋯(m+j−1)/j!·z^j
+                    // there (|z| < 1e-6: the rest < 1e-50 relative).
+                    let m = net.fading().m;
+                    let beyond: Complex64 = table
+                        .nodes
+                        .iter()
+                        .skip_while(|&&(_, p)| p >= cut)
+                        .map(|&(jac, p)| {
+                            let z = s * p;
+                            let (mut coef, mut pow, mut sum) =
+                                (m * (m + 1.0) / 2.0, z * z, Complex64::new(0.0, 0.0));
+                            for j in 3..=8 {
+                                coef *= (m + f64::from(j) - 1.0) / f64::from(j);
+                                pow *= z;
+                                let sign = if j % 2 == 1 { 1.0 } else { -1.0 };
+                                sum += pow * (sign * coef);
+                            }
+                            sum * jac
+                        })
+                        .sum();
+                    let reference = per_s + fix + beyond;
+                    assert!(batched[k].re.is_finite() && batched[k].im.is_finite());
+                    worst_raw = worst_raw.max((batched[k] - per_s).norm() / per_s.norm());
+                    worst = worst.max((batched[k] - reference).norm() / reference.norm());
+                }
+            }
+        }
+    }
+    eprintln!(
+        "non-integer m: worst |batched − per-s|/|Ψ| = {worst:e} ({worst_raw:e} against the plain per-s form)"
+    );
+    assert!(worst < 3e-13, "{worst}");
+}
+
+#[test]
+fn large_z_series_matches_the_explicit_terms() {
+    // `add_large_z_terms` (saturated nodes as jac, |z| ≥ 30 by the series in 1/z)
+    // and the small-|z| cut `small_z_cut` against every node with |z| ≥ 1e-6 explicit, and
+    // for integer m the saturated nodes against the full geometric sums, on random
+    // networks (m from 0.5 to 40 and integers to 60, heights from 0, α in (2, 6], λ 1 to
+    // 100 /km², u_k from 1e-3 to 30) and y from 1e-12 to 10 of E[I | u_k] (|z| up to
+    // ~1e40). Relative to |Ψ(s_k)|, worst over all k.
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(20261215);
+    let mut worst: f64 = 0.0;
+    let mut used = 0usize;
+    for _ in 0..40 {
+        let m = match rng.random_range(0..4) {
+            0 | 1 => rng.random_range(0.5..12.5f64),
+            2 => rng.random_range(12.5..40.0f64),
+            // Integer m (the saturated nodes of the vectorised geometric sums).
+            _ => f64::from(rng.random_range(1..=60u32)),
+        };
+        let alpha = rng.random_range(2.05..6.0);
+        let lambda = rng.random_range(1.0..100.0);
+        let hmin = if rng.random_bool(0.5) { 0.0 } else { 5.0 };
+        let net = Network::builder()
+            .nakagami(m, 1.0)
+            .alpha(alpha)
+            .density_per_km2(lambda)
+            .heights(HeightLaw::Uniform {
+                min: hmin,
+                max: rng.random_range(hmin + 10.0..300.0),
+            })
+            .build()
+            .unwrap();
+        let u = 10f64.powf(rng.random_range(-3.0..1.5));
+        let (mean, _) = net.interference_mean_var_given(u).unwrap();
+        let y_min = 1e-12 * mean;
+        let table = InterferenceTable::new(&net, u, euler_max_abs_s(y_min)).unwrap();
+        for f in [1e-12, 1e-8, 1e-4, 1e-2, 1.0, 10.0] {
+            let y = f * mean;
+            let fast = table.log_laplace_euler_with(y, 0, true);
+            let explicit = table.log_laplace_euler_with(y, 0, false);
+            let big = table
+                .nodes
+                .partition_point(|&(_, p)| crate::numerics::EULER_A / (2.0 * y) * p >= LARGE_Z_CUT);
+            used += usize::from(big > 0);
+            for k in 0..EULER_POINTS {
+                assert!(fast[k].re.is_finite() && fast[k].im.is_finite());
+                worst = worst.max((fast[k] - explicit[k]).norm() / explicit[k].norm());
+            }
+        }
+    }
+    eprintln!("large-z series: worst relative difference {worst:e}, {used} of 240 cases use it");
+    assert!(used >= 60, "{used}");
+    assert!(worst < 1e-13, "{worst}");
+}
+
+/// α = 2.59, λ = 93.6 /km², m = 39.92, k = 16, U(10.9, 169.6) m: I | u_k concentrated
+/// about its mean (sd/mean 0.05…0.2), a case of the random scan.
+fn concentrated_network() -> Network {
+    Network::builder()
+        .alpha(2.59)
+        .density_per_km2(93.6)
+        .nakagami(39.92, 1.0)
+        .k(16)
+        .heights(HeightLaw::Uniform {
+            min: 10.9,
+            max: 169.6,
+        })
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn concentrated_interference_coverage_does_not_depend_on_the_threshold_set() {
+    // α = 2.59, m = 39.92, λ = 93.6 /km², k = 16: I | u_k has sd/mean 0.05…0.2, F_I rises
+    // within a fraction of a unit of ln y. The y lattice's step follows from the threshold
+    // range (≥ 96 points) unless the spread sets it (`y_per_unit`): with the fixed 1/8
+    // step P(SIR > 10 dB) was 0.894055 with −10…30 dB and 0.894843 alone (a simulation of
+    // 400 000 drops: 0.89477 ± 0.00095).
+    let net = concentrated_network();
+    let db = |x: f64| 10f64.powf(x / 10.0);
+    let alone = net.exact_coverage_curve(&[db(10.0)]).unwrap()[0];
+    let wide = net
+        .exact_coverage_curve(&[-10.0, -5.0, 0.0, 5.0, 10.0, 20.0, 30.0].map(db))
+        .unwrap();
+    eprintln!("P(SIR > 10 dB): alone {alone}, in −10…30 dB {}", wide[4]);
+    assert!((alone - wide[4]).abs() < 2e-6, "{alone} vs {}", wide[4]);
+    // 5 dB: none of 400 000 simulated drops uncovered.
+    assert!(wide[3] > 1.0 - 1e-5, "{}", wide[3]);
+}
+
+#[test]
+fn concentrated_interference_cdf_has_its_exact_moments() {
+    // I | u_k concentrated about its mean (α = 2.59, m = 39.92, λ = 93.6 /km², k = 16;
+    // sd/mean 0.10 … 0.05 at u_k = 5.85 … 40.9), where the 26-term Euler sum had not
+    // converged near the top of the CDF's rise (values up to 1.0076). Against the exact
+    // conditional moments (`interference_mean_var_given`, closed form per height node):
+    // E I = ∫ (1 − F) dy and E I² = 2∫ y (1 − F) dy by Simpson's rule on 4 000 points up
+    // to 4 means (the rest of the tail is below 1 − F(y_q) ≤ 2e-8 there). F within
+    // [−1e-6, 1 + 1e-6] everywhere.
+    let net = concentrated_network();
+    for u in [5.85, 16.455, 40.86] {
+        let (mean, var) = net.interference_mean_var_given(u).unwrap();
+        let top = 4.0 * mean;
+        let n: u32 = 4_000;
+        let h = top / f64::from(n);
+        let table = InterferenceTable::new(&net, u, euler_max_abs_s(0.2 * mean)).unwrap();
+        let (mut m1, mut m2) = (0.0, 0.0);
+        let mut long = 0;
+        for i in 0..=n {
+            let y = f64::from(i) * h;
+            // Below 0.2 mean F < 1e-9 here (the rise is ≥ 5 sd above): 0, not inverted.
+            let f = if y < 0.2 * mean {
+                0.0
+            } else {
+                table.cdf(y).unwrap()
+            };
+            assert!(
+                (-1e-6..=1.0 + 1e-6).contains(&f),
+                "u = {u}, y = {y:e}: F = {f}"
+            );
+            let s = euler_abscissae(y.max(1e-300));
+            if y >= 0.2 * mean {
+                let psi = table.log_laplace_euler(y);
+                let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
+                long += usize::from(euler_combine_checked(&re, y).1 > EULER_CHECK_TOLERANCE);
+            }
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            } * h
+                / 3.0;
+            m1 += w * (1.0 - f);
+            m2 += w * 2.0 * y * (1.0 - f);
+        }
+        let second = var + mean * mean;
+        eprintln!(
+            "u = {u}: sd/mean {:.3}, E I rel. error {:.2e}, E I² {:.2e}, {long} of {n} points on the long sum",
+            var.sqrt() / mean,
+            (m1 - mean) / mean,
+            (m2 - second) / second
+        );
+        assert!(long > 0, "u = {u}: the case no longer needs the long sum");
+        assert!(((m1 - mean) / mean).abs() < 2e-6, "u = {u}: {m1} vs {mean}");
+        assert!(
+            ((m2 - second) / second).abs() < 4e-6,
+            "u = {u}: {m2} vs {second}"
+        );
+    }
+}
+
+#[test]
+fn batched_euler_cdf_matches_per_point_inversion() {
+    // `cdf` (Ψ at all Euler abscissae in one pass, one cut for all of them) against the
+    // per-s route (`log_laplace_complex` + `euler_inversion`): integer m (the vectorised
+    // geometric sum), non-integer m (complex logarithm), m = 1, heights from 0 and a
+    // small α (many explicit nodes), on both sides of the CDF's rise.
+    let nets = [
+        Network::builder().build().unwrap(),
+        Network::builder().nakagami(1.0, 1.0).build().unwrap(),
+        Network::builder()
+            .nakagami(2.7, 1.0)
+            .alpha(2.1)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .nakagami(7.0, 1.0)
+            .alpha(4.5)
+            .heights(HeightLaw::Uniform {
+                min: 0.0,
+                max: 200.0,
+            })
+            .build()
+            .unwrap(),
+    ];
+    let mut worst: f64 = 0.0;
+    for net in &nets {
+        for u in [0.05, 1.0, 6.0] {
+            let (mean, _) = net.interference_mean_var_given(u).unwrap();
+            let y_min = 1e-3 * mean;
+            let table = InterferenceTable::new(net, u, euler_max_abs_s(y_min)).unwrap();
+            for f in [1e-3, 0.03, 0.3, 1.0, 3.0, 30.0] {
+                let y = f * mean;
+                let per_s = euler_inversion(|s| (-table.log_laplace_complex(s)).exp() / s, y);
+                // The 26-term sum itself (`cdf` may go on to more terms where its
+                // truncation estimate is large: `cdf_long`, tested separately).
+                let s = euler_abscissae(y);
+                let psi = table.log_laplace_euler(y);
+                let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
+                let batched = euler_combine_checked(&re, y).0;
+                assert!(batched.is_finite() && per_s.is_finite());
+                worst = worst.max((batched - per_s).abs());
+            }
+        }
+    }
+    eprintln!("worst |batched − per-s| = {worst:e}");
+    // The two differ in rounding order and in the cut (≤ 1e-12 of Ψ): far below the
+    // inversion's own ~1e-8.
+    assert!(worst < 1e-10, "{worst}");
+}
+
+#[test]
+fn cantelli_bound_holds_for_the_inverted_cdf() {
+    // The coverage pre-check widens only if ½·lost·(1 − U) > tol with U Cantelli's bound;
+    // that is safe when F_I(y) ≤ U, checked here against the inversion (accuracy ~1e-8)
+    // below the mean, where the bound is used, for the widening nodes' range of u_k and
+    // two other networks. Also checks that the bound is not vacuous there (U < 1).
+    let nets = [
+        Network::builder().build().unwrap(),
+        Network::builder()
+            .alpha(2.1)
+            .nakagami(1.5, 1.0)
+            .build()
+            .unwrap(),
+        Network::builder()
+            .alpha(3.6)
+            .density_per_km2(8.0)
+            .build()
+            .unwrap(),
+    ];
+    let mut worst_margin = f64::INFINITY;
+    for net in &nets {
+        for u in [0.5, 5.6, 12.0, 30.0, 48.0] {
+            let (mean, var) = net.interference_mean_var_given(u).unwrap();
+            for frac in [0.2, 0.5, 0.7, 0.8, 0.95] {
+                let y = frac * mean;
+                let table = InterferenceTable::new(net, u, euler_max_abs_s(y)).unwrap();
+                let f = table.cdf(y).unwrap();
+                let upper = var / (var + (mean - y).powi(2));
+                assert!(upper < 1.0);
+                assert!(
+                    f <= upper + 1e-8,
+                    "u = {u}, y/mean = {frac}: F = {f}, U = {upper}"
+                );
+                worst_margin = worst_margin.min(upper - f);
+            }
+        }
+    }
+    eprintln!("smallest Cantelli margin U − F_I = {worst_margin:e}");
+}
+
+#[test]
+fn u_rule_matches_a_rule_of_three_times_the_nodes() {
+    // The 48-node u_k rule against 24 panels × 6 points on the old, wider top
+    // k + 12√k + 20 (an independent placement of every node): the paper's k = 4, k = 1 at
+    // λ = 16 /km² and m = 1, k = 8 with fixed heights, m = 5, λ = 100 /km². The broad scan
+    // (`u_rule_scan`, ignored) gave ≤ 5e-8 here.
+    let th: Vec<f64> = (0..21)
+        .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
+        .collect();
+    let x_max = 14f64.exp_m1();
+    let nets = scan_networks();
+    let (mut worst_cov, mut worst_rate): (f64, f64) = (0.0, 0.0);
+    for net in [&nets[0], &nets[1], &nets[7]] {
+        let eval = |nodes: &[(f64, f64)]| {
+            let c = net
+                .exact_over_uk(Want::Coverage(&th), th.len(), InnerRule::Best, nodes)
+                .unwrap();
+            let r = net
+                .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, nodes)
+                .unwrap();
+            (c, r[0])
+        };
+        let nodes = net.exact_u_rule();
+        assert_eq!(nodes.len(), U_PANELS * U_POINTS);
+        let (c, r) = eval(&nodes);
+        let (rc, rr) = eval(&net.graded_u_rule(24, 6, 3, (12.0, 20.0)));
+        for (a, b) in c.iter().zip(&rc) {
+            worst_cov = worst_cov.max((a - b).abs());
+        }
+        worst_rate = worst_rate.max((r - rr).abs());
+    }
+    eprintln!("u_k rule vs 144 nodes: coverage {worst_cov:e}, rate {worst_rate:e} nats");
+    assert!(worst_cov < 1e-6, "{worst_cov}");
+    assert!(worst_rate < 2e-6, "{worst_rate}");
+}
+
+/// The u_k rule's scan: candidates against a reference of twice the panels, over
+/// −10…30 dB and the truncated rate (x_max = e¹⁴ − 1), printed per network.
+#[test]
+#[ignore = "one-off scan of u_k rules (minutes in release)"]
+fn u_rule_scan() {
+    use std::fmt::Write;
+    let th: Vec<f64> = (0..21)
+        .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
+        .collect();
+    let x_max = 14f64.exp_m1();
+    type Cand = (usize, usize, i32, (f64, f64));
+    let cands: Vec<Cand> = vec![
+        (12, 6, 3, (12.0, 20.0)),
+        (8, 6, 3, (8.0, 12.0)),
+        (8, 6, 4, (8.0, 12.0)),
+        (8, 6, 5, (8.0, 12.0)),
+        (10, 6, 3, (8.0, 12.0)),
+        (8, 8, 3, (8.0, 12.0)),
+        (6, 6, 3, (8.0, 12.0)),
+        (5, 6, 3, (8.0, 12.0)),
+    ];
+    let mut worst = vec![(0.0f64, 0.0f64); cands.len()];
+    let pick: Option<usize> = std::env::var("SCAN_NET").ok().map(|v| v.parse().unwrap());
+    for (idx, net) in scan_networks().iter().enumerate() {
+        if pick.is_some_and(|p| p != idx) {
+            continue;
+        }
+        let eval = |nodes: &[(f64, f64)]| {
+            let c = net
+                .exact_over_uk(Want::Coverage(&th), th.len(), InnerRule::Best, nodes)
+                .unwrap();
+            let r = net
+                .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, nodes)
+                .unwrap();
+            (c, r[0])
+        };
+        let t0 = std::time::Instant::now();
+        let (rc, rr) = eval(&net.graded_u_rule(24, 6, 3, (12.0, 20.0)));
+        let mut line = format!(
+            "net {idx}: k={} m={} a={} l={:e} h={:?} rate={rr:.6}:",
+            net.k(),
+            net.fading().m,
+            net.alpha(),
+            net.lambda(),
+            net.heights()
+        );
+        for (i, &(p, n, g, t)) in cands.iter().enumerate() {
+            let (c, r) = eval(&net.graded_u_rule(p, n, g, t));
+            let dc = c
+                .iter()
+                .zip(&rc)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let dr = (r - rr).abs();
+            worst[i].0 = worst[i].0.max(dc);
+            worst[i].1 = worst[i].1.max(dr);
+            let _ = write!(line, " [{p}x{n}g{g}t{}: {dc:.1e} {dr:.1e}]", t.0);
+        }
+        eprintln!("{line} ({:.1} s)", t0.elapsed().as_secs_f64());
+    }
+    eprintln!("worst: {worst:?}");
+}
+
+/// Networks of the u_k rule's checks: k = 1…16, m from 0.5 to 5, α = 2.5 and 4, λ from 1
+/// to 100 /km², fixed heights and a low Hmin.
+fn scan_networks() -> Vec<Network> {
+    let b = |k: usize, m: f64, alpha: f64, lambda: f64, h: HeightLaw| {
+        Network::builder()
+            .k(k)
+            .nakagami(m, 1.0)
+            .alpha(alpha)
+            .density_per_km2(lambda)
+            .heights(h)
+            .build()
+            .unwrap()
+    };
+    let fixed = HeightLaw::Fixed(100.0);
+    let low = HeightLaw::Uniform {
+        min: 5.0,
+        max: 300.0,
+    };
+    let paper = HeightLaw::default();
+    vec![
+        Network::builder().build().unwrap(),
+        b(1, 1.0, 4.0, 16.0, paper.clone()),
+        b(1, 0.5, 2.5, 100.0, fixed.clone()),
+        b(2, 5.0, 4.0, 16.0, low.clone()),
+        b(4, 0.5, 2.5, 100.0, fixed.clone()),
+        b(4, 2.0, 4.0, 1.0, low.clone()),
+        b(8, 1.0, 2.5, 16.0, paper.clone()),
+        b(8, 5.0, 4.0, 100.0, fixed.clone()),
+        b(16, 2.0, 4.0, 16.0, paper.clone()),
+        b(16, 0.5, 2.5, 100.0, low.clone()),
+        b(1, 5.0, 2.5, 1.0, low),
+        b(2, 1.0, 4.0, 100.0, fixed),
+    ]
+}
