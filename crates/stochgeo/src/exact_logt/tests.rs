@@ -1,5 +1,6 @@
 //! Unit tests of `exact_logt` (a sibling file: the module itself holds no test code).
 
+use super::law::P_TABLE_X0;
 use super::*;
 use crate::network::HeightLaw;
 use crate::numerics::GaussLegendre;

@@ -123,8 +123,10 @@ mod tests {
     /// The convolver against the direct O(n²) sum.
     #[test]
     fn convolution_matches_the_direct_sum() {
-        let f: Vec<f64> = (0..37).map(|i| ((i * 7 % 11) as f64).sin().abs()).collect();
-        let g: Vec<f64> = (0..37).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        let f: Vec<f64> = (0..37u32)
+            .map(|i| f64::from(i * 7 % 11).sin().abs())
+            .collect();
+        let g: Vec<f64> = (0..37u32).map(|i| 1.0 / (1.0 + f64::from(i))).collect();
         let mut c = Convolver::new(37);
         let g_hat = c.spectrum(&g);
         let norm = 1.0 / c.len() as f64;
