@@ -1,5 +1,6 @@
 //! Unit tests of `channel_analysis` (a sibling file: the module itself holds no test code).
 
+use super::coverage::rate_top;
 use super::*;
 use crate::Analysis;
 
@@ -203,7 +204,7 @@ fn strongest_spread(env: crate::channel::Environment, heights: HeightLaw) -> Net
 /// Λ_ξ(G > g) by nested adaptive quadrature in (h, r) (no ln w panels, no height pieces):
 /// f_H(h)·2πλ r P_ξ(r, h) over r < min(R, √(w* − h²)).
 fn count_reference(net: &Network, xi: usize, g: f64) -> f64 {
-    let st = States::new(net).unwrap();
+    let st = States::new(net);
     let law = st.laws[xi];
     let ws = (law.excess_gain() / g).powf(2.0 / law.alpha());
     let radius = net.radius();
@@ -294,7 +295,7 @@ fn strongest_order_statistics_match_a_direct_ppp_of_powers() {
             max: hmax,
         },
     );
-    let st = States::new(&net).unwrap();
+    let st = States::new(&net);
     let drops = 40_000usize;
     let kmax = 3;
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(77);
@@ -442,7 +443,7 @@ fn channel_rate_matches_a_log_threshold_integral() {
             .build()
             .unwrap();
         let got = net.channel_ergodic_rate().unwrap();
-        let top = rate_top(&net).unwrap();
+        let top = rate_top(&net);
         let gl = GaussLegendre::new(8);
         let v_lo = -20.0;
         let panels = (f64::from(top) - v_lo).ceil() as usize;
