@@ -1,6 +1,8 @@
 //! Unit tests of `numerics` (a sibling file: the module itself holds no test code).
 
+use super::euler::euler_terms_on;
 use super::*;
+use num_complex::Complex64;
 
 fn quad_upper_gamma(s: f64, x: f64) -> f64 {
     // Independent: direct quadrature of the definition in log-space, t = x·e^u.
