@@ -275,3 +275,93 @@ fn strongest_association_with_a_height_spread_matches_simulation() {
     }
     assert!(fails.is_empty(), "{fails:?}");
 }
+
+/// The noise-limited, strongest-association, fixed-height high-rise-urban case (the reported
+/// disagreement's kind; `tests/examples/channel_discrepancy.rs` runs it at 3.4·10⁷ drops).
+fn noise_limited_strongest(k: usize, tx_dbm: f64) -> Network {
+    Network::builder()
+        .k(k)
+        .heights(HeightLaw::Fixed(100.0))
+        .density_per_km2(1.0)
+        .disk(2000.0)
+        .channel(
+            Channel::environment(Environment::HighRiseUrban)
+                .with_noise(Noise::new(tx_dbm, 2e9, 10e6, 7.0).unwrap())
+                .with_association(Association::StrongestAverage),
+        )
+        .build()
+        .unwrap()
+}
+
+/// Main answered these with typed errors — the k-th strongest's state law at the edge of the
+/// gap between the LoS and NLoS gain ranges (20 dBm), and a Richardson estimate of 1.5e-4
+/// (35 dBm: the noise jump of F_I(T²/γ − σ²) counted at lattice points made the lattice sum
+/// first order) — and where it answered such cases it could be 3.3e-4 off. Now they answer,
+/// within 4σ of 10⁶ simulated drops (at 3.4·10⁷ drops: within 3.2σ, |Δ| ≤ 1.8e-4).
+#[test]
+fn noise_limited_strongest_association_at_a_fixed_height_matches_simulation() {
+    let th_db = [-5.0, 0.0, 5.0, 10.0];
+    let lin: Vec<f64> = th_db.iter().map(|&t| db(t)).collect();
+    let drops = 1_000_000;
+    for (k, p) in [(1, 20.0), (1, 35.0)] {
+        let net = noise_limited_strongest(k, p);
+        let ev = net.best_evaluator().unwrap();
+        assert_eq!(ev.analysis(), Analysis::Exact);
+        let ana = ev.coverage(&lin).unwrap();
+        let cfg = RunConfig::new(net, vec![Scheme::Proposed { k }], th_db.to_vec(), drops, 26)
+            .unwrap();
+        let est = run(&cfg, &|_, _| {}).unwrap();
+        for (c, &a) in est[0].coverage().unwrap().iter().zip(&ana) {
+            let sigma = (a * (1.0 - a) / drops as f64).sqrt();
+            let z = (c.p - a) / sigma;
+            assert!(
+                z.abs() < 4.0,
+                "k = {k}, {p} dBm, {} dB: analysis {a}, simulation {} (z = {z:.2})",
+                c.threshold_db,
+                c.p
+            );
+        }
+    }
+}
+
+/// The exact route's domain is one for every channel: k ≤ 16 is checked for a non-default
+/// channel too (main's evaluator returned early for every non-default channel and ran the
+/// channel route at any k).
+#[test]
+fn the_exact_domain_is_checked_for_every_channel() {
+    let net = Network::builder()
+        .k(17)
+        .channel(Channel::environment(Environment::Urban))
+        .build()
+        .unwrap();
+    let e = net.evaluator(Analysis::Exact).unwrap_err().to_string();
+    assert!(e.contains("k = 17") && e.contains("16"), "{e}");
+    assert!(net.best_evaluator().is_err());
+}
+
+/// The rate's definition, one rule: without noise P(N ≤ k) > 1e-6 is refused (SIR = ∞ in
+/// drops without interferer), with noise the SINR is finite and the rate answers.
+#[test]
+fn the_rate_is_defined_under_noise_whatever_the_interference_free_probability() {
+    let build = |noise: bool| {
+        let mut ch = Channel::environment(Environment::Suburban);
+        if noise {
+            ch = ch.with_noise(Noise::new(10.0, 2e9, 10e6, 7.0).unwrap());
+        }
+        Network::builder()
+            .k(1)
+            .density_per_km2(1.0)
+            .disk(800.0)
+            .heights(HeightLaw::Fixed(80.0))
+            .channel(ch)
+            .build()
+            .unwrap()
+    };
+    let sir = build(false);
+    assert!(sir.at_most_probability(1) > 1e-6);
+    let e = sir.evaluator(Analysis::Exact).unwrap().ergodic_rate().unwrap_err();
+    assert!(e.to_string().contains("P(N <= k)"), "{e}");
+    let sinr = build(true);
+    let rate = sinr.evaluator(Analysis::Exact).unwrap().ergodic_rate().unwrap();
+    assert!(rate.is_finite() && rate > 0.0, "{rate}");
+}

@@ -167,6 +167,47 @@ fn identical_link_states_reproduce_the_single_state_exact_route() {
     }
 }
 
+/// Where the interference is concentrated about its mean (m = 10, α = 2.2, λ = 100 /km²:
+/// sd/mean ≲ 0.1 at large u_k) the channel route's former unchecked 26-term Euler sum on 6
+/// points per unit of ln y was ~1e-2 off (docs/reproduction.md); with the toolkit's checked
+/// inversion and lattice rule a LoS/NLoS channel of two identical states reproduces the
+/// paper channel's exact route there too.
+#[test]
+fn concentrated_interference_through_the_state_split_matches_the_exact_route() {
+    use crate::channel::{Channel, Environment, LosProbability};
+    let paper = Network::builder()
+        .k(2)
+        .alpha(2.2)
+        .nakagami(10.0, 1.0)
+        .density_per_km2(100.0)
+        .disk(600.0)
+        .heights(HeightLaw::Fixed(60.0))
+        .build()
+        .unwrap();
+    let st = LinkState::new(2.2, 0.0, 10.0).unwrap();
+    let split = paper
+        .to_builder()
+        .channel(Channel::los_nlos(
+            LosProbability::environment(Environment::Urban),
+            st,
+            st,
+        ))
+        .build()
+        .unwrap();
+    let th = [0.3, 1.0, 3.0];
+    let a = split.channel_coverage(&th).unwrap();
+    let b = paper.exact_coverage_curve(&th).unwrap();
+    for i in 0..th.len() {
+        assert!(
+            (a[i] - b[i]).abs() < 2e-5,
+            "γ = {}: {} vs {}",
+            th[i],
+            a[i],
+            b[i]
+        );
+    }
+}
+
 /// The Gamma routes refuse a non-default channel with the typed `Unsupported` error that
 /// names the route (they are not extended, see `docs/model.md`).
 #[test]
