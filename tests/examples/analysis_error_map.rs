@@ -2,8 +2,9 @@
 //! conditional Gamma against the exact analysis, coverage at −10…20 dB (7 thresholds) and the
 //! ergodic rate, over random networks of the cross-check (`uavcomp_tests::random_network`:
 //! α in (2, 6], λ in [1, 100] /km², m in [0.5, 30], k in 1..=8, five height laws):
-//! `cargo run --profile test -p uavcomp-tests --example analysis_error_map [networks] [seed]`
-//! (default 120 networks, seed 26). Prints, per analysis and per class of k (1, 2–4, 5–8),
+//! `cargo run --profile test -p uavcomp-tests --example analysis_error_map [networks] [seed]
+//! [rates]` (default 120 networks, seed 26; rates = 1 also compares the ergodic rates, which
+//! costs the exact rate per network). Prints, per analysis and per class of k (1, 2–4, 5–8),
 //! the number of networks it answered and the largest and the median |coverage − exact| and
 //! |rate − exact| (nats), then the overall table of docs/model.md ("Measured error of the
 //! approximate analyses"). The exact analysis is the reference (accuracy ~5e-6 in coverage,
@@ -38,6 +39,7 @@ fn main() {
         .collect();
     let networks = args.first().copied().unwrap_or(120);
     let seed = args.get(1).copied().unwrap_or(26);
+    let rates = args.get(2).copied().unwrap_or(0) == 1;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let th: Vec<f64> = [-10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0]
         .iter()
@@ -62,7 +64,7 @@ fn main() {
             skipped += 1;
             continue;
         };
-        let r_exact = exact.ergodic_rate().ok();
+        let r_exact = if rates { exact.ergodic_rate().ok() } else { None };
         let desc = format!(
             "#{i} α={:.2} λ={:.1}/km² m={:.2} k={} h={:?}",
             net.alpha(),
@@ -91,7 +93,9 @@ fn main() {
             if err > w.0 {
                 *w = (err, desc.clone());
             }
-            if let (Some(re), Ok(r)) = (r_exact, ev.ergodic_rate()) {
+            if let Some(re) = r_exact
+                && let Ok(r) = ev.ergodic_rate()
+            {
                 cell.1.push((r - re).abs());
             }
         }

@@ -9,12 +9,13 @@
 //! P(N ≤ k) ≤ [`MAX_INTERFERENCE_FREE_PROBABILITY`]; the exact route has no densities) is also
 //! decided in the constructor and stored.
 
-use crate::coverage::{Analysis, Quantity, Theorem3};
+use crate::coverage::{Analysis, Quantity};
 use crate::lemmas::{InterferenceFit, SignalFit};
-use crate::network::{HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Network};
+use crate::network::{MAX_INTERFERENCE_FREE_PROBABILITY, Network};
+use crate::routes::{ConditionalGammaRoute, ExactRoute, GammaRoute, unsupported};
+use crate::toolkit::rate::checked_rate;
 #[cfg(test)]
 use crate::toolkit::rate::threshold_integral;
-use crate::toolkit::rate::{RATE_TAIL_TOLERANCE, check_rate_tail, checked_rate};
 use crate::{Error, Result};
 
 /// The smallest SIR threshold (linear) the evaluators accept: 1e-5 = −50 dB.
@@ -39,29 +40,12 @@ pub const MAX_EXACT_M: f64 = crate::network::limits::NAKAGAMI_M_MAX;
 /// than 1e-7 to cancellation and the general route takes over.
 pub const MAX_CLOSED_K1_M: u32 = 8;
 
-/// Where the continuous height law's lower end counts as "at zero" for the moment-based routes
-/// (Gamma, conditional Gamma): Hmin < 1e-3·Hmax. Their height integrands grow like h^(2−α)
-/// towards h = 0, which 24 Gauss–Legendre nodes cannot resolve.
-const MOMENT_ROUTE_MIN_HEIGHT_RATIO: f64 = 1e-3;
-
-/// The factor by which the lower bound on P(SIR > e¹⁴ − 1) must exceed
-/// [`RATE_TAIL_TOLERANCE`] before the exact rate skips its first pass: far beyond the route's
-/// own error in that probability (~1e-5 absolute at worst, here 1e-4), so that the skip is
-/// taken only where the first pass's check would fail with certainty.
-const RATE_SKIP_MARGIN: f64 = 100.0;
-
-/// The prepared state of one route.
+/// The prepared route of an evaluator: one struct per analysis (`routes.rs`).
 #[derive(Clone, Debug)]
 enum Route {
-    Gamma(Theorem3),
-    ConditionalGamma,
-    /// k = 1, integer m ≤ [`MAX_CLOSED_K1_M`].
-    ExactClosedK1 {
-        m: u32,
-    },
-    ExactGeneral,
-    /// A non-default channel (LoS/NLoS, noise, antennas, association): `channel_analysis.rs`.
-    Channel,
+    Gamma(GammaRoute),
+    ConditionalGamma(ConditionalGammaRoute),
+    Exact(ExactRoute),
 }
 
 /// A prepared analysis route for one network: coverage, ergodic rate and densities.
@@ -84,10 +68,6 @@ pub struct Evaluator {
     rate_unsupported: Option<Error>,
     /// Why densities cannot be evaluated, if they cannot.
     density_unsupported: Option<Error>,
-}
-
-fn unsupported(route: &'static str, reason: String) -> Error {
-    Error::Unsupported { route, reason }
 }
 
 /// The analysis name as a static string (for error messages).
@@ -115,107 +95,30 @@ impl Network {
     /// [`Error::Unsupported`] naming the route, the parameter and the supported range;
     /// [`Error::Divergent`] / [`Error::InvalidGammaFit`] from the Gamma parameters.
     pub fn evaluator(&self, analysis: Analysis) -> Result<Evaluator> {
-        let name = route_name(analysis);
-        let paper = self.channel().is_paper();
-        let (hmin, hmax) = self.heights().range();
-        let continuous = !matches!(self.heights(), HeightLaw::Fixed(_));
-        let low_heights = continuous && hmin < MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax;
-        let low_reason = || {
-            format!(
-                "Hmin = {hmin} m is below 1e-3·Hmax = {} m: the height integrands grow like h^(2-α) towards h = 0 and the height quadrature cannot resolve them (use Hmin >= 1e-3·Hmax, a fixed height, or the exact route)",
-                MOMENT_ROUTE_MIN_HEIGHT_RATIO * hmax
-            )
-        };
-        let channel_reason = || {
-            "a non-default channel (LoS/NLoS, noise, antennas, association) is analysed by the exact route only; the Gamma fits of Lemmas 1-2 are not extended (docs/model.md, Channels)".to_string()
-        };
         let route = match analysis {
             Analysis::Gamma {
                 signal,
                 interference,
-            } => {
-                if !paper {
-                    return Err(unsupported(name, channel_reason()));
-                }
-                if low_heights {
-                    return Err(unsupported(name, low_reason()));
-                }
-                let t = self.theorem3(signal, interference)?;
-                // Degenerate fits (both shapes below MIN_RULE_SHAPE) are refused here, once.
-                t.check_rule_shapes()?;
-                Route::Gamma(t)
-            }
+            } => Route::Gamma(GammaRoute::new(self, signal, interference)?),
             Analysis::ConditionalGamma => {
-                if !paper {
-                    return Err(unsupported(name, channel_reason()));
-                }
-                if low_heights && self.k() > 1 {
-                    return Err(unsupported(name, low_reason()));
-                }
-                self.conditional_gamma_probe()?;
-                Route::ConditionalGamma
+                Route::ConditionalGamma(ConditionalGammaRoute::new(self)?)
             }
-            Analysis::Exact => {
-                self.check_exact_domain()?;
-                if paper {
-                    match closed_k1_order(self.k(), self.fading().m) {
-                        Some(m) => Route::ExactClosedK1 { m },
-                        None => Route::ExactGeneral,
-                    }
-                } else {
-                    crate::channel_analysis::check_channel(self)?;
-                    Route::Channel
-                }
-            }
+            Analysis::Exact => Route::Exact(ExactRoute::new(self)?),
         };
-        let rate_unsupported = self.rate_refusal();
-        let density_unsupported = if matches!(analysis, Analysis::Exact) {
-            Some(unsupported(
-                name,
+        let density_unsupported = matches!(analysis, Analysis::Exact).then(|| {
+            unsupported(
+                route_name(analysis),
                 "densities (Fig. 7) are not implemented for the exact route; use conditional-gamma"
                     .into(),
-            ))
-        } else {
-            None
-        };
+            )
+        });
         Ok(Evaluator {
             net: self.clone(),
             analysis,
             route,
-            rate_unsupported,
+            rate_unsupported: self.rate_refusal(),
             density_unsupported,
         })
-    }
-
-    /// The exact route's domain, the same for every channel (checked in this one place): k ≤
-    /// [`MAX_EXACT_K`] and every link state's Nakagami m ≤ [`MAX_EXACT_M`] (the network's m
-    /// for the paper's single state).
-    ///
-    /// # Errors
-    /// [`Error::Unsupported`] naming the parameter, its value and the supported range.
-    fn check_exact_domain(&self) -> Result<()> {
-        let name = route_name(Analysis::Exact);
-        if self.k() > MAX_EXACT_K {
-            return Err(unsupported(
-                name,
-                format!(
-                    "CoMP set size k = {} is above {MAX_EXACT_K}, the range the route is tested on",
-                    self.k()
-                ),
-            ));
-        }
-        for s in self.channel().states(self.alpha(), self.fading().m) {
-            let m = s.m();
-            if m > MAX_EXACT_M {
-                return Err(unsupported(
-                    name,
-                    format!(
-                        "Nakagami m = {m} is above {MAX_EXACT_M}, the range the route is tested on"
-                    ),
-                ));
-            }
-        }
-        Ok(())
     }
 
     /// Why the ergodic rate cannot be reported, if it cannot (the same rule for every route
@@ -260,15 +163,6 @@ impl Network {
     }
 }
 
-/// The closed k = 1 form applies: k = 1 and m an integer in 1..=[`MAX_CLOSED_K1_M`].
-fn closed_k1_order(k: usize, m: f64) -> Option<u32> {
-    if k != 1 || m.fract() != 0.0 || !(1.0..=f64::from(MAX_CLOSED_K1_M)).contains(&m) {
-        return None;
-    }
-    // m is an integer in 1..=8 here: the conversion is exact.
-    (1..=MAX_CLOSED_K1_M).find(|&i| f64::from(i) == m)
-}
-
 /// Checks every threshold is a linear SIR in [`MIN_THRESHOLD`, `MAX_THRESHOLD`].
 fn check_thresholds(thresholds: &[f64]) -> Result<()> {
     for &g in thresholds {
@@ -284,6 +178,15 @@ fn check_thresholds(thresholds: &[f64]) -> Result<()> {
 }
 
 impl Evaluator {
+    /// The exact route's strategy (`grid`, `closed-k1 m = …`, `link-model`), for the tests.
+    #[cfg(test)]
+    fn exact_strategy(&self) -> Option<String> {
+        match &self.route {
+            Route::Exact(r) => Some(r.strategy()),
+            _ => None,
+        }
+    }
+
     /// The route this evaluator runs.
     pub fn analysis(&self) -> Analysis {
         self.analysis
@@ -308,16 +211,10 @@ impl Evaluator {
 
     /// [`Self::coverage`] for any positive thresholds (the rate integrates beyond 60 dB).
     fn coverage_unchecked(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
-        let net = &self.net;
         match &self.route {
-            Route::Gamma(t) => thresholds.iter().map(|&g| t.coverage(g)).collect(),
-            Route::ConditionalGamma => net.conditional_gamma_coverage(thresholds),
-            Route::ExactClosedK1 { m } => thresholds
-                .iter()
-                .map(|&g| net.exact_coverage_k1(*m, g))
-                .collect(),
-            Route::ExactGeneral => net.exact_coverage_curve(thresholds),
-            Route::Channel => net.channel_coverage(thresholds),
+            Route::Gamma(r) => r.coverage(thresholds),
+            Route::ConditionalGamma(r) => r.coverage(thresholds),
+            Route::Exact(r) => r.coverage(thresholds),
         }
     }
 
@@ -336,45 +233,12 @@ impl Evaluator {
         if let Some(e) = &self.rate_unsupported {
             return Err(e.clone());
         }
-        let net = &self.net;
         let rate = match &self.route {
-            Route::Gamma(t) => t.ergodic_rate()?,
-            Route::ConditionalGamma => net.conditional_gamma_rate()?,
-            Route::ExactClosedK1 { .. } | Route::ExactGeneral => self.exact_rate()?,
-            Route::Channel => net.channel_ergodic_rate()?,
+            Route::Gamma(r) => r.ergodic_rate()?,
+            Route::ConditionalGamma(r) => r.ergodic_rate()?,
+            Route::Exact(r) => r.ergodic_rate()?,
         };
         checked_rate("ergodic rate", rate)
-    }
-
-    /// The exact rate, for both exact routes (the closed k = 1 form has no rate of its own):
-    /// one sweep over u_k ([`Network::exact_rate_truncated`]: the logistic convolution of each
-    /// node's F_I table with its T density, i.e. R = ∫₀^{x_max} P(SIR > x)/(1 + x) dx without
-    /// tabulating thresholds) at x_max = e^14 − 1, then e^50 − 1 if P(SIR > e^14 − 1) > 1e-6
-    /// (directly at e^50 − 1 where a lower bound on that probability shows it).
-    fn exact_rate(&self) -> Result<f64> {
-        let x_first = 14f64.exp_m1();
-        // Where a lower bound on P(SIR > e¹⁴ − 1) (no inversion: `rate_tail_exceeds`)
-        // already exceeds the tolerance by the margin [`RATE_SKIP_MARGIN`], the first pass's
-        // tail check would fail and its values be thrown away: start at e⁵⁰ − 1. The result is
-        // the one the two passes give (heavy tails: heights near 0, where the first pass costs
-        // as much as the second).
-        let skip_first = self
-            .net
-            .rate_tail_exceeds(x_first, RATE_SKIP_MARGIN * RATE_TAIL_TOLERANCE)?;
-        let first = if skip_first {
-            None
-        } else {
-            Some(self.net.exact_rate_truncated(x_first)?)
-        };
-        let (rate, end) = match first {
-            Some((rate, end)) if end <= RATE_TAIL_TOLERANCE => (rate, end),
-            _ => self.net.exact_rate_truncated(50f64.exp_m1())?,
-        };
-        check_rate_tail(
-            "exact ergodic rate: P(SIR > e^50) is above 1e-6, the tail is not resolved",
-            end,
-        )?;
-        Ok(rate)
     }
 
     /// R ≈ ∫₀^{τ_end} P(SIR > e^τ − 1) dτ and the coverage at τ_end, by the toolkit's
@@ -405,11 +269,10 @@ impl Evaluator {
                 });
             }
         }
-        let net = &self.net;
         match &self.route {
-            Route::Gamma(t) => x.iter().map(|&v| t.density(q, v)).collect(),
-            Route::ConditionalGamma => net.conditional_gamma_density(q, x),
-            Route::ExactClosedK1 { .. } | Route::ExactGeneral | Route::Channel => Err(unsupported(
+            Route::Gamma(r) => r.density(q, x),
+            Route::ConditionalGamma(r) => r.density(q, x),
+            Route::Exact(_) => Err(unsupported(
                 "exact",
                 "densities are not implemented for the exact route".into(),
             )),

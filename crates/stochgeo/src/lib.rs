@@ -32,6 +32,7 @@ mod network;
 pub mod numerics;
 #[cfg(test)]
 mod reference;
+mod routes;
 pub mod sampling;
 mod toolkit;
 

@@ -1,7 +1,9 @@
 //! Unit tests of `evaluator` (a sibling file: the module itself holds no test code).
 
 use super::*;
-use crate::Region;
+use crate::routes::RATE_SKIP_MARGIN;
+use crate::toolkit::rate::RATE_TAIL_TOLERANCE;
+use crate::{HeightLaw, Region};
 
 fn db(x: f64) -> f64 {
     10f64.powf(x / 10.0)
@@ -38,11 +40,15 @@ fn non_integer_m_at_k1_takes_the_general_route() {
     // The closed form needs an integer m; m = 1.5 used to be truncated to 1.
     let at = |m: f64| Network::builder().k(1).nakagami(m, 1.0).build().unwrap();
     let ev = at(1.5).evaluator(Analysis::Exact).unwrap();
-    assert!(matches!(ev.route, Route::ExactGeneral));
-    assert!(matches!(
-        at(2.0).evaluator(Analysis::Exact).unwrap().route,
-        Route::ExactClosedK1 { m: 2 }
-    ));
+    assert_eq!(ev.exact_strategy().as_deref(), Some("grid"));
+    assert_eq!(
+        at(2.0)
+            .evaluator(Analysis::Exact)
+            .unwrap()
+            .exact_strategy()
+            .as_deref(),
+        Some("closed-k1 m = 2")
+    );
     let th = [db(-5.0), 1.0, db(5.0)];
     let p15 = ev.coverage(&th).unwrap();
     let p1 = at(1.0).coverage_probability(Analysis::Exact, &th).unwrap();
@@ -94,7 +100,7 @@ fn general_route_matches_the_closed_k1_form_coverage_and_rate() {
     // elsewhere.
     assert!(worst < 1e-5, "{worst}");
     let ev = net.evaluator(Analysis::Exact).unwrap();
-    assert!(matches!(ev.route, Route::ExactClosedK1 { m: 2 }));
+    assert_eq!(ev.exact_strategy().as_deref(), Some("closed-k1 m = 2"));
     let (closed_rate, end) = ev.rate_by_thresholds(14).unwrap();
     let general_rate = ev.ergodic_rate().unwrap();
     eprintln!("k = 1 rate: closed {closed_rate} general {general_rate} (tail {end:e})");
@@ -181,7 +187,7 @@ fn rate_by_convolution_matches_the_threshold_integral() {
             .unwrap(),
     ] {
         let ev = net.evaluator(Analysis::Exact).unwrap();
-        assert!(matches!(ev.route, Route::ExactGeneral));
+        assert_eq!(ev.exact_strategy().as_deref(), Some("grid"));
         let fast = ev.ergodic_rate().unwrap();
         let (by_thresholds, end) = ev.rate_by_thresholds(14).unwrap();
         eprintln!(
