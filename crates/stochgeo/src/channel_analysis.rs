@@ -58,7 +58,9 @@ use rayon::prelude::*;
 mod coverage;
 mod serving;
 pub(crate) use coverage::check_channel;
-use serving::{AmplitudeLaw, GRID_REFINEMENTS, MAX_GRID_ERROR, MAX_Y_POINTS, Piece};
+use serving::{
+    AmplitudeLaw, GRID_REFINEMENTS, MAX_FINAL_GRID_ERROR, MAX_GRID_ERROR, MAX_Y_POINTS, Piece,
+};
 
 /// Cells of T's coarse grids (the fine ones have twice as many; `conditional_coverage`).
 const T_GRID: usize = 8192;

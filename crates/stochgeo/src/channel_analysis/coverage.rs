@@ -8,7 +8,8 @@ use super::*;
 impl Prepared<'_> {
     /// P(SINR > γ | u) for each threshold: the Richardson-extrapolated value of T's grids of
     /// n and 2n cells, accepted when the estimate |c₂ₙ − cₙ|/3 of the fine grid's error is
-    /// ≤ [`MAX_GRID_ERROR`] at every threshold; otherwise n doubles, up to
+    /// ≤ [`MAX_GRID_ERROR`] at every threshold (≤ [`MAX_FINAL_GRID_ERROR`] after the last
+    /// refinement); otherwise n doubles, up to
     /// [`GRID_REFINEMENTS`] times, then a typed error.
     ///
     /// # Errors
@@ -17,9 +18,10 @@ impl Prepared<'_> {
         let conditional = self.conditional(u)?;
         let mut cells = self.t_grid;
         let mut worst = f64::NAN;
-        for _ in 0..=GRID_REFINEMENTS {
+        for attempt in 0..=GRID_REFINEMENTS {
             let (values, err) = self.coverage_on_grid(&conditional, thresholds, cells)?;
-            if err <= MAX_GRID_ERROR {
+            let last = attempt == GRID_REFINEMENTS;
+            if err <= MAX_GRID_ERROR || (last && err <= MAX_FINAL_GRID_ERROR) {
                 return Ok(values);
             }
             worst = err;

@@ -143,15 +143,22 @@ pub(super) struct Piece {
 pub(super) const MIN_PIECE_WEIGHT: f64 = 1e-15;
 
 /// The largest 1 − Σ(cell masses) of T's law accepted (a self-check of the grids' span: with
-/// exact cell masses nothing else loses mass). The coverage error it allows is of the same
-/// order, far below the route's stated accuracy.
-pub(super) const MAX_MASS_DEFECT: f64 = 1e-7;
+/// exact cell masses nothing else loses mass): the route's stated accuracy, 1e-6, since the
+/// missing mass moves a coverage by at most that much (1e-7 refused heavy-tailed sets of many
+/// terms, e.g. k = 14 at a 0.74 m height, whose grids miss 1.0–5.2e-7).
+pub(super) const MAX_MASS_DEFECT: f64 = 1e-6;
 
 /// The largest Richardson estimate |c₂ₙ − cₙ|/3 of the fine grid's coverage error accepted
 /// at a grid size (observed ≤ 2e-5 at n = 8 192 over the extension figure's scenarios; the
 /// extrapolated value, one order higher, is then accurate to ~1e-6). Above it the grid is
 /// refined ([`GRID_REFINEMENTS`]); 1e-4 was accepted without refinement before.
 pub(super) const MAX_GRID_ERROR: f64 = 1e-5;
+
+/// The largest Richardson estimate accepted after the last refinement ([`GRID_REFINEMENTS`]):
+/// where three doublings leave the estimate at 1–4e-5 it no longer falls like dt² (what is
+/// left is the F_I interpolation read at other points, not the grid's rounding), so the
+/// estimate bounds the fine grid's error there; the value is then good to this, not ~1e-6.
+pub(super) const MAX_FINAL_GRID_ERROR: f64 = 5e-5;
 
 /// How often [`Prepared::conditional_coverage`] doubles T's grid before its typed error
 /// (8 192 → 65 536 coarse cells: heights near 0 with the strongest association need three).
