@@ -64,7 +64,11 @@ fn main() {
             skipped += 1;
             continue;
         };
-        let r_exact = if rates { exact.ergodic_rate().ok() } else { None };
+        let r_exact = if rates {
+            exact.ergodic_rate().ok()
+        } else {
+            None
+        };
         let desc = format!(
             "#{i} α={:.2} λ={:.1}/km² m={:.2} k={} h={:?}",
             net.alpha(),
@@ -103,7 +107,9 @@ fn main() {
     }
     println!("networks: {networks} ({skipped} without an exact reference)");
     println!();
-    println!("| analysis | k | answered | refused | max \\|Δ coverage\\| | median | max \\|Δ rate\\| (nats) | median |");
+    println!(
+        "| analysis | k | answered | refused | max \\|Δ coverage\\| | median | max \\|Δ rate\\| (nats) | median |"
+    );
     println!("|---|---|---|---|---|---|---|---|");
     for ((name, cls), (cov, rate, refused)) in &mut map {
         let (cm, cmed) = summary(cov);

@@ -42,7 +42,9 @@ fn main() {
     let near: Vec<(f64, f64)> = th_db
         .iter()
         .map(|&d| {
-            let v = ev.coverage(&[lin(d - 0.05), lin(d + 0.05)]).expect("coverage");
+            let v = ev
+                .coverage(&[lin(d - 0.05), lin(d + 0.05)])
+                .expect("coverage");
             (v[0], v[1])
         })
         .collect();
@@ -63,7 +65,9 @@ fn main() {
         ev.analysis().name(),
         t1.elapsed().as_secs_f64()
     );
-    println!("| γ (dB) | analysis | analysis at γ ∓ 0.05 dB | simulation ± 95 % | difference | σ |");
+    println!(
+        "| γ (dB) | analysis | analysis at γ ∓ 0.05 dB | simulation ± 95 % | difference | σ |"
+    );
     println!("|---|---|---|---|---|---|");
     for (i, c) in cov.iter().enumerate() {
         let sigma = c.ci95 / 1.96;

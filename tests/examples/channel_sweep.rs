@@ -19,9 +19,7 @@ use rand::{RngExt, SeedableRng};
 use std::collections::BTreeMap;
 use std::time::Instant;
 use uavcomp::montecarlo::{RunConfig, Scheme, run};
-use uavcomp::stochgeo::{
-    Association, Channel, Environment, HeightLaw, LinkState, Network, Noise,
-};
+use uavcomp::stochgeo::{Association, Channel, Environment, HeightLaw, LinkState, Network, Noise};
 
 const DESIGN: usize = 2 * 4 * 3;
 

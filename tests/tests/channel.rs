@@ -308,8 +308,8 @@ fn noise_limited_strongest_association_at_a_fixed_height_matches_simulation() {
         let ev = net.best_evaluator().unwrap();
         assert_eq!(ev.analysis(), Analysis::Exact);
         let ana = ev.coverage(&lin).unwrap();
-        let cfg = RunConfig::new(net, vec![Scheme::Proposed { k }], th_db.to_vec(), drops, 26)
-            .unwrap();
+        let cfg =
+            RunConfig::new(net, vec![Scheme::Proposed { k }], th_db.to_vec(), drops, 26).unwrap();
         let est = run(&cfg, &|_, _| {}).unwrap();
         for (c, &a) in est[0].coverage().unwrap().iter().zip(&ana) {
             let sigma = (a * (1.0 - a) / drops as f64).sqrt();
@@ -359,9 +359,17 @@ fn the_rate_is_defined_under_noise_whatever_the_interference_free_probability() 
     };
     let sir = build(false);
     assert!(sir.at_most_probability(1) > 1e-6);
-    let e = sir.evaluator(Analysis::Exact).unwrap().ergodic_rate().unwrap_err();
+    let e = sir
+        .evaluator(Analysis::Exact)
+        .unwrap()
+        .ergodic_rate()
+        .unwrap_err();
     assert!(e.to_string().contains("P(N <= k)"), "{e}");
     let sinr = build(true);
-    let rate = sinr.evaluator(Analysis::Exact).unwrap().ergodic_rate().unwrap();
+    let rate = sinr
+        .evaluator(Analysis::Exact)
+        .unwrap()
+        .ergodic_rate()
+        .unwrap();
     assert!(rate.is_finite() && rate > 0.0, "{rate}");
 }

@@ -459,8 +459,8 @@ impl Network {
         Ok(self.evaluator(analysis)?.density(q, &[x])?[0])
     }
 
-    /// The most accurate analysis that can be built for this network (see
-    /// [`Network::best_evaluator`]); `Exact` if none can (its evaluator then explains why).
+    /// The default analysis of this network ([`Network::best_evaluator`]): `Exact` (whose
+    /// evaluator explains why, where it refuses).
     pub fn best_analysis(&self) -> Analysis {
         self.best_evaluator()
             .map_or(Analysis::Exact, |e| e.analysis())

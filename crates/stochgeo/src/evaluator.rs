@@ -10,7 +10,6 @@
 //! decided in the constructor and stored.
 
 use crate::coverage::{Analysis, Quantity};
-use crate::lemmas::{InterferenceFit, SignalFit};
 use crate::network::{MAX_INTERFERENCE_FREE_PROBABILITY, Network};
 use crate::routes::{ConditionalGammaRoute, ExactRoute, GammaRoute, unsupported};
 use crate::toolkit::rate::checked_rate;
@@ -138,28 +137,28 @@ impl Network {
         })
     }
 
-    /// The most accurate evaluator that can be built for this network: `Exact`, else
-    /// `ConditionalGamma`, else Theorem 3 with exact moments and the interferers beyond r_k.
+    /// The default analysis: the exact one, wherever it answers — and where it refuses, its
+    /// typed error, never an approximation silently. The approximate analyses (Theorem 3's
+    /// Gamma variants, conditional Gamma) are the paper's formulas and stay available when
+    /// requested explicitly; measured against the exact analysis over random networks of the
+    /// whole accepted domain they are off by up to ~1 in coverage and ~14 nats in rate
+    /// (`docs/model.md`, "Measured error of the approximate analyses"), so no stated error of
+    /// theirs holds there. (The former fallback made `best` jump route as a parameter moved:
+    /// exact 0.9886 at m = 50, conditional-gamma 0.9424 at m = 100, simulation 0.9885 / 0.9899.)
     ///
     /// # Errors
-    /// The exact route's error when none can be built.
+    /// The exact analysis' error ([`Error::Unsupported`] naming the parameter and its range,
+    /// e.g. k > [`MAX_EXACT_K`]).
     pub fn best_evaluator(&self) -> Result<Evaluator> {
-        let exact = self.evaluator(Analysis::Exact);
-        if exact.is_ok() {
-            return exact;
-        }
-        for a in [
-            Analysis::ConditionalGamma,
-            Analysis::Gamma {
-                signal: SignalFit::ExactMoments,
-                interference: InterferenceFit::Excluded,
+        self.evaluator(Analysis::Exact).map_err(|e| match e {
+            Error::Unsupported { route, reason } => Error::Unsupported {
+                route,
+                reason: format!(
+                    "{reason}; the approximate analyses (conditional-gamma, the Gamma variants) can be requested explicitly, their measured errors are in docs/model.md"
+                ),
             },
-        ] {
-            if let Ok(e) = self.evaluator(a) {
-                return Ok(e);
-            }
-        }
-        exact
+            other => other,
+        })
     }
 }
 
