@@ -12,7 +12,7 @@ use crate::network::Network;
 use crate::numerics::{GaussLegendre, euler_max_abs_s, gamma_p, ln_gamma};
 use crate::toolkit::interp::{Hermite, interp};
 use crate::toolkit::psi::InterferenceTable;
-use crate::toolkit::rate::{checked_nonnegative, checked_probability};
+use crate::toolkit::rate::{checked_finite, checked_nonnegative, checked_probability};
 use crate::{Error, Result};
 use density::{
     ENDPOINT_CORRECTION_TOLERANCE, GridTables, add_nakagami_mixture, convolve_repeatedly,
@@ -719,17 +719,7 @@ impl Network {
         let cdf_at = Hermite::new(y_lo, dy, &cdf);
         let body = TBody::new(&tw, &f_t, &ln_t2, j_lo..j_hi);
         let cover = |g: f64| cover_given_uk(&cdf_at, &body, g, (t_max, y_q), lost);
-        let finite = |v: f64, what: &'static str| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(Error::Quadrature {
-                    what,
-                    value: v,
-                    error: f64::NAN,
-                })
-            }
-        };
+        let finite = |v: f64, what: &'static str| checked_finite(what, v);
         let thresholds = match want {
             Want::Coverage(thresholds) => {
                 // With narrow components (moments or cell masses, exact only to second order

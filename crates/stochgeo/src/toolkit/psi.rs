@@ -78,17 +78,7 @@ impl InterferenceTable {
             Some(v) => v,
             None => Self::step_nodes(net, r0sq, w_cut, (pil, omega, m, alpha))?,
         };
-        let mut suffix = vec![[0.0; SERIES_TERMS]; nodes.len()];
-        let mut acc = [0.0; SERIES_TERMS];
-        for i in (0..nodes.len()).rev() {
-            let (jac, p) = nodes[i];
-            let mut pj = jac;
-            for a in &mut acc {
-                pj *= p;
-                *a += pj;
-            }
-            suffix[i] = acc;
-        }
+        let suffix = suffix_sums(&nodes);
         let (mut tail_lin, mut tail_quad) = (0.0, 0.0);
         for &(wt, wc, wend) in &tails {
             tail_lin += pil * wt * Self::power_integral(alpha / 2.0, wc, wend);
@@ -401,3 +391,20 @@ impl InterferenceTable {
 /// c_j = (−1)^{j+1}(m)_j/j!, that [`InterferenceTable::cdf`] sums from the suffix sums
 /// beyond its cut (`series_cut`).
 pub(super) const SERIES_TERMS: usize = 4;
+
+/// The suffix sums Σ_{i ≥ n} jac_i·p_i^j, j = 1..=[`SERIES_TERMS`], of nodes (jac, p), for the
+/// small-|s·p| series of every table.
+pub(super) fn suffix_sums(nodes: &[(f64, f64)]) -> Vec<[f64; SERIES_TERMS]> {
+    let mut suffix = vec![[0.0; SERIES_TERMS]; nodes.len()];
+    let mut acc = [0.0; SERIES_TERMS];
+    for i in (0..nodes.len()).rev() {
+        let (jac, p) = nodes[i];
+        let mut pj = jac;
+        for a in &mut acc {
+            pj *= p;
+            *a += pj;
+        }
+        suffix[i] = acc;
+    }
+    suffix
+}

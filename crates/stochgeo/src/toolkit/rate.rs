@@ -95,13 +95,30 @@ pub(crate) fn checked_rate(what: &'static str, rate: f64) -> Result<f64> {
     }
 }
 
+/// A value that is finite (NaN and ±∞ refused).
+///
+/// # Errors
+/// [`Error::Quadrature`] naming `what`, with the value.
+pub(crate) fn checked_finite(what: &'static str, v: f64) -> Result<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::Quadrature {
+            what,
+            value: v,
+            error: f64::NAN,
+        })
+    }
+}
+
 /// A conditional rate or probability that is a number: finite and ≥ 0 (a conditional value
 /// may be 0, e.g. far serving UAVs). NaN is refused, never clamped.
 ///
 /// # Errors
 /// [`Error::Quadrature`] naming `what`, with the value.
 pub(crate) fn checked_nonnegative(what: &'static str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
+    let v = checked_finite(what, v)?;
+    if v >= 0.0 {
         Ok(v)
     } else {
         Err(Error::Quadrature {

@@ -370,17 +370,7 @@ impl InterferenceTable {
     /// channel route, one per link state ([`InterferenceLaw`]).
     pub(crate) fn from_nodes(mut nodes: Vec<(f64, f64)>, m: f64) -> Self {
         nodes.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let mut suffix = vec![[0.0; SERIES_TERMS]; nodes.len()];
-        let mut acc = [0.0; SERIES_TERMS];
-        for i in (0..nodes.len()).rev() {
-            let (jac, p) = nodes[i];
-            let mut pj = jac;
-            for a in &mut acc {
-                pj *= p;
-                *a += pj;
-            }
-            suffix[i] = acc;
-        }
+        let suffix = super::suffix_sums(&nodes);
         Self {
             nodes,
             suffix,
