@@ -23,22 +23,6 @@ pub const MIN_THRESHOLD: f64 = 1e-5;
 /// The largest SIR threshold (linear) the evaluators accept: 1e6 = +60 dB.
 pub const MAX_THRESHOLD: f64 = 1e6;
 
-/// The largest CoMP set size k of the exact route (the range its accuracy is tested on).
-pub const MAX_EXACT_K: usize = 16;
-
-/// The largest Nakagami m of the exact route: the network's own limit (`limits`: m ≤ 100), so
-/// that the default analysis never changes route as m grows. Checked against the simulation
-/// at m = 80, 99.5 and 100 (k = 1…16, α = 2.3…6, within 2.4σ at 2·10⁶ drops, and continuous
-/// from m = 50: P(SIR > 0 dB) 0.98857 → 0.98952 at the paper's network); the amplitude
-/// densities are built in logarithms and the downward recurrence stays below e^{134}, so
-/// nothing overflows, and the grid's resolution checks decide as everywhere else.
-pub const MAX_EXACT_M: f64 = crate::network::limits::NAKAGAMI_M_MAX;
-
-/// The largest integer m for which the closed k = 1 form (exact derivatives of the Laplace
-/// transform, an alternating sum of m terms) is used; above it the alternating sum loses more
-/// than 1e-7 to cancellation and the general route takes over.
-pub const MAX_CLOSED_K1_M: u32 = 8;
-
 /// The prepared route of an evaluator: one struct per analysis (`routes.rs`).
 #[derive(Clone, Debug)]
 enum Route {
@@ -86,8 +70,8 @@ impl Network {
     ///   continuous height law with Hmin < 1e-3·Hmax.
     /// * `ConditionalGamma`: the same height condition for k > 1; the conditional laws at
     ///   u_k = k are built once as a probe.
-    /// * `Exact`: k ≤ [`MAX_EXACT_K`], m ≤ [`MAX_EXACT_M`]; any Hmin ≥ 0. The closed k = 1 form
-    ///   for integer m ≤ [`MAX_CLOSED_K1_M`] (an integer, never a truncating cast), the general
+    /// * `Exact`: k ≤ [`crate::MAX_EXACT_K`], m ≤ [`crate::MAX_EXACT_M`]; any Hmin ≥ 0. The closed k = 1 form
+    ///   for integer m ≤ [`crate::MAX_CLOSED_K1_M`] (an integer, never a truncating cast), the general
     ///   grid/inversion route otherwise.
     ///
     /// # Errors
@@ -148,7 +132,7 @@ impl Network {
     ///
     /// # Errors
     /// The exact analysis' error ([`Error::Unsupported`] naming the parameter and its range,
-    /// e.g. k > [`MAX_EXACT_K`]).
+    /// e.g. k > [`crate::MAX_EXACT_K`]).
     pub fn best_evaluator(&self) -> Result<Evaluator> {
         self.evaluator(Analysis::Exact).map_err(|e| match e {
             Error::Unsupported { route, reason } => Error::Unsupported {

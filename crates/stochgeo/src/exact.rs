@@ -9,9 +9,11 @@ mod sums;
 
 use crate::distance::unit_gamma_density;
 use crate::network::Network;
-use crate::numerics::{GaussLegendre, euler_max_abs_s, gamma_p, ln_gamma};
+use crate::numerics::{
+    cached_gauss_legendre as gauss_legendre, euler_max_abs_s, gamma_p, ln_gamma,
+};
 use crate::toolkit::interp::{Hermite, interp};
-use crate::toolkit::psi::InterferenceTable;
+use crate::toolkit::psi::{InterferenceTable, UPPER_POINT_TAIL};
 use crate::toolkit::rate::{checked_finite, checked_nonnegative, checked_probability};
 use crate::{Error, Result};
 use density::{
@@ -20,19 +22,9 @@ use density::{
 };
 use lattice::{InterferenceGrid, InterferenceSamples};
 use rayon::prelude::*;
-use std::sync::OnceLock;
 use sums::{
     TBody, cover_given_uk, ln_t_squared, logistic_convolution, rate_body, signal_tail_bound,
 };
-
-/// The Gauss–Legendre rule of order `n` ≤ 32 (every order this module uses: 4, 6, 8, 12 in
-/// the table's panels, [`U_POINTS`], [`INNER_POINTS`]), computed once per process: bilby
-/// finds the nodes by Newton iteration on every construction, ≈ 2 % of the route when each
-/// table and each u_k node built its own.
-pub(crate) fn gauss_legendre(n: usize) -> &'static GaussLegendre {
-    static RULES: [OnceLock<GaussLegendre>; 33] = [const { OnceLock::new() }; 33];
-    RULES[n].get_or_init(|| GaussLegendre::new(n))
-}
 
 /// Gauss–Legendre nodes in v ∈ [0, u_k] for the k − 1 inner UAVs' amplitude mixture (the
 /// product rule, [`Network::inner_scales_product`]).
@@ -52,10 +44,6 @@ const U_POINTS: usize = 6;
 /// above it is 7.6e-10 at k = 1, 7.6e-11 at k = 4, < 1e-11 at k = 16, and what it multiplies
 /// is ≤ 1 (coverage; P(SIR > γ | u_k) falls with u_k) or the small rate of a far serving UAV.
 const U_TOP: (f64, f64) = (8.0, 12.0);
-
-/// The bound 1 − F_I(y_q | u_k) ≤ 2e-8 that defines the interference upper point y_q
-/// ([`Network::interference_upper_point`]; the ln t fallback's search uses the same test).
-pub(crate) const UPPER_POINT_TAIL: f64 = 2e-8;
 
 /// The largest T grid the exact route refines to (from [`T_GRID`], doubling) when the grid
 /// does not resolve the amplitude densities to [`RESOLUTION_TOLERANCE`].

@@ -378,7 +378,7 @@ fn far_upper_point(net: &Network, u: f64) -> Result<Option<f64>> {
     let mut y = y0;
     for _ in 0..MAX_UPPER_DOUBLINGS {
         let cdf = table.cdf(y)?;
-        if 1.0 - cdf <= crate::exact::UPPER_POINT_TAIL {
+        if 1.0 - cdf <= crate::toolkit::psi::UPPER_POINT_TAIL {
             return Ok(Some(y));
         }
         y = mean + 2.0 * (y - mean);

@@ -45,11 +45,10 @@ pub use coverage::{
     MAX_RATE_TERMS, MIN_RULE_SHAPE, Quantity, SMALL_INTERFERENCE_SHAPE, Theorem3,
 };
 pub use error::{Error, Result, Value};
-pub use evaluator::{
-    Evaluator, MAX_CLOSED_K1_M, MAX_EXACT_K, MAX_EXACT_M, MAX_THRESHOLD, MIN_THRESHOLD,
-};
+pub use evaluator::{Evaluator, MAX_THRESHOLD, MIN_THRESHOLD};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
 pub use network::{
     HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Nakagami, Network, NetworkBuilder, Region,
     TabulatedHeights, limits,
 };
+pub use routes::{MAX_CLOSED_K1_M, MAX_EXACT_K, MAX_EXACT_M};

@@ -15,6 +15,7 @@
 use crate::{Error, Result};
 use num_complex::Complex64;
 use statrs::function::gamma as sg;
+use std::sync::OnceLock;
 
 mod euler;
 pub use euler::{
@@ -763,6 +764,15 @@ pub fn pcf_d(p: f64, z: f64) -> Result<f64> {
         order += 1.0;
     }
     Ok(d0)
+}
+
+/// The Gauss–Legendre rule of order `n` ≤ 32 (every order the routes use: 4, 6, 8, 12 in
+/// the Ψ table's panels, the u_k rule's 6, the inner UAVs' 10 and 32), computed once per process: bilby
+/// finds the nodes by Newton iteration on every construction, ≈ 2 % of the route when each
+/// table and each u_k node built its own.
+pub(crate) fn cached_gauss_legendre(n: usize) -> &'static GaussLegendre {
+    static RULES: [OnceLock<GaussLegendre>; 33] = [const { OnceLock::new() }; 33];
+    RULES[n].get_or_init(|| GaussLegendre::new(n))
 }
 
 #[cfg(test)]

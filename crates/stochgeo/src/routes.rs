@@ -7,7 +7,23 @@ use crate::coverage::{Quantity, Theorem3};
 use crate::lemmas::{InterferenceFit, SignalFit};
 use crate::network::{HeightLaw, Network};
 use crate::toolkit::rate::{RATE_TAIL_TOLERANCE, check_rate_tail};
-use crate::{Error, MAX_CLOSED_K1_M, MAX_EXACT_K, MAX_EXACT_M, Result};
+use crate::{Error, Result};
+
+/// The largest CoMP set size k of the exact route (the range its accuracy is tested on).
+pub const MAX_EXACT_K: usize = 16;
+
+/// The largest Nakagami m of the exact route: the network's own limit (`limits`: m ≤ 100), so
+/// that the default analysis never changes route as m grows. Checked against the simulation
+/// at m = 80, 99.5 and 100 (k = 1…16, α = 2.3…6, within 2.4σ at 2·10⁶ drops, and continuous
+/// from m = 50: P(SIR > 0 dB) 0.98857 → 0.98952 at the paper's network); the amplitude
+/// densities are built in logarithms and the downward recurrence stays below e^{134}, so
+/// nothing overflows, and the grid's resolution checks decide as everywhere else.
+pub const MAX_EXACT_M: f64 = crate::network::limits::NAKAGAMI_M_MAX;
+
+/// The largest integer m for which the closed k = 1 form (exact derivatives of the Laplace
+/// transform, an alternating sum of m terms) is used; above it the alternating sum loses more
+/// than 1e-7 to cancellation and the general route takes over.
+pub const MAX_CLOSED_K1_M: u32 = 8;
 
 /// Where the continuous height law's lower end counts as "at zero" for the moment-based routes
 /// (Gamma, conditional Gamma): Hmin < 1e-3·Hmax. Their height integrands grow like h^(2−α)

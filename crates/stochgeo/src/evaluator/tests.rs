@@ -1,6 +1,7 @@
 //! Unit tests of `evaluator` (a sibling file: the module itself holds no test code).
 
 use super::*;
+use crate::MAX_CLOSED_K1_M;
 use crate::routes::RATE_SKIP_MARGIN;
 use crate::toolkit::rate::RATE_TAIL_TOLERANCE;
 use crate::{HeightLaw, Region};

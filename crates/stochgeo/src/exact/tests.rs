@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::HeightLaw;
+use crate::numerics::GaussLegendre;
 use crate::numerics::{EULER_POINTS, euler_abscissae, euler_combine_checked, euler_inversion};
 use crate::toolkit::psi::{EULER_CHECK_TOLERANCE, LARGE_Z_CUT};
 use num_complex::Complex64;

@@ -161,7 +161,7 @@ impl InterferenceTable {
             } else {
                 12
             };
-            let gl = crate::exact::gauss_legendre(order);
+            let gl = crate::numerics::cached_gauss_legendre(order);
             for k in 0..panels {
                 let lo = x_a + k as f64 * width;
                 for (x, gw) in gl.on(lo, lo + width) {
@@ -267,7 +267,7 @@ impl InterferenceTable {
             } else {
                 12
             };
-            let gl = crate::exact::gauss_legendre(order);
+            let gl = crate::numerics::cached_gauss_legendre(order);
             // The panel ends in w (the first and last exactly the piece's).
             let edge = |k: usize| match k {
                 0 => lo,
@@ -408,3 +408,7 @@ pub(super) fn suffix_sums(nodes: &[(f64, f64)]) -> Vec<[f64; SERIES_TERMS]> {
     }
     suffix
 }
+
+/// The bound 1 − F_I(y_q | u_k) ≤ 2e-8 that defines the interference upper point y_q
+/// (`Network::interference_upper_point`; the ln t fallback's search uses the same test).
+pub(crate) const UPPER_POINT_TAIL: f64 = 2e-8;
