@@ -40,7 +40,7 @@ pub fn random_network(rng: &mut impl Rng) -> Network {
         .alpha(alpha)
         .density_per_km2(lambda_km2)
         .nakagami(m, 1.0)
-        .comp_size(k)
+        .k(k)
         .heights(heights)
         .disk(radius)
         .build()

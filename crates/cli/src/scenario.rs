@@ -295,7 +295,7 @@ impl ScenarioArgs {
             .nakagami(m, omega)
             .heights(heights)
             .disk(radius)
-            .comp_size(self.comp_size()?)
+            .k(self.comp_size()?)
             .channel(self.channel.channel().map_err(|message| {
                 Error::invalid(
                     "channel",

@@ -79,7 +79,7 @@ fn a_group_is_one_engine_run_on_common_drops() {
         let base = s.points()[leader].scenario.run_config();
         assert_eq!(base.network().alpha(), alpha);
         // Each member on its own network: proposed2 and nearest3d2 at k = 2, without at k = 1.
-        let net = |k: usize| base.network().to_builder().comp_size(k).build().unwrap();
+        let net = |k: usize| base.network().to_builder().k(k).build().unwrap();
         let cfg = RunConfig::common_drops(
             vec![
                 (net(2), Scheme::Proposed),

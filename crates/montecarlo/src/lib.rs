@@ -26,7 +26,7 @@
 //! ```
 //! use uavcomp_montecarlo::{run, RunConfig, Scheme};
 //! use stochgeo::Network;
-//! let net = Network::builder().comp_size(4).build().unwrap();
+//! let net = Network::builder().k(4).build().unwrap();
 //! let cfg = RunConfig::new(net, vec![Scheme::Proposed], vec![-5.0, 0.0, 5.0], 2_000, 1).unwrap();
 //! let out = run(&cfg, &|_, _| {}).unwrap();
 //! let p0 = out[0].coverage().unwrap()[1];

@@ -165,7 +165,7 @@ impl RunConfig {
         };
         let network = first.clone();
         for (net, _) in &members {
-            if net.to_builder().comp_size(network.k()).build()? != network {
+            if net.to_builder().k(network.k()).build()? != network {
                 return Err(Error::Incompatible {
                     what: "networks of a common-drops run (they may differ only in k)".into(),
                 });
@@ -559,7 +559,7 @@ mod tests {
             .build()
             .unwrap();
         for (net, k) in [(dense, 4), (sparse, 3)] {
-            let net = net.to_builder().comp_size(k).build().unwrap();
+            let net = net.to_builder().k(k).build().unwrap();
             let cfg = RunConfig::new(
                 net,
                 vec![Scheme::Proposed],
@@ -608,7 +608,7 @@ mod tests {
                 .disk(1500.0)
                 .nakagami(1.7, 1.0)
                 .heights(stochgeo::HeightLaw::Fixed(80.0))
-                .comp_size(2)
+                .k(2)
                 .build()
                 .unwrap(),
         ];

@@ -17,10 +17,7 @@ fn run_with_threads(cfg: &RunConfig, threads: usize) -> String {
 fn members(net: &Network, schemes: &[Scheme], with_k2: bool) -> Vec<(Network, Scheme)> {
     let mut m: Vec<(Network, Scheme)> = schemes.iter().map(|&s| (net.clone(), s)).collect();
     if with_k2 {
-        m.push((
-            net.to_builder().comp_size(2).build().unwrap(),
-            Scheme::Proposed,
-        ));
+        m.push((net.to_builder().k(2).build().unwrap(), Scheme::Proposed));
     }
     m
 }
@@ -352,7 +349,7 @@ fn bounds_are_typed_errors_naming_the_limit() {
 #[test]
 fn common_drops_members_differ_only_in_k() {
     let net = Network::builder().build().unwrap();
-    let k2 = net.to_builder().comp_size(2).build().unwrap();
+    let k2 = net.to_builder().k(2).build().unwrap();
     let cfg = RunConfig::common_drops(
         vec![
             (net.clone(), Scheme::Proposed),

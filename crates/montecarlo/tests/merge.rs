@@ -99,11 +99,7 @@ fn merging_different_estimates_is_an_error() {
     let base = est(vec![p], vec![0.0], &net);
     let mut a = base.clone();
     // The same scheme on a network of another k is another estimate.
-    let k2 = est(
-        vec![p],
-        vec![0.0],
-        &net.to_builder().comp_size(2).build().unwrap(),
-    );
+    let k2 = est(vec![p], vec![0.0], &net.to_builder().k(2).build().unwrap());
     let msg = a.merge(&k2).unwrap_err().to_string();
     assert!(msg.contains("schemes (proposed vs proposed2)"), "{msg}");
     for (other, what) in [

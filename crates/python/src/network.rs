@@ -175,7 +175,7 @@ impl Network {
             .density_per_km2(density_per_km2)
             .alpha(alpha)
             .nakagami(m, omega)
-            .comp_size(k)
+            .k(k)
             .heights(heights)
             .region(region)
             .channel(

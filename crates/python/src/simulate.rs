@@ -89,8 +89,8 @@ pub(crate) fn _simulate<'py>(
     let seed = crate::args::seed(&seed)?;
     let threads = crate::args::threads(&threads)?;
     let k = net.k();
-    let cfg = RunConfig::new(net, vec![scheme], thresholds.clone(), drops, seed)
-        .map_err(engine_error)?;
+    let cfg =
+        RunConfig::new(net, vec![scheme], thresholds.clone(), drops, seed).map_err(engine_error)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

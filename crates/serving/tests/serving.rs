@@ -9,7 +9,7 @@ use stochgeo::{Analysis, Association, Channel, Environment, Network, Noise, Regi
 use uavcomp_serving::{Error, Motion, ServingConfig, Strategy, run, simulate_drop};
 
 fn static_cfg(k: usize, tau: f64) -> ServingConfig {
-    let net = Network::builder().comp_size(k).build().unwrap();
+    let net = Network::builder().k(k).build().unwrap();
     ServingConfig::builder(net)
         .motion(Motion::Static)
         .horizon(2.0)
@@ -63,9 +63,9 @@ fn static_user_small_tau_matches_the_exact_analysis() {
 fn channel_networks() -> Vec<Network> {
     let noise = Noise::new(30.0, 2e9, 10e6, 7.0).unwrap();
     vec![
-        Network::builder().comp_size(3).build().unwrap(),
+        Network::builder().k(3).build().unwrap(),
         Network::builder()
-            .comp_size(3)
+            .k(3)
             .disk(1500.0)
             .channel(
                 Channel::environment(Environment::Urban)
@@ -75,7 +75,7 @@ fn channel_networks() -> Vec<Network> {
             .build()
             .unwrap(),
         Network::builder()
-            .comp_size(2)
+            .k(2)
             .disk(1500.0)
             .channel(
                 Channel::environment(Environment::HighRiseUrban)
@@ -194,7 +194,7 @@ fn short_drops_are_outages_at_the_poisson_rate() {
     let net = Network::builder()
         .density_per_km2(16.0)
         .disk(250.0)
-        .comp_size(4)
+        .k(4)
         .build()
         .unwrap();
     let cfg = ServingConfig::builder(net.clone())
@@ -223,7 +223,7 @@ fn short_drops_are_outages_at_the_poisson_rate() {
 /// chunk order).
 #[test]
 fn results_are_identical_for_any_thread_count() {
-    let net = Network::builder().comp_size(3).build().unwrap();
+    let net = Network::builder().k(3).build().unwrap();
     let cfg = ServingConfig::builder(net)
         .motion(Motion::RandomWaypoint {
             speed: 15.0,
@@ -324,7 +324,7 @@ fn bad_input_is_a_typed_error_naming_the_parameter() {
 /// interference-limited rate is refused (P(N <= k) > 1e-6), as the engine does.
 #[test]
 fn with_noise_the_rate_is_reported_on_a_small_disk() {
-    let small = Network::builder().disk(250.0).comp_size(2).build().unwrap();
+    let small = Network::builder().disk(250.0).k(2).build().unwrap();
     let noisy = small
         .to_builder()
         .channel(Channel::paper().with_noise(Noise::new(30.0, 2e9, 10e6, 7.0).unwrap()))

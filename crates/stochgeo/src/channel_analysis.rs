@@ -41,23 +41,29 @@
 //! Only the exact route is extended; other routes, the plane, and zero heights (k > 1 or the
 //! strongest association) return typed errors.
 
-use crate::channel::{Association, LinkState, Propagation};
-use crate::coverage::Analysis;
-use crate::exact::Hermite;
+use crate::channel::{Association, LinkState};
 use crate::network::{HeightLaw, Network, Region};
-use crate::numerics::{
-    EULER_POINTS, GaussLegendre, add_integer_m_euler_terms, euler_abscissae, euler_combine,
-    ln_gamma,
+use crate::numerics::{GaussLegendre, ln_gamma};
+use crate::toolkit::fft::Convolver;
+use crate::toolkit::grids::{Y_GRID, y_points_per_unit};
+use crate::toolkit::interp::Hermite;
+use crate::toolkit::psi::{InterferenceLaw, InterferenceTable};
+use crate::toolkit::rate::{
+    RATE_TAIL_TOLERANCE, check_rate_tail, checked_probability, checked_rate, threshold_integral,
 };
 use crate::{Error, Result};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
+mod coverage;
+mod serving;
+pub(crate) use coverage::check_channel;
+use serving::{
+    AmplitudeLaw, GRID_REFINEMENTS, MAX_FINAL_GRID_ERROR, MAX_GRID_ERROR, MAX_Y_POINTS, Piece,
+};
+
 /// Cells of T's coarse grids (the fine ones have twice as many; `conditional_coverage`).
 const T_GRID: usize = 8192;
-/// Minimum points of the F_I grid and points per unit of ln y.
-const Y_GRID: usize = 96;
-const Y_PER_UNIT: f64 = 6.0;
 /// Conditioning nodes: panels (graded as (i/P)³) × Gauss points.
 const U_PANELS: usize = 10;
 const U_POINTS: usize = 5;
@@ -70,37 +76,27 @@ const PANEL_POINTS: usize = 8;
 const TABLE_HEIGHTS: usize = 10;
 /// Gauss points per smooth height piece of the strongest association (`Prepared::heights_for`).
 const STRONGEST_HEIGHT_POINTS: usize = 16;
-/// Below this |s|·p a node's 1 − (1 + sp)^{−m} is its two-term expansion (relative error
-/// ≤ (m + 1)(m + 2)/6·1e-12, the cubic term's share: < 1e-12 for m ≤ 1.4, 1.7e-10 at m = 30).
-const SMALL_SP: f64 = 1e-6;
 /// Gamma(M, 1) upper quantile used to bound the amplitude: P(X > M + 12√M + 40) < 1e-16.
 fn gamma_upper_bound(m: f64) -> f64 {
     m + 12.0 * m.sqrt() + 40.0
 }
 
-/// The link states of the channel (1 for a single-state channel, 2 for LoS/NLoS).
+/// The link states of the channel (1 for a single-state channel, 2 for LoS/NLoS), from the
+/// link model ([`crate::Channel::states`]; probabilities by
+/// [`crate::Channel::state_probability`]).
 struct States {
     laws: Vec<LinkState>,
 }
 
 impl States {
-    fn new(net: &Network) -> Result<Self> {
-        let f = net.fading();
-        let laws = match net.channel().propagation() {
-            Propagation::Single => vec![LinkState::new(net.alpha(), 0.0, f.m)?],
-            Propagation::LosNlos { los, nlos, .. } => vec![*los, *nlos],
-        };
-        Ok(Self { laws })
+    fn new(net: &Network) -> Self {
+        Self {
+            laws: net.channel().states(net.alpha(), net.fading().m),
+        }
     }
     /// P(state ξ) for a UAV at (r, h).
     fn prob(net: &Network, xi: usize, r: f64, h: f64) -> f64 {
-        match net.channel().propagation() {
-            Propagation::Single => 1.0,
-            Propagation::LosNlos { probability, .. } => {
-                let p = probability.at(r, h);
-                if xi == 0 { p } else { 1.0 - p }
-            }
-        }
+        net.channel().state_probability(xi, r, h)
     }
 }
 
@@ -110,127 +106,6 @@ struct Scale {
     c: f64,
     w: f64,
     state: usize,
-}
-
-/// The interference Laplace functional given the conditioning variable.
-struct Table {
-    /// (jac, p, m) in decreasing p.
-    nodes: Vec<(f64, f64, f64)>,
-    /// Suffix sums of jac·m·p and jac·m(m+1)/2·p².
-    suffix: Vec<(f64, f64)>,
-    /// Expected number of interferers Σ jac.
-    count: f64,
-}
-
-impl Table {
-    fn new(mut nodes: Vec<(f64, f64, f64)>) -> Self {
-        nodes.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let mut suffix = vec![(0.0, 0.0); nodes.len() + 1];
-        for i in (0..nodes.len()).rev() {
-            let (jac, p, m) = nodes[i];
-            suffix[i] = (
-                suffix[i + 1].0 + jac * m * p,
-                suffix[i + 1].1 + jac * 0.5 * m * (m + 1.0) * p * p,
-            );
-        }
-        let count = nodes.iter().map(|n| n.0).sum();
-        Self {
-            nodes,
-            suffix,
-            count,
-        }
-    }
-
-    /// E[I] = Ψ′(0).
-    fn mean(&self) -> f64 {
-        self.suffix[0].0
-    }
-
-    /// Ψ(s), complex s with Re s > 0 (per s: the reference of [`Self::psi_euler`]'s test).
-    #[cfg_attr(not(test), allow(dead_code))]
-    fn psi(&self, s: Complex64) -> Complex64 {
-        let one = Complex64::new(1.0, 0.0);
-        let cut = SMALL_SP / s.norm();
-        let n = self.nodes.partition_point(|&(_, p, _)| p >= cut);
-        let mut acc = Complex64::new(0.0, 0.0);
-        for &(jac, p, m) in &self.nodes[..n] {
-            let z = s * p;
-            let zp = one + z;
-            if m.fract() == 0.0 && m <= 20.0 {
-                // 1 − (1+z)^{−m} = z·Σ_{i<m}(1+z)^i/(1+z)^m: no cancellation.
-                let mut geo = Complex64::new(0.0, 0.0);
-                let mut pow = one;
-                for _ in 0..m as usize {
-                    geo += pow;
-                    pow *= zp;
-                }
-                acc += z * geo / pow * jac;
-            } else {
-                let l = zp.ln() * -m;
-                let e = Complex64::new(
-                    l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                    l.re.exp() * l.im.sin(),
-                );
-                acc -= e * jac;
-            }
-        }
-        let (s1, s2) = self.suffix[n];
-        acc + s * s1 - s * s * s2
-    }
-
-    /// Ψ(s_k) at every abscissa s_k of [`euler_abscissae`]`(y)` in one pass: the sums of
-    /// [`Self::psi`] at each s_k, with the work that does not depend on k shared. Nodes of
-    /// integer m ≤ 20 go through [`add_integer_m_euler_terms`] (vectorised over k), explicit for
-    /// every k down to the cut of the largest |s_k| (a superset of each s_k's own explicit
-    /// nodes; the rest keep the two-term expansion, as in `psi`); other
-    /// m keep each s_k's own cut (their explicit terms cost transcendentals), and their nodes
-    /// between that cut and the common one are added through the same expansion.
-    fn psi_euler(&self, y: f64) -> [Complex64; EULER_POINTS] {
-        const K: usize = EULER_POINTS;
-        let s = euler_abscissae(y);
-        let (x, h) = (s[0].re, std::f64::consts::PI / y);
-        let n_all = self
-            .nodes
-            .partition_point(|&(_, p, _)| p >= SMALL_SP / s[K - 1].norm());
-        let (mut re, mut im) = ([0.0f64; K], [0.0f64; K]);
-        let one = Complex64::new(1.0, 0.0);
-        let mut other = [Complex64::new(0.0, 0.0); K];
-        for &(jac, p, m) in &self.nodes[..n_all] {
-            if m.fract() == 0.0 && m <= 20.0 {
-                add_integer_m_euler_terms((&mut re, &mut im), (x, h), (jac, p), m as u32);
-                continue;
-            }
-            for (k, acc) in other.iter_mut().enumerate() {
-                let sk = s[k];
-                if p * sk.norm() >= SMALL_SP {
-                    let l = (one + sk * p).ln() * -m;
-                    let e = Complex64::new(
-                        l.re.exp_m1() * l.im.cos() - 2.0 * (0.5 * l.im).sin().powi(2),
-                        l.re.exp() * l.im.sin(),
-                    );
-                    *acc -= e * jac;
-                } else {
-                    *acc += sk * (jac * m * p) - sk * sk * (jac * 0.5 * m * (m + 1.0) * p * p);
-                }
-            }
-        }
-        let (s1, s2) = self.suffix[n_all];
-        std::array::from_fn(|k| {
-            Complex64::new(re[k], im[k]) + other[k] + s[k] * s1 - s[k] * s[k] * s2
-        })
-    }
-
-    /// F_I(y) = P(I ≤ y) for y > 0: the Euler inversion of e^{−Ψ(s)}/s ([`euler_combine`] of
-    /// [`Self::psi_euler`]; ~1e-8 absolute, that of the inversion).
-    fn cdf(&self, y: f64) -> f64 {
-        if self.nodes.is_empty() {
-            return 1.0;
-        }
-        let s = euler_abscissae(y);
-        let psi = self.psi_euler(y);
-        let re: [f64; EULER_POINTS] = std::array::from_fn(|k| ((-psi[k]).exp() / s[k]).re);
-        euler_combine(&re, y).clamp(0.0, 1.0)
-    }
 }
 
 /// Gauss–Legendre nodes (x, weight) on [a, b] in panels of width ≤ [`PANEL_WIDTH`].
@@ -288,7 +163,7 @@ impl<'a> Prepared<'a> {
         };
         Ok(Self {
             net,
-            states: States::new(net)?,
+            states: States::new(net),
             heights,
             gl: GaussLegendre::new(PANEL_POINTS),
             pil: std::f64::consts::PI * net.lambda(),
@@ -409,18 +284,26 @@ impl<'a> Prepared<'a> {
         out
     }
 
-    /// The interference table from interferer nodes.
-    fn table(&self, nodes: &[(f64, usize, f64, f64)]) -> Table {
+    /// The interference law from interferer nodes: one Ψ table per link state, with that
+    /// state's Nakagami m and p = Ω·G/m ([`InterferenceTable::from_nodes`]), summed.
+    fn table(&self, nodes: &[(f64, usize, f64, f64)]) -> InterferenceLaw {
         let omega = self.net.fading().omega;
-        Table::new(
-            nodes
-                .iter()
-                .map(|&(_, xi, mass, g)| {
-                    let m = self.states.laws[xi].m();
-                    (mass, omega * g / m, m)
-                })
-                .collect(),
-        )
+        let tables = self
+            .states
+            .laws
+            .iter()
+            .enumerate()
+            .map(|(xi, law)| {
+                let m = law.m();
+                let own: Vec<(f64, f64)> = nodes
+                    .iter()
+                    .filter(|n| n.1 == xi)
+                    .map(|&(_, _, mass, g)| (mass, omega * g / m))
+                    .collect();
+                InterferenceTable::from_nodes(own, m)
+            })
+            .collect();
+        InterferenceLaw::new(tables)
     }
 
     /// w*(ξ, g): the w at which state ξ's path gain equals g.
@@ -438,7 +321,7 @@ impl<'a> Prepared<'a> {
     }
 
     /// The conditional law given the conditioning variable `u` (u_k or v_k).
-    fn conditional(&self, u: f64) -> Result<(Vec<Scale>, Vec<Scale>, Table)> {
+    fn conditional(&self, u: f64) -> Result<(Vec<Scale>, Vec<Scale>, InterferenceLaw)> {
         let k = self.net.k();
         match self.net.channel().association() {
             Association::NearestHorizontal => {
@@ -482,7 +365,7 @@ impl<'a> Prepared<'a> {
             }
             Association::StrongestAverage => {
                 let g = self.gain_for_count(u)?;
-                let kth = self.kth_strongest(g)?;
+                let kth = self.kth_strongest_near(g)?;
                 let mut inner = Vec::new();
                 if k > 1 {
                     let nodes = self.nodes_by_state(|xi| (0.0, self.w_star(xi, g)));
@@ -510,6 +393,42 @@ impl<'a> Prepared<'a> {
     /// # Errors
     /// [`Error::Quadrature`] when no state has mass at g.
     fn kth_strongest(&self, g: f64) -> Result<Vec<Scale>> {
+        self.kth_strongest_weights(g)?.ok_or(Error::Quadrature {
+            what: "law of the k-th strongest UAV's state",
+            value: g,
+            error: f64::NAN,
+        })
+    }
+
+    /// [`Self::kth_strongest`] at g, or where the path-gain density vanishes at g (the end of
+    /// a state's gain range: a fixed height with the states' gain ranges apart, where the
+    /// conditioning count v maps onto the edge of the gap between them and the NLoS UAVs
+    /// straight overhead have P_NLoS ≈ 0) its one-sided limit: the state law at the nearest of
+    /// g·(1 ∓ δ), δ = 1e-9, 1e-7, …, 1e-3, with positive density. The state law is piecewise
+    /// continuous in g, so this is the value at g's side of the edge; the serving scale stays
+    /// √g.
+    ///
+    /// # Errors
+    /// [`Error::Quadrature`] when no state has mass within 1e-3 of g.
+    fn kth_strongest_near(&self, g: f64) -> Result<Vec<Scale>> {
+        if let Some(kth) = self.kth_strongest_weights(g)? {
+            return Ok(kth);
+        }
+        for delta in [1e-9, 1e-7, 1e-5, 1e-3] {
+            for side in [1.0 - delta, 1.0 + delta] {
+                if let Some(mut kth) = self.kth_strongest_weights(g * side)? {
+                    for s in &mut kth {
+                        s.c = g.sqrt();
+                    }
+                    return Ok(kth);
+                }
+            }
+        }
+        self.kth_strongest(g)
+    }
+
+    /// The weights of [`Self::kth_strongest`], `None` when every state's density vanishes at g.
+    fn kth_strongest_weights(&self, g: f64) -> Result<Option<Vec<Scale>>> {
         let mut kth = Vec::new();
         if self.height_pieces.is_empty() {
             for &(h, wt) in &self.heights {
@@ -557,17 +476,20 @@ impl<'a> Prepared<'a> {
             }
         }
         let total: f64 = kth.iter().map(|s| s.w).sum();
-        if total.is_nan() || total <= 0.0 {
+        if total.is_nan() {
             return Err(Error::Quadrature {
                 what: "law of the k-th strongest UAV's state",
                 value: total,
                 error: f64::NAN,
             });
         }
+        if total <= 0.0 {
+            return Ok(None);
+        }
         for s in &mut kth {
             s.w /= total;
         }
-        Ok(kth)
+        Ok(Some(kth))
     }
 
     /// g_k with Λ(G > g_k) = v, by bisection in ln g (100 halvings, bounded).
@@ -607,1178 +529,5 @@ impl<'a> Prepared<'a> {
     }
 }
 
-/// Per-state amplitude law: shape M = N·m, spread Ω_A = N·Ω.
-struct AmplitudeLaw {
-    shape: f64,
-    spread: f64,
-    ln_norm: f64,
-    mean: f64,
-}
-
-impl AmplitudeLaw {
-    fn new(m: f64, n: f64, omega: f64) -> Self {
-        let shape = n * m;
-        let spread = n * omega;
-        let ln_norm = 2f64.ln() + shape * shape.ln() - ln_gamma(shape) - shape * spread.ln();
-        let mean = (ln_gamma(shape + 0.5) - ln_gamma(shape)).exp() * (spread / shape).sqrt();
-        Self {
-            shape,
-            spread,
-            ln_norm,
-            mean,
-        }
-    }
-    /// The amplitude's upper bound (quantile 1 − 1e-16).
-    fn bound(&self) -> f64 {
-        (self.spread * gamma_upper_bound(self.shape) / self.shape).sqrt()
-    }
-}
-
-/// Non-integer shapes: components spanning fewer cells than this get exact cell masses from
-/// P(M, ·) at the cell edges; wider ones midpoint samples rescaled to their exact mass on the
-/// grid (the midpoint rule's O(dt²) error is then a redistribution inside the component).
-const NARROW_CELLS: f64 = 64.0;
-/// Integer shapes up to this get exact cell masses from the closed upper tail (M terms a cell).
-const MAX_CLOSED_SHAPE: f64 = 64.0;
-
-/// The exact cell masses P(c·A ∈ [j·dt, (j+1)·dt)), j < n, of the mixture Σ w·law(c·A), A ~
-/// Nakagami(M, Ω_A) (mass beyond n·dt is dropped and shows up in the caller's mass check).
-///
-/// Why masses and not point values of the density: LoS and NLoS scales differ by orders of
-/// magnitude, so on a grid sized for the LoS terms an NLoS term may sit inside one cell; a
-/// point-sampled density (the trapezoid convolution used before) then loses the product of the
-/// half-cell masses at t = 0 in every convolution (12 % in the high-rise 3 km disk of the
-/// extension figure), whereas cell masses keep every component's mass exactly.
-fn mixture_masses(scales: &[Scale], laws: &[AmplitudeLaw], dt: f64, n: usize) -> Vec<f64> {
-    let mut out = vec![0.0; n];
-    for s in scales {
-        let law = &laws[s.state];
-        let (mm, om) = (law.shape, law.spread);
-        let x1 = dt / s.c;
-        // y = M·A²/Ω_A at the edge j·dt is a·j².
-        let a = mm * x1 * x1 / om;
-        let peak = (((2.0 * mm - 1.0).max(0.0) * om / (2.0 * mm)).sqrt() / x1) as usize;
-        if mm.fract() == 0.0 && mm <= MAX_CLOSED_SHAPE {
-            // Q(M, y) = Σ_{i<M} e^{−y} y^i/i! (each term ≤ 1: no overflow), with e^{−a j²} by
-            // the recurrence e^{−a(j+1)²} = e^{−a j²}·e^{−a(2j+1)}.
-            let e2 = (-2.0 * a).exp();
-            let (mut g, mut r) = (1.0f64, (-a).exp());
-            let mut q_prev = 1.0;
-            for (j, o) in out.iter_mut().enumerate() {
-                g *= r;
-                r *= e2;
-                let y = a * ((j + 1) as f64).powi(2);
-                let (mut term, mut q) = (g, g);
-                for i in 1..mm as usize {
-                    term *= y / i as f64;
-                    q += term;
-                }
-                let q = q.min(1.0);
-                *o += s.w * (q_prev - q).max(0.0);
-                q_prev = q;
-                // Beyond the mode, the rest of the component (< 1e-18 of it) is dropped.
-                if q < 1e-18 && j > peak {
-                    break;
-                }
-            }
-            continue;
-        }
-        let cdf = |t: f64| crate::numerics::gamma_p(mm, mm * (t / s.c).powi(2) / om);
-        let span = s.c * law.bound() / dt;
-        if span < NARROW_CELLS {
-            let cells = (span.ceil() as usize + 2).min(n);
-            let mut lo = 0.0;
-            for (j, o) in out.iter_mut().enumerate().take(cells) {
-                let hi = cdf((j + 1) as f64 * dt);
-                *o += s.w * (hi - lo).max(0.0);
-                lo = hi;
-            }
-            continue;
-        }
-        let vals: Vec<f64> = (0..n.min(span.ceil() as usize + 2))
-            .map(|j| {
-                let x = (j as f64 + 0.5) * x1;
-                (law.ln_norm + (2.0 * mm - 1.0) * x.ln() - mm * x * x / om).exp()
-            })
-            .collect();
-        let sum: f64 = vals.iter().sum();
-        if sum > 0.0 {
-            let scale = s.w * cdf(n as f64 * dt) / sum;
-            for (o, v) in out.iter_mut().zip(vals) {
-                *o += scale * v;
-            }
-        }
-    }
-    out
-}
-
-/// Linear convolutions of cell-mass vectors of length n by FFT, zero-padded to L ≥ 2n. A product
-/// of several spectra wraps around only the mass beyond L·dt, which is part of the mass on
-/// [n, L) that [`Spectra::back`] reports (the caller's mass check bounds it).
-struct Spectra {
-    n: usize,
-    fwd: std::sync::Arc<dyn rustfft::Fft<f64>>,
-    inv: std::sync::Arc<dyn rustfft::Fft<f64>>,
-}
-
-impl Spectra {
-    fn new(n: usize) -> Self {
-        let len = (2 * n).next_power_of_two();
-        let mut planner = rustfft::FftPlanner::<f64>::new();
-        Self {
-            n,
-            fwd: planner.plan_fft_forward(len),
-            inv: planner.plan_fft_inverse(len),
-        }
-    }
-    fn of(&self, masses: &[f64]) -> Vec<Complex64> {
-        let mut out: Vec<Complex64> = masses.iter().map(|&x| Complex64::new(x, 0.0)).collect();
-        out.resize(self.fwd.len(), Complex64::new(0.0, 0.0));
-        self.fwd.process(&mut out);
-        out
-    }
-    /// The masses on [0, n) (round-off negatives clamped to 0) and the mass on [n, L).
-    fn back(&self, mut spec: Vec<Complex64>) -> (Vec<f64>, f64) {
-        self.inv.process(&mut spec);
-        let norm = 1.0 / spec.len() as f64;
-        let masses = spec[..self.n]
-            .iter()
-            .map(|z| (z.re * norm).max(0.0))
-            .collect();
-        let tail = spec[self.n..].iter().map(|z| (z.re * norm).max(0.0)).sum();
-        (masses, tail)
-    }
-}
-
-/// One part of T's law: cell masses on [j·dt, (j+1)·dt) of the sum of k amplitudes, each term
-/// rounded to its cell's midpoint, so that cell j stands for t_j = (j + k/2)·dt.
-struct Piece {
-    masses: Vec<f64>,
-    dt: f64,
-}
-
-/// State combinations of the serving set lighter than this are left out (their mass shows in
-/// the mass check).
-const MIN_PIECE_WEIGHT: f64 = 1e-15;
-
-/// The largest 1 − Σ(cell masses) of T's law accepted (a self-check of the grids' span: with
-/// exact cell masses nothing else loses mass). The coverage error it allows is of the same
-/// order, far below the route's stated accuracy.
-const MAX_MASS_DEFECT: f64 = 1e-7;
-
-/// The largest Richardson estimate |c₂ₙ − cₙ|/3 of the fine grid's coverage error accepted
-/// (observed ≤ 2e-5 at n = 8 192 over the extension figure's scenarios; the extrapolated value
-/// is then accurate to ~1e-6).
-const MAX_GRID_ERROR: f64 = 1e-4;
-
-impl Prepared<'_> {
-    /// T's law given the conditional serving laws, as [`Piece`]s on their own grids.
-    ///
-    /// With two link states, the serving set is split by the states of its k terms: the two
-    /// *pure* combinations (the k-th and all k − 1 inner terms in state ξ, weight
-    /// p_ξ·q_ξ^{k−1}) each get a grid spanning that state alone, so that an all-NLoS set, tens of
-    /// dB weaker than a LoS one, is resolved on its own scale; every *mixed* combination shares
-    /// one grid spanning both states (in it, a LoS term sets the scale). On each grid the
-    /// (k − 1)-fold convolution is a product of spectra: mixed = Σ_s p_s F_s·(Q^{k−1} −
-    /// (q_s G_s)^{k−1}), Q = q₀G₀ + q₁G₁ (binomial over the inner states, pure term removed).
-    fn serving_law(
-        &self,
-        kth: &[Scale],
-        inner: &[Scale],
-        laws: &[AmplitudeLaw],
-        cells: usize,
-    ) -> Result<[Vec<Piece>; 2]> {
-        let kin = self.net.k() - 1;
-        let ns = laws.len();
-        // Span of a grid: mean + 16 sd of T, and at least twice the largest single term's bound.
-        let t_max = |kg: &[Scale], ig: &[Scale]| {
-            let moments = |sc: &[Scale]| {
-                sc.iter().fold((0.0, 0.0, 0.0f64), |(m1, m2, b), s| {
-                    let l = &laws[s.state];
-                    (
-                        m1 + s.w * s.c * l.mean,
-                        m2 + s.w * s.c * s.c * l.spread,
-                        b.max(s.c * l.bound()),
-                    )
-                })
-            };
-            let (km1, km2, kb) = moments(kg);
-            let (im1, im2, ib) = moments(ig);
-            let n = kin as f64;
-            let mean = km1 + n * im1;
-            let var = (km2 - km1 * km1).max(0.0) + n * (im2 - im1 * im1).max(0.0);
-            (mean + 16.0 * var.sqrt()).max(2.0 * kb.max(if kin > 0 { ib } else { 0.0 }))
-        };
-        // Scales of one state, normalised, with their total weight.
-        let split = |sc: &[Scale], xi: usize| {
-            let v: Vec<Scale> = sc.iter().filter(|s| s.state == xi).copied().collect();
-            let w: f64 = v.iter().map(|s| s.w).sum();
-            let v = if w > 0.0 {
-                v.into_iter().map(|s| Scale { w: s.w / w, ..s }).collect()
-            } else {
-                Vec::new()
-            };
-            (v, w)
-        };
-        let kth_by: Vec<(Vec<Scale>, f64)> = (0..ns).map(|xi| split(kth, xi)).collect();
-        let inner_by: Vec<(Vec<Scale>, f64)> = (0..ns)
-            .map(|xi| {
-                if kin > 0 {
-                    split(inner, xi)
-                } else {
-                    (Vec::new(), 1.0)
-                }
-            })
-            .collect();
-        // Both resolutions at once: the coarse grid (cells) has twice the fine grid's step over
-        // the same span, so a component's coarse cell masses are sums of fine pairs.
-        let spectra = [Spectra::new(cells), Spectra::new(2 * cells)];
-        let masses = |sc: &[Scale], dt_fine: f64| {
-            let fine = mixture_masses(sc, laws, dt_fine, 2 * cells);
-            let coarse: Vec<f64> = fine.chunks(2).map(|c| c[0] + c[1]).collect();
-            [coarse, fine]
-        };
-        let powk = |z: Complex64| z.powu(kin as u32);
-        let mut pieces: [Vec<Piece>; 2] = [Vec::new(), Vec::new()];
-        let mut pure_weight = 0.0;
-        for xi in 0..ns {
-            let ((kg, p), (ig, q)) = (&kth_by[xi], &inner_by[xi]);
-            let w = if ns == 1 { 1.0 } else { p * q.powi(kin as i32) };
-            pure_weight += w;
-            if w < MIN_PIECE_WEIGHT {
-                continue;
-            }
-            let dt_fine = t_max(kg, ig) / (2 * cells) as f64;
-            let f = masses(kg, dt_fine);
-            let g = (kin > 0).then(|| masses(ig, dt_fine));
-            for r in 0..2 {
-                let mut spec = spectra[r].of(&f[r]);
-                match &g {
-                    Some(g) => {
-                        let g = spectra[r].of(&g[r]);
-                        for (x, y) in spec.iter_mut().zip(&g) {
-                            *x *= powk(*y) * w;
-                        }
-                    }
-                    None => spec.iter_mut().for_each(|x| *x *= w),
-                }
-                pieces[r].push(Piece {
-                    masses: spectra[r].back(spec).0,
-                    dt: dt_fine * (2 - r) as f64,
-                });
-            }
-        }
-        if ns == 2 && kin > 0 && 1.0 - pure_weight >= MIN_PIECE_WEIGHT {
-            let dt_fine = t_max(kth, inner) / (2 * cells) as f64;
-            let fm: Vec<[Vec<f64>; 2]> = kth_by.iter().map(|(s, _)| masses(s, dt_fine)).collect();
-            let gm: Vec<[Vec<f64>; 2]> = inner_by.iter().map(|(s, _)| masses(s, dt_fine)).collect();
-            let (p, q) = ([kth_by[0].1, kth_by[1].1], [inner_by[0].1, inner_by[1].1]);
-            for r in 0..2 {
-                let f: Vec<Vec<Complex64>> = fm.iter().map(|m| spectra[r].of(&m[r])).collect();
-                let g: Vec<Vec<Complex64>> = gm.iter().map(|m| spectra[r].of(&m[r])).collect();
-                let spec = (0..f[0].len())
-                    .map(|i| {
-                        let (g0, g1) = (g[0][i] * q[0], g[1][i] * q[1]);
-                        let all = powk(g0 + g1);
-                        f[0][i] * p[0] * (all - powk(g0)) + f[1][i] * p[1] * (all - powk(g1))
-                    })
-                    .collect();
-                pieces[r].push(Piece {
-                    masses: spectra[r].back(spec).0,
-                    dt: dt_fine * (2 - r) as f64,
-                });
-            }
-        }
-        for ps in &pieces {
-            let mass: f64 = ps.iter().map(|p| p.masses.iter().sum::<f64>()).sum();
-            // A deficit means a grid too short (or a left-out combination); an excess, round-off.
-            if !(1.0 - mass < MAX_MASS_DEFECT && mass - 1.0 < 1e-9) {
-                return Err(Error::Quadrature {
-                    what: "channel route: mass of the serving amplitude's law on its grids",
-                    value: mass,
-                    error: (1.0 - mass).abs(),
-                });
-            }
-        }
-        Ok(pieces)
-    }
-
-    /// P(SINR > γ | u) for each threshold.
-    fn conditional_coverage(&self, u: f64, thresholds: &[f64]) -> Result<Vec<f64>> {
-        let (kth, inner, table) = self.conditional(u)?;
-        let ch = self.net.channel();
-        let n_ant = ch.antennas() as f64;
-        let omega = self.net.fading().omega;
-        let sigma2 = ch.normalized_noise();
-        let laws: Vec<AmplitudeLaw> = self
-            .states
-            .laws
-            .iter()
-            .map(|s| AmplitudeLaw::new(s.m(), n_ant, omega))
-            .collect();
-        // T's law on grids of n and 2n cells: the coverage converges as dt² (cell-midpoint
-        // rounding of each term, a variance k·dt²/12), so c₂ₙ + (c₂ₙ − cₙ)/3 removes the leading
-        // term and |c₂ₙ − cₙ|/3 estimates the error of c₂ₙ (checked below).
-        let [coarse, fine] = self.serving_law(&kth, &inner, &laws, self.t_grid)?;
-        let half_k = 0.5 * self.net.k() as f64;
-        // The first cell of each piece below which its mass is < 1e-14 (skipped).
-        let first = |p: &Piece| {
-            let mut cum = 0.0;
-            p.masses
-                .iter()
-                .position(|&m| {
-                    cum += m;
-                    cum > 1e-14
-                })
-                .unwrap_or(0)
-        };
-        let t_lo = coarse
-            .iter()
-            .chain(&fine)
-            .map(|p| (first(p) as f64 + half_k) * p.dt)
-            .fold(f64::INFINITY, f64::min);
-        let t_max = coarse
-            .iter()
-            .chain(&fine)
-            .map(|p| (p.masses.len() as f64 + half_k) * p.dt)
-            .fold(0.0, f64::max);
-        let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
-        if pos.is_empty() {
-            return Ok(vec![1.0; thresholds.len()]);
-        }
-        let (gmin, gmax) = pos
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &g| (a.min(g), b.max(g)));
-        let void = (-table.count).exp();
-        let e_i = table.mean();
-        let y_floor = 1e-9 * e_i;
-        let y_lo = (t_lo * t_lo / gmax - sigma2).max(y_floor);
-        let y_hi = (t_max * t_max / gmin - sigma2).max(y_lo * std::f64::consts::E);
-        // Trim the grid to where F_I moves: decades around E[I] until F_I is within 1e-9 of
-        // its void probability (below) or of 1 (above); F_I is monotone, so beyond those the
-        // clamped ends are within 1e-9 (at most 12 extra inversions each way).
-        let (mut y_lo, mut y_hi) = (y_lo, y_hi);
-        if e_i > 0.0 {
-            let mut y = e_i;
-            for _ in 0..12 {
-                y *= 10.0;
-                if y >= y_hi || table.cdf(y) > 1.0 - 1e-9 {
-                    y_hi = y_hi.min(y);
-                    break;
-                }
-            }
-            let mut y = e_i;
-            for _ in 0..12 {
-                y /= 10.0;
-                if y <= y_lo || table.cdf(y) < void + 1e-9 {
-                    y_lo = y_lo.max(y);
-                    break;
-                }
-            }
-            y_hi = y_hi.max(y_lo * std::f64::consts::E);
-        }
-        let (ly_lo, ly_hi) = (y_lo.ln(), y_hi.ln());
-        let ny = ((ly_hi - ly_lo) * Y_PER_UNIT).ceil().max(Y_GRID as f64) as usize;
-        let dy = (ly_hi - ly_lo) / (ny - 1) as f64;
-        let cdf: Vec<f64> = if e_i > 0.0 {
-            (0..ny)
-                .map(|i| table.cdf((ly_lo + i as f64 * dy).exp()))
-                .collect()
-        } else {
-            vec![1.0; ny]
-        };
-        // E_T F_I(T²/g − σ²) per piece. y_j = t_j²/g − σ² increases with j, so the cells split
-        // into runs where F_I is one constant — 0 (y ≤ 0), the void probability (y < y_floor),
-        // the clamped ends of the grid — summed from prefix sums of the masses, and the run
-        // inside the grid, the only one that needs the interpolant (cubic Hermite with the
-        // slopes computed once: the values of `interp`, to rounding).
-        let cdf_at = Hermite::new(ly_lo, dy, &cdf);
-        let (below, above) = (cdf[0], cdf[ny - 1]);
-        let prefix: Vec<Vec<f64>> = [&coarse, &fine]
-            .iter()
-            .flat_map(|ps| ps.iter())
-            .map(|p| {
-                let mut acc = 0.0;
-                std::iter::once(0.0)
-                    .chain(p.masses.iter().map(|&m| {
-                        acc += m;
-                        acc
-                    }))
-                    .collect()
-            })
-            .collect();
-        let sum = |pieces: &[Piece], pre: &[Vec<f64>], g: f64| -> f64 {
-            pieces
-                .iter()
-                .zip(pre)
-                .map(|(p, pre)| {
-                    let y_of = |j: usize| {
-                        let t = (j as f64 + half_k) * p.dt;
-                        t * t / g - sigma2
-                    };
-                    let n = p.masses.len();
-                    // The first cell at or after `from` where `reached(y_j)` holds (y_j
-                    // increases with j, so `reached` switches once).
-                    let first_at = |from: usize, reached: &dyn Fn(f64) -> bool| {
-                        let (mut lo, mut hi) = (from, n);
-                        while lo < hi {
-                            let mid = lo + (hi - lo) / 2;
-                            if reached(y_of(mid)) {
-                                hi = mid;
-                            } else {
-                                lo = mid + 1;
-                            }
-                        }
-                        lo
-                    };
-                    let a = first_at(first(p), &|y| y > 0.0);
-                    if e_i <= 0.0 {
-                        return pre[n] - pre[a];
-                    }
-                    let b = first_at(a, &|y| y >= y_floor);
-                    let c = first_at(b, &|y| y >= y_lo);
-                    let d = first_at(c, &|y| y >= y_hi);
-                    let run = |lo: usize, hi: usize| pre[hi] - pre[lo];
-                    let inside: f64 = (c..d)
-                        .map(|j| p.masses[j] * cdf_at.eval(y_of(j).ln()).clamp(0.0, 1.0))
-                        .sum();
-                    void * run(a, b) + below * run(b, c) + inside + above * run(d, n)
-                })
-                .sum()
-        };
-        let (pre_coarse, pre_fine) = prefix.split_at(coarse.len());
-        thresholds
-            .iter()
-            .map(|&g| {
-                if g <= 0.0 {
-                    return Ok(1.0);
-                }
-                let (c1, c2) = (sum(&coarse, pre_coarse, g), sum(&fine, pre_fine, g));
-                let err = (c2 - c1).abs() / 3.0;
-                if err > MAX_GRID_ERROR {
-                    return Err(Error::Quadrature {
-                        what: "channel route: coverage on T's grid (Richardson error estimate)",
-                        value: c2,
-                        error: err,
-                    });
-                }
-                Ok(c2 + (c2 - c1) / 3.0)
-            })
-            .collect()
-    }
-
-    /// Conditioning nodes (u, weight) on [0, min(k + 12√k + 20, λπR²)]: [`U_PANELS`] panels
-    /// graded as (i/P)³, [`U_POINTS`] Gauss points each; under the strongest association a
-    /// panel is split at every breakpoint of [`Self::strongest_breaks`].
-    ///
-    fn u_nodes(&self) -> Vec<(f64, f64)> {
-        let kf = self.net.k() as f64;
-        let u_top = (kf + 12.0 * kf.sqrt() + 20.0).min(self.net.mean_count());
-        let gl = GaussLegendre::new(U_POINTS);
-        let edge = |i: usize| u_top * (i as f64 / U_PANELS as f64).powi(3);
-        let breaks = self.strongest_breaks(u_top);
-        let mut out = Vec::new();
-        for p in 0..U_PANELS {
-            let (a, b) = (edge(p), edge(p + 1));
-            let mut pts = vec![a];
-            pts.extend(breaks.iter().copied().filter(|&v| v > a && v < b));
-            pts.push(b);
-            for w in pts.windows(2) {
-                out.extend(gl.on(w[0], w[1]));
-            }
-        }
-        out
-    }
-
-    /// Under the strongest association, the conditioning counts v in (0, u_top) at which the
-    /// conditional laws given v are not smooth (sorted; empty for the nearest association).
-    ///
-    /// Why: the k-th strongest's state law and the serving/interferer laws given g = g(v) are
-    /// integrals over the (h, w) region of each state cut by w = w*(g). That region changes
-    /// shape when w* passes h² or R² + h² at an end (or knot) of the height law: the
-    /// LoS-or-NLoS weight of the k-th strongest then jumps (fixed height) or kinks (a spread).
-    /// Where the states' gain ranges do not overlap — high-rise urban, where NLoS links are
-    /// ~30 dB down — the k-th strongest switches from LoS to NLoS at v = Λ_LoS(disk), inside
-    /// the Gamma(k) mass, and 5 Gauss points across that step were the 1–2 % disagreement with
-    /// simulation recorded in docs/reproduction.md. The breakpoints are
-    /// v = Λ(G > G_ξ(w)) for w ∈ {h², R² + h²}, h the ends and knots of the height law.
-    fn strongest_breaks(&self, u_top: f64) -> Vec<f64> {
-        if self.net.channel().association() != Association::StrongestAverage {
-            return Vec::new();
-        }
-        let (hmin, hmax) = self.net.heights().range();
-        let mut hs = vec![hmin, hmax];
-        hs.extend(self.height_pieces.iter().map(|p| p.0));
-        let mut out: Vec<f64> = Vec::new();
-        for xi in 0..self.states.laws.len() {
-            for &h in &hs {
-                for w in [h * h, self.big_r2 + h * h] {
-                    if w <= 0.0 {
-                        continue;
-                    }
-                    let v = self.count_stronger(self.gain(xi, w));
-                    if v > 0.0 && v < u_top {
-                        out.push(v);
-                    }
-                }
-            }
-        }
-        out.sort_by(f64::total_cmp);
-        out.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
-        out
-    }
-
-    /// E over the conditioning variable ~ Gamma(k, 1) on [0, min(top, λπR²)].
-    fn coverage_curve(&self, thresholds: &[f64]) -> Result<Vec<f64>> {
-        let kf = self.net.k() as f64;
-        let lg = ln_gamma(kf);
-        let u_nodes = self.u_nodes();
-        let per_node: Vec<Result<Vec<f64>>> = u_nodes
-            .par_iter()
-            .map(|&(u, _)| self.conditional_coverage(u, thresholds))
-            .collect();
-        let mut total = vec![0.0; thresholds.len()];
-        for (&(u, w), c) in u_nodes.iter().zip(per_node) {
-            let d = ((kf - 1.0) * u.ln() - u - lg).exp();
-            for (t, ci) in total.iter_mut().zip(c?) {
-                *t += w * d * ci;
-            }
-        }
-        Ok(total.into_iter().map(|x| x.clamp(0.0, 1.0)).collect())
-    }
-}
-
-/// Whether `analysis` can evaluate `net`'s (non-default) channel.
-///
-/// # Errors
-/// [`Error::Unsupported`] for the Gamma and conditional-Gamma routes (why: `docs/model.md`,
-/// "Channels" — a two-moment Gamma fit of the serving signal cannot represent the LoS/NLoS
-/// mixture, whose modes lie 20–34 dB apart); [`Error::InvalidParameter`] for zero heights with
-/// k > 1 or the strongest association.
-pub(crate) fn check_route(net: &Network, analysis: Analysis) -> Result<()> {
-    if analysis != Analysis::Exact {
-        return Err(Error::Unsupported {
-            route: match analysis {
-                Analysis::ConditionalGamma => "conditional-gamma",
-                _ => "a Gamma variant of Theorem 3",
-            },
-            reason: "a non-default channel (LoS/NLoS, noise, antennas, association) is analysed by the exact route only; the Gamma fits of Lemmas 1-2 are not extended (docs/model.md, Channels)".into(),
-        });
-    }
-    let hmin = net.heights().range().0;
-    let zero_h = hmin == 0.0;
-    if zero_h && (net.k() > 1 || net.channel().association() == Association::StrongestAverage) {
-        return Err(Error::InvalidParameter {
-            name: "Hmin (m) for the channel route",
-            value: 0.0,
-            valid: "> 0 when k > 1 or with the strongest association (unbounded path gains)",
-        });
-    }
-    Ok(())
-}
-
-/// The top of the rate's threshold integral in t = ln(1 + x): 20 (SIR, 87 dB), or with noise
-/// ln(1 + T_max²/σ²) rounded up (clamped to [1, 60]), T_max the sum of k amplitude bounds
-/// (quantile 1 − 1e-16) at the largest path gain (overhead at Hmin): SINR ≤ T²/σ².
-fn rate_top(net: &Network) -> Result<u32> {
-    let sigma2 = net.channel().normalized_noise();
-    if sigma2 == 0.0 {
-        return Ok(20);
-    }
-    let laws = States::new(net)?.laws;
-    let hmin = net.heights().range().0.max(1e-3);
-    let g_max = laws
-        .iter()
-        .map(|s| s.path_gain(hmin * hmin))
-        .fold(0.0, f64::max);
-    let n = net.channel().antennas() as f64;
-    let b = laws
-        .iter()
-        .map(|s| AmplitudeLaw::new(s.m(), n, net.fading().omega).bound())
-        .fold(0.0, f64::max);
-    let t = net.k() as f64 * g_max.sqrt() * b;
-    Ok((t * t / sigma2).ln_1p().clamp(1.0, 60.0).ceil() as u32)
-}
-
-impl Network {
-    /// Coverage P(SINR > γ) at linear thresholds for a non-default channel (exact route).
-    ///
-    /// # Errors
-    /// A route other than `Exact`, the plane, zero heights (k > 1 or strongest association),
-    /// numerical self-checks.
-    pub(crate) fn channel_coverage(
-        &self,
-        analysis: Analysis,
-        thresholds: &[f64],
-    ) -> Result<Vec<f64>> {
-        check_route(self, analysis)?;
-        Prepared::new(self)?.coverage_curve(thresholds)
-    }
-
-    /// Ergodic rate E[ln(1 + SINR)] (nats) for a non-default channel: R = ∫₀^∞ P(SINR >
-    /// e^t − 1) dt on composite Gauss–Legendre (6 points a panel; panels graded geometrically
-    /// towards t = 0 inside [0, 1], unit panels above) up to t = 20 (SIR, 87 dB) or to the
-    /// largest SINR on T's grid (noise), all thresholds in one pass. Accuracy: within 2e-5
-    /// nats of an independent log-threshold integral of the same coverage (tests).
-    ///
-    /// # Errors
-    /// As [`Self::channel_coverage`]; without noise, the project's convention for
-    /// interference-free drops (P(N ≤ k) above [`crate::MAX_INTERFERENCE_FREE_PROBABILITY`]).
-    pub(crate) fn channel_ergodic_rate(&self, analysis: Analysis) -> Result<f64> {
-        check_route(self, analysis)?;
-        let sigma2 = self.channel().normalized_noise();
-        if sigma2 == 0.0 {
-            let p = self.at_most_probability(self.k());
-            if p > crate::MAX_INTERFERENCE_FREE_PROBABILITY {
-                return Err(Error::Divergent {
-                    quantity: "ergodic rate (SIR)",
-                    reason: format!(
-                        "P(N ≤ k) = {p:e} > 1e-6: drops without interferer have SIR = ∞; add noise or enlarge the disk"
-                    ),
-                });
-            }
-        }
-        let prep = Prepared::new(self)?;
-        let t_top = rate_top(self)?;
-        // Panels graded towards t = 0 in [0, 1] (edges 0, 1e-6, 1e-5, …, 0.1, 1), unit panels
-        // above. Why: P(SINR > x) can fall steeply at small x (a serving NLoS link against LoS
-        // interferers gives SIR ≪ 1 with a power-law tail), and 6 points on [0, 1] missed
-        // that: 1.7e-3 nats at high-rise urban, k = 1, SIR, against the log-threshold
-        // integral of `channel_rate_matches_a_log_threshold_integral`.
-        let gl = GaussLegendre::new(6);
-        let mut edges: Vec<f64> = vec![0.0];
-        edges.extend((0..=6).rev().map(|j| 10f64.powi(-j)));
-        edges.extend((2..=t_top).map(f64::from));
-        let nodes: Vec<(f64, f64)> = edges
-            .windows(2)
-            .flat_map(|e| gl.on(e[0], e[1]).collect::<Vec<_>>())
-            .collect();
-        let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
-        let p = prep.coverage_curve(&th)?;
-        Ok(nodes.iter().zip(p).map(|(&(_, w), p)| w * p).sum())
-    }
-}
-
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The one-pass Ψ at all Euler abscissae against the per-s sum, on a table mixing integer
-    /// (LoS m = 2, NLoS m = 1, m = 20) and non-integer (m = 1.5, 0.7) nodes whose s·p spans
-    /// the explicit terms, the common cut and the expansion, from y far below to far above the
-    /// table's scale.
-    #[test]
-    fn psi_at_all_euler_abscissae_matches_the_per_s_sum() {
-        let ms = [2.0, 1.0, 1.5, 20.0, 0.7];
-        let nodes: Vec<(f64, f64, f64)> = (0..400)
-            .map(|i| {
-                let x = f64::from(i) / 399.0;
-                (
-                    0.3 + x,
-                    10f64.powf(4.0 - 16.0 * x),
-                    ms[i as usize % ms.len()],
-                )
-            })
-            .collect();
-        let table = Table::new(nodes);
-        let (mut worst, mut compared) = (0.0f64, 0);
-        for y in [1e-6, 1e-3, 0.1, 1.0, 37.0, 1e4, 1e8] {
-            let one_pass = table.psi_euler(y);
-            assert!(
-                one_pass
-                    .iter()
-                    .all(|z| z.re.is_finite() && z.im.is_finite())
-            );
-            assert!(table.cdf(y).is_finite());
-            let direct: Vec<Complex64> = euler_abscissae(y).map(|s| table.psi(s)).to_vec();
-            // Where |1 + z|^20 passes 1e154 (|z| ≳ 5e7, the small y here) the per-s sum's
-            // complex division (1 + z)^m squares it and gives NaN; the one pass divides by
-            // |1 + z|² only (see `add_integer_m_euler_terms`). Compared where it is finite.
-            if direct
-                .iter()
-                .any(|z| !z.re.is_finite() || !z.im.is_finite())
-            {
-                continue;
-            }
-            compared += 1;
-            for (a, b) in one_pass.iter().zip(&direct) {
-                worst = worst.max((a - b).norm() / b.norm());
-            }
-            let direct_cdf =
-                crate::numerics::euler_inversion(|s| (-table.psi(s)).exp() / s, y).clamp(0.0, 1.0);
-            assert!((table.cdf(y) - direct_cdf).abs() < 1e-12, "F_I({y})");
-        }
-        assert!(compared >= 4, "only {compared} ordinates compared");
-        // The two differ in the order of products and where a node's expansion replaces its
-        // explicit term (relative < 1e-12 by the expansion's bound).
-        assert!(worst < 1e-12, "relative difference {worst:e}");
-    }
-
-    /// The channel route forced onto the paper's channel against `exact.rs`'s route
-    /// (`Network::exact_coverage_curve`), which folds heights into one step density and uses
-    /// other grids: an independent implementation of the same law.
-    #[test]
-    fn paper_channel_through_the_channel_route_matches_exact_rs() {
-        for (k, m) in [(1usize, 2.0), (4, 2.0), (2, 1.5)] {
-            let net = Network::builder()
-                .comp_size(k)
-                .nakagami(m, 1.0)
-                .disk(1500.0)
-                .build()
-                .unwrap();
-            let th = [0.1, 1.0, 4.0];
-            let a = Prepared::new(&net).unwrap().coverage_curve(&th).unwrap();
-            let b = net.exact_coverage_curve(&th).unwrap();
-            for i in 0..th.len() {
-                assert!(
-                    (a[i] - b[i]).abs() < 2e-5,
-                    "k = {k}, m = {m}, γ = {}: {} vs {}",
-                    th[i],
-                    a[i],
-                    b[i]
-                );
-            }
-        }
-    }
-
-    /// k = 1, Rayleigh in both states (m = 1), fixed height, LoS/NLoS with different α and η,
-    /// noise: P(SINR > γ | r, ξ) = e^{−κσ²}·e^{−Ψ(κ)} with κ = γ/(Ω G_ξ) exactly, and Ψ by
-    /// adaptive quadrature of its definition (no table, no grid, no inversion).
-    #[test]
-    fn rayleigh_los_nlos_with_noise_matches_the_closed_laplace_route() {
-        use crate::channel::{Channel, Environment, LosProbability, Noise};
-        let los = LinkState::new(2.5, 1.0, 1.0).unwrap();
-        let nlos = LinkState::new(3.5, 20.0, 1.0).unwrap();
-        let prob = LosProbability::environment(Environment::Urban);
-        let ch = Channel::los_nlos(prob.clone(), los, nlos)
-            .with_noise(Noise::new(10.0, 2e9, 10e6, 7.0).unwrap());
-        let h = 100.0;
-        let radius = 1000.0;
-        let net = Network::builder()
-            .comp_size(1)
-            .nakagami(1.0, 1.0)
-            .heights(HeightLaw::Fixed(h))
-            .disk(radius)
-            .channel(ch.clone())
-            .build()
-            .unwrap();
-        let sigma2 = ch.normalized_noise();
-        let lp = net.lambda_pi();
-        let pil = std::f64::consts::PI * net.lambda();
-        let th = [0.1, 1.0, 5.0];
-        let got = net.channel_coverage(Analysis::Exact, &th).unwrap();
-        let psi = |s: f64, w0: f64| {
-            let f = |x: f64| {
-                let w = x.exp();
-                let pl = prob.at((w - h * h).max(0.0).sqrt(), h);
-                let term = |st: &LinkState| {
-                    let z = s * st.path_gain(w);
-                    z / (1.0 + z)
-                };
-                pil * w * (pl * term(&los) + (1.0 - pl) * term(&nlos))
-            };
-            crate::numerics::integrate(
-                "psi",
-                f,
-                w0.ln(),
-                (radius * radius + h * h).ln(),
-                1e-12,
-                0.0,
-            )
-            .unwrap()
-        };
-        for (&g, &p) in th.iter().zip(&got) {
-            let f = |u: f64| {
-                let r2 = u / lp;
-                let w0 = r2 + h * h;
-                let pl = prob.at(r2.sqrt(), h);
-                let cond = |st: &LinkState| {
-                    let kappa = g / st.path_gain(w0);
-                    (-kappa * sigma2 - psi(kappa, w0)).exp()
-                };
-                (-u).exp() * (pl * cond(&los) + (1.0 - pl) * cond(&nlos))
-            };
-            let want =
-                crate::numerics::integrate("t", f, 0.0, net.mean_count(), 1e-10, 0.0).unwrap();
-            assert!((p - want).abs() < 2e-5, "γ = {g}: {p} vs {want}");
-        }
-    }
-
-    /// The extension figure's scenarios (3 km disk, λ = 16 /km², k = 4 nearest, heights
-    /// U(50, 300) m, noise; before cell masses the grid self-check refused them): the
-    /// conditional coverage on the default grids against grids four times finer, at small,
-    /// middle and large u_k (all-NLoS serving sets dominate there in the denser environments).
-    #[test]
-    fn figure_scenarios_converge_under_grid_refinement() {
-        use crate::channel::{Channel, Environment, Noise};
-        let noise = Noise::new(20.0, 2e9, 10e6, 7.0).unwrap();
-        for env in Environment::ALL {
-            let net = Network::builder()
-                .density_per_km2(16.0)
-                .heights(HeightLaw::default())
-                .channel(Channel::environment(env).with_noise(noise))
-                .build()
-                .unwrap();
-            let mut p = Prepared::new(&net).unwrap();
-            let th = [0.1, 1.0, 10.0];
-            for u in [0.5, 3.0, 30.0] {
-                p.t_grid = T_GRID;
-                let a = p.conditional_coverage(u, &th).unwrap();
-                p.t_grid = 4 * T_GRID;
-                let b = p.conditional_coverage(u, &th).unwrap();
-                for i in 0..th.len() {
-                    assert!(
-                        (a[i] - b[i]).abs() < 1e-6,
-                        "{env}, u = {u}, γ = {}: {} vs {}",
-                        th[i],
-                        a[i],
-                        b[i]
-                    );
-                }
-            }
-        }
-    }
-
-    /// Two link states with identical parameters behind an Al-Hourani P_LoS are the paper's
-    /// single state: through the state split (pure pieces on their own grids, the mixed piece
-    /// by binomial spectra) the channel route must give `exact.rs`'s coverage.
-    #[test]
-    fn identical_link_states_reproduce_the_single_state_exact_route() {
-        use crate::channel::{Channel, Environment, LosProbability};
-        for (k, m) in [(3usize, 2.0), (2, 1.5)] {
-            let paper = Network::builder()
-                .comp_size(k)
-                .alpha(3.0)
-                .nakagami(m, 1.0)
-                .disk(1500.0)
-                .build()
-                .unwrap();
-            let st = LinkState::new(3.0, 0.0, m).unwrap();
-            let split = paper
-                .to_builder()
-                .channel(Channel::los_nlos(
-                    LosProbability::environment(Environment::DenseUrban),
-                    st,
-                    st,
-                ))
-                .build()
-                .unwrap();
-            let th = [0.1, 1.0, 4.0];
-            let a = split.channel_coverage(Analysis::Exact, &th).unwrap();
-            let b = paper.exact_coverage_curve(&th).unwrap();
-            for i in 0..th.len() {
-                assert!(
-                    (a[i] - b[i]).abs() < 2e-5,
-                    "k = {k}, m = {m}, γ = {}: {} vs {}",
-                    th[i],
-                    a[i],
-                    b[i]
-                );
-            }
-        }
-    }
-
-    /// The Gamma routes refuse a non-default channel with the typed `Unsupported` error that
-    /// names the route (they are not extended, see `docs/model.md`).
-    #[test]
-    fn gamma_routes_refuse_a_channel_with_unsupported() {
-        use crate::channel::{Channel, Environment};
-        let net = Network::builder()
-            .disk(1000.0)
-            .channel(Channel::environment(Environment::Urban))
-            .build()
-            .unwrap();
-        for a in [Analysis::ConditionalGamma, Analysis::PAPER] {
-            match net.evaluator(a) {
-                Err(Error::Unsupported { route, reason }) => {
-                    assert!(reason.contains("exact route only"), "{route}: {reason}");
-                }
-                other => panic!("{a:?}: {:?}", other.map(|_| ())),
-            }
-        }
-        assert!(net.evaluator(Analysis::Exact).is_ok());
-    }
-
-    /// A strongest-association network with a height spread (the scenario of the former
-    /// 1–2 % disagreement: high-rise, U(83, 281) m).
-    fn strongest_spread(env: crate::channel::Environment, heights: HeightLaw) -> Network {
-        use crate::channel::{Association, Channel};
-        Network::builder()
-            .disk(1000.0)
-            .comp_size(1)
-            .heights(heights)
-            .channel(Channel::environment(env).with_association(Association::StrongestAverage))
-            .build()
-            .unwrap()
-    }
-
-    /// Λ_ξ(G > g) by nested adaptive quadrature in (h, r) (no ln w panels, no height pieces):
-    /// f_H(h)·2πλ r P_ξ(r, h) over r < min(R, √(w* − h²)).
-    fn count_reference(net: &Network, xi: usize, g: f64) -> f64 {
-        let st = States::new(net).unwrap();
-        let law = st.laws[xi];
-        let ws = (law.excess_gain() / g).powf(2.0 / law.alpha());
-        let radius = net.radius();
-        let (hmin, hmax) = net.heights().range();
-        let outer = |h: f64| {
-            let r_top = (ws - h * h).max(0.0).sqrt().min(radius);
-            if r_top <= 0.0 {
-                return 0.0;
-            }
-            let f = |r: f64| {
-                2.0 * std::f64::consts::PI * net.lambda() * r * States::prob(net, xi, r, h)
-            };
-            net.heights().pdf(h)
-                * crate::numerics::integrate("r", f, 0.0, r_top, 1e-10, 1e-13).unwrap()
-        };
-        crate::numerics::integrate("h", outer, hmin, hmax, 1e-11, 0.0).unwrap()
-    }
-
-    /// The law of the mean received powers with a height spread against nested adaptive
-    /// quadrature: the count Λ(G > g) (relative 3e-4) and the k-th strongest's LoS probability
-    /// dΛ_LoS/d ln g / dΛ/d ln g (central differences of the reference, 1e-4), for gains at
-    /// conditioning counts v = 0.3 … 20, in two environments and for a uniform and a tabulated
-    /// height law.
-    #[test]
-    fn strongest_power_law_with_a_height_spread_matches_adaptive_quadrature() {
-        use crate::channel::Environment;
-        let tab = HeightLaw::tabulated(vec![60.0, 150.0, 300.0], vec![1.0, 3.0, 0.5]).unwrap();
-        for (env, hl) in [
-            (
-                Environment::HighRiseUrban,
-                HeightLaw::Uniform {
-                    min: 83.0,
-                    max: 281.0,
-                },
-            ),
-            (
-                Environment::Suburban,
-                HeightLaw::Uniform {
-                    min: 40.0,
-                    max: 120.0,
-                },
-            ),
-            (Environment::DenseUrban, tab),
-        ] {
-            let net = strongest_spread(env, hl);
-            let p = Prepared::new(&net).unwrap();
-            for v in [0.3, 1.0, 3.0, 20.0] {
-                let g = p.gain_for_count(v).unwrap();
-                let want: f64 = (0..2).map(|xi| count_reference(&net, xi, g)).sum();
-                let got = p.count_stronger(g);
-                // 1.4e-4 measured (high-rise, v = 0.3): the ln w panels across the square-root
-                // edge of P_LoS at r = 0; far below the Monte Carlo tolerances.
-                assert!(
-                    (got / want - 1.0).abs() < 3e-4,
-                    "{env}, v = {v}: Λ {got} vs {want}"
-                );
-                let d: f64 = 1e-3;
-                let dl = |xi: usize| {
-                    count_reference(&net, xi, g * (-d).exp())
-                        - count_reference(&net, xi, g * d.exp())
-                };
-                let (d0, d1) = (dl(0), dl(1));
-                let want_los = d0 / (d0 + d1);
-                let kth = p.kth_strongest(g).unwrap();
-                let got_los: f64 = kth.iter().filter(|s| s.state == 0).map(|s| s.w).sum();
-                assert!(
-                    (got_los - want_los).abs() < 1e-4,
-                    "{env}, v = {v}: P(LoS) {got_los} vs {want_los}"
-                );
-            }
-        }
-    }
-
-    /// The order statistics of the PPP of mean received powers against a direct Monte Carlo of
-    /// it (positions on the disk, uniform heights, independent link states, sorted by path
-    /// gain): for k = 1, 2, 3 the k-th strongest's LoS probability and the mean interference
-    /// power Ω·Σ_{j>k} G_j, each E_v[·] over v_k ~ Gamma(k, 1) of the route's conditional laws,
-    /// within 4σ of 40 000 drops. High-rise urban on a 1 km disk has Λ_LoS ≈ 1.5 LoS UAVs and
-    /// NLoS gains ~30 dB down, so the k-th strongest turns from LoS to NLoS at v = Λ_LoS: the
-    /// route's conditioning nodes must split there (adaptive quadrature of the same E_v agreed
-    /// with the split nodes to 1e-8; the unsplit ones were 5–7σ off: asserted below).
-    #[test]
-    fn strongest_order_statistics_match_a_direct_ppp_of_powers() {
-        use crate::channel::Environment;
-        use rand::{RngExt, SeedableRng};
-        let (hmin, hmax) = (83.0, 281.0);
-        let net = strongest_spread(
-            Environment::HighRiseUrban,
-            HeightLaw::Uniform {
-                min: hmin,
-                max: hmax,
-            },
-        );
-        let st = States::new(&net).unwrap();
-        let drops = 40_000usize;
-        let kmax = 3;
-        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(77);
-        let (mut los, mut interf) = (vec![Vec::new(); kmax], vec![Vec::new(); kmax]);
-        let (lp, top) = (net.lambda_pi(), net.mean_count());
-        let mut gains: Vec<(f64, bool)> = Vec::new();
-        for _ in 0..drops {
-            gains.clear();
-            let mut u = 0.0;
-            loop {
-                u += -(1.0 - rng.random::<f64>()).ln();
-                if u > top {
-                    break;
-                }
-                let r = (u / lp).sqrt();
-                let h = rng.random_range(hmin..hmax);
-                let is_los = rng.random::<f64>() < States::prob(&net, 0, r, h);
-                let law = st.laws[usize::from(!is_los)];
-                gains.push((law.path_gain(r * r + h * h), is_los));
-            }
-            gains.sort_by(|a, b| b.0.total_cmp(&a.0));
-            for k in 1..=kmax.min(gains.len()) {
-                los[k - 1].push(f64::from(u8::from(gains[k - 1].1)));
-                interf[k - 1].push(gains[k..].iter().map(|x| x.0).sum::<f64>());
-            }
-        }
-        let omega = net.fading().omega;
-        let p = Prepared::new(&net).unwrap();
-        let mut unsplit_z = 0.0f64;
-        for k in 1..=kmax {
-            let lgk = ln_gamma(k as f64);
-            let dens = |v: f64| ((k as f64 - 1.0) * v.ln() - v - lgk).exp();
-            // E_v over the route's conditioning nodes (split at the breakpoints), and over the
-            // same graded panels unsplit (the former route).
-            let e_v = |nodes: &[(f64, f64)]| {
-                nodes.iter().fold((0.0, 0.0), |(el, ei), &(v, w)| {
-                    let g = p.gain_for_count(v).unwrap();
-                    let kth = p.kth_strongest(g).unwrap();
-                    let los: f64 = kth.iter().filter(|s| s.state == 0).map(|s| s.w).sum();
-                    let nodes = p.nodes_by_state(|xi| (p.w_star(xi, g), f64::INFINITY));
-                    let i: f64 = omega * nodes.iter().map(|n| n.2 * n.3).sum::<f64>();
-                    (el + w * dens(v) * los, ei + w * dens(v) * i)
-                })
-            };
-            let (e_los, e_i) = e_v(&p.u_nodes());
-            let kf = k as f64;
-            let u_top = (kf + 12.0 * kf.sqrt() + 20.0).min(net.mean_count());
-            let gl = GaussLegendre::new(U_POINTS);
-            let edge = |i: usize| u_top * (i as f64 / U_PANELS as f64).powi(3);
-            let unsplit: Vec<(f64, f64)> = (0..U_PANELS)
-                .flat_map(|q| gl.on(edge(q), edge(q + 1)).collect::<Vec<_>>())
-                .collect();
-            let (old_los, _) = e_v(&unsplit);
-            unsplit_z = unsplit_z.max(
-                (old_los - los[k - 1].iter().sum::<f64>() / drops as f64).abs()
-                    / (e_los * (1.0 - e_los) / drops as f64).sqrt(),
-            );
-            for (what, xs, want) in [
-                ("P(LoS)", &los[k - 1], e_los),
-                ("E[I]", &interf[k - 1], e_i),
-            ] {
-                let n = xs.len() as f64;
-                let mean = xs.iter().sum::<f64>() / n;
-                let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-                let z = (mean - want) / (var / n).sqrt();
-                assert!(
-                    z.abs() < 4.0,
-                    "k = {k}, {what}: MC {mean} vs route {want} (z = {z:.2})"
-                );
-            }
-        }
-        // The test catches the former route: its unsplit nodes put P(LoS) 5–7σ off.
-        assert!(unsplit_z > 4.0, "unsplit nodes only {unsplit_z:.2}σ off");
-    }
-
-    /// The strongest association with a height spread is analysed now (it was refused while
-    /// the cause of the disagreement was unknown), and still answers for a fixed height.
-    #[test]
-    fn strongest_association_with_a_height_spread_is_analysed() {
-        use crate::channel::Environment;
-        for hl in [
-            HeightLaw::Uniform {
-                min: 83.0,
-                max: 120.0,
-            },
-            HeightLaw::Fixed(150.0),
-        ] {
-            assert!(
-                strongest_spread(Environment::HighRiseUrban, hl)
-                    .evaluator(Analysis::Exact)
-                    .is_ok()
-            );
-        }
-    }
-
-    /// The channel rate against an independent threshold integral of the same coverage:
-    /// R = ∫ P(SINR > e^v)·σ(v) dv (x = e^v, σ the logistic function) on unit 8-point
-    /// panels of v from −20 (the part below is at most ln(1 + e^{−20}) < 3e-9) to the
-    /// route's top, where the small-x behaviour of P (a power of x) is smooth in v. Scenarios
-    /// from a small rate (weak transmitter, high-rise) to a large one (N = 8, suburban LoS).
-    #[test]
-    fn channel_rate_matches_a_log_threshold_integral() {
-        use crate::channel::{Association, Channel, Environment, Noise};
-        let cases = [
-            (
-                Environment::HighRiseUrban,
-                1usize,
-                1usize,
-                None,
-                Association::NearestHorizontal,
-            ),
-            (
-                Environment::DenseUrban,
-                2,
-                2,
-                Some(-10.0),
-                Association::NearestHorizontal,
-            ),
-            (
-                Environment::Urban,
-                1,
-                1,
-                Some(20.0),
-                Association::StrongestAverage,
-            ),
-            (
-                Environment::Suburban,
-                4,
-                8,
-                Some(30.0),
-                Association::NearestHorizontal,
-            ),
-        ];
-        for (env, k, n, p_dbm, assoc) in cases {
-            let mut ch = Channel::environment(env)
-                .with_antennas(n)
-                .with_association(assoc);
-            if let Some(p) = p_dbm {
-                ch = ch.with_noise(Noise::new(p, 2e9, 10e6, 7.0).unwrap());
-            }
-            let net = Network::builder()
-                .comp_size(k)
-                .disk(1500.0)
-                .channel(ch)
-                .build()
-                .unwrap();
-            let got = net.channel_ergodic_rate(Analysis::Exact).unwrap();
-            let top = rate_top(&net).unwrap();
-            let gl = GaussLegendre::new(8);
-            let v_lo = -20.0;
-            let panels = (f64::from(top) - v_lo).ceil() as usize;
-            let nodes: Vec<(f64, f64)> = (0..panels)
-                .flat_map(|i| {
-                    let a = v_lo + i as f64;
-                    gl.on(a, a + 1.0).collect::<Vec<_>>()
-                })
-                .collect();
-            let th: Vec<f64> = nodes.iter().map(|&(v, _)| v.exp()).collect();
-            let p = Prepared::new(&net).unwrap().coverage_curve(&th).unwrap();
-            let want: f64 = nodes
-                .iter()
-                .zip(&p)
-                .map(|(&(v, w), p)| w * p / (1.0 + (-v).exp()))
-                .sum();
-            eprintln!("{env} k={k} N={n} {p_dbm:?} {assoc:?}: route {got} vs log-threshold {want}");
-            assert!(
-                (got - want).abs() < 2e-5,
-                "{env}, k = {k}, N = {n}: {got} vs {want}"
-            );
-        }
-    }
-}
+mod tests;
