@@ -7,6 +7,8 @@
 //!   when the process dies, so a stale lock of a dead run is detected and taken over), a
 //!   [`RunId`], an `INCOMPLETE` marker while the run is under way, members written into staging
 //!   folders and renamed into place whole, and `REPORT.md` written last.
+//! * [`FolderLock`] is that lock alone (an exclusive OS lock on a file in the folder, with the
+//!   holder's description), for folders with rules of their own (a study folder).
 //! * [`interrupt`] closes every writer at once (for a Ctrl-C / SIGTERM handler) after the writes
 //!   under way have finished.
 //! * [`num`] formats numbers as a person writes them (ticks, reports) and exactly for CSV.
@@ -18,6 +20,7 @@
 
 mod error;
 mod fsx;
+mod lock;
 pub mod num;
 pub mod plot;
 mod rundir;
@@ -25,5 +28,6 @@ mod table;
 
 pub use error::{Error, Result};
 pub use fsx::{interrupt, write_atomic, write_atomic_with};
-pub use rundir::{INCOMPLETE_FILE, LOCK_FILE, REPORT_FILE, RunDir, RunId, Stage};
+pub use lock::{FolderLock, LOCK_FILE};
+pub use rundir::{INCOMPLETE_FILE, REPORT_FILE, RunDir, RunId, Stage};
 pub use table::{write_csv, write_json};

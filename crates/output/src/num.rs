@@ -33,6 +33,20 @@ pub fn csv(x: f64) -> String {
     }
 }
 
+/// Exact CSV form of a study's tables: the shortest text that reads back as the same double —
+/// Rust's shortest round-trip digits, written positionally ("16", "0.25", "-10") or in exponent
+/// notation ("1e-5", "2.5e-7", "1e300"), whichever is shorter (positional on a tie, so
+/// "0.001" and "1e-3" give "1e-3" but "0.25" stays). Never hundreds of digits; `inf`, `-inf`,
+/// `NaN` for non-finite values. (The figures' [`csv`] keeps its fixed bands, so their files
+/// stay byte-identical.)
+pub fn shortest(x: f64) -> String {
+    if !x.is_finite() {
+        return csv(x);
+    }
+    let (pos, exp) = (format!("{x}"), format!("{x:e}"));
+    if exp.len() < pos.len() { exp } else { pos }
+}
+
 /// Unicode superscript digits for exponents.
 fn superscript(e: i32) -> String {
     let digits = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
@@ -136,6 +150,35 @@ mod tests {
         }
         assert_eq!(csv(16.0), "16");
         assert_eq!(csv(1e-8), "1e-8");
+    }
+
+    #[test]
+    fn shortest_is_exact_and_never_longer_than_either_notation() {
+        for (x, want) in [
+            (0.0, "0"),
+            (16.0, "16"),
+            (0.25, "0.25"),
+            (-10.0, "-10"),
+            (1e-5, "1e-5"),
+            (0.001, "1e-3"),
+            (0.0123, "0.0123"),
+            (1e300, "1e300"),
+            (123_456_789.0, "123456789"),
+            (1e21, "1e21"),
+            (7.999_999_999_999_998, "7.999999999999998"),
+        ] {
+            assert_eq!(shortest(x), want);
+        }
+        // Round trip and length over many magnitudes (an independent check: both notations).
+        let mut x = 1.234_567_890_123e-300_f64;
+        while x < 1e300 {
+            for v in [x, -x, x * 3.0, 1.0 / 3.0 * x] {
+                let s = shortest(v);
+                assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
+                assert!(s.len() <= format!("{v}").len() && s.len() <= format!("{v:e}").len());
+            }
+            x *= 7.3;
+        }
     }
 
     #[test]

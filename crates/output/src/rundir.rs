@@ -1,15 +1,12 @@
 //! One run owns an output folder: lock, run id, INCOMPLETE marker, staged members, report last.
 
 use crate::fsx::{is_leftover, open_gate, write_atomic};
+use crate::lock::FolderLock;
 use crate::{Error, Result};
-use std::fs::{File, OpenOptions, TryLockError};
-use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-/// The lock file inside an output folder. It holds the owner's description; the OS lock on it
-/// (`flock`) is what counts, and the OS drops it when the owning process dies.
-pub const LOCK_FILE: &str = ".uavcomp-lock";
+use crate::lock::LOCK_FILE;
 /// The marker present while a run is under way or after it was interrupted or killed.
 pub const INCOMPLETE_FILE: &str = "INCOMPLETE";
 /// The report, written last by a run that ended (completed, failed or interrupted).
@@ -99,7 +96,7 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
 pub struct RunDir {
     root: PathBuf,
     run: RunId,
-    lock: File,
+    lock: std::sync::Mutex<Option<FolderLock>>,
     stale: Option<String>,
 }
 
@@ -124,49 +121,17 @@ impl RunDir {
                 });
             }
         }
-        let mut lock = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&lock_path)
-            .map_err(|e| Error::io("open the lock file", &lock_path, e))?;
-        match lock.try_lock() {
-            Ok(()) => {}
-            Err(TryLockError::WouldBlock) => {
-                let mut holder = String::new();
-                let _ = lock.read_to_string(&mut holder);
-                let holder = holder.trim();
-                return Err(Error::Busy {
-                    dir: root.to_path_buf(),
-                    holder: if holder.is_empty() {
-                        "a run that is just starting".into()
-                    } else {
-                        holder.to_string()
-                    },
-                });
-            }
-            Err(TryLockError::Error(e)) => return Err(Error::io("lock", &lock_path, e)),
-        }
-        let mut previous = String::new();
-        let _ = lock.read_to_string(&mut previous);
-        let stale = Some(previous.trim().to_string()).filter(|s| !s.is_empty());
         let me = format!(
             "run {run}, pid {}, started {}, `{command}`",
             std::process::id(),
             utc_now_human()
         );
-        (|| {
-            lock.set_len(0)?;
-            lock.rewind()?;
-            lock.write_all(me.as_bytes())?;
-            lock.sync_all()
-        })()
-        .map_err(|e| Error::io("write the lock file", &lock_path, e))?;
+        let lock = FolderLock::try_acquire(root, &me)?;
+        let stale = lock.stale().map(str::to_string);
         let dir = Self {
             root: root.to_path_buf(),
             run: run.clone(),
-            lock,
+            lock: std::sync::Mutex::new(Some(lock)),
             stale,
         };
         dir.clear(members)?;
@@ -275,17 +240,13 @@ impl RunDir {
         write_atomic(&self.root.join(REPORT_FILE), report.as_bytes())
     }
 
-    /// Clears the lock file's description (so the next run does not report a stale lock); the
-    /// OS lock goes when the file is closed.
+    /// Releases the lock (its description cleared, so the next run does not report a stale
+    /// lock).
     fn release(&self) {
-        let _ = self.lock.set_len(0);
-        let _ = self.lock.unlock();
-    }
-}
-
-impl Drop for RunDir {
-    fn drop(&mut self) {
-        let _ = self.lock.unlock();
+        self.lock
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take();
     }
 }
 
