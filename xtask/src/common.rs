@@ -49,7 +49,7 @@ impl Ctx {
     }
 }
 
-/// A figure's Monte Carlo points run as a study of the cli (`uavcomp_cli::study::run_in`: the
+/// A figure's Monte Carlo points run as a study of the cli (`uavcomp_cli::command::run_in`: the
 /// points are the product of `axes` over `fixed`, every part checkpointed atomically in
 /// `OUT/studies/<name>-<study id>`, merged exactly in chunk order), so that a rerun computes
 /// only what is missing and the numbers are those `uavcomp study` gives for the same file.
@@ -76,7 +76,8 @@ pub fn simulate_study_with(
     common: &[&str],
     density: Option<uavcomp_cli::study::DensityOutput>,
 ) -> JobResult<(String, Vec<uavcomp::montecarlo::Estimate>)> {
-    use uavcomp_cli::study::{Axis, Outputs, StudyFile, run_in};
+    use uavcomp_cli::command::run_in;
+    use uavcomp_cli::study::{Axis, Outputs, StudyFile};
     let file = StudyFile {
         fixed,
         axes: axes

@@ -1,6 +1,7 @@
-//! The channel of `eval` (Issue 12): one struct for the command-line flags and the TOML
+//! The channel of `eval` and of a study: one struct for the command-line flags and the TOML
 //! `[channel]` table, turned into a validated [`Channel`] by [`ChannelArgs::channel`].
 
+use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use uavcomp::stochgeo::{Association, Channel, Environment, LinkState, Noise, Propagation};
 
@@ -82,37 +83,51 @@ impl ChannelArgs {
     /// The validated channel (the network's builder validates it again against the region).
     ///
     /// # Errors
-    /// A message naming the flag, its value and the valid range.
-    pub fn channel(&self) -> Result<Channel, String> {
+    /// [`Error::Invalid`] naming the key (`channel.<key>` and its flag), the value as given and
+    /// the valid set; the model's range errors with the state or link budget they concern.
+    pub fn channel(&self) -> Result<Channel> {
         let mut ch = match &self.environment {
-            Some(e) => Channel::environment(e.parse::<Environment>().map_err(|x| x.to_string())?),
+            Some(e) => Channel::environment(e.parse::<Environment>().map_err(|_| {
+                let names: Vec<String> = Environment::ALL.iter().map(ToString::to_string).collect();
+                Error::invalid(
+                    "channel.environment (--environment)",
+                    format!("'{e}'"),
+                    format!("one of {}", names.join(", ")),
+                )
+            })?),
             None => {
-                if self
-                    .m_los
-                    .or(self.m_nlos)
-                    .or(self.alpha_los)
-                    .or(self.alpha_nlos)
-                    .is_some()
-                {
-                    return Err(
-                        "--m-los/--m-nlos/--alpha-los/--alpha-nlos need --environment".into(),
-                    );
+                let given = [
+                    ("m_los", self.m_los),
+                    ("m_nlos", self.m_nlos),
+                    ("alpha_los", self.alpha_los),
+                    ("alpha_nlos", self.alpha_nlos),
+                ];
+                if let Some((k, v)) = given.iter().find_map(|(k, v)| v.map(|v| (k, v))) {
+                    return Err(Error::invalid(
+                        format!("channel.{k} (--{})", k.replace('_', "-")),
+                        format!("{v} without an environment"),
+                        "given with channel.environment (--environment): LoS and NLoS states exist only there",
+                    ));
                 }
                 Channel::paper()
             }
         };
         if let Propagation::LosNlos { los, nlos, .. } = ch.propagation().clone() {
-            let state = |s: LinkState, a: Option<f64>, m: Option<f64>| {
+            let state = |s: LinkState, a: Option<f64>, m: Option<f64>, which: &str| {
                 LinkState::new(
                     a.unwrap_or(s.alpha()),
                     s.excess_loss_db(),
                     m.unwrap_or(s.m()),
                 )
-                .map_err(|e| e.to_string())
+                .map_err(|e| {
+                    Error::Model(e).context(format!(
+                        "channel {which} state (channel.alpha_{which}, channel.m_{which})"
+                    ))
+                })
             };
             ch = ch.with_states(
-                state(los, self.alpha_los, self.m_los)?,
-                state(nlos, self.alpha_nlos, self.m_nlos)?,
+                state(los, self.alpha_los, self.m_los, "los")?,
+                state(nlos, self.alpha_nlos, self.m_nlos, "nlos")?,
             );
         }
         let budget = [
@@ -128,15 +143,34 @@ impl ChannelArgs {
                 self.bandwidth_mhz.unwrap_or(10.0) * 1e6,
                 self.noise_figure_db.unwrap_or(7.0),
             )
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| {
+                Error::Model(e).context(
+                    "channel link budget (tx_power_dbm, frequency_ghz in GHz, bandwidth_mhz in MHz, noise_figure_db)",
+                )
+            })?;
             ch = ch.with_noise(noise);
         }
         if let Some(n) = self.antennas {
             ch = ch.with_antennas(n);
         }
         if let Some(a) = &self.association {
-            ch = ch.with_association(a.parse::<Association>().map_err(|e| e.to_string())?);
+            ch = ch.with_association(a.parse::<Association>().map_err(|_| {
+                Error::invalid(
+                    "channel.association (--association)",
+                    format!("'{a}'"),
+                    "one of nearest, strongest",
+                )
+            })?);
         }
         Ok(ch)
+    }
+
+    /// Whether the channel has a link budget (any of its keys): the ratio is then the SINR.
+    pub fn has_noise(&self) -> bool {
+        self.tx_power_dbm
+            .or(self.frequency_ghz)
+            .or(self.bandwidth_mhz)
+            .or(self.noise_figure_db)
+            .is_some()
     }
 }

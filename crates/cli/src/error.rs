@@ -16,7 +16,7 @@ pub enum Error {
         valid: String,
     },
     /// A TOML or JSON document could not be read into the expected structure.
-    #[error("{path}: {message}")]
+    #[error("{}: {message}", path.display())]
     Parse {
         /// The file (or `--flags` for command-line values).
         path: PathBuf,
@@ -47,11 +47,39 @@ pub enum Error {
         /// Where (the scenario's parameters).
         context: String,
     },
-    /// Partial results do not fit together (other study, overlap, gaps).
+    /// Partial results do not fit together (other study, overlap, gaps), or a study folder
+    /// belongs to another study.
     #[error("{0}")]
     Parts(String),
+    /// An input file (a study, a scenario) cannot be read: bad input, exit 2.
+    #[error("cannot read {}: {source}", path.display())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A part file that is not what it was when written (checksum, content or name).
+    #[error("{}: {reason}", path.display())]
+    CorruptPart {
+        /// The part file.
+        path: PathBuf,
+        /// What is wrong, and what to do.
+        reason: String,
+    },
+    /// An error with where it happened: the file, the point.
+    #[error("{context}: {source}")]
+    Context {
+        /// Where (a file's path, `point 3 (alpha=2.5)`).
+        context: String,
+        /// The error.
+        source: Box<Error>,
+    },
+    /// Writing outputs failed (a busy folder, I/O), from the `output` crate.
+    #[error(transparent)]
+    Output(#[from] output::Error),
     /// An I/O operation failed on `path`.
-    #[error("{path}: {source}")]
+    #[error("{}: {source}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -69,7 +97,46 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Self::Io { .. } | Self::Slurm(_) => 1,
+            Self::Output(e) => match e {
+                output::Error::Io { .. } | output::Error::Interrupted { .. } => 1,
+                _ => 2,
+            },
+            Self::Context { source, .. } => source.exit_code(),
             _ => 2,
+        }
+    }
+
+    /// The same error with `context` (a point, a key) in front of its message.
+    pub fn context(self, context: impl Into<String>) -> Self {
+        Self::Context {
+            context: context.into(),
+            source: Box::new(self),
+        }
+    }
+
+    /// The same error naming the file it concerns, unless its message already starts with it.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        let shown = path.display().to_string();
+        if self.to_string().starts_with(&shown) {
+            self
+        } else {
+            self.context(shown)
+        }
+    }
+
+    /// The innermost error (below every [`Error::Context`]).
+    pub fn root(&self) -> &Self {
+        match self {
+            Self::Context { source, .. } => source.root(),
+            other => other,
+        }
+    }
+
+    /// An [`Error::Input`] naming the path.
+    pub fn input(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Self::Input {
+            path: path.into(),
+            source,
         }
     }
 

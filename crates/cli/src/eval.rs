@@ -21,8 +21,8 @@ pub struct EvalArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// TOML file with any of the scenario's keys (alpha, lambda, m, omega, hmin, hmax, height, radius,
-    /// scheme, k, drops, seed, thresholds_db, variant).
+    /// TOML file with any of the scenario's keys (alpha, lambda, m, omega, hmin, hmax, height,
+    /// radius, scheme, k, drops, seed, thresholds_db, analysis, channel).
     #[arg(long)]
     pub config: Option<PathBuf>,
 }
@@ -39,9 +39,9 @@ pub struct AnalysisPoint {
 /// The analysis side of `eval`.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct AnalysisOut {
-    /// The route's name.
+    /// The analysis it ran (what `best` resolved to).
     pub variant: String,
-    /// Coverage per threshold.
+    /// Coverage per threshold within the analysis' range (the others are named in `notes`).
     pub coverage: Vec<AnalysisPoint>,
     /// Ergodic rate (nats); absent where it is not defined (see `notes`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -85,7 +85,8 @@ pub struct SimOut {
 /// `eval`'s result: every number finite.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct EvalOut {
-    /// The analysis (`null` for schemes without one).
+    /// The analysis (`null` for schemes without one, or where the analysis cannot evaluate this
+    /// scenario: `notes` says why).
     pub analysis: Option<AnalysisOut>,
     /// The simulation.
     pub simulation: SimOut,
@@ -106,29 +107,45 @@ pub fn resolve(a: &EvalArgs) -> Result<Scenario> {
     base.overlaid(&a.scenario)?.resolve()
 }
 
-/// Runs `eval`: validation first, then the analysis, then the simulation.
+/// Runs `eval`: validation first, then the analysis, then the simulation. A valid scenario the
+/// analysis cannot evaluate (it refuses it, a quadrature does not converge, a value is not
+/// finite) still gives the simulation: the analysis is absent and `notes` says why. Thresholds
+/// outside the analysis' range have no analysis value (named in `notes`).
 ///
 /// # Errors
-/// Invalid input; analysis failures; non-finite results.
+/// Invalid input; engine failures; non-finite simulated values.
 pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
     let sc = resolve(a)?;
     let pool = pool(a.threads.unwrap_or(1))?;
     let ctx = sc.context();
     let mut notes: Vec<String> = sc.rate_note().into_iter().collect();
     let analysis = match sc.variant() {
-        Some(v) => {
-            let (cov, rate) = pool.install(|| sc.analyse(v))?;
-            Some(AnalysisOut {
-                variant: v.name(),
-                coverage: sc
-                    .thresholds_db()
-                    .iter()
-                    .zip(cov)
-                    .map(|(&threshold_db, p)| AnalysisPoint { threshold_db, p })
-                    .collect(),
-                ergodic_rate_nats: rate,
-            })
-        }
+        Some(v) => match pool.install(|| sc.analyse(v)) {
+            Ok(an) => {
+                notes.extend(an.outside.clone());
+                Some(AnalysisOut {
+                    variant: v.name(),
+                    coverage: sc
+                        .thresholds_db()
+                        .iter()
+                        .zip(&an.coverage)
+                        .filter_map(|(&threshold_db, p)| {
+                            p.map(|p| AnalysisPoint { threshold_db, p })
+                        })
+                        .collect(),
+                    ergodic_rate_nats: an.rate_nats,
+                })
+            }
+            Err(crate::Error::Analysis { variant, source }) => {
+                notes.push(format!("analysis {variant} not computed: {source}"));
+                None
+            }
+            Err(e @ crate::Error::NonFinite { .. }) => {
+                notes.push(format!("analysis not computed: {e}"));
+                None
+            }
+            Err(e) => return Err(e),
+        },
         None => {
             notes.push(format!("no analysis for scheme {}", sc.params().scheme));
             None
@@ -198,11 +215,12 @@ pub fn eval_and_print(a: &EvalArgs) -> Result<()> {
         .as_ref()
         .map_or("—".to_string(), |x| x.variant.clone());
     println!("{:>10} {:>18} {:>18}", "γ (dB)", "simulation ± 95%", name);
-    for (i, s) in out.simulation.coverage.iter().enumerate() {
+    for s in &out.simulation.coverage {
         let an = out
             .analysis
             .as_ref()
-            .map_or("—".into(), |x| format!("{:.4}", x.coverage[i].p));
+            .and_then(|x| x.coverage.iter().find(|c| c.threshold_db == s.threshold_db))
+            .map_or("—".into(), |c| format!("{:.4}", c.p));
         println!(
             "{:>10.1} {:>10.4} ± {:.4} {an:>18}",
             s.threshold_db, s.p, s.ci95

@@ -1,12 +1,15 @@
 //! The `uavcomp` command-line program as a library: `eval` (one scenario), `study` (parameter
 //! sweeps split into shards of the engine's chunks, resumable, with an exact merge), `merge`,
-//! `plot` (curves of a study's outputs through `output::plot`), and the Slurm tooling (job-array scripts, a one-node local cluster for tests).
+//! `plot` (curves of a study's outputs through `output::plot`), and the Slurm tooling (job-array
+//! scripts, a one-node local cluster for tests). [`command`] is the layer of `study` and `merge`
+//! that draws the default plots after the study machinery wrote its tables.
 //!
 //! One serde struct, [`ScenarioArgs`], is the `eval` flags, `eval --config` TOML, a study's
 //! `[fixed]` table and each study point; [`ScenarioArgs::resolve`] is its only validation.
 //! `cargo xtask eval` calls [`eval::eval_and_print`], the binary calls the same.
 
 pub mod channel_args;
+pub mod command;
 pub mod engine;
 mod error;
 pub mod eval;
@@ -59,8 +62,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-/// FNV-1a (64 bit) of `bytes`, as 16 hex digits: the identity of a study file in `meta.json`
-/// and in every partial result (a check that parts belong together, not a cryptographic hash).
+/// FNV-1a (64 bit) of `bytes`, as 16 hex digits: a study's id (of its canonical text) and a part
+/// file's checksum (a check against accidents, not a cryptographic hash).
 pub fn fnv1a64(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {

@@ -7,7 +7,7 @@
 
 use crate::study::{Study, StudyFile};
 use crate::{Error, Result};
-use output::plot::{self, Axis, Cell, Chart, Figure, Marker, Panel, Series, Style};
+use output::plot::{self, Axis, Chart, Figure, Marker, Panel, Series, Style};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -19,6 +19,8 @@ pub const MAX_CURVES: usize = 10;
 pub const MAX_FACETS: usize = 12;
 /// Panels per row of a figure.
 const COLUMNS: usize = 3;
+/// The size of one panel (px).
+const PANEL: (u32, u32) = (620, 440);
 /// The pseudo-axis of coverage thresholds (column `threshold_db`).
 pub const THRESHOLD: &str = "threshold";
 /// The pseudo-axis of a density's quantity (column `quantity`: signal, interference, sir).
@@ -111,6 +113,15 @@ struct Dim {
     log: bool,
 }
 
+/// `name = value` with the axis' unit ("height = 20 m", "k = 2"), for titles, legends and
+/// captions.
+fn name_value(name: &str, value: &str) -> String {
+    match axis_for(name, "SIR").unit {
+        output::plot::Unit::Of(u) if !u.is_empty() => format!("{name} = {value} {u}"),
+        _ => format!("{name} = {value}"),
+    }
+}
+
 /// A value as shown in titles, legends and captions: strings unquoted, floats as a person
 /// writes them (9 significant digits, so a log range's 7.999999999999998 reads 8).
 fn label(v: &toml::Value) -> String {
@@ -130,8 +141,23 @@ fn number(v: &toml::Value) -> Option<f64> {
     }
 }
 
-/// The title and unit of an axis by its study name.
-fn axis_for(name: &str) -> Axis {
+/// The ratio a study's coverage is of: `SIR`, `SINR` (every point's channel has a link
+/// budget), or `SIR/SINR` (some have).
+fn ratio(study: &Study) -> &'static str {
+    let noisy = study
+        .points()
+        .iter()
+        .filter(|p| p.scenario.network().channel().noise().is_some())
+        .count();
+    match noisy {
+        0 => "SIR",
+        n if n == study.points().len() => "SINR",
+        _ => "SIR/SINR",
+    }
+}
+
+/// The title and unit of an axis by its study name (`ratio`: what the thresholds are of).
+fn axis_for(name: &str, ratio: &str) -> Axis {
     match name {
         "alpha" => Axis::dimensionless("path-loss exponent α"),
         "lambda" => Axis::new("UAV density λ", "/km²"),
@@ -144,7 +170,7 @@ fn axis_for(name: &str) -> Axis {
         "k" => Axis::dimensionless("cooperating UAVs k"),
         "drops" => Axis::dimensionless("drops"),
         "seed" => Axis::dimensionless("seed"),
-        THRESHOLD => Axis::new("SIR threshold θ", "dB"),
+        THRESHOLD => Axis::new(&format!("{ratio} threshold θ"), "dB"),
         other => Axis::dimensionless(other),
     }
 }
@@ -199,10 +225,25 @@ fn read_rows(path: &Path) -> Result<Vec<Row>> {
 /// Reads a merged study folder's study (from `meta.json`).
 ///
 /// # Errors
-/// A missing or malformed `meta.json`; a study that no longer validates.
+/// [`Error::Input`] for a folder without `meta.json` (telling to run `uavcomp merge DIR` when
+/// it holds parts: a sharded study not merged yet); a malformed `meta.json`; a study that no
+/// longer validates.
 pub fn read_study(dir: &Path) -> Result<Study> {
     let meta = dir.join("meta.json");
-    let text = std::fs::read_to_string(&meta).map_err(|e| Error::io(&meta, e))?;
+    let text = std::fs::read_to_string(&meta).map_err(|e| {
+        let parts = crate::study::part_files(&dir.join(crate::study::PARTS_DIR)).unwrap_or_default();
+        if e.kind() == std::io::ErrorKind::NotFound && !parts.is_empty() {
+            Error::Parts(format!(
+                "{} has no merged results yet ({} part files in {}, no meta.json): run `uavcomp merge {}` first",
+                dir.display(),
+                parts.len(),
+                dir.join(crate::study::PARTS_DIR).display(),
+                dir.display()
+            ))
+        } else {
+            Error::input(&meta, e)
+        }
+    })?;
     let parse = |message: String| Error::Parse {
         path: meta.clone(),
         message,
@@ -214,11 +255,7 @@ pub fn read_study(dir: &Path) -> Result<Study> {
             .ok_or_else(|| parse("no `study` (not a study folder?)".into()))?,
     )
     .map_err(|e| parse(e.to_string()))?;
-    let hash = v
-        .get("study_file_fnv1a64")
-        .and_then(serde_json::Value::as_str)
-        .unwrap_or_default();
-    Study::new(file, hash, &meta)
+    Study::new(file, &meta)
 }
 
 fn dims(study: &Study, rows: &[Row], y: Output) -> Vec<Dim> {
@@ -534,16 +571,11 @@ pub fn figure(dir: &Path, spec: &PlotSpec) -> Result<Figure> {
         .iter()
         .enumerate()
         .filter(|(i, f)| f.is_some() && dims[*i].labels.len() > 1)
-        .map(|(i, f)| {
-            let unit = if dims[i].name == THRESHOLD { " dB" } else { "" };
-            format!(
-                "{} = {}{unit}",
-                dims[i].name,
-                dims[i].labels[f.unwrap_or(0)]
-            )
-        })
+        .map(|(i, f)| name_value(&dims[i].name, &dims[i].labels[f.unwrap_or(0)]))
         .collect();
-    let mut x_axis = axis_for(&x_name);
+    let ratio = ratio(&study);
+    // Every value of the x axis ticked (the layer keeps as many as fit, the last always).
+    let mut x_axis = axis_for(&x_name, ratio).with_ticks(xs.clone());
     if let Some(xi) = xi
         && dims[xi].log
         && xs.iter().all(|&x| x > 0.0)
@@ -551,7 +583,9 @@ pub fn figure(dir: &Path, spec: &PlotSpec) -> Result<Figure> {
         x_axis = x_axis.log();
     }
     let y_axis = match spec.y {
-        Output::Coverage => Axis::dimensionless("coverage probability P(SIR > θ)").range(0.0, 1.02),
+        Output::Coverage => {
+            Axis::dimensionless(&format!("coverage probability P({ratio} > θ)")).range(0.0, 1.02)
+        }
         Output::Rate => Axis::new("ergodic rate", "nats/s/Hz"),
         Output::Density => Axis::dimensionless("x · f(x) (density of ln x)"),
     };
@@ -574,7 +608,7 @@ pub fn figure(dir: &Path, spec: &PlotSpec) -> Result<Figure> {
     let mut drawn = 0usize;
     for f in 0..n_facets {
         let title = match fi {
-            Some(i) => format!("{} = {}", dims[i].name, dims[i].labels[f]),
+            Some(i) => name_value(&dims[i].name, &dims[i].labels[f]),
             None => spec.y.name().to_string(),
         };
         let xa = if density {
@@ -590,7 +624,10 @@ pub fn figure(dir: &Path, spec: &PlotSpec) -> Result<Figure> {
                 };
                 pts.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let name = match ci {
-                    Some(i) => format!("{} = {}, {legend}", dims[i].name, dims[i].labels[g]),
+                    Some(i) => format!(
+                        "{}, {legend}",
+                        name_value(&dims[i].name, &dims[i].labels[g])
+                    ),
                     None => legend.clone(),
                 };
                 let is_sim = cols[j].2.is_some();
@@ -624,62 +661,53 @@ pub fn figure(dir: &Path, spec: &PlotSpec) -> Result<Figure> {
     } else {
         Some(format!("held at: {}", fixed_text.join(", ")))
     };
-    Ok(grid(charts, caption))
+    Ok(Figure::grid(charts, COLUMNS, PANEL, caption.as_deref()))
 }
 
-/// Panels in rows of [`COLUMNS`], an optional caption below.
-fn grid(charts: Vec<Chart>, caption: Option<String>) -> Figure {
-    const W: u32 = 620;
-    const H: u32 = 440;
-    const CAP: u32 = 34;
-    let n = charts.len();
-    let cols = n.clamp(1, COLUMNS);
-    let rows = n.div_ceil(cols);
-    #[allow(clippy::cast_possible_truncation)] // at most MAX_FACETS panels
-    let (cols, rows) = (cols as u32, rows as u32);
-    let mut cells: Vec<Cell> = charts
-        .into_iter()
-        .enumerate()
-        .map(|(i, chart)| {
-            #[allow(clippy::cast_possible_truncation)]
-            let i = i as u32;
-            Cell {
-                at: ((i % cols) * W, (i / cols) * H),
-                size: (W, H),
-                chart,
-            }
-        })
-        .collect();
-    let cap = if let Some(c) = caption {
-        cells.push(Cell {
-            at: (0, rows * H),
-            size: (cols * W, CAP),
-            chart: Chart::Text(vec![c]),
-        });
-        CAP
-    } else {
-        0
-    };
-    Figure {
-        size: (cols * W, rows * H + cap),
-        cells,
-    }
-}
-
-/// The default file stem of `spec` in `dir`: `plot-<y>-<x>[-by-<facet>][-per-<curves>]`.
+/// The default file stem of `spec` in `dir`:
+/// `plot-<y>-<x>[-by-<facet>][-per-<curves>][-at-<axis>-<value>…]`, `<x>` the axis drawn
+/// (`threshold` for coverage, `x` for a density, the first numeric axis for the rate when no
+/// `--x` is given), so that plots of different selections never share a file.
 pub fn default_stem(dir: &Path, spec: &PlotSpec) -> PathBuf {
-    let mut s = format!(
-        "plot-{}-{}",
-        spec.y.name(),
-        spec.x.as_deref().unwrap_or("default")
-    );
+    let x = match (&spec.x, spec.y) {
+        (_, Output::Density) => BIN_CENTRE.to_string(),
+        (Some(x), _) => x.clone(),
+        (None, Output::Coverage) => THRESHOLD.to_string(),
+        (None, Output::Rate) => read_study(dir)
+            .ok()
+            .and_then(|st| {
+                st.axis_values()
+                    .iter()
+                    .find(|(_, v)| v.iter().all(|x| number(x).is_some()))
+                    .map(|(n, _)| (*n).to_string())
+            })
+            .unwrap_or_else(|| "default".into()),
+    };
+    let mut s = format!("plot-{}-{x}", spec.y.name());
     if let Some(f) = &spec.facet {
         let _ = write!(s, "-by-{f}");
     }
     if let Some(c) = &spec.curves {
         let _ = write!(s, "-per-{c}");
     }
+    for (a, v) in &spec.at {
+        let _ = write!(s, "-at-{}-{}", file_word(a), file_word(v));
+    }
     dir.join(s)
+}
+
+/// `w` with every character that is not a letter, a digit, `.`, `-` or `_` as `_` (a file
+/// name's word).
+fn file_word(w: &str) -> String {
+    w.chars()
+        .map(|c| {
+            if c.is_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// Draws `spec` from the study folder `dir` to `stem.png` and `stem.svg`.

@@ -6,7 +6,9 @@ use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use uavcomp::montecarlo::{RunConfig, Scheme};
-use uavcomp::stochgeo::{Analysis, HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Network};
+use uavcomp::stochgeo::{
+    Analysis, HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, MAX_THRESHOLD, MIN_THRESHOLD, Network,
+};
 
 /// Most drops per scenario: 10¹² (about 11 days at 10⁶ drops/s; the chunk index stays far below
 /// any stream limit).
@@ -84,13 +86,14 @@ pub struct ScenarioArgs {
     )]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub thresholds_db: Option<Vec<f64>>,
-    /// Analysis variant: paper, conditional-gamma, exact, gamma-<lemma1>-<lemma2>, or best
-    /// [default best: the most accurate available]. An error for schemes without analysis.
-    #[arg(long)]
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub variant: Option<String>,
-    /// The channel (Issue 12): LoS/NLoS environment, link budget (SINR), antennas, association;
-    /// in TOML a `[channel]` table (an overlay replaces it whole). Default: the paper's channel.
+    /// Analysis: paper, conditional-gamma, exact, gamma-<lemma1>-<lemma2>, or best [default
+    /// best: the most accurate available]. An error for schemes without analysis. (`variant`
+    /// is its former name, still accepted.)
+    #[arg(long, alias = "variant")]
+    #[serde(default, alias = "variant", skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<String>,
+    /// The channel: LoS/NLoS environment, link budget (SINR), antennas, association; in TOML a
+    /// `[channel]` table (an overlay replaces it whole). Default: the paper's channel.
     #[command(flatten)]
     #[serde(
         default,
@@ -152,18 +155,18 @@ fn check_f64(name: &str, x: f64, ok: bool, valid: &str) -> Result<f64> {
     }
 }
 
-/// Parses an analysis variant name (`best` = the network's most accurate route).
+/// Parses an analysis name (`best` = the network's most accurate one).
 ///
 /// # Errors
 /// An unknown name, with the list of valid ones.
-pub fn parse_variant(v: &str, net: &Network) -> Result<Analysis> {
+pub fn parse_analysis(v: &str, net: &Network) -> Result<Analysis> {
     if v == "best" {
         return Ok(net.best_analysis());
     }
     Analysis::parse(v).ok_or_else(|| {
         let names: Vec<String> = Analysis::all().iter().map(Analysis::name).collect();
         Error::invalid(
-            "analysis variant (--variant)",
+            "analysis (--analysis)",
             format!("'{v}'"),
             format!("one of best, paper, {}", names.join(", ")),
         )
@@ -174,9 +177,10 @@ impl ScenarioArgs {
     /// Reads a TOML file holding any of the keys (unknown keys are an error naming them).
     ///
     /// # Errors
-    /// The file cannot be read or does not parse.
+    /// [`Error::Input`] naming the path if it cannot be read; [`Error::Parse`] if it does not
+    /// parse.
     pub fn from_toml_file(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::input(path, e))?;
         toml::from_str(&text).map_err(|e| Error::Parse {
             path: path.into(),
             message: e.to_string(),
@@ -243,7 +247,7 @@ impl ScenarioArgs {
             .clone()
             .unwrap_or_else(|| vec![-10.0, -5.0, 0.0, 5.0, 10.0]);
         // Values the model's own checks would accept but that only produce overflow or stalls
-        // are rejected by the model's constructors (Issue 11); here: the program's own limits.
+        // are rejected by the model's constructors; here: the program's own limits.
         check_f64(
             "density λ (--lambda, per km²)",
             lambda,
@@ -300,23 +304,17 @@ impl ScenarioArgs {
             .heights(heights)
             .disk(radius)
             .comp_size(analysis_k.unwrap_or(1))
-            .channel(self.channel.channel().map_err(|message| {
-                Error::invalid(
-                    "channel",
-                    message,
-                    "the ranges of `uavcomp eval --help` (environment, link budget, antennas, association)",
-                )
-            })?)
+            .channel(self.channel.channel()?)
             .build()?;
-        let variant = match (&self.variant, analysis_k) {
+        let variant = match (&self.analysis, analysis_k) {
             (Some(v), None) => {
                 return Err(Error::invalid(
-                    "analysis variant (--variant)",
+                    "analysis (--analysis)",
                     format!("'{v}' with scheme {}", scheme.name()),
                     "given only for schemes with an analysis (proposed<k>, without)",
                 ));
             }
-            (Some(v), Some(_)) => Some(parse_variant(v, &network)?),
+            (Some(v), Some(_)) => Some(parse_analysis(v, &network)?),
             (None, Some(_)) => Some(network.best_analysis()),
             (None, None) => None,
         };
@@ -473,11 +471,14 @@ impl Scenario {
         )
     }
     /// Analysis coverage at the thresholds and (if defined) the ergodic rate in nats, by
-    /// `variant`; every number checked finite.
+    /// `variant`; every number checked finite. Thresholds outside the analysis' range
+    /// ([`MIN_THRESHOLD`] … [`MAX_THRESHOLD`], −50 … +60 dB; the simulation's is ±200 dB) have
+    /// no analysis value (`None`, with the reason in [`Analysed::outside`]); the others and the
+    /// rate are computed.
     ///
     /// # Errors
     /// [`Error::Analysis`] from the route; [`Error::NonFinite`].
-    pub fn analyse(&self, variant: Analysis) -> Result<(Vec<f64>, Option<f64>)> {
+    pub fn analyse(&self, variant: Analysis) -> Result<Analysed> {
         let name = variant.name();
         let wrap = |source| Error::Analysis {
             variant: name.clone(),
@@ -488,22 +489,68 @@ impl Scenario {
             .iter()
             .map(|t| 10f64.powf(t / 10.0))
             .collect();
-        let cov = self
-            .network
-            .coverage_probability(variant, &lin)
-            .map_err(wrap)?;
+        let within = |g: f64| (MIN_THRESHOLD..=MAX_THRESHOLD).contains(&g);
+        let inside: Vec<f64> = lin.iter().copied().filter(|&g| within(g)).collect();
+        let ev = self.network.evaluator(variant).map_err(wrap)?;
+        let values = if inside.is_empty() {
+            Vec::new()
+        } else {
+            ev.coverage(&inside).map_err(wrap)?
+        };
         let ctx = self.context();
-        for (p, t) in cov.iter().zip(&self.thresholds_db) {
-            finite(&format!("analysis {name} coverage at {t} dB"), *p, &ctx)?;
+        let mut values = values.into_iter();
+        let mut coverage = Vec::with_capacity(lin.len());
+        let mut outside = Vec::new();
+        for (&g, t) in lin.iter().zip(&self.thresholds_db) {
+            if within(g) {
+                let p = values.next().ok_or_else(|| Error::NonFinite {
+                    what: format!("analysis {name} coverage at {t} dB (missing)"),
+                    value: f64::NAN,
+                    context: ctx.clone(),
+                })?;
+                coverage.push(Some(finite(
+                    &format!("analysis {name} coverage at {t} dB"),
+                    p,
+                    &ctx,
+                )?));
+            } else {
+                coverage.push(None);
+                outside.push(format!("{t}"));
+            }
         }
+        let outside = (!outside.is_empty()).then(|| {
+            format!(
+                "analysis {name}: threshold{} {} dB outside its range {} … {} dB (the simulation's is ±{MAX_THRESHOLD_DB} dB): no analysis value there",
+                if outside.len() == 1 { "" } else { "s" },
+                outside.join(", "),
+                10.0 * MIN_THRESHOLD.log10(),
+                10.0 * MAX_THRESHOLD.log10(),
+            )
+        });
         let rate = if self.rate_defined {
-            let r = self.network.ergodic_rate(variant).map_err(wrap)?;
+            let r = ev.ergodic_rate().map_err(wrap)?;
             Some(finite(&format!("analysis {name} ergodic rate"), r, &ctx)?)
         } else {
             None
         };
-        Ok((cov, rate))
+        Ok(Analysed {
+            coverage,
+            outside,
+            rate_nats: rate,
+        })
     }
+}
+
+/// What an analysis gave for one scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Analysed {
+    /// Coverage per threshold (dimensionless); `None` where the threshold is outside the
+    /// analysis' range.
+    pub coverage: Vec<Option<f64>>,
+    /// Why some thresholds have no value (names them and the range); `None` if all have one.
+    pub outside: Option<String>,
+    /// The ergodic rate (nats), where defined.
+    pub rate_nats: Option<f64>,
 }
 
 use crate::error::finite;

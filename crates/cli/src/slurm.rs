@@ -3,7 +3,7 @@
 
 pub mod local;
 
-use crate::study::{Study, missing_shards};
+use crate::study::{PARTS_DIR, STUDY_FILE, Study, claim, missing_shards};
 use crate::{Error, Result, write_atomic};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -11,13 +11,14 @@ use std::process::Command;
 /// How to run a study on Slurm.
 #[derive(Clone, Debug)]
 pub struct SlurmOptions {
-    /// The study file (absolute in the script).
-    pub plan: PathBuf,
-    /// The study's output folder (absolute in the script).
+    /// The study's output folder (absolute in the script). The study itself is copied into it
+    /// (`study.toml`, its canonical text) when the scripts are written, and the tasks read that
+    /// copy: editing the plan file after submission cannot split a study.
     pub out: PathBuf,
     /// Number of array tasks K.
     pub shards: u64,
-    /// CPUs per task = the rayon pool of each task.
+    /// CPUs per task (`#SBATCH --cpus-per-task`); each task's rayon pool takes
+    /// `$SLURM_CPUS_PER_TASK` on its node (so an `sbatch --cpus-per-task=N` override holds).
     pub cpus_per_task: usize,
     /// `--time` of each task (Slurm's format, e.g. `01:00:00`).
     pub time: String,
@@ -31,15 +32,30 @@ fn absolute(p: &Path) -> Result<PathBuf> {
     std::path::absolute(p).map_err(|e| Error::io(p, e))
 }
 
-fn quote(p: &Path) -> String {
+/// `p` quoted for a POSIX shell (single quotes; a single quote inside as `'\''`).
+pub fn shell_quote(p: &Path) -> String {
     format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
 }
 
-/// Writes `out/slurm/array.sbatch` and `out/slurm/merge.sbatch`; returns their paths.
+/// The file `dir/tail` quoted for an `#SBATCH --output=` line: sbatch reads double quotes and
+/// backslash escapes there (not a shell), and `%` starts a filename pattern, so a literal `%`
+/// of `dir` is `%%`; `tail` is a pattern as written (`shard-%a.out`: `%a` = the array index).
+fn sbatch_output(dir: &Path, tail: &str) -> String {
+    let d = dir
+        .display()
+        .to_string()
+        .replace('\\', "\\\\")
+        .replace('"', "\\\"")
+        .replace('%', "%%");
+    format!("\"{d}/{tail}\"")
+}
+
+/// Claims `out` for `study` (its canonical text into `out/study.toml`, which the tasks read),
+/// writes `out/slurm/array.sbatch` and `out/slurm/merge.sbatch`; returns their paths.
 ///
 /// # Errors
-/// Invalid options; I/O.
-pub fn write_scripts(o: &SlurmOptions) -> Result<(PathBuf, PathBuf)> {
+/// Invalid options; another study's folder; I/O.
+pub fn write_scripts(study: &Study, o: &SlurmOptions) -> Result<(PathBuf, PathBuf)> {
     if !(1..=crate::study::MAX_SHARDS).contains(&o.shards) {
         return Err(Error::invalid(
             "shards (--shards)",
@@ -77,7 +93,9 @@ pub fn write_scripts(o: &SlurmOptions) -> Result<(PathBuf, PathBuf)> {
             "letters, digits, _ - .",
         ));
     }
-    let (plan, out, exe) = (absolute(&o.plan)?, absolute(&o.out)?, o.exe.clone());
+    let (out, exe) = (absolute(&o.out)?, o.exe.clone());
+    claim(study, &out)?;
+    let plan = out.join(STUDY_FILE);
     let dir = out.join("slurm");
     let partition = o
         .partition
@@ -91,23 +109,22 @@ pub fn write_scripts(o: &SlurmOptions) -> Result<(PathBuf, PathBuf)> {
         )
     };
     let array = format!(
-        "{}#SBATCH --array=0-{}\n#SBATCH --output={}/shard-%a.out\n# One shard of the study; rerunning a task only computes its missing parts.\nexec {} study {} --out {} --shard \"$SLURM_ARRAY_TASK_ID/{}\" --threads {} --quiet\n",
+        "{}#SBATCH --array=0-{}\n#SBATCH --output={}\n# One shard of the study (its copy in the study folder); rerunning a task only computes\n# its missing parts. Its threads: $SLURM_CPUS_PER_TASK.\nexec {} study {} --out {} --shard \"$SLURM_ARRAY_TASK_ID/{}\" --quiet\n",
         header("shard", o.cpus_per_task),
         o.shards - 1,
-        dir.display(),
-        quote(&exe),
-        quote(&plan),
-        quote(&out),
+        sbatch_output(&dir, "shard-%a.out"),
+        shell_quote(&exe),
+        shell_quote(&plan),
+        shell_quote(&out),
         o.shards,
-        o.cpus_per_task
     );
     let merge = format!(
-        "{}#SBATCH --output={}/merge.out\n# Runs after every array task succeeded (--dependency=afterok).\nexec {} merge --out {} {}/parts\n",
+        "{}#SBATCH --output={}\n# Runs after every array task succeeded (--dependency=afterok).\nexec {} merge --out {} {}\n",
         header("merge", 1),
-        dir.display(),
-        quote(&exe),
-        quote(&out),
-        quote(&out)
+        sbatch_output(&dir, "merge.out"),
+        shell_quote(&exe),
+        shell_quote(&out),
+        shell_quote(&out.join(PARTS_DIR))
     );
     let (a, m) = (dir.join("array.sbatch"), dir.join("merge.sbatch"));
     write_atomic(&a, array.as_bytes())?;
@@ -154,11 +171,11 @@ pub struct Submitted {
 /// job with `--dependency=afterok:<array id>`.
 ///
 /// # Errors
-/// sbatch failing or absent.
+/// As [`write_scripts`]; a corrupt part; sbatch failing or absent.
 pub fn submit(study: &Study, o: &SlurmOptions, resume: bool) -> Result<Submitted> {
-    let (array, merge) = write_scripts(o)?;
+    let (array, merge) = write_scripts(study, o)?;
     let shards: Vec<u64> = if resume {
-        missing_shards(study, &o.out, o.shards)
+        missing_shards(study, &o.out, o.shards)?
     } else {
         (0..o.shards).collect()
     };
@@ -185,5 +202,33 @@ pub fn submit(study: &Study, o: &SlurmOptions, resume: bool) -> Result<Submitted
         array: array_id,
         merge: merge_id,
         shards,
+    })
+}
+
+/// The shell command that submits `shards` of the array (all of them when `None`) and the merge
+/// job after them, as a person types it (paths quoted).
+pub fn submit_command(array: &Path, merge: &Path, shards: Option<&[u64]>) -> String {
+    let list = shards.map(|s| {
+        format!(
+            " --array={}",
+            s.iter().map(u64::to_string).collect::<Vec<_>>().join(",")
+        )
+    });
+    format!(
+        "id=$(sbatch --parsable{} {}) && sbatch --dependency=afterok:$id {}",
+        list.unwrap_or_default(),
+        shell_quote(array),
+        shell_quote(merge)
+    )
+}
+
+/// A warning when `shards` exceeds the study's units of work (the extra tasks compute nothing).
+pub fn idle_warning(study: &Study, shards: u64) -> Option<String> {
+    let units = study.total_units();
+    (shards > units).then(|| {
+        format!(
+            "warning: --shards {shards} exceeds the study's {units} units of work: {} array tasks will have nothing to compute (use --shards {units} or fewer)",
+            shards - units
+        )
     })
 }

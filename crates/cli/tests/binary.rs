@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{SMALL_STUDY, assert_same_finals, run_bounded, scratch, uavcomp};
+use common::{Gen, SMALL_STUDY, assert_same_finals, run_bounded, scratch, uavcomp};
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
@@ -65,10 +65,12 @@ fn assert_clean(args: &[String], out: &std::process::Output) -> bool {
 #[test]
 fn eval_rejects_bad_input_before_any_work_with_the_parameter_named() {
     let cases: &[(&[&str], &str)] = &[
+        // `--variant` is the hidden former name of `--analysis`.
         (
             &["--scheme", "conventional2", "--variant", "paper"],
-            "variant",
+            "analysis",
         ),
+        (&["--scheme", "without", "--analysis", "bogus"], "analysis"),
         (&["--threads", "0"], "threads"),
         (&["--threads", "100000000"], "threads"),
         (&["--alpha", "nan"], "α"),
@@ -79,7 +81,7 @@ fn eval_rejects_bad_input_before_any_work_with_the_parameter_named() {
         (&["--seed", "18446744073709551615"], "seed"),
         (&["--thresholds-db", "1e300"], "threshold"),
         (&["--scheme", "delaunay", "--k", "4"], "CoMP set size"),
-        (&["--variant", "bogus"], "variant"),
+        (&["--variant", "bogus"], "analysis"),
         (&["--scheme", "bogus"], "scheme"),
     ];
     for (args, name) in cases {
@@ -100,31 +102,14 @@ fn eval_rejects_bad_input_before_any_work_with_the_parameter_named() {
     }
 }
 
-/// A small deterministic generator (SplitMix64) so every run of the test throws the same values.
-struct Gen(u64);
-impl Gen {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+/// log-uniform in [lo, hi], or (one time in sixteen) a hostile value.
+fn value(g: &mut Gen, lo: f64, hi: f64) -> String {
+    if g.next().is_multiple_of(16) {
+        return g
+            .pick(&["0", "-1", "nan", "inf", "-inf", "1e308", "1e-308", "x", ""])
+            .into();
     }
-    fn pick<'a>(&mut self, xs: &[&'a str]) -> &'a str {
-        xs[(self.next() % xs.len() as u64) as usize]
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// log-uniform in [lo, hi], or (one time in sixteen) a hostile value.
-    fn value(&mut self, lo: f64, hi: f64) -> String {
-        if self.next().is_multiple_of(16) {
-            return self
-                .pick(&["0", "-1", "nan", "inf", "-inf", "1e308", "1e-308", "x", ""])
-                .into();
-        }
-        format!("{}", lo * (hi / lo).powf(self.unit()))
-    }
+    format!("{}", lo * (hi / lo).powf(g.unit()))
 }
 
 fn random_flags(g: &mut Gen) -> Vec<String> {
@@ -133,13 +118,13 @@ fn random_flags(g: &mut Gen) -> Vec<String> {
         a.push(format!("--{name}"));
         a.push(v);
     };
-    flag("alpha", g.value(2.1, 6.0));
-    flag("lambda", g.value(0.5, 50.0));
-    flag("m", g.value(0.5, 6.0));
-    flag("omega", g.value(0.1, 10.0));
-    flag("hmin", g.value(1.0, 100.0));
-    flag("hmax", g.value(100.0, 400.0));
-    flag("radius", g.value(1000.0, 4000.0));
+    flag("alpha", value(g, 2.1, 6.0));
+    flag("lambda", value(g, 0.5, 50.0));
+    flag("m", value(g, 0.5, 6.0));
+    flag("omega", value(g, 0.1, 10.0));
+    flag("hmin", value(g, 1.0, 100.0));
+    flag("hmax", value(g, 100.0, 400.0));
+    flag("radius", value(g, 1000.0, 4000.0));
     flag("drops", g.pick(&["1", "2", "100", "500", "0", "-3"]).into());
     flag("threads", g.pick(&["1", "2", "0", "5000"]).into());
     flag(
@@ -165,7 +150,7 @@ fn random_flags(g: &mut Gen) -> Vec<String> {
     flag("scheme", scheme.into());
     if g.next().is_multiple_of(2) {
         flag(
-            "variant",
+            "analysis",
             g.pick(&[
                 "paper",
                 "gamma-exact-moments-excluded",
@@ -178,7 +163,7 @@ fn random_flags(g: &mut Gen) -> Vec<String> {
         // Never the default `best` (the exact route at k > 1 is legitimately slow), nor
         // conditional-gamma (its bounded work is tested in tests/tests/analysis_bounded.rs and
         // by `conditional_gamma_with_small_heights_finishes`).
-        flag("variant", "paper".into());
+        flag("analysis", "paper".into());
     }
     a
 }
@@ -210,7 +195,7 @@ fn random_toml_never_panics_hangs_or_prints_nan() {
             ("radius", 1000.0, 4000.0),
         ] {
             if !g.next().is_multiple_of(3) {
-                let v = g.value(lo, hi);
+                let v = value(&mut g, lo, hi);
                 // Numbers as numbers, the rest as they come (strings, empty, junk).
                 let v = if v.parse::<f64>().is_ok() && !v.contains("inf") && !v.contains("nan") {
                     v
@@ -236,7 +221,7 @@ fn random_toml_never_panics_hangs_or_prints_nan() {
             "",
             "",
         ]));
-        text.push_str("variant = \"paper\"\n");
+        text.push_str("analysis = \"paper\"\n");
         let f = d.join(format!("s{i}.toml"));
         std::fs::write(&f, &text).unwrap();
         let args = vec![
@@ -316,78 +301,13 @@ fn a_killed_study_resumes_to_the_bytes_of_an_uninterrupted_run() {
     assert_same_finals(&whole, &killed);
 }
 
-#[test]
-fn slurm_scripts_name_the_shards_and_the_merge() {
-    let d = scratch("scripts");
-    let plan = d.join("plan.toml");
-    std::fs::write(&plan, SMALL_STUDY).unwrap();
-    let out = d.join("out");
-    let o = run_bounded(
-        uavcomp()
-            .arg("study")
-            .arg(&plan)
-            .arg("--out")
-            .arg(&out)
-            .args([
-                "--slurm",
-                "--shards",
-                "5",
-                "--threads",
-                "3",
-                "--time",
-                "00:10:00",
-                "--partition",
-                "debug",
-                "--exe",
-                "uavcomp",
-            ]),
-        Duration::from_secs(30),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let a = std::fs::read_to_string(out.join("slurm/array.sbatch")).unwrap();
-    for s in [
-        "--array=0-4",
-        "--cpus-per-task=3",
-        "--time=00:10:00",
-        "--partition=debug",
-        "--shard \"$SLURM_ARRAY_TASK_ID/5\"",
-        "--threads 3",
-    ] {
-        assert!(a.contains(s), "{s} not in\n{a}");
-    }
-    let m = std::fs::read_to_string(out.join("slurm/merge.sbatch")).unwrap();
-    assert!(m.contains("merge --out"), "{m}");
-    for bad in [
-        &["--shards", "0"][..],
-        &["--time", "soon"],
-        &["--partition", "a b"],
-        &["--threads", "0"],
-    ] {
-        let o = run_bounded(
-            uavcomp()
-                .arg("study")
-                .arg(&plan)
-                .arg("--out")
-                .arg(&out)
-                .arg("--slurm")
-                .args(bad),
-            Duration::from_secs(30),
-        );
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "{bad:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    }
-}
-
 /// Found by the fuzz test above: the conditional-Gamma analysis with α = 4.95, λ = 1.5 /km²,
 /// m = 4.14, Hmin = 2.4 m, k = 2 ran for minutes. The cause: the conditional Gamma fits are
 /// degenerate there (signal shape ≈ 6e-4 as r_k grows, interference shape → 0 at the disk's
 /// edge), and each `Eq: CP` rule then ran to its 20 000-node budget. Now the route's
-/// constructor probes the fits and refuses with a typed error naming the shapes (exit 2 at
-/// once); `RUN_LIMIT` is the hang guard.
+/// constructor probes the fits and refuses with a typed error naming the shapes, at once; the
+/// scenario is valid, so `eval` prints the simulation and the analysis' reason (exit 0);
+/// `RUN_LIMIT` is the hang guard.
 #[test]
 fn conditional_gamma_with_small_heights_finishes() {
     let args: Vec<String> = [
@@ -411,16 +331,18 @@ fn conditional_gamma_with_small_heights_finishes() {
         "500",
         "--scheme",
         "proposed2",
-        "--variant",
+        "--analysis",
         "conditional-gamma",
     ]
     .map(String::from)
     .to_vec();
     let out = run_bounded(uavcomp().args(&args), RUN_LIMIT);
-    assert!(!assert_clean(&args, &out), "expected the typed refusal");
-    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(assert_clean(&args, &out), "expected the simulation");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["analysis"].is_null(), "{v}");
+    let notes = v["notes"].to_string();
     assert!(
-        err.contains("conditional-gamma cannot evaluate this network") && err.contains("ν = "),
-        "{err}"
+        notes.contains("conditional-gamma cannot evaluate this network") && notes.contains("ν = "),
+        "{notes}"
     );
 }

@@ -183,9 +183,132 @@ fn bad_axes_and_outputs_exit_2_naming_the_valid_ones() {
             assert!(err.contains(w), "{args:?}: '{w}' not in: {err}");
         }
     }
-    // Not a study folder: an I/O error (exit 1) naming the file.
+    // Not a study folder: bad input (exit 2) naming the file it needs.
     let o = run_bounded(uavcomp().arg("plot").arg(out.join("nothing")), LIMIT);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("meta.json"), "{err}");
+}
+
+/// 4 α × 3 heights on a SINR channel (a link budget), simulation only: a coverage figure of
+/// four panels (a curve per height) and a rate figure against α of three panels.
+const PANEL_STUDY: &str = r#"
+[fixed]
+radius = 1500.0
+drops = 4096
+seed = 5
+thresholds_db = [-10.0, -8.0, -6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0, 8.0, 10.0]
+[fixed.channel]
+tx_power_dbm = 20.0
+[[axis]]
+name = "alpha"
+values = [2.5, 3.0, 3.5, 4.0]
+[[axis]]
+name = "height"
+values = [20.0, 50.0, 100.0]
+[outputs]
+analysis = []
+"#;
+
+fn panel_study() -> &'static PathBuf {
+    static R: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    R.get_or_init(|| common::reference_run("plot-panels", PANEL_STUDY))
+}
+
+/// The figure rules of `cargo xtask repro`'s smoke test, spelled out on a study figure's
+/// layout: no two tick labels overlap, legends clear of the data and of every plot area, each
+/// panel keeps most of its width, every labelled series is in a legend.
+fn assert_readable(l: &output::plot::Layout, what: &str) {
+    assert!(l.problems().is_empty(), "{what}: {:?}", l.problems());
+    let ticks: Vec<_> = l.panels.iter().flat_map(|p| &p.ticks).collect();
+    assert!(ticks.len() >= 4 * l.panels.len(), "{what}: too few ticks");
+    for (i, a) in ticks.iter().enumerate() {
+        for b in &ticks[i + 1..] {
+            let apart = a.rect[2] < b.rect[0]
+                || b.rect[2] < a.rect[0]
+                || a.rect[3] < b.rect[1]
+                || b.rect[3] < a.rect[1];
+            assert!(apart, "{what}: ticks '{}' and '{}' overlap", a.text, b.text);
+        }
+    }
+    for p in &l.panels {
+        let width = p.plot_area[2] - p.plot_area[0];
+        assert!(width >= 465, "{what} '{}': plot {width} px of 620", p.title);
+        if let Some([x0, y0, x1, y1]) = p.legend {
+            for s in &p.series {
+                assert!(
+                    !s.pixels
+                        .iter()
+                        .any(|&[x, y]| x >= x0 && x <= x1 && y >= y0 && y <= y1),
+                    "{what} '{}': legend over '{}'",
+                    p.title,
+                    s.label
+                );
+            }
+        }
+    }
+    if l.panels.len() > 1 {
+        assert_eq!(l.legends.len(), 1, "{what}: one shared legend");
+        assert!(l.panels.iter().all(|p| p.legend.is_none()), "{what}");
+    }
+}
+
+#[test]
+fn study_plots_are_readable_sinr_labelled_with_units_and_every_value_ticked() {
+    let out = panel_study();
+    assert_png_svg(&out.join("coverage"));
+    assert_png_svg(&out.join("rate"));
+    // The default coverage figure: a panel per α, a curve per height.
+    let mut cov = PlotSpec::new(Output::Coverage);
+    cov.facet = Some("alpha".into());
+    cov.curves = Some("height".into());
+    let fig = figure(out, &cov).unwrap();
+    let l = output::plot::render(&fig, &out.join("check-coverage")).unwrap();
+    assert_readable(&l, "coverage");
+    assert_eq!(l.panels.len(), 4);
+    let p = &l.panels[0];
+    assert_eq!(p.title, "alpha = 2.5");
+    assert_eq!(p.axes[0].label, "SINR threshold θ (dB)");
+    assert!(
+        p.axes[1].label.contains("P(SINR > θ)"),
+        "{}",
+        p.axes[1].label
+    );
+    assert!(
+        l.legends[0]
+            .entries
+            .iter()
+            .any(|(e, _)| e == "height = 20 m, simulation (95 % CI)"),
+        "{:?}",
+        l.legends[0].entries
+    );
+    // The default rate figure: against α, a panel per height; every α ticked, the last too.
+    let mut rate = PlotSpec::new(Output::Rate);
+    rate.x = Some("alpha".into());
+    rate.facet = Some("height".into());
+    let fig = figure(out, &rate).unwrap();
+    let l = output::plot::render(&fig, &out.join("check-rate")).unwrap();
+    assert_readable(&l, "rate");
+    let titles: Vec<&str> = l.panels.iter().map(|p| p.title.as_str()).collect();
+    assert_eq!(titles, ["height = 20 m", "height = 50 m", "height = 100 m"]);
+    for p in &l.panels {
+        let xs: Vec<&str> = p
+            .ticks
+            .iter()
+            .filter(|t| t.axis == "x")
+            .map(|t| t.text.as_str())
+            .collect();
+        assert_eq!(xs, ["2.5", "3", "3.5", "4"], "{}", p.title);
+    }
+}
+
+#[test]
+fn plot_at_names_its_files_after_the_selection() {
+    let out = panel_study();
+    for h in ["50", "100"] {
+        let at = format!("height={h}");
+        let o = run_bounded(uavcomp().arg("plot").arg(out).args(["--at", &at]), LIMIT);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert_png_svg(&out.join(format!("plot-coverage-threshold-at-height-{h}")));
+    }
 }

@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::{SMALL_STUDY, assert_same_finals, run_bounded, scratch, uavcomp_installed as uavcomp};
+use common::{SMALL_STUDY, assert_same_finals, run_bounded, scratch, uavcomp};
 use std::path::Path;
 use std::time::Duration;
 use uavcomp_cli::slurm::local::Cluster;

@@ -103,12 +103,26 @@ fn bad_channel_axes_are_typed_errors() {
         e.contains("network.alpha") && e.contains("channel.<key>"),
         "{e}"
     );
-    let e = with_axes(
-        "[[axis]]\nname = \"channel\"\nvalues = [{environment = \"urban\"}]\n\
-         [[axis]]\nname = \"channel.tx_power_dbm\"\nvalues = [10.0]\n",
-    );
+    let no_fixed_channel = COMMON.replace("[fixed.channel]\ntx_power_dbm = 20.0\n", "");
+    let e = study_from(
+        &dir,
+        &format!(
+            "{no_fixed_channel}\n[[axis]]\nname = \"channel.tx_power_dbm\"\nvalues = [10.0]\n\
+             [[axis]]\nname = \"channel\"\nvalues = [{{environment = \"urban\"}}]\n"
+        ),
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
     assert!(
         e.contains("channel.tx_power_dbm") && e.contains("not together"),
+        "{e}"
+    );
+    // A whole-table axis beside [fixed.channel] keys would drop them: refused, naming them.
+    let e = with_axes("[[axis]]\nname = \"channel\"\nvalues = [{environment = \"urban\"}]\n");
+    assert!(
+        e.contains("[fixed.channel] sets tx_power_dbm = 20.0")
+            && e.contains("put the fixed keys into each"),
         "{e}"
     );
     let e = with_axes("[[axis]]\nname = \"channel.environment\"\nvalues = [\"moon\"]\n");

@@ -1,57 +1,20 @@
 //! `[outputs.density]`: the simulated histograms of S, I and the SIR and the analysis densities
 //! at the bin centres (`density.csv`, `density.png|svg`). The histogram counts are the engine's
 //! own (a direct whole run gives the same integers), the analysis cells are the model's
-//! density at the bin centre, the intervals are Wilson's; every shard count, every partition of
-//! the chunks and every merge order give the same bytes, a resumed run too, any thread count.
+//! density at the bin centre, the intervals are Wilson's; a resumed run recomputes only what is
+//! missing. (Shard layouts and partitions: `study_shards.rs`.)
 
 mod common;
 
 use common::{
-    assert_same_files, merge_partition, reference_run, run_options, run_shards_reversed, scratch,
-    study_from, total_units,
+    DENSITY_FINAL as FINAL, DENSITY_STUDY, assert_same_files, reference_run, run_whole, scratch,
+    study_from,
 };
-use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use uavcomp::stochgeo::{Analysis, HeightLaw, Network, Quantity};
 use uavcomp_cli::plot::{Output, PlotSpec, figure};
-use uavcomp_cli::study::{Shard, Study, part_files, run_study};
-
-/// 2 points (α) of 3 chunks each (2 · 4096 + 50 drops), densities on 6 bins per quantity, the
-/// paper's analysis (has densities) and the exact route (has none: empty cells and a note).
-const DENSITY_STUDY: &str = r#"
-[fixed]
-radius = 1500.0
-drops = 8242
-seed = 11
-scheme = "proposed2"
-thresholds_db = [-5.0, 0.0, 5.0]
-
-[[axis]]
-name = "alpha"
-values = [2.5, 3.5]
-
-[outputs]
-analysis = ["paper", "exact"]
-rate = false
-
-[outputs.density]
-bins = 6
-signal = [1e-9, 1e-3]
-interference = [1e-10, 1e-3]
-sir = [1e-2, 1e3]
-"#;
-
-const UNITS: u64 = 6;
-const FINAL: [&str; 7] = [
-    "coverage.csv",
-    "density.csv",
-    "meta.json",
-    "coverage.png",
-    "coverage.svg",
-    "density.png",
-    "density.svg",
-];
+use uavcomp_cli::study::{Study, part_files};
 
 fn study(dir: &Path) -> Study {
     study_from(dir, DENSITY_STUDY).unwrap()
@@ -182,18 +145,6 @@ fn density_rows_are_the_engines_histogram_and_the_models_density() {
 }
 
 #[test]
-fn every_shard_count_gives_the_unsharded_bytes() {
-    let reference = reference();
-    for k in [1u64, 2, 3, 7] {
-        let d = scratch(&format!("density-k{k}"));
-        let s = study(&d);
-        let out = d.join("out");
-        run_shards_reversed(&s, &out, k);
-        assert_same_files(reference, &out, &FINAL);
-    }
-}
-
-#[test]
 fn a_resumed_run_recomputes_only_missing_parts_and_gives_the_same_bytes() {
     let reference = reference();
     let d = scratch("density-resume");
@@ -201,7 +152,7 @@ fn a_resumed_run_recomputes_only_missing_parts_and_gives_the_same_bytes() {
     let out = d.join("out");
     // A run that lost its second point's part (killed before writing it): the same command
     // recomputes that part only.
-    run_study(&s, &run_options(&out, Shard::ALL, 2)).unwrap();
+    run_whole(&s, &out, 2);
     let mut before = part_files(&out.join("parts")).unwrap();
     assert_eq!(before.len(), 2);
     std::fs::remove_file(before.pop().unwrap()).unwrap();
@@ -211,7 +162,7 @@ fn a_resumed_run_recomputes_only_missing_parts_and_gives_the_same_bytes() {
         .map(|f| std::fs::metadata(f).unwrap().modified().unwrap())
         .collect();
     std::thread::sleep(std::time::Duration::from_millis(20));
-    run_study(&s, &run_options(&out, Shard::ALL, 2)).unwrap();
+    run_whole(&s, &out, 2);
     assert_eq!(part_files(&out.join("parts")).unwrap().len(), 2);
     for (f, t) in before.iter().zip(&stamp) {
         assert_eq!(
@@ -261,7 +212,7 @@ fn analysis_only_densities_have_no_simulation_columns() {
     let s = study_from(&d, &text).unwrap();
     assert_eq!(s.total_units(), 2);
     let out = d.join("out");
-    run_study(&s, &run_options(&out, Shard::ALL, 1)).unwrap();
+    run_whole(&s, &out, 1);
     let (head, rows) = read_csv(&out.join("density.csv"));
     assert!(!head.iter().any(|h| h.starts_with("sim_")), "{head:?}");
     assert_eq!(rows.len(), 2 * 3 * 6);
@@ -340,33 +291,11 @@ fn the_density_plot_draws_the_csv_rows() {
     let small = scratch("density-plot-bad");
     let s = study_from(&small, common::SMALL_STUDY).unwrap();
     let o = small.join("out");
-    run_study(&s, &run_options(&o, Shard::ALL, 2)).unwrap();
+    run_whole(&s, &o, 2);
     let e = figure(&o, &PlotSpec::new(Output::Density)).unwrap_err();
     assert!(e.to_string().contains("outputs.density"), "{e}");
     let mut bad = PlotSpec::new(Output::Density);
     bad.x = Some("alpha".into());
     let e = figure(out, &bad).unwrap_err();
     assert!(e.to_string().contains("bin centres"), "{e}");
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
-
-    /// Any partition of the 6 units into contiguous tasks, merged in any order, gives the
-    /// unsharded bytes (the histograms' integer counts fold exactly).
-    #[test]
-    fn any_partition_and_merge_order_gives_the_same_bytes(
-        cuts in proptest::collection::btree_set(1u64..UNITS, 0..5),
-        order in any::<u64>(),
-    ) {
-        let reference = reference();
-        let d = scratch(&format!("density-partition-{order:x}"));
-        let s = study(&d);
-        let out = d.join("out");
-        prop_assert_eq!(total_units(&s), UNITS);
-        merge_partition(&s, &out, cuts, order);
-        for f in FINAL {
-            prop_assert_eq!(std::fs::read(reference.join(f)).unwrap(), std::fs::read(out.join(f)).unwrap(), "{}", f);
-        }
-    }
 }

@@ -4,17 +4,13 @@
 mod common;
 
 use common::{scratch, uavcomp};
+use uavcomp_cli::Error;
 use uavcomp_cli::ScenarioArgs;
 use uavcomp_cli::study::{RunOptions, Shard, Study, StudyFile, run_study};
-use uavcomp_cli::{Error, fnv1a64};
 
 fn study(text: &str) -> uavcomp_cli::Result<Study> {
     let file: StudyFile = toml::from_str(text).unwrap();
-    Study::new(
-        file,
-        &fnv1a64(text.as_bytes()),
-        std::path::Path::new("test.toml"),
-    )
+    Study::new(file, std::path::Path::new("test.toml"))
 }
 
 #[test]

@@ -643,12 +643,7 @@ fn study<'py>(
             .extract()?;
         let file: StudyFile = serde_json::from_str(&json)
             .map_err(|e| PyValueError::new_err(format!("invalid study: {e}")))?;
-        Study::new(
-            file,
-            &uavcomp_cli::fnv1a64(json.as_bytes()),
-            std::path::Path::new("<dict>"),
-        )
-        .map_err(plan_error)?
+        Study::new(file, std::path::Path::new("<dict>")).map_err(plan_error)?
     } else {
         let path: std::path::PathBuf = study.extract().map_err(|_| {
             PyValueError::new_err("invalid study: must be a path to a TOML study file or a dict")

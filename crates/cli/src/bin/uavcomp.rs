@@ -1,15 +1,15 @@
 //! `uavcomp`: evaluate a scenario, run (sharded, resumable) parameter studies, merge and plot
 //! them, and submit them to Slurm. Exit code 0 on success, 2 on bad input, 1 on environment failures.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::path::PathBuf;
 use uavcomp_cli::eval::{EvalArgs, eval_and_print};
 use uavcomp_cli::plot::{Output, PlotSpec, default_stem, plot};
-use uavcomp_cli::slurm::{SlurmOptions, submit, write_scripts};
+use uavcomp_cli::slurm::{SlurmOptions, idle_warning, submit, submit_command, write_scripts};
 use uavcomp_cli::study::{
-    RunOptions, Shard, Study, errors_summary, merge, part_files, recorded_errors, run_study,
+    RunOptions, Shard, Study, errors_summary, missing_shards, recorded_errors,
 };
-use uavcomp_cli::{Error, Result};
+use uavcomp_cli::{Error, Result, command};
 
 #[derive(Parser)]
 #[command(
@@ -28,7 +28,7 @@ enum Cmd {
     Eval(Box<EvalArgs>),
     /// Run a study file (all of it, one shard, or as a Slurm job array).
     Study(StudyArgs),
-    /// Merge part files (or folders of them) into the study's final files.
+    /// Merge a study's parts (its folder, its parts/ folder or part files) into its final files.
     Merge(MergeArgs),
     /// Plot a merged study's output against a swept axis (PNG + SVG).
     Plot(PlotArgs),
@@ -75,10 +75,12 @@ struct StudyArgs {
     /// Output folder (owned by this study; parts in DIR/parts).
     #[arg(long)]
     out: PathBuf,
-    /// Compute only shard i of K (0-based), e.g. `--shard 3/8`; no merge.
+    /// Compute only shard i of K (0-based), e.g. `--shard 3/8`; no merge (`uavcomp merge DIR`
+    /// when every shard is done), even for `--shard 0/1`.
     #[arg(long)]
     shard: Option<String>,
-    /// Threads (1 ..= 1024) [default: the machine's CPUs]; the CPUs per task with --slurm.
+    /// Threads (1 ..= 1024) [default: $SLURM_CPUS_PER_TASK inside a Slurm job, else the
+    /// machine's CPUs]; with --slurm: the CPUs per task [default 1].
     #[arg(long)]
     threads: Option<usize>,
     /// No progress output.
@@ -90,12 +92,13 @@ struct StudyArgs {
     /// With --slurm: submit them (sbatch).
     #[arg(long, requires = "slurm")]
     submit: bool,
-    /// With --slurm --submit: submit only the shards whose parts are missing.
-    #[arg(long, requires = "submit")]
+    /// With --slurm: only the shards whose parts are missing (submitted with --submit, else
+    /// listed with the command that submits them).
+    #[arg(long, requires = "slurm")]
     resume: bool,
-    /// With --slurm: number of array tasks K (1 ..= 100000).
-    #[arg(long, default_value_t = 4)]
-    shards: u64,
+    /// With --slurm: number of array tasks K (1 ..= 100000) [default 4].
+    #[arg(long, requires = "slurm")]
+    shards: Option<u64>,
     /// With --slurm: time limit per task.
     #[arg(long, default_value = "01:00:00")]
     time: String,
@@ -109,81 +112,115 @@ struct StudyArgs {
 
 #[derive(clap::Args)]
 struct MergeArgs {
-    /// Part files or folders of part files (DIR/parts/* or DIR/parts).
+    /// A study folder (DIR: its DIR/parts), folders of part files or part files.
     #[arg(required = true)]
     parts: Vec<PathBuf>,
-    /// Where the final files go [default: the folder above the first part's folder].
+    /// Where the final files go (claimed for the parts' study: another study's folder is
+    /// refused) [default: the study folder of the first input].
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
+/// The threads of a run: `--threads`, else `$SLURM_CPUS_PER_TASK` (a Slurm task's CPUs), else
+/// this machine's CPUs.
+fn threads(given: Option<usize>) -> Result<usize> {
+    if let Some(t) = given {
+        return Ok(t);
+    }
+    if let Ok(v) = std::env::var("SLURM_CPUS_PER_TASK") {
+        return v.trim().parse::<usize>().map_err(|_| {
+            Error::invalid(
+                "SLURM_CPUS_PER_TASK (environment)",
+                format!("'{v}'"),
+                "a number of CPUs 1 ..= 1024 (or pass --threads)",
+            )
+        });
+    }
+    Ok(std::thread::available_parallelism().map_or(1, std::num::NonZero::get))
+}
+
 fn study(a: &StudyArgs) -> Result<()> {
     let study = Study::from_file(&a.plan)?;
-    let threads = a
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
     if a.slurm {
-        if a.shard.is_some() {
-            return Err(Error::invalid(
-                "--shard",
-                "with --slurm",
-                "absent: the array gives each task its shard",
-            ));
-        }
-        let exe = match &a.exe {
-            Some(e) => e.clone(),
-            None => std::env::current_exe().map_err(|e| Error::io("current executable", e))?,
-        };
-        let o = SlurmOptions {
-            plan: a.plan.clone(),
-            out: a.out.clone(),
-            shards: a.shards,
-            cpus_per_task: threads,
-            time: a.time.clone(),
-            partition: a.partition.clone(),
-            exe,
-        };
-        if a.submit {
-            let s = submit(&study, &o, a.resume)?;
-            let shards: Vec<String> = s.shards.iter().map(u64::to_string).collect();
-            println!(
-                "array job {} (shards {}), merge job {}",
-                s.array.as_deref().unwrap_or("none"),
-                if shards.is_empty() {
-                    "none missing".into()
-                } else {
-                    shards.join(",")
-                },
-                s.merge
-            );
-        } else {
-            let (array, merge) = write_scripts(&o)?;
-            println!("wrote {} and {}", array.display(), merge.display());
-            println!(
-                "submit: id=$(sbatch --parsable {}) && sbatch --dependency=afterok:$id {}",
-                array.display(),
-                merge.display()
-            );
-        }
-        return Ok(());
+        return slurm(a, &study);
     }
     let shard = match &a.shard {
         Some(s) => s.parse::<Shard>()?,
         None => Shard::ALL,
     };
-    run_study(
-        &study,
-        &RunOptions {
-            out: a.out.clone(),
-            shard,
-            threads,
-            quiet: a.quiet,
-        },
-    )?;
-    if shard == Shard::ALL {
-        // The study finished (exit 0) even where a variant failed at a point: say so at the end,
-        // where a person looks, not only in meta.json.
+    let opts = RunOptions {
+        out: a.out.clone(),
+        shard,
+        threads: threads(a.threads)?,
+        quiet: a.quiet,
+    };
+    let line = command::run(&study, &opts, a.shard.is_some())?;
+    if a.shard.is_none() {
+        // The study finished (exit 0) even where an analysis failed at a point: say so at the
+        // end, where a person looks, not only in meta.json.
         report_errors(&study, &a.out)?;
+    }
+    println!("{line}");
+    Ok(())
+}
+
+/// `study --slurm`: the scripts (with `--submit` submitted; with `--resume` only the missing
+/// shards).
+fn slurm(a: &StudyArgs, study: &Study) -> Result<()> {
+    if a.shard.is_some() {
+        return Err(Error::invalid(
+            "--shard",
+            "with --slurm",
+            "absent: the array gives each task its shard",
+        ));
+    }
+    let exe = match &a.exe {
+        Some(e) => e.clone(),
+        None => std::env::current_exe().map_err(|e| Error::io("current executable", e))?,
+    };
+    let o = SlurmOptions {
+        out: a.out.clone(),
+        shards: a.shards.unwrap_or(4),
+        cpus_per_task: a.threads.unwrap_or(1),
+        time: a.time.clone(),
+        partition: a.partition.clone(),
+        exe,
+    };
+    if let Some(w) = idle_warning(study, o.shards) {
+        eprintln!("{w}");
+    }
+    if a.submit {
+        let s = submit(study, &o, a.resume)?;
+        let shards: Vec<String> = s.shards.iter().map(u64::to_string).collect();
+        println!(
+            "array job {} (shards {}), merge job {}",
+            s.array.as_deref().unwrap_or("none"),
+            if shards.is_empty() {
+                "none missing".into()
+            } else {
+                shards.join(",")
+            },
+            s.merge
+        );
+        return Ok(());
+    }
+    let (array, merge) = write_scripts(study, &o)?;
+    println!("wrote {} and {}", array.display(), merge.display());
+    if a.resume {
+        let missing = missing_shards(study, &o.out, o.shards)?;
+        if missing.is_empty() {
+            println!(
+                "no shard is missing (of {}); merge with: sbatch {}",
+                o.shards,
+                uavcomp_cli::slurm::shell_quote(&merge)
+            );
+        } else {
+            let list: Vec<String> = missing.iter().map(u64::to_string).collect();
+            println!("missing shards: {} (of {})", list.join(","), o.shards);
+            println!("submit: {}", submit_command(&array, &merge, Some(&missing)));
+        }
+    } else {
+        println!("submit: {}", submit_command(&array, &merge, None));
     }
     Ok(())
 }
@@ -197,25 +234,11 @@ fn report_errors(study: &Study, out: &std::path::Path) -> Result<()> {
 }
 
 fn merge_cmd(a: &MergeArgs) -> Result<()> {
-    let mut files = Vec::new();
-    for p in &a.parts {
-        if p.is_dir() {
-            files.extend(part_files(p)?);
-        } else {
-            files.push(p.clone());
-        }
-    }
-    let out = match &a.out {
-        Some(o) => o.clone(),
-        None => files
-            .first()
-            .and_then(|f| f.parent())
-            .and_then(|d| d.parent())
-            .map_or_else(|| PathBuf::from("."), PathBuf::from),
-    };
-    let study = merge(&files, &out)?;
+    let (study, out, line) = command::merge_command(&a.parts, a.out.as_deref())?;
     // A Slurm merge job's log is where a person looks: the same summary as `uavcomp study`.
-    report_errors(&study, &out)
+    report_errors(&study, &out)?;
+    println!("{line}");
+    Ok(())
 }
 
 fn plot_cmd(a: &PlotArgs) -> Result<()> {
@@ -241,8 +264,27 @@ fn plot_cmd(a: &PlotArgs) -> Result<()> {
     Ok(())
 }
 
+/// The command line, every option that takes a value accepting negative numbers (`--alpha -3`
+/// reaches the model's range check instead of clap's "unexpected argument").
+fn command_line() -> clap::Command {
+    fn negatives(c: clap::Command) -> clap::Command {
+        c.mut_args(|a| {
+            if a.get_action().takes_values() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+        .mut_subcommands(negatives)
+    }
+    negatives(Cli::command())
+}
+
 fn main() {
-    let cli = Cli::parse();
+    let cli = match Cli::from_arg_matches(&command_line().get_matches()) {
+        Ok(c) => c,
+        Err(e) => e.exit(),
+    };
     let r = match &cli.cmd {
         Cmd::Eval(a) => eval_and_print(a),
         Cmd::Study(a) => study(a),
