@@ -92,9 +92,27 @@ fn part_ids(out: &Path) -> Vec<String> {
         .collect()
 }
 
-/// One thing that happens to the folder before the study is finished.
-fn event(g: &mut Gen, plan: &Path, other: &Path, foreign: &Path, out: &Path) -> String {
-    match g.below(7) {
+/// Every part in `out` is of the study that owns it (its `study.toml`), or one of the foreign
+/// parts the test itself copied in: no run of another study wrote into it.
+fn assert_one_owner(out: &Path, foreign: &Path) {
+    let Ok(owner) = std::fs::read_to_string(out.join("study.toml")) else {
+        assert!(common::parts_of(out).is_empty(), "parts without an owner");
+        return;
+    };
+    let owner = uavcomp_cli::fnv1a64(owner.as_bytes());
+    let foreign = &part_ids(foreign)[0];
+    for id in part_ids(out) {
+        assert!(
+            id == owner || id == *foreign,
+            "a part of study {id} in a folder of {owner}"
+        );
+    }
+}
+
+/// One thing that happens to the folder before the study is finished (`kind` 0..7: a killed
+/// run, a shard, a concurrent start of another study, damage to a part, nothing).
+fn event(kind: u64, g: &mut Gen, plan: &Path, other: &Path, foreign: &Path, out: &Path) -> String {
+    match kind {
         0 => {
             // A run killed after a random delay (it may also have finished by then).
             let mut child = study_cmd(plan, out, &[])
@@ -136,11 +154,7 @@ fn event(g: &mut Gen, plan: &Path, other: &Path, foreign: &Path, out: &Path) -> 
                 !(a.status.success() && b.status.success()),
                 "two studies both finished in one folder"
             );
-            let ids = part_ids(out);
-            assert!(
-                ids.windows(2).all(|w| w[0] == w[1]),
-                "parts of two studies: {ids:?}"
-            );
+            assert_one_owner(out, foreign);
             "concurrent start of another study".into()
         }
         3..=5 => {
@@ -206,8 +220,7 @@ fn finish(plan: &Path, out: &Path, clean: &[(String, Vec<u8>)], history: &[Strin
                     Some(named) => std::fs::remove_file(named).unwrap(),
                     None => {
                         assert!(err.contains("another study"), "{history:?}: {err}");
-                        let ids = part_ids(out);
-                        assert!(ids.windows(2).all(|w| w[0] == w[1]), "{history:?}: {ids:?}");
+                        assert_one_owner(out, foreign());
                         std::fs::remove_dir_all(out).unwrap();
                     }
                 }
@@ -233,7 +246,7 @@ fn foreign() -> &'static PathBuf {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
 
     #[test]
     fn every_outcome_is_the_clean_result_or_a_refusal_naming_the_cause(seed in any::<u64>()) {
@@ -252,8 +265,12 @@ proptest! {
         // The folder things happen to.
         let out = d.join("out");
         let mut history = vec![text_of_study.clone()];
-        for _ in 0..(1 + g.below(4)) {
-            history.push(event(&mut g, &plan, &other, foreign(), &out));
+        // First some work (a killed run or a shard), then up to three random events.
+        let first = g.below(2);
+        history.push(event(first, &mut g, &plan, &other, foreign(), &out));
+        for _ in 0..(1 + g.below(3)) {
+            let kind = g.below(7);
+            history.push(event(kind, &mut g, &plan, &other, foreign(), &out));
         }
         finish(&plan, &out, &clean, &history);
         let _ = std::fs::remove_dir_all(&d);

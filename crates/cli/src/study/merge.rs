@@ -4,7 +4,7 @@
 
 use super::compute::AnalysisResult;
 use super::design::Study;
-use super::folder::claim;
+use super::folder::{STUDY_FILE, claim};
 use super::parts::{PARTS_DIR, Part, part_files, read_part};
 use super::tables::write_outputs;
 use crate::engine::{Run, fold};
@@ -24,7 +24,7 @@ pub type PointResult = (Vec<AnalysisResult>, Option<uavcomp::montecarlo::Estimat
 /// Corrupt parts, parts of different studies, gaps, overlaps (each naming the files); another
 /// study's folder; I/O.
 pub fn merge(files: &[PathBuf], out: &Path) -> Result<Study> {
-    let (study, results) = merged(files)?;
+    let (study, results) = merged(files, folder_id(out).as_deref())?;
     claim(&study, out)?;
     write_outputs(&study, &results, out)?;
     Ok(study)
@@ -46,11 +46,19 @@ pub fn results(out: &Path) -> Result<(Study, Vec<PointResult>)> {
             out.display()
         )));
     }
-    merged(&files)
+    merged(&files, folder_id(out).as_deref())
 }
 
-/// Reads, checks and folds `files` (each path once).
-pub(super) fn merged(files: &[PathBuf]) -> Result<(Study, Vec<PointResult>)> {
+/// The id of the study a folder belongs to (its `study.toml`), if it has one.
+fn folder_id(out: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(out.join(STUDY_FILE)).ok()?;
+    Some(crate::fnv1a64(text.as_bytes()))
+}
+
+/// Reads, checks and folds `files` (each path once). Parts of more than one study are refused,
+/// naming a part that is not of the reference study: `folder`'s (the id of the folder being
+/// merged into, if it is among the parts' studies), else the first part's.
+pub(super) fn merged(files: &[PathBuf], folder: Option<&str>) -> Result<(Study, Vec<PointResult>)> {
     let mut files: Vec<&PathBuf> = files.iter().collect();
     files.sort();
     files.dedup();
@@ -63,19 +71,29 @@ pub(super) fn merged(files: &[PathBuf]) -> Result<(Study, Vec<PointResult>)> {
     for f in &files {
         parts.push(((*f).clone(), read_part(f)?));
     }
-    let head = &parts[0].1;
-    let study = Study::new(head.study.clone(), first)?;
+    let reference = folder
+        .filter(|id| parts.iter().any(|(_, p)| p.study_id == *id))
+        .map_or_else(|| parts[0].1.study_id.clone(), str::to_string);
+    let (home, head) = parts
+        .iter()
+        .find(|(_, p)| p.study_id == reference)
+        .map(|(f, p)| (f.clone(), p))
+        .ok_or_else(|| Error::Parts("merge: no part of the reference study".into()))?;
+    if let Some((f, p)) = parts.iter().find(|(_, p)| p.study_id != reference) {
+        return Err(Error::Parts(format!(
+            "parts of two studies: {} belongs to study {}, not {reference} (the study of {}); remove it, or merge each study's parts into its own folder",
+            f.display(),
+            p.study_id,
+            if folder == Some(reference.as_str()) {
+                "this folder".to_string()
+            } else {
+                home.display().to_string()
+            }
+        )));
+    }
+    let study = Study::new(head.study.clone(), &home)?;
     let mut by_point: BTreeMap<usize, Vec<(&PathBuf, &Part)>> = BTreeMap::new();
     for (f, p) in &parts {
-        if p.study_id != study.id() {
-            return Err(Error::Parts(format!(
-                "parts of two studies: {} belongs to study {}, {} to study {}; merge each study's parts into its own folder",
-                f.display(),
-                p.study_id,
-                first.display(),
-                study.id(),
-            )));
-        }
         if p.point >= study.points().len() {
             return Err(Error::Parts(format!(
                 "{}: point {} does not exist (the study has {} points)",
