@@ -9,6 +9,7 @@ use crate::study::{
     part_files, results, run_study,
 };
 use crate::{Error, Result};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The default plots of a merged study in `out` (unless `outputs.plots = false`), drawn from
@@ -38,7 +39,7 @@ fn files_written(study: &Study, plots: usize) -> String {
     f.push("meta.json");
     let mut s = f.join(", ");
     if plots > 0 {
-        s.push_str(&format!(", {plots} plots (PNG + SVG)"));
+        let _ = write!(s, ", {plots} plots (PNG + SVG)");
     }
     s
 }

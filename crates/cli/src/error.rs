@@ -96,11 +96,9 @@ impl Error {
     /// cannot be represented), 1 for environment failures (I/O, Slurm).
     pub fn exit_code(&self) -> i32 {
         match self {
-            Self::Io { .. } | Self::Slurm(_) => 1,
-            Self::Output(e) => match e {
-                output::Error::Io { .. } | output::Error::Interrupted { .. } => 1,
-                _ => 2,
-            },
+            Self::Io { .. }
+            | Self::Slurm(_)
+            | Self::Output(output::Error::Io { .. } | output::Error::Interrupted { .. }) => 1,
             Self::Context { source, .. } => source.exit_code(),
             _ => 2,
         }

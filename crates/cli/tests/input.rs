@@ -10,7 +10,7 @@ use common::{run_cli, scratch};
 use std::path::{Path, PathBuf};
 
 /// A one-point study without simulation cost worth the name (analysis only, fast route).
-const BASE: &str = r#"
+const BASE: &str = r"
 [fixed]
 radius = 1500.0
 drops = 100
@@ -19,7 +19,7 @@ thresholds_db = [0.0]
 [outputs]
 analysis = []
 plots = false
-"#;
+";
 
 fn plan(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);

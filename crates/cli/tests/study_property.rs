@@ -9,6 +9,7 @@ mod common;
 
 use common::{Gen, run_bounded, scratch, text, uavcomp};
 use proptest::prelude::*;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::Duration;
@@ -45,10 +46,10 @@ fn random_study(g: &mut Gen) -> String {
         }
     }
     for i in chosen {
-        t.push_str(&format!("\n[[axis]]\n{}\n", axes[i]));
+        let _ = write!(t, "\n[[axis]]\n{}\n", axes[i]);
     }
     t.push_str("\n[outputs]\nanalysis = [\"paper\"]\n");
-    t.push_str(&format!("plots = {}\n", g.below(4) == 0));
+    let _ = writeln!(t, "plots = {}", g.below(4) == 0);
     if g.below(3) == 0 {
         t.push_str("[outputs.density]\nbins = 3\nsignal = [1e-9, 1e-3]\ninterference = [1e-10, 1e-3]\nsir = [1e-2, 1e3]\n");
     }
@@ -268,7 +269,7 @@ proptest! {
         // First some work (a killed run or a shard), then up to three random events.
         let first = g.below(2);
         history.push(event(first, &mut g, &plan, &other, foreign(), &out));
-        for _ in 0..(1 + g.below(3)) {
+        for _ in 0..=g.below(3) {
             let kind = g.below(7);
             history.push(event(kind, &mut g, &plan, &other, foreign(), &out));
         }

@@ -157,12 +157,13 @@ fn raw_values(a: &Axis) -> Result<Vec<toml::Value>> {
 /// # Errors
 /// [`Error::Invalid`] as above; [`Error::Parse`] for a value of the wrong type (naming the key).
 pub(super) fn resolve_axes(
-    file: &StudyFile,
+    file: StudyFile,
     origin: &Path,
 ) -> Result<(StudyFile, Vec<Vec<toml::Value>>)> {
-    let mut norm = file.clone();
-    let mut all = Vec::with_capacity(file.axes.len());
-    for (i, a) in file.axes.iter().enumerate() {
+    let mut norm = file;
+    let axes = norm.axes.clone();
+    let mut all = Vec::with_capacity(axes.len());
+    for (i, a) in axes.iter().enumerate() {
         let raw = raw_values(a)?;
         let key = canonical_name(a, &raw, origin)?;
         let mut values = Vec::with_capacity(raw.len());

@@ -190,7 +190,7 @@ impl Study {
     }
 
     fn validate(file: StudyFile, origin: &Path) -> Result<Self> {
-        let (file, values) = resolve_axes(&file, origin)?;
+        let (file, values) = resolve_axes(file, origin)?;
         let canonical = file.canonical()?;
         let n: usize = values.iter().map(Vec::len).product();
         let analysis_names = match &file.outputs.analysis {

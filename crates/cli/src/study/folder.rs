@@ -70,7 +70,7 @@ pub fn claim(study: &Study, out: &Path) -> Result<()> {
         Ok(text) if text == study.canonical() => Ok(()),
         Ok(text) => {
             let theirs = StudyFile::parse(&text, &file)
-                .and_then(|f| resolve_axes(&f, &file))
+                .and_then(|f| resolve_axes(f, &file))
                 .map_err(|e| {
                     Error::Parts(format!(
                         "{} holds a study.toml that is not a study this version reads ({e}): use a new --out folder",
@@ -213,13 +213,10 @@ fn todo(study: &Study, shard: Shard, have: &BTreeMap<usize, Vec<(u64, u64)>>) ->
     (units, todo)
 }
 
-/// The points that `shard`'s tasks touch.
-fn touched(study: &Study, shard: Shard) -> std::ops::RangeInclusive<usize> {
+/// The points that `shard`'s tasks touch (none for a shard without units).
+fn touched(study: &Study, shard: Shard) -> Option<std::ops::RangeInclusive<usize>> {
     let tasks = study.tasks(shard);
-    match (tasks.first(), tasks.last()) {
-        (Some(a), Some(b)) => a.point..=b.point,
-        _ => 1..=0,
-    }
+    Some(tasks.first()?.point..=tasks.last()?.point)
 }
 
 /// Computes `opts.shard` of `study` into `opts.out` (claimed first): every unit of the shard
@@ -232,7 +229,9 @@ pub fn compute_shard(study: &Study, opts: &RunOptions) -> Result<ShardRun> {
     claim(study, &opts.out)?;
     let pool = crate::pool(opts.threads)?;
     let points = touched(study, opts.shard);
-    let have = present(study, &opts.out, |p| points.contains(&p))?;
+    let have = present(study, &opts.out, |p| {
+        points.as_ref().is_some_and(|r| r.contains(&p))
+    })?;
     let (units, todo) = todo(study, opts.shard, &have);
     let computed: u64 = todo.iter().map(|t| t.end - t.first).sum();
     let name = if opts.shard == Shard::ALL {

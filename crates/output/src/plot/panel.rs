@@ -389,7 +389,7 @@ where
             if ok(q.0, q.1) {
                 let px = ch.backend_coord(q);
                 if inside(px, plot) {
-                    draw_marker(&chart_area, rel(px), &s.style)?;
+                    draw_marker(chart_area, rel(px), &s.style)?;
                 }
             }
         }

@@ -7,6 +7,10 @@ use super::{Line, Marker, Panel3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+/// Draws a 3D panel into `area` (z up) with axis titles at the axes' ends, and returns what it
+/// drew where.
+///
+/// # Errors
 /// A message if plotters fails.
 pub fn draw_panel3<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,

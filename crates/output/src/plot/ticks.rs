@@ -144,7 +144,7 @@ fn thin(vals: &[f64], lo: f64, hi: f64, log: bool, e: Extent) -> Vec<f64> {
     let n = vals.len();
     for j in 1..=n.max(1) {
         let pick: Vec<f64> = (0..n)
-            .filter(|i| (n - 1 - i) % j == 0)
+            .filter(|i| (n - 1 - i).is_multiple_of(j))
             .map(|i| vals[i])
             .collect();
         if fits(&pick, lo, hi, log, e) {
