@@ -1,6 +1,7 @@
 //! A real Slurm (one node, started here as root): a small study submitted as a 4-task array
-//! plus the merge job gives the bytes of the local run (and a resubmission reruns only the
-//! merge); then the 60-point study of `docs/studies/alpha-lambda-k.toml` likewise. `#[ignore]`d on dev machines (it needs
+//! plus the merge job into a folder whose name holds a space gives the bytes of the local run
+//! (and a resubmission reruns only the merge); then the 60-point study of
+//! `docs/studies/alpha-lambda-k.toml` likewise. `#[ignore]`d on dev machines (it needs
 //! root and installs packages); `.ci/run` runs it with `--ignored` and it fails, with the
 //! reason, if Slurm cannot start. The binary is `$UAVCOMP_CLI` when set (`.ci/run`: the
 //! `cargo install`ed one, which the submitted scripts then run on the node), else the test build.
@@ -23,7 +24,9 @@ fn a_four_task_array_and_its_merge_give_the_local_bytes() {
     let local = d.join("local");
     run_locally(&plan, &local, 1, Duration::from_mins(5));
 
-    let out = d.join("slurm-out");
+    // A space in the folder's name: the scripts' quoting (sbatch's on #SBATCH lines, the
+    // shell's in commands) is what a cluster reads.
+    let out = d.join("slurm out");
     let ids = submit_four_shards(&cluster, &plan, &out, "00:10:00");
     cluster.wait_jobs(&ids, Duration::from_mins(10)).unwrap();
     let merge_log = std::fs::read_to_string(out.join("slurm/merge.out")).unwrap_or_default();
@@ -63,7 +66,7 @@ fn a_four_task_array_and_its_merge_give_the_local_bytes() {
         .unwrap();
     assert_same_finals(&local, &out);
 
-    // Issue 14's "Done when": the 3-axis study of docs/studies (α × λ × k = 60 points, two
+    // The 3-axis study of docs/studies (α × λ × k = 60 points, two
     // analyses and 10⁵ drops each) run locally and as a 4-task array gives the same bytes.
     let big = concat!(
         env!("CARGO_MANIFEST_DIR"),
