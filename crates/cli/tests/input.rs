@@ -152,16 +152,7 @@ fn messages_name_the_value_as_given_the_valid_set_and_the_file() {
             + "\n[[axis]]\nname = \"alpha\"\nvalues = [2.5, 3.5]\n"),
     );
     let out = d.join("out-half");
-    let (code, _, err) = run_cli(&[
-        "study",
-        s(&p),
-        "--out",
-        s(&out),
-        "--shard",
-        "0/2",
-        "--quiet",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
+    common::run_shards(&p, &out, &["0/2"]);
     let r = run_cli(&["merge", s(&out.join("parts"))]);
     refused(
         &r,

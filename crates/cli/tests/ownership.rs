@@ -107,16 +107,7 @@ fn comments_and_layout_never_matter_and_a_real_change_is_refused_before_any_work
     let plan = write(&d, "plan.toml", STUDY);
     let out = d.join("out");
     // Half the work, as a killed run leaves it.
-    let (code, _, err) = run_cli(&[
-        "study",
-        s(&plan),
-        "--out",
-        s(&out),
-        "--shard",
-        "0/2",
-        "--quiet",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
+    common::run_shards(&plan, &out, &["0/2"]);
     let before = part_stamps(&out);
     assert!(!before.is_empty());
     // The same study rewritten (comments, order, spellings): it resumes and finishes with the
@@ -162,19 +153,7 @@ fn merge_out_refuses_a_folder_of_another_study() {
     // Another study's parts, merged into b.
     let other = write(&d, "other.toml", &STUDY.replace("seed = 3", "seed = 4"));
     let c = d.join("c");
-    for i in 0..2 {
-        let shard = format!("{i}/2");
-        let (code, _, err) = run_cli(&[
-            "study",
-            s(&other),
-            "--out",
-            s(&c),
-            "--shard",
-            &shard,
-            "--quiet",
-        ]);
-        assert_eq!(code, Some(0), "{err}");
-    }
+    common::run_shards(&other, &c, &["0/2", "1/2"]);
     let (code, _, err) = run_cli(&["merge", s(&c.join("parts")), "--out", s(&b)]);
     assert_eq!(code, Some(2), "{err}");
     assert!(
@@ -266,19 +245,7 @@ fn a_part_changed_after_it_was_written_is_named_and_refused() {
     let d = scratch("own-corrupt");
     let plan = write(&d, "plan.toml", STUDY);
     let out = d.join("out");
-    for i in 0..2 {
-        let shard = format!("{i}/2");
-        let (code, _, err) = run_cli(&[
-            "study",
-            s(&plan),
-            "--out",
-            s(&out),
-            "--shard",
-            &shard,
-            "--quiet",
-        ]);
-        assert_eq!(code, Some(0), "{err}");
-    }
+    common::run_shards(&plan, &out, &["0/2", "1/2"]);
     let parts = common::parts_of(&out);
     let victim = &parts[1];
     let original = std::fs::read(victim).unwrap();
@@ -312,19 +279,7 @@ fn merge_takes_the_study_folder_and_plot_says_to_merge_first() {
     let d = scratch("own-merge-dir");
     let plan = write(&d, "plan.toml", SMALL_STUDY);
     let out = d.join("out");
-    for i in 0..2 {
-        let shard = format!("{i}/2");
-        let (code, _, err) = run_cli(&[
-            "study",
-            s(&plan),
-            "--out",
-            s(&out),
-            "--shard",
-            &shard,
-            "--quiet",
-        ]);
-        assert_eq!(code, Some(0), "{err}");
-    }
+    common::run_shards(&plan, &out, &["0/2", "1/2"]);
     let (code, _, err) = run_cli(&["plot", s(&out)]);
     assert_eq!(code, Some(2), "{err}");
     assert!(

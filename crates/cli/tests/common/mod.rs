@@ -76,6 +76,23 @@ pub fn run_cli(args: &[&str]) -> (Option<i32>, String, String) {
     (o.status.code(), out, err)
 }
 
+/// `uavcomp study PLAN --out OUT --shard i/K --quiet` for each of `shards` ("0/2", …), each of
+/// which must succeed.
+pub fn run_shards(plan: &Path, out: &Path, shards: &[&str]) {
+    for shard in shards {
+        let o = run_bounded(
+            uavcomp()
+                .arg("study")
+                .arg(plan)
+                .arg("--out")
+                .arg(out)
+                .args(["--shard", shard, "--quiet"]),
+            Duration::from_mins(5),
+        );
+        assert!(o.status.success(), "shard {shard}: {}", text(&o).1);
+    }
+}
+
 /// A small 3-axis study: 2 × 2 × 2 = 8 points of 2 chunks each (4096 + 50 drops), the paper's
 /// analysis (fast) and simulation with rate.
 pub const SMALL_STUDY: &str = r#"

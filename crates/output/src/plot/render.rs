@@ -32,15 +32,7 @@ pub fn render(fig: &Figure, stem: &Path) -> Result<Layout> {
     if !problems.is_empty() {
         return Err(plot_err(problems.join("; ")));
     }
-    let img = image::RgbImage::from_raw(w, h, buf)
-        .ok_or_else(|| plot_err("the bitmap has the wrong size".into()))?;
-    let mut png = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut png),
-        image::ImageOutputFormat::Png,
-    )
-    .map_err(|e| plot_err(e.to_string()))?;
-    write_atomic(&stem.with_extension("png"), &png)?;
+    write_png(stem, (w, h), buf)?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, fig.size).into_drawing_area();
@@ -74,15 +66,7 @@ pub fn render_custom(
         draw_png(&root).map_err(plot_err)?;
         root.present().map_err(|e| plot_err(err(e)))?;
     }
-    let img = image::RgbImage::from_raw(size.0, size.1, buf)
-        .ok_or_else(|| plot_err("the bitmap has the wrong size".into()))?;
-    let mut png = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut png),
-        image::ImageOutputFormat::Png,
-    )
-    .map_err(|e| plot_err(e.to_string()))?;
-    write_atomic(&stem.with_extension("png"), &png)?;
+    write_png(stem, size, buf)?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
@@ -136,4 +120,21 @@ where
         }
     }
     Ok(layout)
+}
+
+/// Encodes an RGB bitmap of `size` as PNG in memory and writes `stem.png` atomically.
+fn write_png(stem: &Path, size: (u32, u32), buf: Vec<u8>) -> Result<()> {
+    let plot_err = |message: String| Error::Plot {
+        path: stem.to_path_buf(),
+        message,
+    };
+    let img = image::RgbImage::from_raw(size.0, size.1, buf)
+        .ok_or_else(|| plot_err("the bitmap has the wrong size".into()))?;
+    let mut png = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut png),
+        image::ImageOutputFormat::Png,
+    )
+    .map_err(|e| plot_err(e.to_string()))?;
+    write_atomic(&stem.with_extension("png"), &png)
 }
