@@ -114,26 +114,22 @@ fn fits(values: &[f64], lo: f64, hi: f64, log: bool, e: Extent) -> bool {
 /// The ticks of `axis` over [lo, hi] (lo > 0 on a log axis) drawn along `e`.
 pub(super) fn choose(axis: &Axis, lo: f64, hi: f64, e: Extent) -> Ticks {
     let inside = |v: f64| v >= lo - 1e-12 * lo.abs().max(hi.abs()) && v <= hi + 1e-12 * hi.abs();
+    let bold = match &axis.ticks {
+        Some(given) => {
+            let vals: Vec<f64> = given
+                .iter()
+                .copied()
+                .filter(|v| v.is_finite() && inside(*v) && (!axis.log || *v > 0.0))
+                .collect();
+            thin(&vals, lo, hi, axis.log, e)
+        }
+        None if axis.log => log_bold(lo, hi, e),
+        None => linear_bold(lo, hi, e),
+    };
     let light = if axis.log {
         log_light(lo, hi)
     } else {
-        linear_light(lo, hi, e)
-    };
-    if let Some(given) = &axis.ticks {
-        let vals: Vec<f64> = given
-            .iter()
-            .copied()
-            .filter(|v| v.is_finite() && inside(*v) && (!axis.log || *v > 0.0))
-            .collect();
-        return Ticks {
-            bold: thin(&vals, lo, hi, axis.log, e),
-            light,
-        };
-    }
-    let bold = if axis.log {
-        log_bold(lo, hi, e)
-    } else {
-        linear_bold(lo, hi, e)
+        linear_light(lo, hi, e, &bold)
     };
     Ticks { bold, light }
 }
@@ -211,18 +207,24 @@ fn linear_bold(lo: f64, hi: f64, e: Extent) -> Vec<f64> {
     thin(&last, lo, hi, false, e)
 }
 
-/// Grid lines between the labels: a fifth (or a quarter, for steps of 2 × 10ⁿ) of a step of
-/// about a tenth of the span per 400 px.
-fn linear_light(lo: f64, hi: f64, e: Extent) -> Vec<f64> {
-    let span = hi - lo;
-    if !(span > 0.0 && span.is_finite()) {
+/// Grid lines between the labels: the step between the first two labelled ticks cut in five
+/// (or two) where those lines stay at least [`LIGHT_MIN_PX`] px apart, else none.
+fn linear_light(lo: f64, hi: f64, e: Extent, bold: &[f64]) -> Vec<f64> {
+    let (span, Some(step)) = (hi - lo, bold.get(1).zip(bold.first()).map(|(b, a)| b - a)) else {
+        return Vec::new();
+    };
+    if !(span > 0.0 && step > 0.0 && span.is_finite()) {
         return Vec::new();
     }
-    let target = (f64::from(e.len) / 40.0).clamp(2.0, 12.0);
-    let (step, mant) = nice(span / target);
-    let sub = if mant == 2 { 4.0 } else { 5.0 };
-    multiples(lo, hi, step / sub)
+    let px = step / span * f64::from(e.len);
+    match [5.0, 2.0].into_iter().find(|sub| px / sub >= LIGHT_MIN_PX) {
+        Some(sub) => multiples(lo, hi, step / sub),
+        None => Vec::new(),
+    }
 }
+
+/// Least distance between two grid lines without labels (px).
+const LIGHT_MIN_PX: f64 = 12.0;
 
 /// The richest of 1, 2, 3, 5 × 10ⁿ (up to 1.5 decades), 1, 2, 5 × 10ⁿ (up to 3), the decades,
 /// every j-th decade, whose labels fit. (plotters' own log key points label every 1…9 × 10ⁿ on
