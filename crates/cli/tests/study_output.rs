@@ -53,12 +53,16 @@ fn tables_hold_the_shortest_exact_numbers_and_log_ranges_print_as_intended() {
             if h == "point" || h == "seed" || h.ends_with("drops") || h == "k" {
                 continue;
             }
-            // Exact, and no longer than either notation of the same double.
+            // Exact, and no longer than either notation of the same double (whole numbers
+            // positional: a radius of 3000 m reads 3000).
             assert_eq!(cell.parse::<f64>().unwrap(), x);
+            let whole = x.fract() == 0.0 && x.abs() < 1e16;
             assert!(
-                cell.len() <= format!("{x}").len() && cell.len() <= format!("{x:e}").len(),
+                cell.len() <= format!("{x}").len()
+                    && (whole || cell.len() <= format!("{x:e}").len()),
                 "{h} = {cell}"
             );
+            assert!(!whole || !cell.contains('e'), "{h} = {cell}");
             exponent += usize::from(cell.contains('e'));
         }
     }

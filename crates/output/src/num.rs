@@ -34,17 +34,22 @@ pub fn csv(x: f64) -> String {
 }
 
 /// Exact CSV form of a study's tables: the shortest text that reads back as the same double —
-/// Rust's shortest round-trip digits, written positionally ("16", "0.25", "-10") or in exponent
-/// notation ("1e-5", "2.5e-7", "1e300"), whichever is shorter (positional on a tie, so
-/// "0.001" and "1e-3" give "1e-3" but "0.25" stays). Never hundreds of digits; `inf`, `-inf`,
-/// `NaN` for non-finite values. (The figures' [`csv`] keeps its fixed bands, so their files
-/// stay byte-identical.)
+/// Rust's shortest round-trip digits, written positionally ("0.25", "-10", "3000") or in
+/// exponent notation ("1e-5", "2.5e-7", "1e300"), whichever is shorter (positional on a tie),
+/// except that whole numbers below 10¹⁶ are always positional (a radius of 3000 m reads "3000",
+/// not "3e3"). Never hundreds of digits; `inf`, `-inf`, `NaN` for non-finite values. (The
+/// figures' [`csv`] keeps its fixed bands, so their files stay byte-identical.)
 pub fn shortest(x: f64) -> String {
     if !x.is_finite() {
         return csv(x);
     }
     let (pos, exp) = (format!("{x}"), format!("{x:e}"));
-    if exp.len() < pos.len() { exp } else { pos }
+    let whole = x.fract() == 0.0 && x.abs() < 1e16;
+    if exp.len() < pos.len() && !whole {
+        exp
+    } else {
+        pos
+    }
 }
 
 /// Unicode superscript digits for exponents.
@@ -164,7 +169,10 @@ mod tests {
             (0.0123, "0.0123"),
             (1e300, "1e300"),
             (123_456_789.0, "123456789"),
+            (3000.0, "3000"),
+            (1e15, "1000000000000000"),
             (1e21, "1e21"),
+            (1500.5e-3, "1.5005"),
             (7.999_999_999_999_998, "7.999999999999998"),
         ] {
             assert_eq!(shortest(x), want);
@@ -175,7 +183,9 @@ mod tests {
             for v in [x, -x, x * 3.0, 1.0 / 3.0 * x] {
                 let s = shortest(v);
                 assert_eq!(s.parse::<f64>().unwrap(), v, "{s}");
-                assert!(s.len() <= format!("{v}").len() && s.len() <= format!("{v:e}").len());
+                let whole = v.fract() == 0.0 && v.abs() < 1e16;
+                assert!(s.len() <= format!("{v}").len());
+                assert!(whole || s.len() <= format!("{v:e}").len(), "{s}");
             }
             x *= 7.3;
         }
