@@ -8,7 +8,7 @@
 //! (one task's analysis and simulation), `parts` (part files with their checksum), `folder`
 //! (claiming a study folder, computing a shard into it), `merge` (folding parts) and `tables`
 //! (the final CSVs and `meta.json`), `errors` (recorded analysis errors). Nothing here draws:
-//! the command layer ([`crate::command`]) adds the default plots after a merge.
+//! the command layer (`command.rs`) adds the default plots after a merge.
 
 mod axes;
 mod compute;
