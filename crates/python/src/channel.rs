@@ -173,7 +173,9 @@ impl Channel {
                 format!("{} or {}", names[0], names[1]),
             ));
         }
-        let inner = args.channel().map_err(|m| channel_error(&args, &m))?;
+        let inner = args
+            .channel()
+            .map_err(|m| channel_error(&args, &m.to_string()))?;
         Ok(Self { args, inner })
     }
 

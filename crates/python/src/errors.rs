@@ -71,60 +71,89 @@ pub(crate) fn for_python(message: &str) -> String {
     out
 }
 
-/// A model error: a bad parameter is `ValueError`; everything else the analysis can say —
-/// unsupported, divergent, a failed moment fit, a used-up budget, a quadrature that did not
-/// converge — means "this analysis cannot answer here": `UnsupportedError`.
+/// The Python exception class an error maps to.
+#[derive(Clone, Copy)]
+enum Kind {
+    Value,
+    Unsupported,
+    Runtime,
+    NotFound,
+}
+
+impl Kind {
+    fn err(self, msg: String) -> PyErr {
+        match self {
+            Self::Value => PyValueError::new_err(msg),
+            Self::Unsupported => UnsupportedError::new_err(msg),
+            Self::Runtime => PyRuntimeError::new_err(msg),
+            Self::NotFound => PyFileNotFoundError::new_err(msg),
+        }
+    }
+
+    /// A model error: a bad parameter is `ValueError`; everything else the analysis can say —
+    /// unsupported, divergent, a failed moment fit, a used-up budget, a quadrature that did
+    /// not converge — means "this analysis cannot answer here": `UnsupportedError`.
+    fn of_model(e: &stochgeo::Error) -> Self {
+        match e {
+            stochgeo::Error::InvalidParameter { .. } => Self::Value,
+            _ => Self::Unsupported,
+        }
+    }
+
+    /// An engine error: bad configuration is `ValueError`; an estimate that cannot be given is
+    /// `UnsupportedError` (the quantity is not defined for this network); the rest
+    /// `RuntimeError`.
+    // Engine errors gain variants as the library grows: the wildcard is deliberate.
+    #[allow(clippy::match_wildcard_for_single_variants)]
+    fn of_engine(e: &montecarlo::Error) -> Self {
+        match e {
+            montecarlo::Error::Model(m) => Self::of_model(m),
+            montecarlo::Error::InvalidParameter { .. }
+            | montecarlo::Error::UnknownScheme(_)
+            | montecarlo::Error::SchemeConflict { .. } => Self::Value,
+            montecarlo::Error::NoEstimate { .. } => Self::Unsupported,
+            _ => Self::Runtime,
+        }
+    }
+
+    /// A CLI-library error (studies, scenarios): by its innermost error (an error with a
+    /// context — the file, the point — keeps its class): the model's and the engine's as
+    /// above, an analysis that cannot answer `UnsupportedError` (a bad parameter
+    /// `ValueError`), a missing file `FileNotFoundError`, other I/O `RuntimeError`, bad input
+    /// `ValueError`.
+    fn of_cli(e: &uavcomp_cli::Error) -> Self {
+        use uavcomp_cli::Error as E;
+        match e.root() {
+            E::Model(m) => Self::of_model(m),
+            E::Engine(m) => Self::of_engine(m),
+            E::Analysis { source, .. } => match source {
+                stochgeo::Error::InvalidParameter { .. } => Self::Value,
+                _ => Self::Unsupported,
+            },
+            E::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => Self::NotFound,
+            E::Io { .. } => Self::Runtime,
+            _ => Self::Value,
+        }
+    }
+}
+
+/// A model error as its Python exception ([`Kind::of_model`]).
 #[allow(clippy::needless_pass_by_value)] // shaped for `map_err(model_error)`
 pub(crate) fn model_error(e: stochgeo::Error) -> PyErr {
-    let msg = for_python(&e.to_string());
-    match e {
-        stochgeo::Error::InvalidParameter { .. } => PyValueError::new_err(msg),
-        _ => UnsupportedError::new_err(msg),
-    }
+    Kind::of_model(&e).err(for_python(&e.to_string()))
 }
 
-/// An engine error: bad configuration is `ValueError`; an estimate that cannot be given is
-/// `UnsupportedError` (the quantity is not defined for this network); the rest `RuntimeError`.
-// Engine errors gain variants as the library grows: the wildcard is deliberate.
-#[allow(clippy::match_wildcard_for_single_variants)]
+/// An engine error as its Python exception ([`Kind::of_engine`]).
+#[allow(clippy::needless_pass_by_value)] // shaped for `map_err(engine_error)`
 pub(crate) fn engine_error(e: montecarlo::Error) -> PyErr {
-    match e {
-        montecarlo::Error::Model(m) => model_error(m),
-        montecarlo::Error::InvalidParameter { .. }
-        | montecarlo::Error::UnknownScheme(_)
-        | montecarlo::Error::SchemeConflict { .. } => {
-            PyValueError::new_err(for_python(&e.to_string()))
-        }
-        montecarlo::Error::NoEstimate { .. } => {
-            UnsupportedError::new_err(for_python(&e.to_string()))
-        }
-        _ => PyRuntimeError::new_err(for_python(&e.to_string())),
-    }
+    Kind::of_engine(&e).err(for_python(&e.to_string()))
 }
 
-/// A study or plan error of the CLI's library: a missing file is `FileNotFoundError`, any other
-/// I/O failure `RuntimeError` (`OSError` would blame the user's disk for the program's folder
-/// logic), everything else is bad input: `ValueError`.
-#[allow(
-    clippy::needless_pass_by_value,
-    clippy::match_wildcard_for_single_variants
-)]
+/// A CLI-library error as its Python exception ([`Kind::of_cli`]); the message keeps the
+/// context (file, point).
+#[allow(clippy::needless_pass_by_value)] // shaped for `map_err(cli_error)`
 pub(crate) fn cli_error(e: uavcomp_cli::Error) -> PyErr {
-    use uavcomp_cli::Error as E;
-    let msg = for_python(&e.to_string());
-    match e {
-        E::Model(m) => model_error(m),
-        E::Engine(m) => engine_error(m),
-        E::Analysis { source, .. } => match source {
-            stochgeo::Error::InvalidParameter { .. } => PyValueError::new_err(msg),
-            _ => UnsupportedError::new_err(msg),
-        },
-        E::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
-            PyFileNotFoundError::new_err(msg)
-        }
-        E::Io { .. } => PyRuntimeError::new_err(msg),
-        _ => PyValueError::new_err(msg),
-    }
+    Kind::of_cli(&e).err(for_python(&e.to_string()))
 }
 
 /// A case-study error of the facade: the model's own, or bad input.

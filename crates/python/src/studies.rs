@@ -204,12 +204,7 @@ pub(crate) fn _study<'py>(
             .extract()?;
         let file: StudyFile = serde_json::from_str(&json)
             .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("invalid study: {e}")))?;
-        Study::new(
-            file,
-            &uavcomp_cli::fnv1a64(json.as_bytes()),
-            std::path::Path::new("<dict>"),
-        )
-        .map_err(cli_error)?
+        Study::new(file, std::path::Path::new("<dict>")).map_err(cli_error)?
     } else {
         let path: std::path::PathBuf = study.extract().map_err(|_| {
             crate::errors::wrong_type(
