@@ -143,7 +143,10 @@ fn messages_name_the_value_as_given_the_valid_set_and_the_file() {
         "scheme",
         &BASE.replace("seed = 1", "seed = 1\nscheme = \"bogus\""),
     );
-    refused(&r, &["'bogus'", "proposed, proposed<k>, without", "scheme.toml"]);
+    refused(
+        &r,
+        &["'bogus'", "proposed, proposed<k>, without", "scheme.toml"],
+    );
     // Units not computed yet: the merge names the point and the folder it looked in.
     let p = plan(
         &d,
