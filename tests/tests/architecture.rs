@@ -52,7 +52,8 @@ fn manifest_arrows() -> BTreeMap<String, BTreeSet<String>> {
     let parsed: Vec<(String, toml::Table)> = members
         .iter()
         .map(|(short, path)| {
-            let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+            let text =
+                std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             (short.clone(), text.parse().expect("member manifest parses"))
         })
         .collect();

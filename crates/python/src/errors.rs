@@ -130,7 +130,11 @@ impl Kind {
                 stochgeo::Error::InvalidParameter { .. } => Self::Value,
                 _ => Self::Unsupported,
             },
-            E::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => Self::NotFound,
+            E::Io { source, .. } | E::Input { source, .. }
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                Self::NotFound
+            }
             E::Io { .. } => Self::Runtime,
             _ => Self::Value,
         }
