@@ -1,4 +1,4 @@
-//! Issue 11 item 8: the triangulations at any scale of the double range.
+//! The triangulations at any scale of the double range (inputs rescaled by powers of two, exact predicates).
 //!
 //! Independent checks: the truth is decided by `robust` (Shewchuk) on coordinates where it is
 //! exact — the originals when they lie in its safe range, otherwise the unscaled base set, which
