@@ -12,6 +12,8 @@
 //! A link's state is a function of a uniform draw and the geometry ([`LinkModel::state_of`]),
 //! and its gains are drawn given the state ([`LinkModel::draw_gains`]): a process that
 //! correlates links over time supplies its own uniforms and gains through the same two calls.
+//! [`LinkModel::drop_beyond`] continues a drop beyond the network's disk (for a user that
+//! moves away from the disk's centre).
 
 use rand::{Rng, RngExt};
 use rand_distr::{Distribution, Gamma};
@@ -161,12 +163,100 @@ impl LinkModel {
     /// and [`Self::draw_link`].
     pub fn drop<R: Rng + ?Sized>(&self, rng: &mut R, drop: &mut Realisation) {
         drop.clear();
+        self.push_points(rng, 0.0, self.u_max, drop);
+    }
+
+    /// Appends to `drop` the network's PPP beyond its disk: the points with λπR² < u ≤ `u_to`
+    /// (u = λπr², r the horizontal distance in m), in increasing u, each with a height, an
+    /// azimuth and [`Self::draw_link`] — the drop of a larger disk, continued independently of
+    /// the points inside (a PPP's points on disjoint sets are independent), so that a drop
+    /// already drawn keeps its bits. An engine drop stays sorted. Nothing is appended when
+    /// `u_to` ≤ λπR².
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] when `u_to` is not finite or above [`crate::MAX_MEAN_UAVS`].
+    pub fn drop_beyond<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        u_to: f64,
+        drop: &mut Realisation,
+    ) -> Result<()> {
+        if !(u_to.is_finite() && u_to <= crate::MAX_MEAN_UAVS) {
+            return Err(Error::InvalidParameter {
+                name: "mean UAV count of the extended disk λπr²",
+                value: u_to,
+                valid: "finite and <= 1e6 (MAX_MEAN_UAVS)",
+            });
+        }
+        if u_to > self.u_max {
+            self.push_points(rng, self.u_max, u_to, drop);
+        }
+        Ok(())
+    }
+
+    /// The ordered PPP on (`u_from`, `u_to`] pushed onto `drop` (u = u_from + Σ E_i).
+    fn push_points<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        u_from: f64,
+        u_to: f64,
+        drop: &mut Realisation,
+    ) {
         let uavs = &mut drop.uavs;
-        ordered_points(rng, self.u_max, usize::MAX, |rng, u| {
+        ordered_points(rng, u_to - u_from, usize::MAX, |rng, du| {
+            let u = u_from + du;
             let h = self.heights.sample(rng);
             let phi = std::f64::consts::TAU * rng.random::<f64>();
             let link = self.draw_link(rng, u / self.lambda_pi, h);
             uavs.push(Uav { u, h, phi, link });
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand::rngs::ChaCha8Rng;
+    use stochgeo::Network;
+
+    /// The continued drop leaves the drop's own points untouched and adds a PPP on the
+    /// annulus: the added count has the Poisson mean and variance u_to − λπR² within 4σ, every
+    /// added point lies in the annulus, and the drop stays sorted by u.
+    #[test]
+    fn drop_beyond_adds_a_poisson_annulus_and_keeps_the_drop() {
+        let net = Network::builder().disk(500.0).build().unwrap();
+        let m = LinkModel::new(&net).unwrap();
+        let u_max = net.mean_count();
+        let u_to = 4.0 * u_max;
+        let (mut rng, mut again) = (ChaCha8Rng::seed_from_u64(5), ChaCha8Rng::seed_from_u64(5));
+        let (mut d, mut plain) = (Realisation::new(), Realisation::new());
+        let runs = 2000;
+        let (mut s, mut s2) = (0.0, 0.0);
+        for _ in 0..runs {
+            m.drop(&mut rng, &mut d);
+            m.drop(&mut again, &mut plain);
+            let n0 = d.uavs().len();
+            assert_eq!(d.uavs(), plain.uavs());
+            m.drop_beyond(&mut rng, u_to, &mut d).unwrap();
+            m.drop_beyond(&mut again, u_to, &mut plain).unwrap();
+            let added = &d.uavs()[n0..];
+            assert!(added.iter().all(|x| x.u > u_max && x.u <= u_to));
+            assert!(d.uavs().windows(2).all(|w| w[0].u <= w[1].u) && d.sorted);
+            let c = added.len() as f64;
+            s += c;
+            s2 += c * c;
+        }
+        let mean = s / f64::from(runs);
+        let var = s2 / f64::from(runs) - mean * mean;
+        let lam = u_to - u_max;
+        let sigma = (lam / f64::from(runs)).sqrt();
+        assert!((mean - lam).abs() < 4.0 * sigma, "{mean} vs {lam}");
+        assert!((var / lam - 1.0).abs() < 0.15, "variance {var} vs {lam}");
+        assert!(m.drop_beyond(&mut rng, f64::NAN, &mut d).is_err());
+        assert!(m.drop_beyond(&mut rng, 2e6, &mut d).is_err());
+        let n = d.uavs().len();
+        m.drop_beyond(&mut rng, 0.5 * u_max, &mut d).unwrap();
+        assert_eq!(d.uavs().len(), n);
     }
 }
