@@ -30,6 +30,8 @@ struct StateLaw {
     serving: Gamma<f64>,
     /// |g|² ~ Gamma(m, Ω/m).
     interference: Gamma<f64>,
+    /// (N·m, m, Ω/m): the two shapes and the scale.
+    law: (f64, f64, f64),
 }
 
 /// The link model of a network, prepared once per run.
@@ -79,6 +81,7 @@ impl LinkModel {
                     state: s,
                     serving: gamma(n * s.m(), f.omega / s.m())?,
                     interference: gamma(s.m(), f.omega / s.m())?,
+                    law: (n * s.m(), s.m(), f.omega / s.m()),
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -125,6 +128,18 @@ impl LinkModel {
             None => 0,
             Some(p) => usize::from(x >= p.at(r, h)),
         }
+    }
+
+    /// P_LoS at horizontal distance `r` (m) and height `h` (m) (dimensionless; 1 for a
+    /// one-state channel, whose single state has index 0 like LoS).
+    pub fn los_probability(&self, r: f64, h: f64) -> f64 {
+        self.los.as_ref().map_or(1.0, |p| p.at(r, h))
+    }
+
+    /// The fading laws of state `state`: (N·m, m, Ω/m) — the serving gain ‖h‖² ~ Gamma(N·m,
+    /// Ω/m) and the interference gain |g|² ~ Gamma(m, Ω/m) (shapes and the common scale).
+    pub fn gain_law(&self, state: usize) -> (f64, f64, f64) {
+        self.states[state].law
     }
 
     /// Path gain of state `state` at squared 3D distance `d2` (m²), in m^{−α}.

@@ -8,6 +8,8 @@ use serde::Serialize;
 use stochgeo::{Network, Region};
 
 use crate::error::{Result, invalid};
+use crate::field::{Field, Interferers, check_extended_count, user_reach};
+use crate::links::{Blockage, DEFAULT_CARRIER_HZ, Fading, UMA_LOS_CORRELATION_DISTANCE};
 
 /// Drops per chunk of [`run`](crate::run): each chunk has its own RNG stream (seed, chunk index). Smaller
 /// than the engine's [`montecarlo::CHUNK`] (4096) because one drop here is a whole trajectory
@@ -15,9 +17,9 @@ use crate::error::{Result, invalid};
 /// over the threads.
 pub const CHUNK: u64 = 8;
 
-/// Radius R₀ of Q₀ for the serving swarm (m): the case study's R₀ = 0 ("every impulse acts"),
-/// raised to 1 µm so that the rounding of p_i − (p_i − p_0) − p_0 (≈ 1e-13 m) in a swarm that is
-/// exactly in formation does not count as an error that needs an impulse.
+/// Default radius R₀ of Q₀ for the serving swarm (m): the case study's R₀ = 0 ("every impulse
+/// acts"), raised to 1 µm so that the rounding of p_i − (p_i − p_0) − p_0 (≈ 1e-13 m) in a swarm
+/// that is exactly in formation does not count as an error that needs an impulse.
 pub const R0: f64 = 1e-6;
 
 /// Largest user speed accepted (m/s).
@@ -170,23 +172,35 @@ pub struct ServingConfig {
     motion: Motion,
     horizon: f64,
     dt_out: f64,
-    coherence: f64,
+    fading: Fading,
+    blockage: Blockage,
+    field: Field,
+    interferers: Interferers,
     tau: f64,
     delta_x: f64,
     delta_v: f64,
     c: f64,
     vmax: f64,
+    r0: f64,
     thresholds_db: Vec<f64>,
     times: Vec<f64>,
+    /// ρ² of the fading over one output step (Gauss–Markov), fixed by the motion's speed.
+    rho2: Option<f64>,
 }
 
 /// Unchecked parameters of a [`ServingConfig`].
 ///
-/// Defaults: the zigzag at 10 m/s, horizon 40 s, output every 0.1 s, fading coherence
-/// interval 0.1 s, the tracking case study's τ = 0.02 s, δx^max = 0.2 m, δv^max = 0.2 m/s,
-/// c = 0.1, vmax = 20 m/s, thresholds −5, 0, 5 dB. The links are the network's own: its
-/// channel (link states, path gains, fading, antennas, noise, association) through the Monte
-/// Carlo engine's link model.
+/// Defaults: the zigzag at 10 m/s, horizon 40 s, output every 0.1 s; Gauss–Markov fading at
+/// the channel's carrier (its link budget's, else [`DEFAULT_CARRIER_HZ`] = 2 GHz), blockage
+/// correlated over [`UMA_LOS_CORRELATION_DISTANCE`] = 50 m, the disk following the user,
+/// hovering interferers; the tracking case study's τ = 0.02 s, δx^max = 0.2 m,
+/// δv^max = 0.2 m/s, c = 0.1, vmax = 20 m/s, R₀ = [`R0`]; thresholds −5, 0, 5 dB. The links
+/// are the network's own: its channel (link states, path gains, fading, antennas, noise,
+/// association) through the Monte Carlo engine's link model.
+///
+/// Independent links on the start's disk (every link redrawn each coherence interval, the
+/// interferers on the disk centred at the user's start):
+/// `.fading(Fading::Block { coherence }).blockage(Blockage::Independent).field(Field::StartDisk)`.
 #[derive(Clone, Debug)]
 pub struct ServingBuilder {
     cfg: ServingConfig,
@@ -208,9 +222,30 @@ impl ServingBuilder {
         self.cfg.dt_out = dt;
         self
     }
-    /// Fading coherence interval (s): the fading is redrawn whenever ⌊t / T_c⌋ changes.
-    pub fn coherence(mut self, t: f64) -> Self {
-        self.cfg.coherence = t;
+    /// How the links' fading evolves ([`Fading`]).
+    pub fn fading(mut self, f: Fading) -> Self {
+        self.cfg.fading = f;
+        self
+    }
+    /// How the links' LoS/NLoS states evolve ([`Blockage`]; no effect on one-state channels).
+    pub fn blockage(mut self, b: Blockage) -> Self {
+        self.cfg.blockage = b;
+        self
+    }
+    /// Which UAVs the user sees ([`Field`]).
+    pub fn field(mut self, f: Field) -> Self {
+        self.cfg.field = f;
+        self
+    }
+    /// How the UAVs outside the swarm move ([`Interferers`]).
+    pub fn interferers(mut self, i: Interferers) -> Self {
+        self.cfg.interferers = i;
+        self
+    }
+    /// Radius R₀ of the tracking's Q₀ (m), >= 0: impulses act only on errors beyond it, so R₀
+    /// sets how often the swarm communicates.
+    pub fn r0(mut self, r0: f64) -> Self {
+        self.cfg.r0 = r0;
         self
     }
     /// Impulse interval τ of the tracking (s) — the paper's Δt_k (the issue's δ).
@@ -229,7 +264,7 @@ impl ServingBuilder {
         self.cfg.c = c;
         self
     }
-    /// UAV speed limit between impulses (m/s).
+    /// UAV speed limit (m/s), held through the impulses.
     pub fn vmax(mut self, v: f64) -> Self {
         self.cfg.vmax = v;
         self
@@ -243,9 +278,10 @@ impl ServingBuilder {
     ///
     /// # Errors
     /// [`crate::Error::InvalidParameter`] naming the parameter, its value and the valid range: a
-    /// network on the plane or with λπR² above [`MAX_MEAN_UAVS`], a bad motion, horizon,
-    /// output or coherence interval, thresholds, or tracking parameter (checked by building
-    /// the tracking of a lone leader).
+    /// network on the plane or with λπR² above [`MAX_MEAN_UAVS`] (with a following disk: of the
+    /// disk the user's reach needs), a bad motion, horizon, output interval, fading, blockage,
+    /// interferer motion, thresholds, or tracking parameter (checked by building the tracking
+    /// of a lone leader).
     pub fn build(mut self) -> Result<ServingConfig> {
         let c = &self.cfg;
         if c.network.region() == Region::Plane {
@@ -281,12 +317,15 @@ impl ServingBuilder {
                 "an integer <= MAX_OUTPUTS = 1e5",
             ));
         }
-        if !(c.coherence > 0.0 && c.coherence.is_finite()) {
-            return Err(invalid(
-                "coherence interval (s)",
-                c.coherence,
-                "> 0 and finite",
-            ));
+        c.fading.validate()?;
+        c.blockage.validate()?;
+        c.interferers.validate()?;
+        if c.field == Field::FollowUser {
+            let reach = user_reach(&c.motion, c.horizon) + c.interferers.reach();
+            check_extended_count(c.network.lambda_pi(), c.network.radius(), reach)?;
+        }
+        if !(c.r0 >= 0.0 && c.r0.is_finite()) {
+            return Err(invalid("R₀ of Q₀ (m)", c.r0, ">= 0 and finite"));
         }
         if !(c.tau > 0.0 && c.horizon / c.tau <= MAX_IMPULSES) {
             return Err(invalid(
@@ -305,6 +344,10 @@ impl ServingBuilder {
         self.cfg
             .tracking(UePath::stationary([0.0, 0.0])?, [0.0, 0.0, 100.0], None)?;
         self.cfg.times = control::output_times(self.cfg.horizon, self.cfg.dt_out)?;
+        self.cfg.rho2 = self
+            .cfg
+            .fading
+            .power_correlation(self.cfg.motion.speed(), self.cfg.dt_out);
         Ok(self.cfg)
     }
 }
@@ -313,20 +356,31 @@ impl ServingConfig {
     /// A scenario on `network` (which must be on a disk; its k is the CoMP set size); see
     /// [`ServingBuilder`] for the defaults.
     pub fn builder(network: Network) -> ServingBuilder {
+        let carrier_hz = network
+            .channel()
+            .noise()
+            .map_or(DEFAULT_CARRIER_HZ, |n| n.frequency_hz());
         ServingBuilder {
             cfg: ServingConfig {
                 network,
                 motion: Motion::Zigzag { speed: 10.0 },
                 horizon: 40.0,
                 dt_out: 0.1,
-                coherence: 0.1,
+                fading: Fading::GaussMarkov { carrier_hz },
+                blockage: Blockage::Exponential {
+                    distance: UMA_LOS_CORRELATION_DISTANCE,
+                },
+                field: Field::FollowUser,
+                interferers: Interferers::Hover,
                 tau: 0.02,
                 delta_x: 0.2,
                 delta_v: 0.2,
                 c: 0.1,
                 vmax: 20.0,
+                r0: R0,
                 thresholds_db: vec![-5.0, 0.0, 5.0],
                 times: vec![],
+                rho2: None,
             },
         }
     }
@@ -363,9 +417,30 @@ impl ServingConfig {
     pub fn tau(&self) -> f64 {
         self.tau
     }
-    /// Fading coherence interval (s).
-    pub fn coherence(&self) -> f64 {
-        self.coherence
+    /// How the links' fading evolves.
+    pub fn fading(&self) -> Fading {
+        self.fading
+    }
+    /// How the links' LoS/NLoS states evolve.
+    pub fn blockage(&self) -> Blockage {
+        self.blockage
+    }
+    /// Which UAVs the user sees.
+    pub fn field(&self) -> Field {
+        self.field
+    }
+    /// How the UAVs outside the swarm move.
+    pub fn interferers(&self) -> Interferers {
+        self.interferers
+    }
+    /// Radius R₀ of the tracking's Q₀ (m).
+    pub fn r0(&self) -> f64 {
+        self.r0
+    }
+    /// The fading's power correlation ρ² over one output step (`None` for independent
+    /// blocks): J₀(2π f_D Δt)² with f_D from the user's speed.
+    pub fn power_correlation(&self) -> Option<f64> {
+        self.rho2
     }
 
     pub(crate) fn tracking(
@@ -379,7 +454,7 @@ impl ServingConfig {
             .vmax(self.vmax)
             .tau(self.tau)
             .saturation(self.delta_x, self.delta_v)
-            .r0(R0)
+            .r0(self.r0)
             .leader_offset(leader_offset);
         if let Some((g, o)) = followers {
             b = b.followers(g, o);

@@ -19,10 +19,14 @@
 //! with P_LoS of the current elevation, per-state path gain and Nakagami fading, MRT over the
 //! antennas, noise), and the SINR of a set is the engine's ([`montecarlo::set_sample`]):
 //! S = (Σ_{Φ0} √(path gain)·‖h‖)², I + σ² over the rest. At t = 0 the links are the engine's
-//! drop itself, so the first output time is the snapshot engine's sample; each later coherence
-//! interval redraws every link's state and fading independently (time correlation is not
-//! modelled yet; the per-link state is the hook for it). Estimates use the engine's
-//! estimators ([`montecarlo::stats`]).
+//! drop itself, so the first output time is the snapshot engine's sample. Over time
+//! ([`links`]) the fading is a Gauss–Markov process with Clarke's correlation J₀(2π f_D Δt)
+//! and the LoS/NLoS state is spatially consistent over a correlation distance (3GPP TR
+//! 38.901 §7.6.3.3) — or, switched off, both are redrawn independently every coherence
+//! interval. The user sees a disk of the network's radius that follows it ([`Field`]), and the
+//! other UAVs hover or walk ([`Interferers`]). Estimates use the engine's estimators
+//! ([`montecarlo::stats`]), with paired intervals on every difference between strategies and
+//! between variants on common drops ([`run_variants`]).
 //!
 //! ```
 //! use uavcomp_serving::{Motion, ServingConfig, Strategy, run};
@@ -44,6 +48,8 @@ pub mod case_studies;
 mod config;
 mod error;
 mod estimate;
+pub mod field;
+pub mod links;
 mod runner;
 mod trajectory;
 
@@ -53,5 +59,7 @@ pub use config::{
 };
 pub use error::{Error, Result};
 pub use estimate::ServingEstimate;
+pub use field::{Field, Interferers};
+pub use links::{Blockage, Fading};
 pub use runner::{run, trace};
 pub use trajectory::{DropOutcome, simulate_drop};

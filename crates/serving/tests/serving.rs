@@ -6,7 +6,9 @@ use montecarlo::{RunConfig, Scheme};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use stochgeo::{Analysis, Association, Channel, Environment, Network, Noise, Region};
-use uavcomp_serving::{Error, Motion, ServingConfig, Strategy, run, simulate_drop};
+use uavcomp_serving::{
+    Blockage, Error, Fading, Field, Motion, ServingConfig, Strategy, run, simulate_drop,
+};
 
 fn static_cfg(k: usize, tau: f64) -> ServingConfig {
     let net = Network::builder().comp_size(k).build().unwrap();
@@ -14,7 +16,7 @@ fn static_cfg(k: usize, tau: f64) -> ServingConfig {
         .motion(Motion::Static)
         .horizon(2.0)
         .output_interval(0.5)
-        .coherence(0.5)
+        .fading(Fading::Block { coherence: 0.5 })
         .tau(tau)
         .thresholds_db(vec![-5.0, 0.0, 5.0])
         .build()
@@ -256,7 +258,7 @@ fn tracking_beats_hovering_for_a_moving_user() {
         .motion(Motion::Straight { speed: 20.0 })
         .horizon(20.0)
         .output_interval(1.0)
-        .coherence(1.0)
+        .fading(Fading::Block { coherence: 1.0 })
         .thresholds_db(vec![0.0])
         .build()
         .unwrap();
@@ -306,7 +308,10 @@ fn bad_input_is_a_typed_error_naming_the_parameter() {
     named(b().horizon(1.25).output_interval(0.5).build(), "horizon");
     named(b().horizon(f64::INFINITY).build(), "horizon");
     named(b().output_interval(0.0).build(), "output interval");
-    named(b().coherence(-1.0).build(), "coherence");
+    named(
+        b().fading(Fading::Block { coherence: -1.0 }).build(),
+        "coherence",
+    );
     named(b().tau(0.0).build(), "τ");
     named(b().thresholds_db(vec![]).build(), "thresholds");
     named(b().thresholds_db(vec![f64::NAN]).build(), "threshold");

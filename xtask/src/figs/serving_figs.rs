@@ -9,7 +9,9 @@ use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use std::fmt::Write as _;
 use std::time::Instant;
 use uavcomp::scenarios::{formation_settling_time, noisy_formation_mse};
-use uavcomp::serving::{self, Motion, ServingConfig, ServingEstimate, Strategy};
+use uavcomp::serving::{
+    self, Blockage, Fading, Field, Motion, ServingConfig, ServingEstimate, Strategy,
+};
 use uavcomp::stochgeo::{Analysis, Network};
 use uavcomp_cli::ScenarioArgs;
 
@@ -55,7 +57,9 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         .motion(Motion::Zigzag { speed: 10.0 })
         .horizon(40.0)
         .output_interval(0.1)
-        .coherence(0.1)
+        .fading(Fading::Block { coherence: 0.1 })
+        .blockage(Blockage::Independent)
+        .field(Field::StartDisk)
         .thresholds_db(vec![-5.0, 0.0, 5.0])
         .build()?;
     // One drop, SIR over time and the coverage conditional on its geometry.
@@ -219,7 +223,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
                 .motion(motion.with_speed(v))
                 .horizon(20.0)
                 .output_interval(0.5)
-                .coherence(0.5)
+                .fading(Fading::Block { coherence: 0.5 })
                 .build()?;
             let e = serving_run(
                 &cfg,
@@ -308,7 +312,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             .motion(Motion::Straight { speed: 10.0 })
             .horizon(20.0)
             .output_interval(0.5)
-            .coherence(0.5)
+            .fading(Fading::Block { coherence: 0.5 })
             .tau(tau)
             .build()?;
         let e = serving_run(
