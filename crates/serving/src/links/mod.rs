@@ -137,39 +137,56 @@ impl Blockage {
     }
 }
 
-/// J₀(x), the Bessel function of the first kind of order 0 (dimensionless), to ≈ 1e-15
-/// absolute. For |x| ≤ 1e4: the trapezoid rule on J₀(x) = (1/2π)∫₀^{2π} cos(x sin θ) dθ with
+/// J₀(x), the Bessel function of the first kind of order 0 (dimensionless), to ≈ 2e-15
+/// absolute. For |x| ≤ 100: the trapezoid rule on J₀(x) = (1/2π)∫₀^{2π} cos(x sin θ) dθ with
 /// n ≥ max(64, e|x| + 1) nodes: by the Jacobi–Anger expansion its error is Σ_{k≠0} J_{kn}(x),
-/// and |J_n(x)| ≤ (|x|/2)ⁿ/n! < 2⁻ⁿ/√(2πn) for n ≥ e|x|. Beyond, the
-/// Hankel expansion J₀(x) = √(2/(πx))(P cos χ − Q sin χ), χ = x − π/4, with
-/// P = 1 − 9/(128x²) + 3675/(32768x⁴), Q = −1/(8x) + 75/(1024x³) (Abramowitz & Stegun
-/// 9.2.5, 9.2.9–10), whose next terms are below 1e-17 for x > 1e4.
+/// and |J_n(x)| ≤ (|x|/2)ⁿ/n! < 2⁻ⁿ/√(2πn) for n ≥ e|x|; what remains is the rounding of the
+/// arguments x sin θ (≤ 100·2⁻⁵³ each). Beyond, Hankel's expansion
+/// J₀(x) = √(2/(πx))(P cos χ − Q sin χ), χ = x − π/4, P = Σ (−1)^k a_{2k} x^{−2k},
+/// Q = −Σ (−1)^k a_{2k+1} x^{−2k−1}, a_0 = 1, a_k = a_{k−1}(2k − 1)²/(8k) (Abramowitz &
+/// Stegun 9.2.5, 9.2.9–10), summed while its terms fall below 1e-17 (for x > 100 the series
+/// has reached that before its terms grow again, at k ≈ 2x), with cos χ and sin χ from cos x and
+/// sin x so that the phase is not rounded.
 pub fn bessel_j0(x: f64) -> f64 {
     let x = x.abs();
-    if x <= 1e4 {
+    if x <= 100.0 {
         let n = (std::f64::consts::E * x).ceil().max(63.0) as usize + 1;
-        // Nodes θ_k = 2πk/n; cos(x sin θ) is symmetric about π/2 and π, but the plain sum keeps
-        // the error statement simple.
         let s: f64 = (0..n)
             .map(|k| (x * (std::f64::consts::TAU * k as f64 / n as f64).sin()).cos())
             .sum();
         s / n as f64
     } else {
-        let (y, y2) = (1.0 / x, 1.0 / (x * x));
-        let p = 1.0 - 9.0 / 128.0 * y2 + 3675.0 / 32768.0 * y2 * y2;
-        let q = -0.125 * y + 75.0 / 1024.0 * y * y2;
-        let chi = x - std::f64::consts::FRAC_PI_4;
-        (2.0 / (std::f64::consts::PI * x)).sqrt() * (p * chi.cos() - q * chi.sin())
+        let (mut p, mut q) = (1.0, 0.0);
+        let mut a = 1.0;
+        // Bounded: at most 40 terms (the 1e-17 test ends it after ≤ 9 for x > 100).
+        for k in 1..40 {
+            let kf = f64::from(k);
+            a *= (2.0 * kf - 1.0).powi(2) / (8.0 * kf * x);
+            let sign = if (k / 2) % 2 == 0 { 1.0 } else { -1.0 };
+            if k % 2 == 0 {
+                p += sign * a;
+            } else {
+                q -= sign * a;
+            }
+            if a < 1e-17 {
+                break;
+            }
+        }
+        // cos(x − π/4) = (cos x + sin x)/√2 and sin(x − π/4) = (sin x − cos x)/√2: x is exact,
+        // x − π/4 would round to the ulp of x.
+        let (sin, cos) = x.sin_cos();
+        (p * (cos + sin) - q * (sin - cos)) / (std::f64::consts::PI * x).sqrt()
     }
 }
 
-/// Φ(z), the standard normal CDF (statrs' erfc: ≈ 1e-10 relative at worst, far below any
-/// state probability's resolution here).
+/// Φ(z), the standard normal CDF by statrs' erfc, and its inverse by statrs' erfc_inv: the
+/// round trip Φ(Φ⁻¹(p)) is within ≈ 2e-11 of p — a uniform that decides a link's state to
+/// 2e-11, i.e. a state flipped with probability ≈ 2e-11 per link and update.
 pub(crate) fn normal_cdf(z: f64) -> f64 {
     0.5 * statrs::function::erf::erfc(-z * std::f64::consts::FRAC_1_SQRT_2)
 }
 
-/// Φ⁻¹(p) for p in (0, 1).
+/// Φ⁻¹(p) for p in (0, 1) (see [`normal_cdf`] for the accuracy).
 pub(crate) fn normal_quantile(p: f64) -> f64 {
     -std::f64::consts::SQRT_2 * statrs::function::erf::erfc_inv(2.0 * p)
 }
@@ -461,3 +478,6 @@ impl Links {
         self.alts[v][s].gains.serving
     }
 }
+
+#[cfg(test)]
+mod tests;
