@@ -50,6 +50,7 @@ mod error;
 mod estimate;
 pub mod field;
 pub mod links;
+pub mod outage;
 mod runner;
 mod trajectory;
 
@@ -58,8 +59,8 @@ pub use config::{
     SIR_HIST_HI_DB, SIR_HIST_LO_DB, ServingBuilder, ServingConfig, Strategy,
 };
 pub use error::{Error, Result};
-pub use estimate::ServingEstimate;
+pub use estimate::{CONTRASTS, ServingEstimate};
 pub use field::{Field, Interferers};
 pub use links::{Blockage, Fading};
-pub use runner::{run, trace};
+pub use runner::{MAX_VARIANTS, Variants, run, run_variants, trace};
 pub use trajectory::{DropOutcome, simulate_drop};

@@ -8,6 +8,7 @@
 
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
+use std::fmt::Write as _;
 use stochgeo::{Association, Channel, Environment, Network, Noise};
 use uavcomp_serving::{Blockage, Fading, Field, Interferers, Motion, ServingConfig, simulate_drop};
 
@@ -77,13 +78,13 @@ fn independent_links_reproduce_the_recorded_outcomes() {
                 );
                 for s in &d.sir {
                     for x in s {
-                        got += &format!(" {:016x}", x.to_bits());
+                        write!(got, " {:016x}", x.to_bits()).unwrap();
                     }
                 }
                 for s in &d.conditional {
                     for row in s {
                         for x in row {
-                            got += &format!(" {:016x}", x.to_bits());
+                            write!(got, " {:016x}", x.to_bits()).unwrap();
                         }
                     }
                 }

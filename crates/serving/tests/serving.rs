@@ -6,9 +6,7 @@ use montecarlo::{RunConfig, Scheme};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use stochgeo::{Analysis, Association, Channel, Environment, Network, Noise, Region};
-use uavcomp_serving::{
-    Blockage, Error, Fading, Field, Motion, ServingConfig, Strategy, run, simulate_drop,
-};
+use uavcomp_serving::{Error, Fading, Motion, ServingConfig, Strategy, run, simulate_drop};
 
 fn static_cfg(k: usize, tau: f64) -> ServingConfig {
     let net = Network::builder().comp_size(k).build().unwrap();
@@ -318,6 +316,40 @@ fn bad_input_is_a_typed_error_naming_the_parameter() {
     named(b().saturation(-1.0, 0.2).build(), "δx");
     let big = Network::builder().disk(1e6).build().unwrap();
     named(ServingConfig::builder(big).build(), "mean UAV count");
+    named(
+        b().fading(Fading::GaussMarkov { carrier_hz: 0.0 }).build(),
+        "carrier",
+    );
+    named(
+        b().blockage(uavcomp_serving::Blockage::Exponential { distance: -5.0 })
+            .build(),
+        "correlation distance",
+    );
+    named(
+        b().interferers(uavcomp_serving::Interferers::RandomWaypoint {
+            speed: 0.0,
+            radius: 100.0,
+        })
+        .build(),
+        "interferer speed",
+    );
+    named(
+        b().interferers(uavcomp_serving::Interferers::RandomWaypoint {
+            speed: 5.0,
+            radius: f64::NAN,
+        })
+        .build(),
+        "interferer waypoint radius",
+    );
+    named(b().r0(-1e-3).build(), "R₀");
+    // A following disk must hold the user's whole reach: 100 m/s for an hour is 360 km.
+    named(
+        b().motion(Motion::Straight { speed: 100.0 })
+            .horizon(3600.0)
+            .output_interval(1.0)
+            .build(),
+        "disk that follows the user",
+    );
     let cfg = b().build().unwrap();
     assert!(matches!(
         run(&cfg, 0, 1, &|_, _| {}),
@@ -350,4 +382,160 @@ fn with_noise_the_rate_is_reported_on_a_small_disk() {
     ));
     let (r, ci) = go(noisy).time_averaged_rate(Strategy::Track).unwrap();
     assert!(r.is_finite() && r > 0.0 && ci > 0.0, "{r} ± {ci}");
+}
+
+/// The paired statistics are the differences of the strategies' own estimates (the mean of
+/// the differences is the difference of the means, to rounding), with intervals narrower than
+/// the two intervals combined — common random numbers; a difference with itself is refused.
+#[test]
+fn paired_differences_are_differences_of_the_means_with_narrower_intervals() {
+    let net = Network::builder().build().unwrap();
+    let cfg = ServingConfig::builder(net)
+        .motion(Motion::Straight { speed: 10.0 })
+        .horizon(10.0)
+        .output_interval(0.5)
+        .build()
+        .unwrap();
+    let est = run(&cfg, 300, 17, &|_, _| {}).unwrap();
+    for (a, b) in uavcomp_serving::CONTRASTS {
+        let (ca, cb) = (
+            est.time_averaged_coverage(a).unwrap(),
+            est.time_averaged_coverage(b).unwrap(),
+        );
+        let d = est.coverage_difference(a, b).unwrap();
+        let rev = est.coverage_difference(b, a).unwrap();
+        for i in 0..3 {
+            assert!(
+                (d[i].0 - (ca[i].0 - cb[i].0)).abs() < 1e-12,
+                "{a:?} − {b:?}"
+            );
+            assert_eq!((rev[i].0, rev[i].1), (-d[i].0, d[i].1));
+            assert!(d[i].1 < (ca[i].1.powi(2) + cb[i].1.powi(2)).sqrt() || d[i].1 == 0.0);
+        }
+        let over = est.coverage_difference_over_time(a, b).unwrap();
+        let (pa, pb) = (
+            est.coverage_over_time(a).unwrap(),
+            est.coverage_over_time(b).unwrap(),
+        );
+        for (j, row) in over.iter().enumerate() {
+            for (i, &(x, ci)) in row.iter().enumerate() {
+                assert!((x - (pa[j][i].p - pb[j][i].p)).abs() < 1e-12);
+                assert!(ci >= 0.0 && ci.is_finite());
+            }
+        }
+        let (r, _) = est.rate_difference(a, b).unwrap();
+        let want = est.time_averaged_rate(a).unwrap().0 - est.time_averaged_rate(b).unwrap().0;
+        assert!((r - want).abs() < 1e-12);
+    }
+    assert!(
+        est.coverage_difference(Strategy::Track, Strategy::Track)
+            .is_err()
+    );
+}
+
+/// Outage, handover and impulse statistics against a direct computation over the same drops
+/// (the chunk streams of `run` replayed by `simulate_drop`): outages per second, the mean
+/// duration of the complete outages, handovers per second and per km, impulses per second.
+#[test]
+fn outage_and_handover_statistics_match_a_direct_count() {
+    let net = Network::builder().build().unwrap();
+    let cfg = ServingConfig::builder(net)
+        .motion(Motion::Zigzag { speed: 15.0 })
+        .horizon(8.0)
+        .output_interval(0.25)
+        .build()
+        .unwrap();
+    let (drops, seed) = (40u64, 23u64);
+    let est = run(&cfg, drops, seed, &|_, _| {}).unwrap();
+    let g = 1.0; // 0 dB, the second threshold
+    let (mut runs, mut complete, mut time, mut handovers, mut impulses) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut km = 0.0;
+    for c in 0..drops.div_ceil(uavcomp_serving::CHUNK) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(c);
+        for _ in 0..uavcomp_serving::CHUNK {
+            let d = simulate_drop(&cfg, 0, &mut rng).unwrap();
+            let x = &d.sir[Strategy::Track as usize];
+            let mut run_len = 0;
+            for &v in x {
+                if v > g {
+                    if run_len > 0 {
+                        complete += 1.0;
+                        time += f64::from(run_len) * 0.25;
+                    }
+                    run_len = 0;
+                } else {
+                    if run_len == 0 {
+                        runs += 1.0;
+                    }
+                    run_len += 1;
+                }
+            }
+            handovers += d.handovers[Strategy::Reselect as usize] as f64;
+            impulses += d.impulses as f64;
+            km += d.distance / 1000.0;
+        }
+    }
+    let n = drops as f64;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+    assert!(close(
+        est.outage_rate(Strategy::Track).unwrap()[1].0,
+        runs / n / 8.0
+    ));
+    assert!(close(
+        est.mean_outage_duration(Strategy::Track).unwrap()[1].0,
+        time / complete
+    ));
+    assert!(close(
+        est.handover_rate(Strategy::Reselect).unwrap().0,
+        handovers / n / 8.0
+    ));
+    assert!(close(
+        est.handovers_per_km(Strategy::Reselect).unwrap().0,
+        handovers / km
+    ));
+    assert!(close(
+        est.impulse_rate(Strategy::Track).unwrap().0,
+        impulses / n / 8.0
+    ));
+    assert_eq!(est.impulse_rate(Strategy::Hover).unwrap(), (0.0, 0.0));
+    let (hist, censored) = est.outage_durations(Strategy::Track, 1).unwrap();
+    assert_eq!(hist.iter().map(|h| h.1).sum::<u64>() as f64, complete);
+    assert_eq!(censored as f64 + complete, runs);
+    assert!(est.outage_durations(Strategy::Track, 3).is_err());
+}
+
+/// Variants on common drops: the first variant's estimate is `run`'s, bit for bit; a variant
+/// equal to the first differs from it by exactly 0 with a zero interval; a variant that changes
+/// R₀ changes the impulses, not the drop (same UAV count, same hovering SINR).
+#[test]
+fn variants_run_on_common_drops() {
+    let net = Network::builder().build().unwrap();
+    let cfg = ServingConfig::builder(net)
+        .motion(Motion::Straight { speed: 10.0 })
+        .horizon(6.0)
+        .output_interval(0.5)
+        .build()
+        .unwrap();
+    let coarse = cfg.to_builder().r0(0.05).build().unwrap();
+    let v = uavcomp_serving::run_variants(&[cfg.clone(), cfg.clone(), coarse], 40, 3, &|_, _| {})
+        .unwrap();
+    let plain = run(&cfg, 40, 3, &|_, _| {}).unwrap();
+    assert_eq!(
+        serde_json::to_string(&v.estimates[0]).unwrap(),
+        serde_json::to_string(&plain).unwrap()
+    );
+    for (d, ci) in v.coverage_difference(1, Strategy::Track).unwrap() {
+        assert_eq!((d, ci), (0.0, 0.0));
+    }
+    let (hover, _) = v.coverage_difference(2, Strategy::Hover).unwrap()[1];
+    assert_eq!(hover, 0.0);
+    assert!(
+        v.estimates[2].impulses_per_drop(Strategy::Track)
+            < v.estimates[0].impulses_per_drop(Strategy::Track)
+    );
+    assert!(v.coverage_difference(0, Strategy::Track).is_err());
+    assert!(uavcomp_serving::run_variants(&[], 10, 1, &|_, _| {}).is_err());
+    let other = cfg.to_builder().thresholds_db(vec![1.0]).build().unwrap();
+    assert!(uavcomp_serving::run_variants(&[cfg, other], 10, 1, &|_, _| {}).is_err());
 }

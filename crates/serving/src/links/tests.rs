@@ -60,7 +60,12 @@ fn bessel_j0_matches_its_power_series() {
 fn fading_chain_autocorrelation_is_rho_to_the_2j() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let lags = [1usize, 4, 12];
-    let cases = [(0.55, 1.0, 0.9), (1.0, 0.5, 0.5), (2.7, 0.37, 0.97), (17.3, 0.05, 0.3)];
+    let cases = [
+        (0.55, 1.0, 0.9),
+        (1.0, 0.5, 0.5),
+        (2.7, 0.37, 0.97),
+        (17.3, 0.05, 0.3),
+    ];
     let extra: Vec<(f64, f64, f64)> = (0..3)
         .map(|_| {
             (
@@ -98,7 +103,10 @@ fn fading_chain_autocorrelation_is_rho_to_the_2j() {
         let (m, ci) = last.estimate("mean").unwrap();
         assert!((m - 1.0).abs() < 4.0 * ci / 1.96, "shape {shape}: mean {m}");
         let (v, ci) = last2.estimate("var").unwrap();
-        assert!((v - 1.0).abs() < 4.0 * ci / 1.96, "shape {shape}: variance {v}");
+        assert!(
+            (v - 1.0).abs() < 4.0 * ci / 1.96,
+            "shape {shape}: variance {v}"
+        );
     }
 }
 
@@ -142,15 +150,27 @@ fn fading_step_is_the_gaussian_components_step() {
         };
         let ((ma, va, pa), (mb, vb, pb)) = (stats(&a), stats(&b));
         let se_m = ((va + vb) / n as f64).sqrt();
-        assert!((ma - mb).abs() < 4.0 * se_m, "shape {shape}: mean {ma} vs {mb}");
+        assert!(
+            (ma - mb).abs() < 4.0 * se_m,
+            "shape {shape}: mean {ma} vs {mb}"
+        );
         // The variance of a sample variance ≈ 2σ⁴/n (Gaussian) to a few σ⁴/n here: 3σ⁴/n·4.
         let se_v = (3.0 * (va * va + vb * vb) / n as f64).sqrt() * 2.0;
-        assert!((va - vb).abs() < 4.0 * se_v, "shape {shape}: variance {va} vs {vb}");
+        assert!(
+            (va - vb).abs() < 4.0 * se_v,
+            "shape {shape}: variance {va} vs {vb}"
+        );
         let se_p = (pa * (1.0 - pa) * 2.0 / n as f64).sqrt();
-        assert!((pa - pb).abs() < 4.0 * se_p, "shape {shape}: P(X' <= x) {pa} vs {pb}");
+        assert!(
+            (pa - pb).abs() < 4.0 * se_p,
+            "shape {shape}: P(X' <= x) {pa} vs {pb}"
+        );
         // The conditional mean is the closed form ρ²x + (1 − ρ²)·shape·scale.
         let want = rho2 * x + (1.0 - rho2) * shape * scale;
-        assert!((ma - want).abs() < 4.0 * (va / n as f64).sqrt(), "shape {shape}");
+        assert!(
+            (ma - want).abs() < 4.0 * (va / n as f64).sqrt(),
+            "shape {shape}"
+        );
     }
 }
 
@@ -159,9 +179,18 @@ fn fading_step_is_the_gaussian_components_step() {
 #[test]
 fn fading_step_holds_at_rest_and_refuses_bad_input() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    assert_eq!(gamma_markov_step(&mut rng, 0.7, 2.0, 0.5, 1.0).unwrap(), 0.7);
-    assert_eq!(gamma_markov_step(&mut rng, 0.7, 2.0, 0.5, 1.0 - 1e-13).unwrap(), 0.7);
-    assert_ne!(gamma_markov_step(&mut rng, 0.7, 2.0, 0.5, 1.0 - 1e-9).unwrap(), 0.7);
+    assert_eq!(
+        gamma_markov_step(&mut rng, 0.7, 2.0, 0.5, 1.0).unwrap(),
+        0.7
+    );
+    assert_eq!(
+        gamma_markov_step(&mut rng, 0.7, 2.0, 0.5, 1.0 - 1e-13).unwrap(),
+        0.7
+    );
+    assert_ne!(
+        gamma_markov_step(&mut rng, 0.7, 2.0, 0.5, 1.0 - 1e-9).unwrap(),
+        0.7
+    );
     for (x, shape, scale, rho2) in [
         (0.7, 2.0, 0.5, 1.5),
         (0.7, 0.0, 0.5, 0.5),
@@ -177,7 +206,10 @@ fn fading_step_holds_at_rest_and_refuses_bad_input() {
     let r2 = f.power_correlation(10.0, 0.1).unwrap();
     let x = std::f64::consts::TAU * 10.0 * 2e9 / SPEED_OF_LIGHT * 0.1;
     assert!((r2 - bessel_j0(x).powi(2)).abs() < 1e-15 && r2 < 0.02);
-    assert_eq!(Fading::Block { coherence: 0.1 }.power_correlation(10.0, 0.1), None);
+    assert_eq!(
+        Fading::Block { coherence: 0.1 }.power_correlation(10.0, 0.1),
+        None
+    );
 }
 
 /// Φ₂(a, a; r) = P(Z₁ < a, Z₂ < a) for standard normals with correlation r, by quadrature of
@@ -230,7 +262,10 @@ fn blockage_joint_probability_is_the_bivariate_normal() {
             let want = bivariate_normal_cdf(a, r.powi(j as i32));
             let got = *b as f64 / chains as f64;
             let sigma = (want * (1.0 - want) / chains as f64).sqrt();
-            assert!((got - want).abs() < 4.0 * sigma, "p {p}, lag {j}: {got} vs {want}");
+            assert!(
+                (got - want).abs() < 4.0 * sigma,
+                "p {p}, lag {j}: {got} vs {want}"
+            );
         }
         let got = marginal as f64 / chains as f64;
         let sigma = (p * (1.0 - p) / chains as f64).sqrt();
@@ -245,11 +280,18 @@ fn blockage_joint_probability_is_the_bivariate_normal() {
 fn bad_model_parameters_are_refused() {
     for f in [
         Fading::Block { coherence: 0.0 },
-        Fading::Block { coherence: f64::INFINITY },
+        Fading::Block {
+            coherence: f64::INFINITY,
+        },
         Fading::GaussMarkov { carrier_hz: 1e3 },
-        Fading::GaussMarkov { carrier_hz: f64::NAN },
+        Fading::GaussMarkov {
+            carrier_hz: f64::NAN,
+        },
     ] {
-        assert!(matches!(f.validate(), Err(crate::Error::InvalidParameter { .. })));
+        assert!(matches!(
+            f.validate(),
+            Err(crate::Error::InvalidParameter { .. })
+        ));
     }
     for b in [
         Blockage::Exponential { distance: 0.0 },
@@ -259,4 +301,3 @@ fn bad_model_parameters_are_refused() {
     }
     assert!(Blockage::Independent.validate().is_ok());
 }
-
