@@ -182,8 +182,13 @@ pub struct ServingConfig {
     c: f64,
     vmax: f64,
     r0: f64,
+    /// The averaging window (s) asked for, if any.
+    window: Option<f64>,
     thresholds_db: Vec<f64>,
     times: Vec<f64>,
+    /// Each output time's averaging window, and the windows' (start, end) times (s).
+    window_of: Vec<usize>,
+    windows: Vec<(f64, f64)>,
     /// ρ² of the fading over one output step (Gauss–Markov), fixed by the motion's speed.
     rho2: Option<f64>,
 }
@@ -269,6 +274,13 @@ impl ServingBuilder {
         self.cfg.vmax = v;
         self
     }
+    /// Length of the windows of the time-averaged curves (s): a multiple of the output
+    /// interval, at most the horizon. Default: the largest multiple of the output interval up
+    /// to 1 s (at least one interval), capped by the horizon.
+    pub fn window(mut self, w: f64) -> Self {
+        self.cfg.window = Some(w);
+        self
+    }
     /// Coverage thresholds (dB), finite, at least one.
     pub fn thresholds_db(mut self, t: Vec<f64>) -> Self {
         self.cfg.thresholds_db = t;
@@ -317,6 +329,20 @@ impl ServingBuilder {
                 "an integer <= MAX_OUTPUTS = 1e5",
             ));
         }
+        let w = c.window.unwrap_or_else(|| {
+            (c.dt_out * (1.0 / c.dt_out + 1e-9).floor().max(1.0)).min(c.horizon)
+        });
+        let per = w / c.dt_out;
+        if !(w > 0.0 && w <= c.horizon * (1.0 + 1e-12))
+            || (per - per.round()).abs() > 1e-9 * per.max(1.0)
+            || per.round() < 1.0
+        {
+            return Err(invalid(
+                "averaging window (s)",
+                w,
+                "a positive multiple of the output interval, at most the horizon",
+            ));
+        }
         c.fading.validate()?;
         c.blockage.validate()?;
         c.interferers.validate()?;
@@ -344,6 +370,16 @@ impl ServingBuilder {
         self.cfg
             .tracking(UePath::stationary([0.0, 0.0])?, [0.0, 0.0, 100.0], None)?;
         self.cfg.times = control::output_times(self.cfg.horizon, self.cfg.dt_out)?;
+        let nw = ((self.cfg.horizon / w) - 1e-9).ceil().max(1.0) as usize;
+        self.cfg.window_of = self
+            .cfg
+            .times
+            .iter()
+            .map(|&t| ((t / w + 1e-9).floor() as usize).min(nw - 1))
+            .collect();
+        self.cfg.windows = (0..nw)
+            .map(|i| (i as f64 * w, ((i + 1) as f64 * w).min(self.cfg.horizon)))
+            .collect();
         self.cfg.rho2 = self
             .cfg
             .fading
@@ -378,8 +414,11 @@ impl ServingConfig {
                 c: 0.1,
                 vmax: 20.0,
                 r0: R0,
+                window: None,
                 thresholds_db: vec![-5.0, 0.0, 5.0],
                 times: vec![],
+                window_of: vec![],
+                windows: vec![],
                 rho2: None,
             },
         }
@@ -408,6 +447,15 @@ impl ServingConfig {
     /// Output times (s).
     pub fn times(&self) -> &[f64] {
         &self.times
+    }
+    /// The averaging windows of the time-averaged curves: (start, end) (s); the last holds the
+    /// output time at the horizon.
+    pub fn windows(&self) -> &[(f64, f64)] {
+        &self.windows
+    }
+    /// The averaging window of each output time (indices into [`Self::windows`]).
+    pub(crate) fn window_of(&self) -> &[usize] {
+        &self.window_of
     }
     /// Coverage thresholds (dB).
     pub fn thresholds_db(&self) -> &[f64] {

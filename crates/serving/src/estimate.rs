@@ -43,11 +43,15 @@ struct StrategyStats {
     sir_hist: Vec<u64>,
     /// Per threshold: the outages.
     outage: Vec<OutageStats>,
+    /// Per averaging window and threshold: the fraction of the window's output times covered,
+    /// one value per drop.
+    window_covered: Vec<Vec<Mean>>,
 }
 
 impl StrategyStats {
-    fn new(nt: usize, nth: usize) -> Self {
+    fn new(nt: usize, nth: usize, nw: usize) -> Self {
         Self {
+            window_covered: vec![vec![Mean::default(); nth]; nw],
             covered: vec![vec![0; nth]; nt],
             time_covered: vec![Mean::default(); nth],
             rate_t: vec![Mean::default(); nt],
@@ -88,6 +92,15 @@ impl StrategyStats {
         for (a, b) in self.outage.iter_mut().zip(&o.outage) {
             a.merge(b);
         }
+        merge_rows(&mut self.window_covered, &o.window_covered);
+    }
+}
+
+fn merge_rows(a: &mut [Vec<Mean>], b: &[Vec<Mean>]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        for (p, q) in x.iter_mut().zip(y) {
+            p.merge(q);
+        }
     }
 }
 
@@ -100,11 +113,14 @@ struct ContrastStats {
     time_covered: Vec<Paired>,
     /// Each rate drop's time-averaged rates under a and b (nats).
     rate: Paired,
+    /// Per averaging window and threshold: each drop's difference of the covered fractions.
+    window_diff: Vec<Vec<Mean>>,
 }
 
 impl ContrastStats {
-    fn new(nt: usize, nth: usize) -> Self {
+    fn new(nt: usize, nth: usize, nw: usize) -> Self {
         Self {
+            window_diff: vec![vec![Mean::default(); nth]; nw],
             discordant: vec![vec![(0, 0); nth]; nt],
             time_covered: vec![Paired::default(); nth],
             rate: Paired::default(),
@@ -122,6 +138,7 @@ impl ContrastStats {
             a.merge(b);
         }
         self.rate.merge(&o.rate);
+        merge_rows(&mut self.window_diff, &o.window_diff);
     }
 }
 
@@ -161,6 +178,9 @@ pub struct ServingEstimate {
     /// Output interval and horizon (s).
     dt: f64,
     horizon: f64,
+    /// The averaging windows (start, end) (s) and each output time's window.
+    pub windows: Vec<(f64, f64)>,
+    window_of: Vec<usize>,
     stats: [StrategyStats; 3],
     contrasts: [ContrastStats; 3],
 }
@@ -179,8 +199,10 @@ impl ServingEstimate {
             noisy: net.channel().normalized_noise() > 0.0,
             dt: cfg.output_interval(),
             horizon: cfg.horizon(),
-            stats: std::array::from_fn(|_| StrategyStats::new(nt, nth)),
-            contrasts: std::array::from_fn(|_| ContrastStats::new(nt, nth)),
+            windows: cfg.windows().to_vec(),
+            window_of: cfg.window_of().to_vec(),
+            stats: std::array::from_fn(|_| StrategyStats::new(nt, nth, cfg.windows().len())),
+            contrasts: std::array::from_fn(|_| ContrastStats::new(nt, nth, cfg.windows().len())),
         }
     }
 
@@ -195,11 +217,26 @@ impl ServingEstimate {
         let mut time_covered: [Vec<f64>; 3] =
             std::array::from_fn(|_| Vec::with_capacity(thr.len()));
         let mut rates = [0.0; 3];
+        let nw = self.windows.len();
+        let mut in_window = vec![0u32; nw];
+        for &w in &self.window_of {
+            in_window[w] += 1;
+        }
+        // Per strategy, window and threshold: the fraction of the window's times covered.
+        let mut wfrac = [
+            vec![vec![0.0; thr.len()]; nw],
+            vec![vec![0.0; thr.len()]; nw],
+            vec![vec![0.0; thr.len()]; nw],
+        ];
         for (s, st) in self.stats.iter_mut().enumerate() {
             let mut rate = 0.0;
             for (j, &x) in d.sir[s].iter().enumerate() {
-                for (c, &g) in st.covered[j].iter_mut().zip(thr) {
+                let w = self.window_of[j];
+                for ((c, &g), f) in st.covered[j].iter_mut().zip(thr).zip(&mut wfrac[s][w]) {
                     *c += u64::from(x > g);
+                    if x > g {
+                        *f += 1.0 / f64::from(in_window[w]);
+                    }
                 }
                 if rate_drop {
                     let r = x.ln_1p();
@@ -225,6 +262,11 @@ impl ServingEstimate {
             if rate_drop {
                 rates[s] = rate / nt;
                 st.rate.add(rate / nt);
+            }
+            for (row, fr) in st.window_covered.iter_mut().zip(&wfrac[s]) {
+                for (m, &v) in row.iter_mut().zip(fr) {
+                    m.add(v);
+                }
             }
             let h = d.handovers[s] as f64;
             st.handovers += d.handovers[s];
@@ -252,6 +294,11 @@ impl ServingEstimate {
             }
             if rate_drop {
                 c.rate.add(rates[a.index()], rates[b.index()]);
+            }
+            for (w, row) in c.window_diff.iter_mut().enumerate() {
+                for (i, m) in row.iter_mut().enumerate() {
+                    m.add(wfrac[a.index()][w][i] - wfrac[b.index()][w][i]);
+                }
             }
         }
         DropSummary {
@@ -329,6 +376,44 @@ impl ServingEstimate {
                     .map(|&(x, y)| {
                         let (d, ci) =
                             paired_proportions(x, y, self.drops, "coverage difference over time")?;
+                        Ok((sign * d, ci))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Coverage averaged over each window of [`Self::windows`], per window and threshold: the
+    /// mean over drops of the fraction of the window's output times covered, with the
+    /// half-width of its 95 % interval (CLT over drops).
+    ///
+    /// # Errors
+    /// Fewer than two drops.
+    pub fn windowed_coverage(&self, s: Strategy) -> Result<Vec<Vec<(f64, f64)>>> {
+        self.st(s)
+            .window_covered
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|m| Ok(m.estimate("windowed coverage")?))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The paired difference of the windowed coverage, a − b, per window and threshold, with
+    /// the half-width of its 95 % interval over the per-drop differences.
+    ///
+    /// # Errors
+    /// a = b; fewer than two drops.
+    pub fn windowed_difference(&self, a: Strategy, b: Strategy) -> Result<Vec<Vec<(f64, f64)>>> {
+        let (c, sign) = self.contrast(a, b)?;
+        c.window_diff
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|m| {
+                        let (d, ci) = m.estimate("windowed coverage difference")?;
                         Ok((sign * d, ci))
                     })
                     .collect()

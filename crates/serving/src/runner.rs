@@ -33,8 +33,9 @@ fn fork(r: &ChaCha8Rng) -> ChaCha8Rng {
 }
 
 /// Chunks evaluated in parallel before their results are folded (in chunk order) into the
-/// total: memory independent of the number of drops.
-const BATCH: u64 = 64;
+/// total: memory independent of the number of drops (an estimate along a 401-step trajectory
+/// holds ≈ 2 MB of exact sums, so 16 in flight).
+const BATCH: u64 = 16;
 
 /// Most variants of one [`run_variants`].
 pub const MAX_VARIANTS: usize = 64;

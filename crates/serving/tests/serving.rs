@@ -539,3 +539,62 @@ fn variants_run_on_common_drops() {
     let other = cfg.to_builder().thresholds_db(vec![1.0]).build().unwrap();
     assert!(uavcomp_serving::run_variants(&[cfg, other], 10, 1, &|_, _| {}).is_err());
 }
+
+/// The windowed curves: one window over the whole horizon is the time-averaged coverage and
+/// its paired difference; 1 s windows are the per-drop fractions of each window's output times
+/// (every window holds 4 of the 0.25 s steps, the last also the time at the horizon), against a
+/// direct count over the replayed drops; a window that is not a multiple of the output
+/// interval is refused.
+#[test]
+fn windowed_coverage_is_the_mean_of_each_windows_fractions() {
+    let net = Network::builder().build().unwrap();
+    let base = ServingConfig::builder(net)
+        .motion(Motion::Straight { speed: 15.0 })
+        .horizon(4.0)
+        .output_interval(0.25);
+    let whole = base.clone().window(4.0).build().unwrap();
+    let (drops, seed) = (24u64, 5u64);
+    let e = run(&whole, drops, seed, &|_, _| {}).unwrap();
+    assert_eq!(e.windows, vec![(0.0, 4.0)]);
+    for s in Strategy::ALL {
+        let w = e.windowed_coverage(s).unwrap();
+        let t = e.time_averaged_coverage(s).unwrap();
+        for i in 0..3 {
+            assert!((w[0][i].0 - t[i].0).abs() < 1e-12 && (w[0][i].1 - t[i].1).abs() < 1e-9);
+        }
+    }
+    let (wd, td) = (
+        e.windowed_difference(Strategy::Track, Strategy::Hover)
+            .unwrap(),
+        e.coverage_difference(Strategy::Track, Strategy::Hover)
+            .unwrap(),
+    );
+    assert!((wd[0][1].0 - td[1].0).abs() < 1e-12);
+    let cfg = base.clone().window(1.0).build().unwrap();
+    assert_eq!(cfg.windows().len(), 4);
+    let e = run(&cfg, drops, seed, &|_, _| {}).unwrap();
+    let mut want = [0.0f64; 4];
+    for c in 0..drops.div_ceil(uavcomp_serving::CHUNK) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(c);
+        for _ in 0..uavcomp_serving::CHUNK {
+            let d = simulate_drop(&cfg, 0, &mut rng).unwrap();
+            for (j, &x) in d.sir[Strategy::Hover as usize].iter().enumerate() {
+                let w = (j / 4).min(3);
+                let n = if w == 3 { 5.0 } else { 4.0 };
+                want[w] += f64::from(u8::from(x > 1.0)) / n / drops as f64;
+            }
+        }
+    }
+    let got = e.windowed_coverage(Strategy::Hover).unwrap();
+    for w in 0..4 {
+        assert!(
+            (got[w][1].0 - want[w]).abs() < 1e-12,
+            "window {w}: {} vs {}",
+            got[w][1].0,
+            want[w]
+        );
+    }
+    assert!(base.clone().window(0.3).build().is_err());
+    assert!(base.window(5.0).build().is_err());
+}

@@ -1,9 +1,11 @@
 //! One job per figure of the paper.
 
 mod channel_figs;
+mod claims_figs;
 mod control_figs;
 mod fig2;
 mod serving_figs;
+mod serving_links;
 mod sir_figs;
 
 use crate::common::{Ctx, JobReport, JobResult};
@@ -58,13 +60,13 @@ pub const JOBS: &[Job] = &[
     },
     Job {
         name: "serving",
-        what: "extension: the tracking swarm serving a moving user (SIR and coverage over time, vs speed, vs τ)",
+        what: "extension: the tracking swarm serving a moving user (SIR, coverage and paired differences over time, vs speed, vs τ; outages, messages vs R₀, the model's switches)",
         run: serving_figs::serving,
     },
     Job {
         name: "claims",
         what: "extension: the paper's untested claims (coverage vs k, Delaunay set, settling vs speed, noisy formation)",
-        run: serving_figs::claims,
+        run: claims_figs::claims,
     },
     Job {
         name: "channel",

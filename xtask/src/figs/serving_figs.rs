@@ -1,24 +1,43 @@
-//! Extensions (not figures of the paper): the tracking swarm serving a moving user,
-//! and the numbers behind the paper's untested claims.
+//! Extension (not a figure of the paper): the tracking swarm serving a moving user, with
+//! time-correlated links, a disk that follows the user, 95 % bands on every curve and paired
+//! intervals on every difference quoted.
 
-use crate::common::{
-    Ctx, JobReport, JobResult, Meta, Progress, f, floats, simulate_schemes, simulate_study,
-    write_csv, write_meta,
-};
+use crate::common::{Ctx, JobReport, JobResult, Meta, Progress, f, write_csv, write_meta};
 use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use std::fmt::Write as _;
 use std::time::Instant;
-use uavcomp::scenarios::{formation_settling_time, noisy_formation_mse};
 use uavcomp::serving::{
-    self, Blockage, Fading, Field, Motion, ServingConfig, ServingEstimate, Strategy,
+    self, CONTRASTS, Motion, ServingConfig, ServingEstimate, Strategy, Variants,
 };
-use uavcomp::stochgeo::{Analysis, Network};
-use uavcomp_cli::ScenarioArgs;
+use uavcomp::stochgeo::Network;
 
-const LABELS: [&str; 3] = ["no tracking (hover)", "re-selection", "impulsive tracking"];
+pub(super) const LABELS: [&str; 3] = ["no tracking (hover)", "re-selection", "impulsive tracking"];
 
 /// The columns of `trace.csv` holding each strategy's SIR (dB), in [`Strategy::ALL`]'s order.
 const SIR_COLUMNS: [&str; 3] = ["sir_hover_db", "sir_reselect_db", "sir_track_db"];
+
+/// Index of the 0 dB threshold in the figures' thresholds (−5, 0, 5 dB).
+pub(super) const TH0: usize = 1;
+
+/// A contrast's CSV name, e.g. `track-hover`.
+pub(super) fn contrast_name(a: Strategy, b: Strategy) -> String {
+    format!("{}-{}", a.name(), b.name())
+}
+
+/// `x ± ci` for a report, with `digits` decimals.
+pub(super) fn pm(x: f64, ci: f64, digits: usize) -> String {
+    format!("{x:.digits$} ± {ci:.digits$}")
+}
+
+/// A paired difference for a report: `+d ± ci`, and whether its 95 % interval excludes 0.
+pub(super) fn diff(d: f64, ci: f64) -> String {
+    let sig = if d.abs() > ci {
+        ""
+    } else {
+        " (interval contains 0)"
+    };
+    format!("{d:+.3} ± {ci:.3}{sig}")
+}
 
 fn serving_run(
     cfg: &ServingConfig,
@@ -32,10 +51,22 @@ fn serving_run(
     Ok(est)
 }
 
+pub(super) fn variants_run(
+    cfgs: &[ServingConfig],
+    drops: u64,
+    seed: u64,
+    what: &str,
+) -> JobResult<Variants> {
+    let p = Progress::new("serving", what, drops);
+    let v = serving::run_variants(cfgs, drops, seed, &|d, _| p.set(d))?;
+    p.finish();
+    Ok(v)
+}
+
 /// Trajectories for one time-domain Monte Carlo curve: the quick or full budget, or `--drops`/64
 /// (at least 16) — one trajectory is 40–400 SIR evaluations and a tracking simulation, so
 /// `--drops` (sized for single-snapshot drops) is scaled down.
-fn trajectories(ctx: &Ctx, quick: u64, full: u64) -> u64 {
+pub(super) fn trajectories(ctx: &Ctx, quick: u64, full: u64) -> u64 {
     match ctx.drops {
         Some(d) => (d / 64).max(16),
         None if ctx.full => full,
@@ -48,58 +79,121 @@ fn vline(t: f64, lo: f64, hi: f64) -> Series {
     Series::new("", vec![(t, lo), (t, hi)], Style::dotted(7).with_width(1))
 }
 
-/// SIR and coverage over time along the zigzag, coverage vs speed and vs τ.
-pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
-    let t0 = Instant::now();
-    let dir = ctx.dir("serving");
-    let net = Network::builder().build()?;
-    let zig = ServingConfig::builder(net.clone())
+/// The two bounds of a 95 % band as thin dotted lines of colour `c` (unlabelled), traced to
+/// `columns` (x, low, high) of `file` rows matching `filter`.
+pub(super) fn band(
+    c: usize,
+    pts: &[(f64, f64, f64)],
+    file: &str,
+    filter: &[(&str, &str)],
+    cols: [&str; 3],
+) -> [Series; 2] {
+    let line = |i: usize| {
+        Series::new(
+            "",
+            pts.iter()
+                .map(|p| (p.0, if i == 0 { p.1 } else { p.2 }))
+                .collect(),
+            Style::dotted(c).with_width(1),
+        )
+        .with_source(Source::new(file, filter, &[cols[0], cols[1 + i]]))
+    };
+    [line(0), line(1)]
+}
+
+/// The scenario of the figures: the paper's network and the zigzag at 10 m/s, with the
+/// serving crate's defaults for the links (Gauss–Markov fading at 2 GHz, blockage correlated
+/// over 50 m), the disk following the user and hovering interferers.
+fn zigzag(net: &Network) -> JobResult<ServingConfig> {
+    Ok(ServingConfig::builder(net.clone())
         .motion(Motion::Zigzag { speed: 10.0 })
         .horizon(40.0)
         .output_interval(0.1)
-        .fading(Fading::Block { coherence: 0.1 })
-        .blockage(Blockage::Independent)
-        .field(Field::StartDisk)
         .thresholds_db(vec![-5.0, 0.0, 5.0])
-        .build()?;
-    // One drop, SIR over time and the coverage conditional on its geometry.
-    let draws = if ctx.full { 512 } else { 64 };
-    let tr = serving::trace(&zig, ctx.seed, draws)?;
+        .build()?)
+}
+
+/// What the links part gives the report and the metadata.
+pub(super) struct LinksPart {
+    pub(super) body: String,
+    pub(super) parameters: serde_json::Value,
+}
+
+/// The tracking's impulses per second vs the user's speed, per motion: (name, (speed m/s,
+/// impulses/s, 95 % half-width)).
+pub(super) type Messages = Vec<(&'static str, Vec<(f64, f64, f64)>)>;
+
+/// What the sweeps give the report and the links figure.
+struct Sweeps {
+    table: String,
+    tau_table: String,
+    drops: u64,
+    messages: Messages,
+}
+
+/// What the zigzag part gives the report.
+struct ZigzagPart {
+    est: ServingEstimate,
+    drops: u64,
+    draws: usize,
+}
+
+/// One drop's trace and the Monte Carlo over time along the zigzag: `trace.csv`,
+/// `over_time.csv`, `differences_over_time.csv` and `serving_time.png`.
+fn over_time(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<ZigzagPart> {
+    let draws = if ctx.full { 512 } else { 32 };
+    let tr = serving::trace(zig, ctx.seed, draws)?;
     let times = zig.times().to_vec();
     let db = |x: f64| 10.0 * x.log10();
+    let mut header = vec!["t_s", "ue_x_m", "ue_y_m"];
+    header.extend(SIR_COLUMNS);
+    header.extend([
+        "pcond0_hover",
+        "pcond0_reselect",
+        "pcond0_track",
+        "leader_gain_db",
+    ]);
     write_csv(
         &dir.join("trace.csv"),
-        &[
-            "t_s",
-            "ue_x_m",
-            "ue_y_m",
-            SIR_COLUMNS[0],
-            SIR_COLUMNS[1],
-            SIR_COLUMNS[2],
-            "pcond0_hover",
-            "pcond0_reselect",
-            "pcond0_track",
-        ],
+        &header,
         times.iter().enumerate().map(|(j, &t)| {
             let mut r = vec![f(t), f(tr.ue[j][0]), f(tr.ue[j][1])];
             r.extend((0..3).map(|s| f(db(tr.sir[s][j]))));
-            r.extend((0..3).map(|s| f(tr.conditional[s][j][1])));
+            r.extend((0..3).map(|s| f(tr.conditional[s][j][TH0])));
+            r.push(f(db(tr.leader_gain[j])));
             r
         }),
     )?;
-    // Monte Carlo over drops along the zigzag.
-    let drops = trajectories(ctx, 96, 2_000);
-    let est = serving_run(&zig, drops, ctx.seed + 1, "zigzag over time")?;
-    let cov_t: Vec<Vec<Vec<(f64, f64)>>> = Strategy::ALL
+    let drops = trajectories(ctx, 64, 2_000);
+    let est = serving_run(zig, drops, ctx.seed + 1, "zigzag over time")?;
+    let cov: Vec<Vec<Vec<_>>> = Strategy::ALL
         .iter()
-        .map(|&s| {
-            Ok(est
-                .coverage_over_time(s)?
-                .into_iter()
-                .map(|row| row.into_iter().map(|w| (w.p, w.ci95)).collect())
-                .collect())
-        })
-        .collect::<JobResult<_>>()?;
+        .map(|&s| est.coverage_over_time(s))
+        .collect::<Result<_, _>>()?;
+    let rates: Vec<Option<Vec<f64>>> = Strategy::ALL
+        .iter()
+        .map(|&s| est.rate_over_time(s).ok())
+        .collect();
+    let th = est.thresholds_db.clone();
+    let mut rows = Vec::new();
+    for (si, s) in Strategy::ALL.iter().enumerate() {
+        for (j, &t) in times.iter().enumerate() {
+            for (i, &g) in th.iter().enumerate() {
+                let w = cov[si][j][i];
+                let rate = rates[si].as_ref().map_or(f64::NAN, |r| r[j]);
+                rows.push(vec![
+                    f(t),
+                    s.name().into(),
+                    f(g),
+                    f(w.p),
+                    f(w.ci95),
+                    f(w.centre - w.ci95),
+                    f(w.centre + w.ci95),
+                    f(rate),
+                ]);
+            }
+        }
+    }
     write_csv(
         &dir.join("over_time.csv"),
         &[
@@ -108,42 +202,114 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             "threshold_db",
             "coverage",
             "ci95",
+            "ci_lo",
+            "ci_hi",
             "rate_nats",
         ],
-        Strategy::ALL.iter().enumerate().flat_map(|(si, &s)| {
-            let rate = est.rate_over_time(s).ok();
-            let cov = &cov_t[si];
-            let th = est.thresholds_db.clone();
-            times.iter().enumerate().flat_map(move |(j, &t)| {
-                let rate = rate.as_ref().map_or(f64::NAN, |r| r[j]);
-                th.iter()
-                    .enumerate()
-                    .map(move |(i, &g)| {
-                        vec![
-                            f(t),
-                            s.name().into(),
-                            f(g),
-                            f(cov[j][i].0),
-                            f(cov[j][i].1),
-                            f(rate),
-                        ]
-                    })
-                    .collect::<Vec<_>>()
-            })
-        }),
+        rows,
     )?;
-    let turns = [20.0, 25.0];
+    // Coverage and paired differences averaged over windows (1 s): per-drop fractions, CLT
+    // bands over drops.
+    let mids: Vec<f64> = est.windows.iter().map(|w| 0.5 * (w.0 + w.1)).collect();
+    let wcov: Vec<Vec<Vec<(f64, f64)>>> = Strategy::ALL
+        .iter()
+        .map(|&s| est.windowed_coverage(s))
+        .collect::<Result<_, _>>()?;
+    let mut wrows = Vec::new();
+    for (si, s) in Strategy::ALL.iter().enumerate() {
+        for (w, &(a, b)) in est.windows.iter().enumerate() {
+            for (i, &g) in th.iter().enumerate() {
+                let (p, ci) = wcov[si][w][i];
+                wrows.push(vec![
+                    f(a),
+                    f(b),
+                    f(mids[w]),
+                    s.name().into(),
+                    f(g),
+                    f(p),
+                    f(ci),
+                    f(p - ci),
+                    f(p + ci),
+                ]);
+            }
+        }
+    }
+    write_csv(
+        &dir.join("windows.csv"),
+        &[
+            "window_start_s",
+            "window_end_s",
+            "t_mid_s",
+            "strategy",
+            "threshold_db",
+            "coverage",
+            "ci95",
+            "ci_lo",
+            "ci_hi",
+        ],
+        wrows,
+    )?;
+    let mut drows = Vec::new();
+    let mut dpts: Vec<Vec<(f64, f64, f64, f64)>> = Vec::new();
+    for &(a, b) in &CONTRASTS {
+        let d = est.windowed_difference(a, b)?;
+        let name = contrast_name(a, b);
+        let mut pts = Vec::new();
+        for (w, &t) in mids.iter().enumerate() {
+            for (i, &g) in th.iter().enumerate() {
+                let (x, ci) = d[w][i];
+                drows.push(vec![
+                    f(t),
+                    name.clone(),
+                    f(g),
+                    f(x),
+                    f(ci),
+                    f(x - ci),
+                    f(x + ci),
+                ]);
+                if i == TH0 {
+                    pts.push((t, x, x - ci, x + ci));
+                }
+            }
+        }
+        dpts.push(pts);
+    }
+    write_csv(
+        &dir.join("window_differences.csv"),
+        &[
+            "t_mid_s",
+            "contrast",
+            "threshold_db",
+            "difference",
+            "ci95",
+            "ci_lo",
+            "ci_hi",
+        ],
+        drows,
+    )?;
+    let th0 = f(th[TH0]);
     let mut sir_panel = Panel::new(
         "One drop along the zigzag (10 m/s): SIR",
         Axis::new("time t", "s"),
         Axis::new("SIR", "dB"),
     );
+    let win = est.windows.first().map_or(0.0, |w| w.1 - w.0);
     let mut cov_panel = Panel::new(
-        format!("P(SIR > 0 dB) over {drops} drops (turns: dotted)"),
+        format!("P(SIR > 0 dB) in {win} s windows, {drops} drops, 95 % bands"),
         Axis::new("time t", "s"),
         Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
     );
-    let th0 = f(est.thresholds_db[1]);
+    let (dlo, dhi) = dpts
+        .iter()
+        .take(2)
+        .flatten()
+        .fold((0.0f64, 0.0f64), |(a, b), q| (a.min(q.2), b.max(q.3)));
+    let mut diff_panel = Panel::new(
+        "Paired differences at 0 dB, 95 % bands",
+        Axis::new("time t", "s"),
+        Axis::dimensionless("coverage difference")
+            .range((dlo * 10.0).floor() / 10.0, (dhi * 10.0).ceil() / 10.0),
+    );
     for s in 0..3 {
         sir_panel.series.push(
             Series::new(
@@ -157,26 +323,67 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             )
             .with_source(Source::new("trace.csv", &[], &["t_s", SIR_COLUMNS[s]])),
         );
+        let filter = [
+            ("strategy", Strategy::ALL[s].name()),
+            ("threshold_db", th0.as_str()),
+        ];
         cov_panel.series.push(
             Series::new(
                 LABELS[s],
-                times
-                    .iter()
-                    .zip(&cov_t[s])
-                    .map(|(&t, c)| (t, c[1].0))
+                mids.iter()
+                    .zip(&wcov[s])
+                    .map(|(&t, c)| (t, c[TH0].0))
                     .collect(),
                 Style::solid(s),
             )
             .with_source(Source::new(
-                "over_time.csv",
-                &[
-                    ("strategy", Strategy::ALL[s].name()),
-                    ("threshold_db", &th0),
-                ],
-                &["t_s", "coverage"],
+                "windows.csv",
+                &filter,
+                &["t_mid_s", "coverage"],
             )),
         );
+        let pts: Vec<(f64, f64, f64)> = mids
+            .iter()
+            .zip(&wcov[s])
+            .map(|(&t, c)| (t, c[TH0].0 - c[TH0].1, c[TH0].0 + c[TH0].1))
+            .collect();
+        cov_panel.series.extend(band(
+            s,
+            &pts,
+            "windows.csv",
+            &filter,
+            ["t_mid_s", "ci_lo", "ci_hi"],
+        ));
     }
+    for (ci, (&(a, b), pts)) in CONTRASTS.iter().zip(&dpts).enumerate().take(2) {
+        let name = contrast_name(a, b);
+        let filter = [("contrast", name.as_str()), ("threshold_db", th0.as_str())];
+        diff_panel.series.push(
+            Series::new(
+                format!("{} − {}", LABELS[a as usize], LABELS[b as usize]),
+                pts.iter().map(|q| (q.0, q.1)).collect(),
+                Style::solid(3 + ci),
+            )
+            .with_source(Source::new(
+                "window_differences.csv",
+                &filter,
+                &["t_mid_s", "difference"],
+            )),
+        );
+        let bounds: Vec<(f64, f64, f64)> = pts.iter().map(|q| (q.0, q.2, q.3)).collect();
+        diff_panel.series.extend(band(
+            3 + ci,
+            &bounds,
+            "window_differences.csv",
+            &filter,
+            ["t_mid_s", "ci_lo", "ci_hi"],
+        ));
+    }
+    diff_panel.series.push(Series::new(
+        "",
+        vec![(0.0, 0.0), (zig.horizon(), 0.0)],
+        Style::dotted(7).with_width(1),
+    ));
     let (lo, hi) = sir_panel
         .series
         .iter()
@@ -184,46 +391,48 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
             (a.min(y), b.max(y))
         });
-    for &t in &turns {
+    for t in [20.0, 25.0] {
         sir_panel.series.push(vline(t, lo, hi));
         cov_panel.series.push(vline(t, 0.0, 1.0));
     }
     ctx.render(
         &Figure::row(
-            vec![Chart::D2(sir_panel), Chart::D2(cov_panel)],
-            (620, 480),
-            Some("Extension (not in the paper): the tracking swarm as the user's CoMP set."),
+            vec![Chart::D2(sir_panel), Chart::D2(cov_panel), Chart::D2(diff_panel)],
+            (560, 460),
+            Some("Extension (not in the paper): the tracking swarm as the user's CoMP set; time-correlated links, the disk follows the user."),
         ),
         "serving_time",
     )?;
+    Ok(ZigzagPart { est, drops, draws })
+}
 
-    // Time-averaged coverage vs the user's speed (random-waypoint walk and straight line).
+/// Time-averaged coverage, paired differences and rates vs the user's speed (random-waypoint
+/// walk and straight line) and the tracking vs τ: `speed.csv`, `speed_differences.csv`,
+/// `tau.csv`, `serving_speed.png`. Returns the report's two tables.
+fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sweeps> {
     let speeds = [0.0, 5.0, 10.0, 20.0, 30.0];
-    let sdrops = trajectories(ctx, 64, 1_000);
-    let mut speed_rows = Vec::new();
-    let mut speed_series: Vec<Series> = Vec::new();
-    let mut speed_table = String::from(
-        "| motion | speed (m/s) | hover | re-selection | tracking | handovers/drop (re-sel.) | impulses/drop | effort (m²/s³) |\n|---|---|---|---|---|---|---|---|\n",
+    let mut messages: Messages = vec![("waypoint", vec![]), ("straight", vec![])];
+    let sdrops = trajectories(ctx, 48, 1_000);
+    let (mut rows, mut drows, mut cov_series, mut diff_series) = (vec![], vec![], vec![], vec![]);
+    let mut table = String::from(
+        "| motion | speed (m/s) | hover | re-selection | tracking | re-selection − tracking (paired) | tracking − hover (paired) | handovers/s (re-sel.) | impulses/s (tracking) |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    for (mi, motion) in [
+    let motions = [
         Motion::RandomWaypoint {
             speed: 0.0,
             radius: 500.0,
         },
         Motion::Straight { speed: 0.0 },
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    ];
+    for (mi, motion) in motions.into_iter().enumerate() {
         let name = if mi == 0 { "waypoint" } else { "straight" };
-        let mut pts = [vec![], vec![], vec![]];
+        let (mut pts, mut dpts) = ([vec![], vec![], vec![]], [vec![], vec![]]);
         for (vi, &v) in speeds.iter().enumerate() {
             let cfg = zig
                 .to_builder()
                 .motion(motion.with_speed(v))
                 .horizon(20.0)
                 .output_interval(0.5)
-                .fading(Fading::Block { coherence: 0.5 })
                 .build()?;
             let e = serving_run(
                 &cfg,
@@ -233,9 +442,11 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             )?;
             let mut cells = Vec::new();
             for (si, &s) in Strategy::ALL.iter().enumerate() {
-                let (p, ci) = e.time_averaged_coverage(s)?[1];
-                let (r, rci) = e.time_averaged_rate(s).unwrap_or((f64::NAN, f64::NAN));
-                speed_rows.push(vec![
+                let (p, ci) = e.time_averaged_coverage(s)?[TH0];
+                let (r, rci) = e.time_averaged_rate(s)?;
+                let (hr, hci) = e.handover_rate(s)?;
+                let (ir, ici) = e.impulse_rate(s)?;
+                rows.push(vec![
                     name.into(),
                     f(v),
                     s.name().into(),
@@ -243,39 +454,91 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
                     f(ci),
                     f(r),
                     f(rci),
-                    f(e.handovers_per_drop(s)),
-                    f(e.impulses_per_drop(s)),
+                    f(hr),
+                    f(hci),
+                    f(ir),
+                    f(ici),
                     f(e.effort_per_drop(s)),
                     f(e.sir_quantile_db(s, 0.05)?),
                     f(e.sir_quantile_db(s, 0.5)?),
                 ]);
-                pts[si].push((v, p));
-                cells.push(format!("{p:.3} ± {ci:.3}"));
+                pts[si].push((v, p, ci));
+                cells.push(pm(p, ci, 3));
             }
+            let mut dcells = Vec::new();
+            for (di, (a, b)) in [
+                (Strategy::Reselect, Strategy::Track),
+                (Strategy::Track, Strategy::Hover),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let (d, ci) = e.coverage_difference(a, b)?[TH0];
+                let (rd, rci) = e.rate_difference(a, b)?;
+                drows.push(vec![
+                    name.into(),
+                    f(v),
+                    contrast_name(a, b),
+                    f(d),
+                    f(ci),
+                    f(rd),
+                    f(rci),
+                ]);
+                dpts[di].push((v, d, ci));
+                dcells.push(diff(d, ci));
+            }
+            let (hr, hci) = e.handover_rate(Strategy::Reselect)?;
+            let (ir, ici) = e.impulse_rate(Strategy::Track)?;
+            messages[mi].1.push((v, ir, ici));
             let _ = writeln!(
-                speed_table,
-                "| {name} | {v} | {} | {:.1} | {:.0} | {:.3} |",
+                table,
+                "| {name} | {v} | {} | {} | {} | {} |",
                 cells.join(" | "),
-                e.handovers_per_drop(Strategy::Reselect),
-                e.impulses_per_drop(Strategy::Track),
-                e.effort_per_drop(Strategy::Track)
+                dcells.join(" | "),
+                pm(hr, hci, 3),
+                pm(ir, ici, 1)
             );
         }
         for (si, p) in pts.into_iter().enumerate() {
-            speed_series.push(
+            cov_series.push(
                 Series::new(
                     format!("{} ({name})", LABELS[si]),
-                    p,
+                    p.iter().map(|q| (q.0, q.1)).collect(),
                     if mi == 0 {
                         Style::solid(si)
                     } else {
                         Style::dashed(si).with_marker(Marker::Circle)
                     },
                 )
+                .with_errors(p.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
                 .with_source(Source::new(
                     "speed.csv",
                     &[("motion", name), ("strategy", Strategy::ALL[si].name())],
                     &["speed_mps", "coverage0"],
+                )),
+            );
+        }
+        for (di, p) in dpts.into_iter().enumerate() {
+            let (label, c, cname) = if di == 0 {
+                ("re-selection − tracking", 3, "reselect-track")
+            } else {
+                ("tracking − hover", 4, "track-hover")
+            };
+            diff_series.push(
+                Series::new(
+                    format!("{label} ({name})"),
+                    p.iter().map(|q| (q.0, q.1)).collect(),
+                    if mi == 0 {
+                        Style::solid(c)
+                    } else {
+                        Style::dashed(c).with_marker(Marker::Circle)
+                    },
+                )
+                .with_errors(p.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
+                .with_source(Source::new(
+                    "speed_differences.csv",
+                    &[("motion", name), ("contrast", cname)],
+                    &["speed_mps", "difference0"],
                 )),
             );
         }
@@ -290,21 +553,33 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             "ci95",
             "rate_nats",
             "rate_ci95",
-            "handovers_per_drop",
-            "impulses_per_drop",
+            "handovers_per_s",
+            "handovers_per_s_ci95",
+            "impulses_per_s",
+            "impulses_per_s_ci95",
             "effort_m2ps3",
             "sir_q05_db",
             "sir_q50_db",
         ],
-        speed_rows,
+        rows,
     )?;
-
-    // Tracking vs the impulse interval τ at 10 m/s on a straight line.
+    write_csv(
+        &dir.join("speed_differences.csv"),
+        &[
+            "motion",
+            "speed_mps",
+            "contrast",
+            "difference0",
+            "ci95",
+            "rate_difference_nats",
+            "rate_ci95",
+        ],
+        drows,
+    )?;
     let taus = [0.01, 0.02, 0.05, 0.1, 0.2];
-    let mut tau_rows = Vec::new();
-    let mut tau_pts = Vec::new();
+    let (mut tau_rows, mut tau_pts) = (Vec::new(), Vec::new());
     let mut tau_table = String::from(
-        "| τ (s) | tracking coverage at 0 dB | impulses/drop | effort (m²/s³) |\n|---|---|---|---|\n",
+        "| τ (s) | tracking coverage at 0 dB | impulses/s | effort (m²/s³) |\n|---|---|---|---|\n",
     );
     for (ti, &tau) in taus.iter().enumerate() {
         let cfg = zig
@@ -312,7 +587,6 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             .motion(Motion::Straight { speed: 10.0 })
             .horizon(20.0)
             .output_interval(0.5)
-            .fading(Fading::Block { coherence: 0.5 })
             .tau(tau)
             .build()?;
         let e = serving_run(
@@ -321,19 +595,22 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             ctx.seed + 200 + ti as u64,
             &format!("τ = {tau} s"),
         )?;
-        let (p, ci) = e.time_averaged_coverage(Strategy::Track)?[1];
+        let (p, ci) = e.time_averaged_coverage(Strategy::Track)?[TH0];
+        let (ir, ici) = e.impulse_rate(Strategy::Track)?;
         tau_rows.push(vec![
             f(tau),
             f(p),
             f(ci),
-            f(e.impulses_per_drop(Strategy::Track)),
+            f(ir),
+            f(ici),
             f(e.effort_per_drop(Strategy::Track)),
         ]);
-        tau_pts.push((tau, p));
+        tau_pts.push((tau, p, ci));
         let _ = writeln!(
             tau_table,
-            "| {tau} | {p:.3} ± {ci:.3} | {:.0} | {:.3} |",
-            e.impulses_per_drop(Strategy::Track),
+            "| {tau} | {} | {} | {:.3} |",
+            pm(p, ci, 3),
+            pm(ir, ici, 1),
             e.effort_per_drop(Strategy::Track)
         );
     }
@@ -343,7 +620,8 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             "tau_s",
             "coverage0",
             "ci95",
-            "impulses_per_drop",
+            "impulses_per_s",
+            "impulses_per_s_ci95",
             "effort_m2ps3",
         ],
         tau_rows,
@@ -353,43 +631,136 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
         Axis::new("user speed", "m/s"),
         Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
     );
-    speed_panel.series = speed_series;
+    speed_panel.series = cov_series;
+    let mut diff_panel = Panel::new(
+        "Paired differences of the time-averaged coverage",
+        Axis::new("user speed", "m/s"),
+        Axis::dimensionless("coverage difference at 0 dB"),
+    );
+    diff_panel.series = diff_series;
     let tau_panel = Panel::new(
         "Tracking at 10 m/s vs the impulse interval",
         Axis::new("impulse interval τ", "s").log(),
         Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
     )
     .with(
-        Series::new("impulsive tracking", tau_pts, Style::solid(2)).with_source(Source::new(
-            "tau.csv",
-            &[],
-            &["tau_s", "coverage0"],
-        )),
+        Series::new(
+            "impulsive tracking",
+            tau_pts.iter().map(|q| (q.0, q.1)).collect(),
+            Style::solid(2),
+        )
+        .with_errors(tau_pts.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
+        .with_source(Source::new("tau.csv", &[], &["tau_s", "coverage0"])),
     );
     ctx.render(
         &Figure::row(
-            vec![Chart::D2(speed_panel), Chart::D2(tau_panel)],
-            (620, 480),
-            Some("Extension (not in the paper): solid = random-waypoint walk, dashed = straight line."),
+            vec![Chart::D2(speed_panel), Chart::D2(diff_panel), Chart::D2(tau_panel)],
+            (560, 460),
+            Some("Extension (not in the paper): solid = random-waypoint walk, dashed = straight line; bars = 95 % intervals."),
         ),
         "serving_speed",
     )?;
+    Ok(Sweeps {
+        table,
+        tau_table,
+        drops: sdrops,
+        messages,
+    })
+}
 
-    let avg = |s: Strategy| {
-        est.time_averaged_coverage(s)
-            .map_or("—".into(), |c| format!("{:.3} ± {:.3}", c[1].0, c[1].1))
+/// SIR and coverage over time along the zigzag with bands and paired differences; coverage,
+/// differences and rates vs speed and vs τ; outages, communication and the model's switches
+/// (`serving_links`).
+pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
+    let t0 = Instant::now();
+    let dir = ctx.dir("serving");
+    let net = Network::builder().build()?;
+    let zig = zigzag(&net)?;
+    let z = over_time(ctx, &dir, &zig)?;
+    let Sweeps {
+        table: speed_table,
+        tau_table,
+        drops: sdrops,
+        messages,
+    } = sweeps(ctx, &dir, &zig)?;
+    let links = super::serving_links::serving_links(ctx, &dir, &zig, &z.est, &messages)?;
+    let est = &z.est;
+    let avg = |s: Strategy| -> JobResult<String> {
+        let (p, ci) = est.time_averaged_coverage(s)?[TH0];
+        Ok(pm(p, ci, 3))
     };
-    let rate = |s: Strategy| {
-        est.time_averaged_rate(s)
-            .map_or("—".into(), |(r, c)| format!("{r:.3} ± {c:.3}"))
+    let rate = |s: Strategy| -> JobResult<String> {
+        let (r, ci) = est.time_averaged_rate(s)?;
+        Ok(pm(r, ci, 3))
     };
-    let at = |s: usize, t: f64| {
-        let j = times
+    let at = |s: Strategy, t: f64| -> JobResult<String> {
+        let j = est
+            .times
             .iter()
             .position(|&x| (x - t).abs() < 1e-9)
-            .unwrap_or(0);
-        cov_t[s][j][1].0
+            .ok_or("serving: no output at the asked time")?;
+        let w = est.coverage_over_time(s)?[j][TH0];
+        Ok(format!(
+            "{:.3} [{:.3}, {:.3}]",
+            w.p,
+            w.centre - w.ci95,
+            w.centre + w.ci95
+        ))
     };
+    let mut contrasts = String::new();
+    for &(a, b) in &CONTRASTS {
+        let (d, ci) = est.coverage_difference(a, b)?[TH0];
+        let (rd, rci) = est.rate_difference(a, b)?;
+        let _ = write!(
+            contrasts,
+            "{} − {}: coverage {}, rate {} nats; ",
+            a.name(),
+            b.name(),
+            diff(d, ci),
+            diff(rd, rci)
+        );
+    }
+    let mut outages = String::new();
+    for s in Strategy::ALL {
+        let (r, rci) = est.outage_rate(s)?[TH0];
+        let dur = est.mean_outage_duration(s)?[TH0];
+        let _ = write!(
+            outages,
+            "{} {} outages/s lasting {} s on average; ",
+            s.name(),
+            pm(r, rci, 3),
+            pm(dur.0, dur.1, 2)
+        );
+    }
+    let (hs, hsci) = est.handover_rate(Strategy::Reselect)?;
+    let (hk, hkci) = est.handovers_per_km(Strategy::Reselect)?;
+    let (ir, ici) = est.impulse_rate(Strategy::Track)?;
+    let body = format!(
+        "**Extension, not a figure of the paper**: the user's CoMP set (k = 4 nearest) is the swarm; the other UAVs hover and interfere; the links are time-correlated (Gauss–Markov fading with Clarke's J₀ correlation at 2 GHz, LoS/NLoS states correlated over 50 m) and the user sees the disk of radius 3 km around it (`docs/model.md`, \"Swarm serving a moving user\"). Every interval below is 95 %; differences are paired on common drops.\n\n![serving over time](serving/serving_time.png)\n\nZigzag at 10 m/s over 40 s, {} drops: time-averaged P(SIR > 0 dB) — hover {}, re-selection {}, tracking {}; time-averaged rate (nats) — hover {}, re-selection {}, tracking {}. Paired differences: {}\n\nCoverage at t = 0 / 20 / 40 s (Wilson intervals): hover {} / {} / {}; re-selection {} / {} / {}; tracking {} / {} / {}. Re-selection hands over {} UAVs per second ({} per km); the tracking sends {} impulses per second (a continuous-communication baseline at the same τ sends {:.0}). Outages at 0 dB: {}\n\n![coverage vs speed](serving/serving_speed.png)\n\n{speed_table}\n({sdrops} drops per row.)\n\n{tau_table}\n{}",
+        z.drops,
+        avg(Strategy::Hover)?,
+        avg(Strategy::Reselect)?,
+        avg(Strategy::Track)?,
+        rate(Strategy::Hover)?,
+        rate(Strategy::Reselect)?,
+        rate(Strategy::Track)?,
+        contrasts.trim_end_matches("; "),
+        at(Strategy::Hover, 0.0)?,
+        at(Strategy::Hover, 20.0)?,
+        at(Strategy::Hover, 40.0)?,
+        at(Strategy::Reselect, 0.0)?,
+        at(Strategy::Reselect, 20.0)?,
+        at(Strategy::Reselect, 40.0)?,
+        at(Strategy::Track, 0.0)?,
+        at(Strategy::Track, 20.0)?,
+        at(Strategy::Track, 40.0)?,
+        pm(hs, hsci, 3),
+        pm(hk, hkci, 2),
+        pm(ir, ici, 1),
+        1.0 / zig.tau(),
+        outages.trim_end_matches("; "),
+        links.body,
+    );
     write_meta(
         &dir,
         &Meta {
@@ -397,266 +768,22 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             run_id: &ctx.run_id,
             parameters: serde_json::json!({
                 "network": "paper defaults (λ = 16 /km², α = 2.8, m = 2, U(50, 300) m, R = 3 km, k = 4)",
-                "zigzag": {"speed_mps": 10.0, "horizon_s": 40.0, "dt_out_s": 0.1, "coherence_s": 0.1, "tau_s": zig.tau()},
-                "trace_fading_draws": draws,
-                "speeds_mps": speeds, "speed_drops": sdrops, "taus_s": taus,
+                "zigzag": {"speed_mps": 10.0, "horizon_s": 40.0, "dt_out_s": 0.1, "tau_s": zig.tau(), "r0_m": zig.r0()},
+                "links": {"fading": zig.fading(), "blockage": zig.blockage(), "field": zig.field(), "interferers": zig.interferers()},
+                "trace_fading_draws": z.draws,
+                "speed_drops": sdrops,
+                "links_job": links.parameters,
             }),
             seed: ctx.seed,
-            drops,
+            drops: z.drops,
             analysis_variant: "none",
             elapsed_s: t0.elapsed().as_secs_f64(),
             crate_version: env!("CARGO_PKG_VERSION"),
         },
     )?;
-    let body = format!(
-        "**Extension, not a figure of the paper**: the user's CoMP set (k = 4 nearest) is the swarm; the other UAVs hover and interfere (`docs/model.md`, \"Swarm serving a moving user\").\n\n![serving over time](serving/serving_time.png)\n\nZigzag at 10 m/s over 40 s, {drops} drops: time-averaged P(SIR > 0 dB) — hover {}, re-selection {}, tracking {}; time-averaged rate (nats) — hover {}, re-selection {}, tracking {}. Coverage at t = 0 / 20 / 40 s: hover {:.3} / {:.3} / {:.3}, re-selection {:.3} / {:.3} / {:.3}, tracking {:.3} / {:.3} / {:.3}. Re-selection needs {:.1} handovers per drop; the tracking applies {:.0} impulses per drop (of {} impulse instants) with effort {:.3} m²/s³.\n\n![coverage vs speed](serving/serving_speed.png)\n\n{speed_table}\n{tau_table}",
-        avg(Strategy::Hover),
-        avg(Strategy::Reselect),
-        avg(Strategy::Track),
-        rate(Strategy::Hover),
-        rate(Strategy::Reselect),
-        rate(Strategy::Track),
-        at(0, 0.0),
-        at(0, 20.0),
-        at(0, 40.0),
-        at(1, 0.0),
-        at(1, 20.0),
-        at(1, 40.0),
-        at(2, 0.0),
-        at(2, 20.0),
-        at(2, 40.0),
-        est.handovers_per_drop(Strategy::Reselect),
-        est.impulses_per_drop(Strategy::Track),
-        (40.0 / zig.tau()).round(),
-        est.effort_per_drop(Strategy::Track),
-    );
     Ok(JobReport {
         fig: "serving",
         title: "Extension: the tracking swarm serving a moving user".into(),
         body,
-    })
-}
-
-/// The paper's untested claims, each answered by a number.
-pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
-    let t0 = Instant::now();
-    let dir = ctx.dir("claims");
-    // "Four cooperative entities can almost obtain the largest cooperation gain": coverage and
-    // rate vs k at α = 3 (Fig. 9's setting) and α = 2.8.
-    let drops = ctx.drops(20_000, 1_000_000);
-    let mut rows = Vec::new();
-    let mut panel_series = Vec::new();
-    let mut table = String::from(
-        "| α | k | P(SIR > 0 dB) analysis (exact) | simulation | rate analysis (nats) | rate simulation |\n|---|---|---|---|---|---|\n",
-    );
-    // α = 3 is Fig. 9's setting (and the 0.950 vs 0.994); --full adds α = 2.8.
-    let alphas: &[f64] = if ctx.full { &[3.0, 2.8] } else { &[3.0] };
-    // The simulation: one study of the cli, α × k (the proposed scheme, 0 dB), one seed for every
-    // point (before the studies: a seed per (α, k)); each k its own engine run, as before.
-    let ks: Vec<usize> = (1..=8).collect();
-    let (k_study, k_est) = simulate_study(
-        ctx,
-        "claims-k",
-        ScenarioArgs {
-            scheme: Some("proposed".into()),
-            thresholds_db: Some(vec![0.0]),
-            drops: Some(drops),
-            seed: Some(ctx.seed + 300),
-            ..ScenarioArgs::default()
-        },
-        vec![
-            ("alpha", floats(alphas)),
-            (
-                "k",
-                ks.iter()
-                    .map(|&k| toml::Value::Integer(i64::try_from(k).unwrap_or(i64::MAX)))
-                    .collect(),
-            ),
-        ],
-    )?;
-    let mut k_est = k_est.iter();
-    for (ai, &alpha) in alphas.iter().enumerate() {
-        let mut ana = Vec::new();
-        let mut sim = Vec::new();
-        for &k in &ks {
-            // The point's own model, as the cli resolves it (k = the CoMP set size).
-            let net = ScenarioArgs {
-                alpha: Some(alpha),
-                scheme: Some("proposed".into()),
-                k: Some(k),
-                ..ScenarioArgs::default()
-            }
-            .resolve()?
-            .network()
-            .clone();
-            let a = net.coverage_probability(Analysis::Exact, &[1.0])?[0];
-            let ra = net.ergodic_rate(Analysis::ConditionalGamma)?;
-            // Points in the study's order: α slowest, then k.
-            let e = k_est
-                .next()
-                .ok_or("claims: the α × k study has fewer points than the grid")?;
-            let c = e.coverage()?[0];
-            let r = e.rate()?;
-            rows.push(vec![
-                f(alpha),
-                k.to_string(),
-                f(a),
-                f(c.p),
-                f(c.ci95),
-                f(ra),
-                f(r.nats),
-                f(r.ci95),
-            ]);
-            let _ = writeln!(
-                table,
-                "| {alpha} | {k} | {a:.4} | {:.4} ± {:.4} | {ra:.3} | {:.3} ± {:.3} |",
-                c.p, c.ci95, r.nats, r.ci95
-            );
-            ana.push((k as f64, a));
-            sim.push((k as f64, c.p));
-        }
-        let a_text = f(alpha);
-        panel_series.push(
-            Series::new(
-                format!("analysis (exact), α = {alpha}"),
-                ana,
-                Style::solid(ai),
-            )
-            .with_source(Source::new(
-                "coverage_vs_k.csv",
-                &[("alpha", &a_text)],
-                &["k", "coverage0_exact"],
-            )),
-        );
-        panel_series.push(
-            Series::new(
-                format!("simulation, α = {alpha}"),
-                sim,
-                Style::markers(ai, Marker::Circle),
-            )
-            .with_source(Source::new(
-                "coverage_vs_k.csv",
-                &[("alpha", &a_text)],
-                &["k", "coverage0_sim"],
-            )),
-        );
-    }
-    write_csv(
-        &dir.join("coverage_vs_k.csv"),
-        &[
-            "alpha",
-            "k",
-            "coverage0_exact",
-            "coverage0_sim",
-            "ci95",
-            "rate_cond_gamma_nats",
-            "rate_sim_nats",
-            "rate_ci95",
-        ],
-        rows,
-    )?;
-    // The Delaunay-triangle CoMP set (Fig. 2's idea) beside the proposed 3 and 4 nearest.
-    // Each text states its network's k (delaunay 3, proposed3 3, proposed the paper's 4); the
-    // study runs the three members on common drops.
-    let schemes = ["delaunay", "proposed3", "proposed"].map(String::from);
-    let th = vec![-5.0, 0.0, 5.0];
-    let ddrops = ctx.drops(20_000, 1_000_000);
-    // A study with a scheme axis on common drops (`common_drops`: one engine run applies the three
-    // schemes to each drop, as the direct run of the same configuration did before).
-    let (d_study, est) = simulate_schemes(
-        ctx,
-        "claims-delaunay",
-        ScenarioArgs {
-            alpha: Some(3.0),
-            thresholds_db: Some(th.clone()),
-            drops: Some(ddrops),
-            seed: Some(ctx.seed + 400),
-            ..ScenarioArgs::default()
-        },
-        &schemes,
-    )?;
-    let mut dtable =
-        String::from("| CoMP set (α = 3) | −5 dB | 0 dB | 5 dB |\n|---|---|---|---|\n");
-    let mut drows = Vec::new();
-    for e in &est {
-        let cov = e.coverage()?;
-        let cells: Vec<String> = cov
-            .iter()
-            .map(|c| format!("{:.4} ± {:.4}", c.p, c.ci95))
-            .collect();
-        let _ = writeln!(dtable, "| {} | {} |", e.name(), cells.join(" | "));
-        for c in &cov {
-            drows.push(vec![e.name(), f(c.threshold_db), f(c.p), f(c.ci95)]);
-        }
-    }
-    write_csv(
-        &dir.join("delaunay.csv"),
-        &["scheme", "threshold_db", "coverage", "ci95"],
-        drows,
-    )?;
-    // "This convergence time decreases with higher UAV speed": settling vs the speed limit.
-    let vmaxes = [5.0, 10.0, 20.0, 30.0, 40.0];
-    let mut srows = Vec::new();
-    let mut stable =
-        String::from("| speed limit (m/s) | velocity errors < 0.1 m/s after (s) |\n|---|---|\n");
-    for &v in &vmaxes {
-        let s = formation_settling_time(ctx.seed, v, 800.0)?;
-        srows.push(vec![f(v), f(s)]);
-        let _ = writeln!(stable, "| {v} | {s:.0} |");
-    }
-    write_csv(
-        &dir.join("settling_vs_vmax.csv"),
-        &["vmax_mps", "settling_s"],
-        srows,
-    )?;
-    // The additive-noise formation variant (`Eq: AWGN`) as an output.
-    let times = [0.0, 100.0, 200.0, 400.0, 800.0];
-    let runs = if ctx.full { 200 } else { 20 };
-    let mse = noisy_formation_mse(ctx.seed, 0.02, runs, &times)?;
-    write_csv(
-        &dir.join("noisy_formation.csv"),
-        &["t_s", "mean_sq_error"],
-        times.iter().zip(&mse).map(|(t, m)| vec![f(*t), f(*m)]),
-    )?;
-    let ntable = times
-        .iter()
-        .zip(&mse)
-        .map(|(t, m)| format!("E‖ξ‖²({t} s) = {m:.3e}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    let mut panel = Panel::new(
-        "Coverage at 0 dB vs the CoMP set size k",
-        Axis::dimensionless("CoMP set size k"),
-        Axis::dimensionless("P(SIR > 0 dB)").range(0.0, 1.05),
-    );
-    panel.series = panel_series;
-    ctx.render(
-        &Figure::row(
-            vec![Chart::D2(panel)],
-            (760, 520),
-            Some("Extension (not in the paper): how many cooperating UAVs are enough."),
-        ),
-        "coverage_vs_k",
-    )?;
-    write_meta(
-        &dir,
-        &Meta {
-            fig: "claims",
-            run_id: &ctx.run_id,
-            parameters: serde_json::json!({"alphas": alphas, "k": "1..=8", "delaunay_alpha": 3.0, "vmax_mps": vmaxes, "noise_sigma": 0.02, "noise_runs": runs, "studies": [&k_study, &d_study]}),
-            seed: ctx.seed,
-            drops,
-            analysis_variant: "exact (coverage), conditional-gamma (rate)",
-            elapsed_s: t0.elapsed().as_secs_f64(),
-            crate_version: env!("CARGO_PKG_VERSION"),
-        },
-    )?;
-    Ok(JobReport {
-        fig: "claims",
-        title: "Extension: the paper's untested claims, answered".into(),
-        body: format!(
-            "**\"Four cooperative entities can almost obtain the largest cooperation gain\"** — coverage and rate vs k (analysis: exact route for coverage, conditional Gamma for the rate; simulation: {drops} drops per point):\n\n![coverage vs k](claims/coverage_vs_k.png)\n\n{table}\n**The Delaunay-triangle CoMP set** (Fig. 2's idea) beside the proposed nearest sets, {ddrops} common drops:\n\n{dtable}\n**\"This convergence time decreases with higher UAV speed\"** (formation case study, seed {}):\n\n{stable}\n**The additive-noise formation variant** (`Eq: AWGN`, σ = 0.02, {runs} Euler–Maruyama runs): {ntable}.\n\nThe simulations ran as studies of the cli (`uavcomp study`, checkpointed, resumed by a rerun): `{k_study}` (α × k), `{d_study}` (the Delaunay comparison, a `common_drops` scheme group).\n",
-            ctx.seed
-        ),
     })
 }
