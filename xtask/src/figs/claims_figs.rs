@@ -50,9 +50,12 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
         ],
     )?;
     let mut k_est = k_est.iter();
+    let mut increments = String::new();
     for (ai, &alpha) in alphas.iter().enumerate() {
         let mut ana = Vec::new();
         let mut sim = Vec::new();
+        // (analysis, simulation, its half-width) of the rate at k = 4 and k = 8.
+        let mut rate_at = [(0.0, 0.0, 0.0); 2];
         for &k in &ks {
             // The point's own model, as the cli resolves it (k = the CoMP set size).
             let net = ScenarioArgs {
@@ -89,7 +92,20 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
             );
             ana.push((k as f64, a));
             sim.push((k as f64, c.p));
+            if k == 4 || k == 8 {
+                rate_at[usize::from(k == 8)] = (ra, r.nats, r.ci95);
+            }
         }
+        // The rate gained per UAV added from k = 4 to 8: (r₈ − r₄)/4. Each k is its own engine
+        // run (independent drops), so the half-widths add in quadrature.
+        let ([a4, s4, c4], [a8, s8, c8]) = (rate_at[0].into(), rate_at[1].into());
+        let _ = write!(
+            increments,
+            "at α = {alpha} the rate grows by {:.3} ± {:.3} nats per UAV added from k = 4 to k = 8 (simulation: ({s8:.3} − {s4:.3})/4; conditional-Gamma analysis {:.3}); ",
+            (s8 - s4) / 4.0,
+            c4.hypot(c8) / 4.0,
+            (a8 - a4) / 4.0
+        );
         let a_text = f(alpha);
         panel_series.push(
             Series::new(
@@ -230,7 +246,8 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
         fig: "claims",
         title: "Extension: the paper's untested claims, answered".into(),
         body: format!(
-            "**\"Four cooperative entities can almost obtain the largest cooperation gain\"** — coverage and rate vs k (analysis: exact route for coverage, conditional Gamma for the rate; simulation: {drops} drops per point):\n\n![coverage vs k](claims/coverage_vs_k.png)\n\n{table}\n**The Delaunay-triangle CoMP set** (Fig. 2's idea) beside the proposed nearest sets, {ddrops} common drops:\n\n{dtable}\n**\"This convergence time decreases with higher UAV speed\"** (formation case study, seed {}):\n\n{stable}\n**The additive-noise formation variant** (`Eq: AWGN`, σ = 0.02, {runs} Euler–Maruyama runs): {ntable}.\n\nThe simulations ran as studies of the cli (`uavcomp study`, checkpointed, resumed by a rerun): `{k_study}` (α × k), `{d_study}` (the Delaunay comparison, a `common_drops` scheme group).\n",
+            "**\"Four cooperative entities can almost obtain the largest cooperation gain\"** — coverage and rate vs k (analysis: exact route for coverage, conditional Gamma for the rate; simulation: {drops} drops per point):\n\n![coverage vs k](claims/coverage_vs_k.png)\n\n{table}\nThe rate does not saturate at k = 4: {}.\n\n**The Delaunay-triangle CoMP set** (Fig. 2's idea) beside the proposed nearest sets, {ddrops} common drops:\n\n{dtable}\n**\"This convergence time decreases with higher UAV speed\"** (formation case study, seed {}):\n\n{stable}\n**The additive-noise formation variant** (`Eq: AWGN`, σ = 0.02, {runs} Euler–Maruyama runs): {ntable}.\n\nThe simulations ran as studies of the cli (`uavcomp study`, checkpointed, resumed by a rerun): `{k_study}` (α × k), `{d_study}` (the Delaunay comparison, a `common_drops` scheme group).\n",
+            increments.trim_end_matches("; "),
             ctx.seed
         ),
     })
