@@ -46,6 +46,7 @@ fn check_figures(out: &Path) {
         .chain([
             ("serving", "serving_time"),
             ("serving", "serving_speed"),
+            ("serving", "serving_links"),
             ("claims", "coverage_vs_k"),
             ("channel", "channel"),
         ]);

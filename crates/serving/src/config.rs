@@ -3,13 +3,13 @@
 
 use control::{Graph, Tracking, UePath, Vec3};
 use montecarlo::DropSampler;
-use rand::{Rng, RngExt};
 use serde::Serialize;
 use stochgeo::{Network, Region};
 
 use crate::error::{Result, invalid};
-use crate::field::{Field, Interferers, check_extended_count, user_reach};
+use crate::field::{Field, Interferers, MAX_MEAN_UAVS, check_extended_count, user_reach};
 use crate::links::{Blockage, DEFAULT_CARRIER_HZ, Fading, UMA_LOS_CORRELATION_DISTANCE};
+use crate::motion::Motion;
 
 /// Drops per chunk of [`run`](crate::run): each chunk has its own RNG stream (seed, chunk index). Smaller
 /// than the engine's [`montecarlo::CHUNK`] (4096) because one drop here is a whole trajectory
@@ -22,16 +22,12 @@ pub const CHUNK: u64 = 8;
 /// that is exactly in formation does not count as an error that needs an impulse.
 pub const R0: f64 = 1e-6;
 
-/// Largest user speed accepted (m/s).
-pub const MAX_SPEED: f64 = 100.0;
 /// Largest horizon accepted (s).
 pub const MAX_HORIZON: f64 = 3600.0;
 /// Largest number of output times per drop.
 pub const MAX_OUTPUTS: usize = 100_000;
 /// Largest number of impulses per drop (horizon / τ).
 pub const MAX_IMPULSES: f64 = 2e6;
-/// Largest mean number of UAVs per drop λπR² (bounds the memory of one drop).
-pub const MAX_MEAN_UAVS: f64 = 1e5;
 /// Largest number of drops of one [`run`](crate::run).
 pub const MAX_DROPS: u64 = 1 << 40;
 
@@ -41,100 +37,6 @@ pub const SIR_HIST_LO_DB: f64 = -30.0;
 /// Upper edge of the SIR histogram (dB).
 pub const SIR_HIST_HI_DB: f64 = 50.0;
 pub(crate) const SIR_BINS: usize = 80;
-
-/// How the user moves; every path starts at the origin (the centre of the network's disk).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
-pub enum Motion {
-    /// A static user at the origin.
-    Static,
-    /// A straight line at `speed` (m/s) with a heading drawn uniformly per drop.
-    Straight {
-        /// Speed (m/s).
-        speed: f64,
-    },
-    /// The zigzag of Section IV-C (headings +45°, −45°, +45°, turns at 20 s and 25 s) at
-    /// `speed` (m/s).
-    Zigzag {
-        /// Speed (m/s).
-        speed: f64,
-    },
-    /// A random-waypoint walk without pauses: waypoints uniform in the disk of radius `radius`
-    /// (m) around the origin, visited at `speed` (m/s).
-    RandomWaypoint {
-        /// Speed (m/s).
-        speed: f64,
-        /// Radius of the waypoint disk (m).
-        radius: f64,
-    },
-}
-
-impl Motion {
-    /// The user's speed (m/s).
-    pub fn speed(&self) -> f64 {
-        match *self {
-            Self::Static => 0.0,
-            Self::Straight { speed }
-            | Self::Zigzag { speed }
-            | Self::RandomWaypoint { speed, .. } => speed,
-        }
-    }
-
-    /// The same kind of motion at another speed (m/s); `Static` stays static.
-    pub fn with_speed(self, speed: f64) -> Self {
-        match self {
-            Self::Static => Self::Static,
-            Self::Straight { .. } => Self::Straight { speed },
-            Self::Zigzag { .. } => Self::Zigzag { speed },
-            Self::RandomWaypoint { radius, .. } => Self::RandomWaypoint { speed, radius },
-        }
-    }
-
-    fn validate(&self) -> Result<()> {
-        let s = self.speed();
-        if !(0.0..=MAX_SPEED).contains(&s) {
-            return Err(invalid("user speed (m/s)", s, "in [0, MAX_SPEED = 100]"));
-        }
-        if let Self::RandomWaypoint { radius, .. } = *self
-            && !(radius > 0.0 && radius.is_finite())
-        {
-            return Err(invalid("waypoint radius (m)", radius, "> 0 and finite"));
-        }
-        Ok(())
-    }
-
-    /// The path of one drop (draws from `rng` for the random kinds). A waypoint walk gets
-    /// enough waypoints to last `horizon` (s): each leg is at least 1 mm long.
-    pub(crate) fn path<R: Rng + ?Sized>(&self, horizon: f64, rng: &mut R) -> Result<UePath> {
-        let p = match *self {
-            Self::Static | Self::RandomWaypoint { speed: 0.0, .. } => {
-                UePath::stationary([0.0, 0.0])
-            }
-            Self::Straight { speed } => UePath::straight(
-                [0.0, 0.0],
-                speed,
-                std::f64::consts::TAU * rng.random::<f64>(),
-            ),
-            Self::Zigzag { speed } => UePath::zigzag([0.0, 0.0], speed),
-            Self::RandomWaypoint { speed, radius } => {
-                let need = speed * horizon;
-                let mut len = 0.0;
-                let mut prev = [0.0, 0.0];
-                let mut w = Vec::new();
-                // Bounded: the expected leg is ≈ 0.9·radius, and at most MAX_LEGS − 1 legs.
-                while len <= need && w.len() + 1 < control::MAX_LEGS {
-                    let r = radius * rng.random::<f64>().sqrt();
-                    let phi = std::f64::consts::TAU * rng.random::<f64>();
-                    let q = [r * phi.cos(), r * phi.sin()];
-                    len += (q[0] - prev[0]).hypot(q[1] - prev[1]).max(1e-3);
-                    prev = q;
-                    w.push(q);
-                }
-                UePath::through_waypoints([0.0, 0.0], &w, speed)
-            }
-        };
-        Ok(p?)
-    }
-}
 
 /// The three ways of serving the moving user, evaluated on common random numbers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]

@@ -25,9 +25,13 @@ use montecarlo::{LinkModel, Realisation};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::{MAX_MEAN_UAVS, Motion};
 use crate::error::{Result, invalid};
 use crate::links::Geo;
+use crate::motion::{MAX_SPEED, Motion};
+
+/// Largest mean number of UAVs per drop λπR² (bounds the memory of one drop; with a disk that
+/// follows the user, of the continued drop).
+pub const MAX_MEAN_UAVS: f64 = 1e5;
 
 /// Which UAVs the moving user sees.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -46,7 +50,7 @@ pub enum Interferers {
     Hover,
     /// A random-waypoint walk around each UAV's drawn position (see the module documentation).
     RandomWaypoint {
-        /// Speed (m/s), in (0, [`crate::MAX_SPEED`]].
+        /// Speed (m/s), in (0, [`MAX_SPEED`]].
         speed: f64,
         /// Radius w of the waypoint disk around the drawn position (m), > 0 and finite.
         radius: f64,
@@ -56,7 +60,7 @@ pub enum Interferers {
 impl Interferers {
     pub(crate) fn validate(&self) -> Result<()> {
         if let Self::RandomWaypoint { speed, radius } = *self {
-            if !(speed > 0.0 && speed <= crate::MAX_SPEED) {
+            if !(speed > 0.0 && speed <= MAX_SPEED) {
                 return Err(invalid(
                     "interferer speed (m/s)",
                     speed,
@@ -137,26 +141,29 @@ pub(crate) struct DropField {
 }
 
 impl DropField {
-    /// The field of `drop` (the engine's drop around the origin, continued beyond its disk
-    /// here when the disk follows the user) for the user's `path`: draws the continuation and
-    /// the walks from `rng`, in that order.
+    /// The field of `drop` (the engine's drop around the origin on the network's disk of
+    /// radius `radius` (m), continued beyond it here when the disk follows the user) for the
+    /// user's `path` over `horizon` (s): draws the continuation and the walks from `rng`, in
+    /// that order.
     ///
     /// # Errors
     /// A continued drop above [`MAX_MEAN_UAVS`]; a walk the control crate refuses.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn new<R: Rng + ?Sized>(
-        cfg: &crate::ServingConfig,
+        field: Field,
+        interferers: Interferers,
+        radius: f64,
+        horizon: f64,
         model: &LinkModel,
         path: &UePath,
         drop: &mut Realisation,
         rng: &mut R,
     ) -> Result<Self> {
-        let net = cfg.network();
-        let radius = net.radius();
-        let reach = cfg.interferers().reach();
-        let disk = match cfg.field() {
+        let reach = interferers.reach();
+        let disk = match field {
             Field::StartDisk => None,
             Field::FollowUser => {
-                let extra = path_reach(path, cfg.horizon()) + reach;
+                let extra = path_reach(path, horizon) + reach;
                 if extra > 0.0 {
                     let u = check_extended_count(model.lambda_pi(), radius, extra)?;
                     model.drop_beyond(rng, u, drop)?;
@@ -173,12 +180,12 @@ impl DropField {
                 [r * x.phi.cos(), r * x.phi.sin(), x.h]
             })
             .collect();
-        let walks = match cfg.interferers() {
+        let walks = match interferers {
             Interferers::Hover => Vec::new(),
             Interferers::RandomWaypoint { speed, radius } => {
                 let walk = Motion::RandomWaypoint { speed, radius };
                 (0..home.len())
-                    .map(|_| walk.path(cfg.horizon(), rng))
+                    .map(|_| walk.path(horizon, rng))
                     .collect::<Result<_>>()?
             }
         };

@@ -3,10 +3,11 @@
 //! whose formation is drawn from the network's 3D sampling ([`case_studies`]).
 //!
 //! One **drop**: the Monte Carlo engine's drop of the network ([`montecarlo::DropSampler`]) on
-//! the disk centred at the user's start (the origin); the user's CoMP set — its k UAVs by the
-//! network's association rule (the k nearest by horizontal distance by default, as in
-//! Section II) — is the swarm, its first UAV the leader; every other UAV hovers where it was
-//! drawn and interferes. The user moves ([`Motion`]); at each output time the SINR of the user
+//! the disk centred at the user's start (the origin), continued beyond it when the user's
+//! disk follows it ([`field`]); the user's CoMP set — its k UAVs by the network's association
+//! rule (the k nearest by horizontal distance by default, as in Section II) — is the swarm,
+//! its first UAV the leader; every other UAV hovers where it was drawn (or walks) and
+//! interferes. The user moves ([`Motion`]); at each output time the SINR of the user
 //! is computed for three [`Strategy`]s on the same drop and the same links (common random
 //! numbers):
 //! * [`Strategy::Hover`] — no tracking: the swarm stays where it was;
@@ -50,17 +51,19 @@ mod error;
 mod estimate;
 pub mod field;
 pub mod links;
+mod motion;
 pub mod outage;
 mod runner;
 mod trajectory;
 
 pub use config::{
-    CHUNK, MAX_DROPS, MAX_HORIZON, MAX_IMPULSES, MAX_MEAN_UAVS, MAX_OUTPUTS, MAX_SPEED, Motion, R0,
-    SIR_HIST_HI_DB, SIR_HIST_LO_DB, ServingBuilder, ServingConfig, Strategy,
+    CHUNK, MAX_DROPS, MAX_HORIZON, MAX_IMPULSES, MAX_OUTPUTS, R0, SIR_HIST_HI_DB, SIR_HIST_LO_DB,
+    ServingBuilder, ServingConfig, Strategy,
 };
 pub use error::{Error, Result};
 pub use estimate::{CONTRASTS, ServingEstimate};
-pub use field::{Field, Interferers};
+pub use field::{Field, Interferers, MAX_MEAN_UAVS};
 pub use links::{Blockage, Fading};
+pub use motion::{MAX_SPEED, Motion};
 pub use runner::{MAX_VARIANTS, Variants, run, run_variants, trace};
 pub use trajectory::{DropOutcome, simulate_drop};

@@ -301,7 +301,16 @@ pub fn simulate_drop<R: Rng + ?Sized>(
     }
     // At t = 0 every strategy sees the engine's drop itself.
     let at_start = drop.clone();
-    let field = DropField::new(cfg, model, &path, &mut drop, rng)?;
+    let field = DropField::new(
+        cfg.field(),
+        cfg.interferers(),
+        net.radius(),
+        cfg.horizon(),
+        model,
+        &path,
+        &mut drop,
+        rng,
+    )?;
     let p: Vec<Vec3> = start.iter().map(|&i| field.home[i]).collect();
     let run = fly_swarm(cfg, &path, &p)?;
     if run.samples.len() != nt * k {
