@@ -201,16 +201,23 @@ pub fn formation_settling_time(seed: u64, vmax: f64, t_end: f64) -> Result<f64> 
 /// The noisy formation of `Eq: AWGN` as an output: the mean over `runs` Euler–Maruyama runs
 /// (step 0.05 s; run r uses ChaCha8 stream r of `seed`) of the followers' squared error
 /// ‖ξ‖² = Σ‖ξx‖² + ‖ξv‖² (m², m²/s²) at each of `times` (s, increasing), for noise intensity
-/// `sigma` (1/s^{3/2}); the formation and initial state of [`formation_case_study`].
+/// `sigma` (1/s^{3/2}); the formation and initial state of [`formation_case_study`]. Each entry
+/// is (mean, the half-width of its 95 % interval over the independent runs —
+/// `montecarlo::stats::Mean`).
 ///
 /// # Errors
-/// σ < 0, no run, times not increasing or beyond 3600 s, integration failure.
-pub fn noisy_formation_mse(seed: u64, sigma: f64, runs: u32, times: &[f64]) -> Result<Vec<f64>> {
-    if runs == 0 {
+/// σ < 0, fewer than two runs, times not increasing or beyond 3600 s, integration failure.
+pub fn noisy_formation_mse(
+    seed: u64,
+    sigma: f64,
+    runs: u32,
+    times: &[f64],
+) -> Result<Vec<(f64, f64)>> {
+    if runs < 2 {
         return Err(Error::InvalidParameter {
             name: "number of noisy runs",
-            value: 0.0,
-            valid: ">= 1",
+            value: f64::from(runs),
+            valid: ">= 2 (an interval needs two)",
         });
     }
     let t_end = times.last().copied().unwrap_or(0.0);
@@ -240,20 +247,25 @@ pub fn noisy_formation_mse(seed: u64, sigma: f64, runs: u32, times: &[f64]) -> R
         sigma: vec![0.0; 6 * (offsets.len() + 1)],
     };
     let mut mse = vec![0.0; times.len()];
+    let mut spread = vec![montecarlo::stats::Mean::default(); times.len()];
     for r in 0..runs {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(u64::from(r));
         // Recorded every second: `times` must be whole seconds to be found (checked below).
         let run = f.simulate(&init, t_end, 1.0, &method, Some(&mut rng))?;
-        for (m, &t) in mse.iter_mut().zip(times) {
-            *m += run
+        for ((m, sp), &t) in mse.iter_mut().zip(&mut spread).zip(times) {
+            let e = run
                 .samples
                 .iter()
                 .filter(|s| s.uav > 0 && (s.t - t).abs() < 1e-9)
                 .map(|s| s.ex.iter().chain(&s.ev).map(|e| e * e).sum::<f64>())
-                .sum::<f64>()
-                / f64::from(runs);
+                .sum::<f64>();
+            *m += e / f64::from(runs);
+            sp.add(e);
         }
     }
-    Ok(mse)
+    mse.iter()
+        .zip(&spread)
+        .map(|(&m, sp)| Ok((m, sp.estimate("noisy formation mean-square error")?.1)))
+        .collect()
 }

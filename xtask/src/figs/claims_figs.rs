@@ -101,7 +101,7 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
         let ([a4, s4, c4], [a8, s8, c8]) = (rate_at[0].into(), rate_at[1].into());
         let _ = write!(
             increments,
-            "at α = {alpha} the rate grows by {:.3} ± {:.3} nats per UAV added from k = 4 to k = 8 (simulation: ({s8:.3} − {s4:.3})/4; conditional-Gamma analysis {:.3}); ",
+            "at α = {alpha} the rate grows by {:.4} ± {:.4} nats per UAV added from k = 4 to k = 8 (simulation: ({s8:.3} − {s4:.3})/4; conditional-Gamma analysis {:.4}); ",
             (s8 - s4) / 4.0,
             c4.hypot(c8) / 4.0,
             (a8 - a4) / 4.0
@@ -206,13 +206,16 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
     let mse = noisy_formation_mse(ctx.seed, 0.02, runs, &times)?;
     write_csv(
         &dir.join("noisy_formation.csv"),
-        &["t_s", "mean_sq_error"],
-        times.iter().zip(&mse).map(|(t, m)| vec![f(*t), f(*m)]),
+        &["t_s", "mean_sq_error", "ci95"],
+        times
+            .iter()
+            .zip(&mse)
+            .map(|(t, (m, ci))| vec![f(*t), f(*m), f(*ci)]),
     )?;
     let ntable = times
         .iter()
         .zip(&mse)
-        .map(|(t, m)| format!("E‖ξ‖²({t} s) = {m:.3e}"))
+        .map(|(t, (m, ci))| format!("E‖ξ‖²({t} s) = {m:.3e} ± {ci:.1e}"))
         .collect::<Vec<_>>()
         .join(", ");
     let mut panel = Panel::new(

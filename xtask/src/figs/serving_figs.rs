@@ -31,7 +31,9 @@ pub(super) fn pm(x: f64, ci: f64, digits: usize) -> String {
 
 /// A paired difference for a report: `+d ± ci`, and whether its 95 % interval excludes 0.
 pub(super) fn diff(d: f64, ci: f64) -> String {
-    let sig = if d.abs() > ci {
+    let sig = if d == 0.0 && ci == 0.0 {
+        " (identical on every drop)"
+    } else if d.abs() > ci {
         ""
     } else {
         " (interval contains 0)"
@@ -77,6 +79,27 @@ pub(super) fn trajectories(ctx: &Ctx, quick: u64, full: u64) -> u64 {
 /// A thin grey vertical line at t (s): the user's turns (unlabelled, so outside the legend).
 fn vline(t: f64, lo: f64, hi: f64) -> Series {
     Series::new("", vec![(t, lo), (t, hi)], Style::dotted(7).with_width(1))
+}
+
+/// A series of points (x, y) with 95 % error bars y ± ci from `pts` = (x, y, ci).
+pub(super) fn with_bars(
+    label: String,
+    pts: &[(f64, f64, f64)],
+    style: Style,
+    source: Source,
+) -> Series {
+    Series::new(label, pts.iter().map(|q| (q.0, q.1)).collect(), style)
+        .with_errors(pts.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
+        .with_source(source)
+}
+
+/// The style of colour `c` for the first motion (solid) and the second (dashed, circles).
+pub(super) fn motion_style(c: usize, first: bool) -> Style {
+    if first {
+        Style::solid(c)
+    } else {
+        Style::dashed(c).with_marker(Marker::Circle)
+    }
 }
 
 /// The two bounds of a 95 % band as thin dotted lines of colour `c` (unlabelled), traced to
@@ -499,48 +522,34 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
                 pm(ir, ici, 1)
             );
         }
-        for (si, p) in pts.into_iter().enumerate() {
-            cov_series.push(
-                Series::new(
-                    format!("{} ({name})", LABELS[si]),
-                    p.iter().map(|q| (q.0, q.1)).collect(),
-                    if mi == 0 {
-                        Style::solid(si)
-                    } else {
-                        Style::dashed(si).with_marker(Marker::Circle)
-                    },
-                )
-                .with_errors(p.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
-                .with_source(Source::new(
+        for (si, p) in pts.iter().enumerate() {
+            cov_series.push(with_bars(
+                format!("{} ({name})", LABELS[si]),
+                p,
+                motion_style(si, mi == 0),
+                Source::new(
                     "speed.csv",
                     &[("motion", name), ("strategy", Strategy::ALL[si].name())],
                     &["speed_mps", "coverage0"],
-                )),
-            );
+                ),
+            ));
         }
-        for (di, p) in dpts.into_iter().enumerate() {
+        for (di, p) in dpts.iter().enumerate() {
             let (label, c, cname) = if di == 0 {
                 ("re-selection − tracking", 3, "reselect-track")
             } else {
                 ("tracking − hover", 4, "track-hover")
             };
-            diff_series.push(
-                Series::new(
-                    format!("{label} ({name})"),
-                    p.iter().map(|q| (q.0, q.1)).collect(),
-                    if mi == 0 {
-                        Style::solid(c)
-                    } else {
-                        Style::dashed(c).with_marker(Marker::Circle)
-                    },
-                )
-                .with_errors(p.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
-                .with_source(Source::new(
+            diff_series.push(with_bars(
+                format!("{label} ({name})"),
+                p,
+                motion_style(c, mi == 0),
+                Source::new(
                     "speed_differences.csv",
                     &[("motion", name), ("contrast", cname)],
                     &["speed_mps", "difference0"],
-                )),
-            );
+                ),
+            ));
         }
     }
     write_csv(
@@ -643,15 +652,12 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
         Axis::new("impulse interval τ", "s").log(),
         Axis::dimensionless("coverage at 0 dB").range(0.0, 1.05),
     )
-    .with(
-        Series::new(
-            "impulsive tracking",
-            tau_pts.iter().map(|q| (q.0, q.1)).collect(),
-            Style::solid(2),
-        )
-        .with_errors(tau_pts.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
-        .with_source(Source::new("tau.csv", &[], &["tau_s", "coverage0"])),
-    );
+    .with(with_bars(
+        "impulsive tracking".into(),
+        &tau_pts,
+        Style::solid(2),
+        Source::new("tau.csv", &[], &["tau_s", "coverage0"]),
+    ));
     ctx.render(
         &Figure::row(
             vec![Chart::D2(speed_panel), Chart::D2(diff_panel), Chart::D2(tau_panel)],

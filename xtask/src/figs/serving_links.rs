@@ -3,7 +3,8 @@
 //! beside a continuous-communication baseline, and the model's switches on common drops.
 
 use super::serving_figs::{
-    LinksPart, Messages, TH0, contrast_name, diff, pm, trajectories, variants_run,
+    LinksPart, Messages, TH0, contrast_name, diff, motion_style, pm, trajectories, variants_run,
+    with_bars,
 };
 use crate::common::{Ctx, JobResult, f, write_csv};
 use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
@@ -208,15 +209,12 @@ pub(super) fn serving_links(
         Axis::new("radius R₀ of Q₀", "m").log(),
         Axis::new("impulses per second", "1/s"),
     )
-    .with(
-        Series::new(
-            "impulsive tracking",
-            msg.iter().map(|q| (q.0, q.1)).collect(),
-            Style::solid(2).with_marker(Marker::Circle),
-        )
-        .with_errors(msg.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
-        .with_source(Source::new("r0.csv", &[], &["r0_m", "impulses_per_s"])),
-    )
+    .with(with_bars(
+        "impulsive tracking".into(),
+        &msg,
+        Style::solid(2).with_marker(Marker::Circle),
+        Source::new("r0.csv", &[], &["r0_m", "impulses_per_s"]),
+    ))
     .with(Series::new(
         "continuous communication (every τ)",
         vec![(x0, baseline), (x1, baseline)],
@@ -228,23 +226,16 @@ pub(super) fn serving_links(
         Axis::new("impulses per second", "1/s"),
     );
     for (mi, (name, pts)) in messages.iter().enumerate() {
-        speed_panel.series.push(
-            Series::new(
-                format!("impulsive tracking ({name})"),
-                pts.iter().map(|q| (q.0, q.1)).collect(),
-                if mi == 0 {
-                    Style::solid(2)
-                } else {
-                    Style::dashed(2).with_marker(Marker::Circle)
-                },
-            )
-            .with_errors(pts.iter().map(|q| (q.1 - q.2, q.1 + q.2)).collect())
-            .with_source(Source::new(
+        speed_panel.series.push(with_bars(
+            format!("impulsive tracking ({name})"),
+            pts,
+            motion_style(2, mi == 0),
+            Source::new(
                 "speed.csv",
                 &[("motion", name), ("strategy", "track")],
                 &["speed_mps", "impulses_per_s"],
-            )),
-        );
+            ),
+        ));
     }
     let vmax = messages
         .iter()
@@ -331,9 +322,9 @@ pub(super) fn serving_links(
         .map(|&(a, b)| contrast_name(a, b))
         .collect();
     let body = format!(
-        "![outages and communication](serving/serving_links.png)\n\n**Outages.** Along the zigzag with the paper's channel the fading decorrelates within ≈ 6 ms (2 GHz, 10 m/s: ρ² = {:.3} per 0.1 s step), so outage durations are set by the geometry. With an urban LoS/NLoS channel (Al-Hourani) and the tracking swarm, {drops} drops, 20 s: {} the paired difference of the time-averaged coverage (independent − correlated) is {} — the correlation changes how long outages last, not how often the user is covered (the marginal law is the same).\n\n**Communication** (straight line at 10 m/s, 20 s, common drops): a continuous-communication law sampled every τ = {} s sends {:.0} messages per second; the impulsive tracking sends\n\n{r0_table}\n**The model's switches** (paper's channel, zigzag at 10 m/s over 20 s, {drops} common drops; differences paired against the default row):\n\n{vtable}\nPaired differences of the zigzag estimate in 1 s windows in `window_differences.csv`: {}.\n",
+        "![outages and communication](serving/serving_links.png)\n\n**Outages.** Along the zigzag with the paper's channel the fading decorrelates within ≈ 6 ms (2 GHz, 10 m/s: ρ² = {:.3} per 0.1 s step), so outage durations are set by the geometry. With an urban LoS/NLoS channel (Al-Hourani) and the tracking swarm, {drops} drops, 20 s: {}; the paired difference of the time-averaged coverage (independent − correlated) is {} — the correlation changes how long outages last, not how often the user is covered (the marginal law is the same).\n\n**Communication** (straight line at 10 m/s, 20 s, common drops): a continuous-communication law sampled every τ = {} s sends {:.0} messages per second; the impulsive tracking sends\n\n{r0_table}\n**The model's switches** (paper's channel, zigzag at 10 m/s over 20 s, {drops} common drops; differences paired against the default row):\n\n{vtable}\nPaired differences of the zigzag estimate in 1 s windows in `window_differences.csv`: {}.\n",
         zig.power_correlation().unwrap_or(0.0),
-        outage_text,
+        outage_text.trim_end_matches("; "),
         diff(cd, cci),
         zig.tau(),
         baseline,
