@@ -9,33 +9,16 @@
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use std::fmt::Write as _;
-use stochgeo::{Association, Channel, Environment, Network, Noise};
+use stochgeo::Network;
 use uavcomp_serving::{Blockage, Fading, Field, Interferers, Motion, ServingConfig, simulate_drop};
 
+mod common;
+
+/// The paper's network (k = 4) and the two Al-Hourani environments.
 fn networks() -> Vec<Network> {
-    let noise = Noise::new(30.0, 2e9, 10e6, 7.0).unwrap();
-    vec![
-        Network::builder().build().unwrap(),
-        Network::builder()
-            .comp_size(3)
-            .disk(1500.0)
-            .channel(
-                Channel::environment(Environment::Urban)
-                    .with_antennas(4)
-                    .with_noise(noise),
-            )
-            .build()
-            .unwrap(),
-        Network::builder()
-            .comp_size(2)
-            .disk(1500.0)
-            .channel(
-                Channel::environment(Environment::HighRiseUrban)
-                    .with_association(Association::StrongestAverage),
-            )
-            .build()
-            .unwrap(),
-    ]
+    let mut v = vec![Network::builder().build().unwrap()];
+    v.extend(common::al_hourani_networks());
+    v
 }
 
 #[test]

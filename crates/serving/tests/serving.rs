@@ -5,7 +5,7 @@
 use montecarlo::{RunConfig, Scheme};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use stochgeo::{Analysis, Association, Channel, Environment, Network, Noise, Region};
+use stochgeo::{Analysis, Channel, Environment, Network, Noise, Region};
 use uavcomp_serving::{Error, Fading, Motion, ServingConfig, Strategy, run, simulate_drop};
 
 fn static_cfg(k: usize, tau: f64) -> ServingConfig {
@@ -58,32 +58,15 @@ fn static_user_small_tau_matches_the_exact_analysis() {
     }
 }
 
-/// The networks of the t = 0 checks: the paper's channel, and two Al-Hourani environments
-/// (urban with 4 antennas and noise, high-rise urban with the strongest association).
+mod common;
+
+/// The networks of the t = 0 checks: the paper's channel (k = 3), and two Al-Hourani
+/// environments (urban with 4 antennas and noise, high-rise urban with the strongest
+/// association).
 fn channel_networks() -> Vec<Network> {
-    let noise = Noise::new(30.0, 2e9, 10e6, 7.0).unwrap();
-    vec![
-        Network::builder().comp_size(3).build().unwrap(),
-        Network::builder()
-            .comp_size(3)
-            .disk(1500.0)
-            .channel(
-                Channel::environment(Environment::Urban)
-                    .with_antennas(4)
-                    .with_noise(noise),
-            )
-            .build()
-            .unwrap(),
-        Network::builder()
-            .comp_size(2)
-            .disk(1500.0)
-            .channel(
-                Channel::environment(Environment::HighRiseUrban)
-                    .with_association(Association::StrongestAverage),
-            )
-            .build()
-            .unwrap(),
-    ]
+    let mut v = vec![Network::builder().comp_size(3).build().unwrap()];
+    v.extend(common::al_hourani_networks());
+    v
 }
 
 /// The first output time is the snapshot engine's drop: the SINR of every strategy at t = 0
