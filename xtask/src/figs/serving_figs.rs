@@ -41,18 +41,6 @@ pub(super) fn diff(d: f64, ci: f64) -> String {
     format!("{d:+.3} ± {ci:.3}{sig}")
 }
 
-fn serving_run(
-    cfg: &ServingConfig,
-    drops: u64,
-    seed: u64,
-    what: &str,
-) -> JobResult<ServingEstimate> {
-    let p = Progress::new("serving", what, drops);
-    let est = serving::run(cfg, drops, seed, &|d, _| p.set(d))?;
-    p.finish();
-    Ok(est)
-}
-
 pub(super) fn variants_run(
     cfgs: &[ServingConfig],
     drops: u64,
@@ -63,6 +51,18 @@ pub(super) fn variants_run(
     let v = serving::run_variants(cfgs, drops, seed, &|d, _| p.set(d))?;
     p.finish();
     Ok(v)
+}
+
+/// One scenario's estimate (`variants_run` with one variant).
+fn serving_run(
+    cfg: &ServingConfig,
+    drops: u64,
+    seed: u64,
+    what: &str,
+) -> JobResult<ServingEstimate> {
+    Ok(variants_run(std::slice::from_ref(cfg), drops, seed, what)?
+        .estimates
+        .remove(0))
 }
 
 /// Trajectories for one time-domain Monte Carlo curve: the quick or full budget, or `--drops`/64
