@@ -178,7 +178,16 @@ pub(super) fn serving_links(
         } else {
             rv.coverage_difference(vi, Strategy::Track)?[TH0]
         };
-        rrows.push(vec![f(r0), f(ir), f(ici), f(p), f(ci), f(d), f(dci)]);
+        rrows.push(vec![
+            f(r0),
+            f(ir),
+            f(ici),
+            f(p),
+            f(ci),
+            f(d),
+            f(dci),
+            f(baseline),
+        ]);
         if vi > 0 {
             msg.push((r0, ir, ici));
         }
@@ -200,6 +209,7 @@ pub(super) fn serving_links(
             "ci95",
             "difference0",
             "difference_ci95",
+            "continuous_per_s",
         ],
         rrows,
     )?;
@@ -215,11 +225,14 @@ pub(super) fn serving_links(
         Style::solid(2).with_marker(Marker::Circle),
         Source::new("r0.csv", &[], &["r0_m", "impulses_per_s"]),
     ))
-    .with(Series::new(
-        "continuous communication (every τ)",
-        vec![(x0, baseline), (x1, baseline)],
-        Style::dashed(7),
-    ));
+    .with(
+        Series::new(
+            "continuous communication (every τ)",
+            vec![(x0, baseline), (x1, baseline)],
+            Style::dashed(7),
+        )
+        .with_source(Source::new("r0.csv", &[], &["continuous_per_s"])),
+    );
     let mut speed_panel = Panel::new(
         "Messages of the tracking vs the user's speed",
         Axis::new("user speed", "m/s"),
@@ -241,11 +254,14 @@ pub(super) fn serving_links(
         .iter()
         .flat_map(|m| m.1.iter().map(|q| q.0))
         .fold(0.0f64, f64::max);
-    speed_panel.series.push(Series::new(
-        "continuous communication (every τ)",
-        vec![(0.0, baseline), (vmax, baseline)],
-        Style::dashed(7),
-    ));
+    speed_panel.series.push(
+        Series::new(
+            "continuous communication (every τ)",
+            vec![(0.0, baseline), (vmax, baseline)],
+            Style::dashed(7),
+        )
+        .with_source(Source::new("r0.csv", &[], &["continuous_per_s"])),
+    );
     ctx.render(
         &Figure::row(
             vec![Chart::D2(outage_panel), Chart::D2(r0_panel), Chart::D2(speed_panel)],
