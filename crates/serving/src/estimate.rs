@@ -38,8 +38,8 @@ struct StrategyStats {
     impulses: u64,
     /// Impulses per second of each drop.
     impulse_rate: Mean,
-    /// Σ over drops of the impulsive effort (m²/s³), merged in chunk order.
-    effort: f64,
+    /// The impulsive effort of each drop (m²/s³).
+    effort: Mean,
     sir_hist: Vec<u64>,
     /// Per threshold: the outages.
     outage: Vec<OutageStats>,
@@ -61,7 +61,7 @@ impl StrategyStats {
             handovers_km: Paired::default(),
             impulses: 0,
             impulse_rate: Mean::default(),
-            effort: 0.0,
+            effort: Mean::default(),
             sir_hist: vec![0; SIR_BINS + 2],
             outage: vec![OutageStats::new(nt); nth],
         }
@@ -85,7 +85,7 @@ impl StrategyStats {
         self.handovers_km.merge(&o.handovers_km);
         self.impulses += o.impulses;
         self.impulse_rate.merge(&o.impulse_rate);
-        self.effort += o.effort;
+        self.effort.merge(&o.effort);
         for (a, b) in self.sir_hist.iter_mut().zip(&o.sir_hist) {
             *a += b;
         }
@@ -276,9 +276,10 @@ impl ServingEstimate {
         let track = &mut self.stats[Strategy::Track.index()];
         track.impulses += d.impulses;
         track.impulse_rate.add(d.impulses as f64 / self.horizon);
-        track.effort += d.effort;
+        track.effort.add(d.effort);
         for s in [Strategy::Hover, Strategy::Reselect] {
             self.stats[s.index()].impulse_rate.add(0.0);
+            self.stats[s.index()].effort.add(0.0);
         }
         for (c, &(a, b)) in self.contrasts.iter_mut().zip(&CONTRASTS) {
             let (sa, sb) = (&d.sir[a.index()], &d.sir[b.index()]);
@@ -569,9 +570,13 @@ impl ServingEstimate {
         Ok((o.durations(self.dt), o.censored()))
     }
 
-    /// Mean impulsive control effort per drop Σ‖Δv‖²/τ (m²/s³; 0 for the static strategies).
-    pub fn effort_per_drop(&self, s: Strategy) -> f64 {
-        self.st(s).effort / self.drops.max(1) as f64
+    /// The impulsive control effort per drop Σ‖Δv‖²/τ (m²/s³) with the half-width of its 95 %
+    /// interval over drops (0 ± 0 for the static strategies, whose UAVs do not move).
+    ///
+    /// # Errors
+    /// Fewer than two drops.
+    pub fn effort(&self, s: Strategy) -> Result<(f64, f64)> {
+        Ok(self.st(s).effort.estimate("impulsive effort")?)
     }
 
     /// SINR histogram pooled over drops and output times: (lower edge dB, upper edge dB,

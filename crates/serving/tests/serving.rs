@@ -252,8 +252,8 @@ fn tracking_beats_hovering_for_a_moving_user() {
     );
     assert!(est.handovers_per_drop(Strategy::Reselect) > 1.0);
     assert!(est.impulses_per_drop(Strategy::Track) > 100.0);
-    assert!(est.effort_per_drop(Strategy::Track) > 0.0);
-    assert_eq!(est.effort_per_drop(Strategy::Hover), 0.0);
+    assert!(est.effort(Strategy::Track).unwrap().0 > 0.0);
+    assert_eq!(est.effort(Strategy::Hover).unwrap(), (0.0, 0.0));
 }
 
 #[test]

@@ -469,6 +469,7 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
                 let (r, rci) = e.time_averaged_rate(s)?;
                 let (hr, hci) = e.handover_rate(s)?;
                 let (ir, ici) = e.impulse_rate(s)?;
+                let (ef, efci) = e.effort(s)?;
                 rows.push(vec![
                     name.into(),
                     f(v),
@@ -481,7 +482,8 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
                     f(hci),
                     f(ir),
                     f(ici),
-                    f(e.effort_per_drop(s)),
+                    f(ef),
+                    f(efci),
                     f(e.sir_quantile_db(s, 0.05)?),
                     f(e.sir_quantile_db(s, 0.5)?),
                 ]);
@@ -567,6 +569,7 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
             "impulses_per_s",
             "impulses_per_s_ci95",
             "effort_m2ps3",
+            "effort_ci95",
             "sir_q05_db",
             "sir_q50_db",
         ],
@@ -606,21 +609,15 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
         )?;
         let (p, ci) = e.time_averaged_coverage(Strategy::Track)?[TH0];
         let (ir, ici) = e.impulse_rate(Strategy::Track)?;
-        tau_rows.push(vec![
-            f(tau),
-            f(p),
-            f(ci),
-            f(ir),
-            f(ici),
-            f(e.effort_per_drop(Strategy::Track)),
-        ]);
+        let (ef, efci) = e.effort(Strategy::Track)?;
+        tau_rows.push(vec![f(tau), f(p), f(ci), f(ir), f(ici), f(ef), f(efci)]);
         tau_pts.push((tau, p, ci));
         let _ = writeln!(
             tau_table,
-            "| {tau} | {} | {} | {:.3} |",
+            "| {tau} | {} | {} | {} |",
             pm(p, ci, 3),
             pm(ir, ici, 1),
-            e.effort_per_drop(Strategy::Track)
+            pm(ef, efci, 1)
         );
     }
     write_csv(
@@ -632,6 +629,7 @@ fn sweeps(ctx: &Ctx, dir: &std::path::Path, zig: &ServingConfig) -> JobResult<Sw
             "impulses_per_s",
             "impulses_per_s_ci95",
             "effort_m2ps3",
+            "effort_ci95",
         ],
         tau_rows,
     )?;
