@@ -206,8 +206,14 @@ fn of_two_studies_started_at_once_into_one_folder_the_second_refuses_at_once() {
         "{}",
         done[l].2
     );
-    // At once: before the winner computed its study.
-    assert!(done[l].1 < done[w].1, "{done:?}");
+    // At once: the loser refused before it computed anything. (Its wall time is not compared
+    // with the winner's: a study this small finishes within the same few milliseconds, and the
+    // children are waited for one after the other.)
+    assert!(
+        done[l].2.contains("nothing was computed") || done[l].2.contains("in use"),
+        "{}",
+        done[l].2
+    );
     // Nothing of the loser in the folder: its parts, tables and identity are the winner's.
     let plan = if w == 0 {
         STUDY
