@@ -268,6 +268,25 @@ impl Evaluator {
         &self.net
     }
 
+    /// Whether [`Self::ergodic_rate`] can be evaluated here, decided in the constructor and
+    /// computed nothing: `Ok`, or the capability error the rate would return.
+    ///
+    /// ```
+    /// use uavcomp_stochgeo::{Analysis, Network};
+    /// // A 100 m disk at 1 UAV/km² holds no interferer in most drops: the rate is refused.
+    /// let net = Network::builder().density_per_km2(1.0).disk(100.0).build().unwrap();
+    /// let ev = net.evaluator(Analysis::Exact).unwrap();
+    /// assert!(ev.rate_supported().is_err() && ev.ergodic_rate().is_err());
+    /// let ev = Network::builder().build().unwrap().evaluator(Analysis::Exact).unwrap();
+    /// assert!(ev.rate_supported().is_ok());
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Divergent`] when P(N ≤ k) > [`MAX_INTERFERENCE_FREE_PROBABILITY`].
+    pub fn rate_supported(&self) -> Result<()> {
+        self.rate_unsupported.clone().map_or(Ok(()), Err)
+    }
+
     /// Coverage probability P(SIR > γ) (dimensionless) at each linear threshold γ, `Eq: CP`
     /// for the Gamma variants, its conditional form averaged over u_k for `ConditionalGamma`,
     /// the approximation-free value for `Exact` (accuracy ~5e-6 absolute; see docs/model.md).
