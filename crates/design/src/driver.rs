@@ -348,7 +348,9 @@ fn line(tracker: &Tracker<'_>, method: Method, scan: usize, o: &Options) -> Resu
         let solver = GoldenSectionSearch::new(1.0 + a, 1.0 + b)
             .and_then(|g| g.with_tolerance(o.tolerance / 2.0))
             .map_err(|e| solver_error("golden-section", &e))?;
-        let start = 1.0 + s[best.0].clamp(a, b);
+        // The bracket's middle (the scan's best, or between the bound and its neighbour):
+        // argmin's golden-section degenerates from a start on the bracket's end.
+        let start = 1.0 + 0.5 * (a + b);
         let cost = Line {
             tracker,
             offset: 1.0,

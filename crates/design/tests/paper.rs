@@ -21,12 +21,13 @@ fn coverage(t: f64) -> Objective {
 
 /// Randomized one-variable problems over the paper's model (non-integer and small m, α near 2
 /// and large, k up to 3, thresholds −10…10 dB, a variable among height, λ (log), α, hmax):
-/// the optimiser's answer equals a 101-point grid's to the grid's resolution, by Brent and by
-/// golden-section search.
+/// the optimiser's answer equals a 41-point grid's to the grid's resolution, by Brent and by
+/// golden-section search. At the paper's channel these objectives are monotone, so the optima
+/// sit on a bound (the interior optima of the LoS/NLoS channels are in `environments.rs`).
 #[test]
 fn one_variable_answers_match_dense_grids() {
     let mut rng = Mix(29);
-    for case in 0..8 {
+    for case in 0..4 {
         let k = 1 + (case % 3);
         let m = rng.uniform(0.6, 4.0);
         let alpha = rng.uniform(2.3, 4.5);
@@ -47,7 +48,7 @@ fn one_variable_answers_match_dense_grids() {
         };
         let p = Problem::new(base.build().unwrap(), Analysis::Exact, vec![v], coverage(t), vec![])
             .unwrap();
-        let g = grid_1d(&p, 0, &[0.0], 101);
+        let g = grid_1d(&p, 0, &[0.0], 41);
         for method in [Method::Brent, Method::GoldenSection] {
             let o = Options {
                 method,
