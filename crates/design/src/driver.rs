@@ -56,16 +56,21 @@ impl Method {
 impl std::str::FromStr for Method {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        [Self::Auto, Self::Brent, Self::GoldenSection, Self::NelderMead]
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| {
-                Error::invalid(
-                    "optimizer method",
-                    format!("'{s}'"),
-                    "one of auto, brent, golden-section, nelder-mead",
-                )
-            })
+        [
+            Self::Auto,
+            Self::Brent,
+            Self::GoldenSection,
+            Self::NelderMead,
+        ]
+        .into_iter()
+        .find(|m| m.name() == s)
+        .ok_or_else(|| {
+            Error::invalid(
+                "optimizer method",
+                format!("'{s}'"),
+                "one of auto, brent, golden-section, nelder-mead",
+            )
+        })
     }
 }
 
@@ -96,7 +101,63 @@ impl Default for Options {
     }
 }
 
+/// What [`Options::setup`] decides for a problem.
+struct Setup {
+    /// The indices of the integer variables.
+    integers: Vec<usize>,
+    /// The solver (`None`: integers only, enumerated).
+    method: Option<Method>,
+    /// Scan points per continuous variable.
+    scan: usize,
+    /// Every combination of the integer variables' values.
+    combos: Vec<Vec<f64>>,
+}
+
 impl Options {
+    /// Checks these options for `problem` without evaluating anything: the ranges of each
+    /// option, the method against the number of continuous variables, the scan grid's size
+    /// (≤ [`MAX_SCAN_POINTS`]) and the integer combinations (≤ [`MAX_INTEGER_POINTS`]).
+    /// [`optimize`] runs the same checks first.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming the option, its value and the valid range.
+    pub fn validate(&self, problem: &Problem) -> Result<()> {
+        self.setup(problem).map(|_| ())
+    }
+
+    fn setup(&self, problem: &Problem) -> Result<Setup> {
+        self.check()?;
+        let vars = problem.variables();
+        let integers: Vec<usize> = (0..vars.len())
+            .filter(|&i| vars[i].parameter().is_integer())
+            .collect();
+        let continuous = vars.len() - integers.len();
+        let method = resolve_method(self.method, continuous)?;
+        let scan = self.scan_points.unwrap_or(match continuous {
+            0 | 1 => 9,
+            2 => 5,
+            _ => 3,
+        });
+        if continuous > 0
+            && scan
+                .checked_pow(continuous as u32)
+                .is_none_or(|n| n > MAX_SCAN_POINTS)
+        {
+            return Err(Error::invalid(
+                "optimizer scan_points",
+                format!("{scan} per variable for {continuous} continuous variables"),
+                format!("at most {MAX_SCAN_POINTS} scan points in all"),
+            ));
+        }
+        let combos = integer_combinations(problem, &integers)?;
+        Ok(Setup {
+            integers,
+            method,
+            scan,
+            combos,
+        })
+    }
+
     fn check(&self) -> Result<()> {
         if let Some(n) = self.scan_points
             && !(3..=65).contains(&n)
@@ -168,32 +229,27 @@ impl Optimum {
 /// # Errors
 /// [`Error::Invalid`] for bad options or too many combinations; the first evaluation's error
 /// ([`Error::Evaluation`], …) if the analysis fails at a point; [`Error::Solver`] from argmin.
-pub fn optimize(problem: &Problem, options: &Options, progress: Option<Progress>) -> Result<Optimum> {
-    options.check()?;
+pub fn optimize(
+    problem: &Problem,
+    options: &Options,
+    progress: Option<Progress>,
+) -> Result<Optimum> {
+    let Setup {
+        integers,
+        method,
+        scan,
+        combos,
+    } = options.setup(problem)?;
     let vars = problem.variables();
-    let integers: Vec<usize> = (0..vars.len())
-        .filter(|&i| vars[i].parameter().is_integer())
-        .collect();
-    let continuous = vars.len() - integers.len();
-    let method = resolve_method(options.method, continuous)?;
-    let scan = options.scan_points.unwrap_or(match continuous {
-        0 | 1 => 9,
-        2 => 5,
-        _ => 3,
-    });
-    if continuous > 0 && scan.checked_pow(continuous as u32).is_none_or(|n| n > MAX_SCAN_POINTS) {
-        return Err(Error::invalid(
-            "optimizer scan_points",
-            format!("{scan} per variable for {continuous} continuous variables"),
-            format!("at most {MAX_SCAN_POINTS} scan points in all"),
-        ));
-    }
-    let combos = integer_combinations(problem, &integers)?;
     let tracker = Tracker::new(problem, progress);
     let mut iterations = 0;
     let mut terminations = Vec::new();
     for (c, combo) in combos.iter().enumerate() {
-        let fixed: Vec<(usize, f64)> = integers.iter().copied().zip(combo.iter().copied()).collect();
+        let fixed: Vec<(usize, f64)> = integers
+            .iter()
+            .copied()
+            .zip(combo.iter().copied())
+            .collect();
         tracker.fix(&fixed);
         if combos.len() > 1 {
             let at: Vec<String> = fixed
@@ -366,7 +422,9 @@ fn line(tracker: &Tracker<'_>, method: Method, scan: usize, o: &Options) -> Resu
         tracker,
         offset: 0.0,
     };
-    run(tracker, cost, solver, "brent", |st| st.max_iters(o.max_iterations))
+    run(tracker, cost, solver, "brent", |st| {
+        st.max_iters(o.max_iterations)
+    })
 }
 
 fn solver_error(name: &str, e: &argmin::core::Error) -> Error {

@@ -46,4 +46,7 @@ pub use objective::{Constraint, Objective, Sense};
 pub use parameter::{Parameter, Variable};
 pub use problem::{Evaluation, MAX_CONSTRAINTS, MAX_VARIABLES, Problem};
 pub use tracker::Progress;
-pub use verify::{Curve, MAX_CURVE_POINTS, Sample, Sensitivity, curves, sensitivity};
+pub use verify::{
+    Curve, MAX_CURVE_POINTS, Sample, Sensitivity, check_curve_points, check_fraction, curves,
+    sensitivity,
+};

@@ -155,7 +155,11 @@ impl Variable {
             ));
         }
         if parameter.is_integer() && (lo.fract() != 0.0 || hi.fract() != 0.0) {
-            return Err(Error::invalid(name, shown, "integers (the parameter counts)"));
+            return Err(Error::invalid(
+                name,
+                shown,
+                "integers (the parameter counts)",
+            ));
         }
         if log && (parameter.is_integer() || lo <= 0.0) {
             return Err(Error::invalid(
@@ -249,7 +253,10 @@ mod tests {
             Parameter::TxPowerDbm
         );
         let e = "heigth".parse::<Parameter>().unwrap_err().to_string();
-        assert!(e.contains("'heigth'") && e.contains("channel.antennas"), "{e}");
+        assert!(
+            e.contains("'heigth'") && e.contains("channel.antennas"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -295,7 +302,10 @@ mod tests {
         let [lo, hi] = Parameter::TxPowerDbm.neighbours(20.0, 0.1);
         assert!((10f64.powf(lo / 10.0) / 100.0 - 0.9).abs() < 1e-12);
         assert!((10f64.powf(hi / 10.0) / 100.0 - 1.1).abs() < 1e-12);
-        assert_eq!(Parameter::Height.neighbours(100.0, 0.1), [90.0, 110.00000000000001]);
+        assert_eq!(
+            Parameter::Height.neighbours(100.0, 0.1),
+            [90.0, 110.00000000000001]
+        );
         assert_eq!(Parameter::K.neighbours(3.0, 0.1), [2.0, 4.0]);
     }
 }

@@ -190,8 +190,9 @@ impl Problem {
                 Parameter::Alpha => b = b.alpha(x),
                 Parameter::TxPowerDbm => {
                     let n = channel.noise().ok_or_else(no_budget)?;
-                    let noise = Noise::new(x, n.frequency_hz(), n.bandwidth_hz(), n.noise_figure_db())
-                        .map_err(model)?;
+                    let noise =
+                        Noise::new(x, n.frequency_hz(), n.bandwidth_hz(), n.noise_figure_db())
+                            .map_err(model)?;
                     channel = channel.with_noise(noise);
                 }
                 Parameter::K => b = b.comp_size(x as usize),
@@ -233,58 +234,61 @@ impl Problem {
                 .find_map(|(v, &x)| (v.parameter() == p).then_some(x))
                 .unwrap_or(f64::NAN)
         };
-        let (objective, constraints) = if let Objective::CoverageRadius { max_path_loss_db } =
-            self.objective
-        {
-            let r = net
-                .channel()
-                .coverage_radius(value_of(Parameter::Height), max_path_loss_db)
-                .map_err(|source| Error::Model { at: at(), source })?;
-            (r, Vec::new())
-        } else {
-            let failed = |source| Error::Evaluation {
-                analysis: self.analysis.name(),
-                at: at(),
-                source,
-            };
-            let ev = net.evaluator(self.analysis).map_err(failed)?;
-            let lin: Vec<f64> = self.thresholds_db.iter().map(|&t| db_to_linear(t)).collect();
-            let cov = if lin.is_empty() {
-                Vec::new()
+        let (objective, constraints) =
+            if let Objective::CoverageRadius { max_path_loss_db } = self.objective {
+                let r = net
+                    .channel()
+                    .coverage_radius(value_of(Parameter::Height), max_path_loss_db)
+                    .map_err(|source| Error::Model { at: at(), source })?;
+                (r, Vec::new())
             } else {
-                ev.coverage(&lin).map_err(failed)?
-            };
-            let rate = if self.needs_rate {
-                ev.ergodic_rate().map_err(failed)?
-            } else {
-                f64::NAN
-            };
-            let coverage_at = |t: f64| {
-                self.thresholds_db
+                let failed = |source| Error::Evaluation {
+                    analysis: self.analysis.name(),
+                    at: at(),
+                    source,
+                };
+                let ev = net.evaluator(self.analysis).map_err(failed)?;
+                let lin: Vec<f64> = self
+                    .thresholds_db
                     .iter()
-                    .position(|&u| u == t)
-                    .map_or(f64::NAN, |i| cov[i])
+                    .map(|&t| db_to_linear(t))
+                    .collect();
+                let cov = if lin.is_empty() {
+                    Vec::new()
+                } else {
+                    ev.coverage(&lin).map_err(failed)?
+                };
+                let rate = if self.needs_rate {
+                    ev.ergodic_rate().map_err(failed)?
+                } else {
+                    f64::NAN
+                };
+                let coverage_at = |t: f64| {
+                    self.thresholds_db
+                        .iter()
+                        .position(|&u| u == t)
+                        .map_or(f64::NAN, |i| cov[i])
+                };
+                let objective = match self.objective {
+                    Objective::Coverage { threshold_db } => coverage_at(threshold_db),
+                    Objective::Rate => rate,
+                    Objective::AreaSpectralEfficiency => {
+                        net.lambda_per_km2() * rate / std::f64::consts::LN_2
+                    }
+                    Objective::MinimiseLambda => value_of(Parameter::Lambda),
+                    Objective::MinimiseTxPower => value_of(Parameter::TxPowerDbm),
+                    Objective::CoverageRadius { .. } | Objective::Reliability { .. } => f64::NAN,
+                };
+                let constraints = self
+                    .constraints
+                    .iter()
+                    .map(|c| match *c {
+                        Constraint::Coverage { threshold_db, .. } => coverage_at(threshold_db),
+                        Constraint::Rate { .. } => rate,
+                    })
+                    .collect();
+                (objective, constraints)
             };
-            let objective = match self.objective {
-                Objective::Coverage { threshold_db } => coverage_at(threshold_db),
-                Objective::Rate => rate,
-                Objective::AreaSpectralEfficiency => {
-                    net.lambda_per_km2() * rate / std::f64::consts::LN_2
-                }
-                Objective::MinimiseLambda => value_of(Parameter::Lambda),
-                Objective::MinimiseTxPower => value_of(Parameter::TxPowerDbm),
-                Objective::CoverageRadius { .. } | Objective::Reliability { .. } => f64::NAN,
-            };
-            let constraints = self
-                .constraints
-                .iter()
-                .map(|c| match *c {
-                    Constraint::Coverage { threshold_db, .. } => coverage_at(threshold_db),
-                    Constraint::Rate { .. } => rate,
-                })
-                .collect();
-            (objective, constraints)
-        };
         let non_finite = |what: String, value: f64| Error::NonFinite {
             what,
             value,
@@ -406,7 +410,10 @@ fn check_variables(base: &Network, variables: &[Variable]) -> Result<()> {
     }
     let find = |p: Parameter| variables.iter().find(|v| v.parameter() == p);
     for (i, v) in variables.iter().enumerate() {
-        if variables[..i].iter().any(|w| w.parameter() == v.parameter()) {
+        if variables[..i]
+            .iter()
+            .any(|w| w.parameter() == v.parameter())
+        {
             return Err(Error::invalid(
                 "variable",
                 v.parameter(),

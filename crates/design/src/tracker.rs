@@ -120,11 +120,7 @@ impl<'p> Tracker<'p> {
         let cost = self.problem.cost(&e);
         let mut status = self.status.lock().unwrap_or_else(PoisonError::into_inner);
         status.evaluations += 1;
-        let better = self
-            .records
-            .borrow()
-            .iter()
-            .all(|(_, c)| cost < *c);
+        let better = self.records.borrow().iter().all(|(_, c)| cost < *c);
         if better {
             status.best = self.describe(&e);
         }
@@ -177,11 +173,7 @@ impl<'p> Tracker<'p> {
             o.label(),
             stochgeo::Value(e.objective),
             self.problem.describe(&e.x),
-            if e.feasible() {
-                ""
-            } else {
-                " (infeasible)"
-            }
+            if e.feasible() { "" } else { " (infeasible)" }
         )
     }
 

@@ -45,6 +45,38 @@ pub struct Sensitivity {
     pub relative_loss: Option<f64>,
 }
 
+/// Checks the number of curve points, 2 ..= [`MAX_CURVE_POINTS`] (what [`curves`] accepts).
+///
+/// # Errors
+/// [`Error::Invalid`] outside the range.
+pub fn check_curve_points(points: usize) -> Result<()> {
+    if (2..=MAX_CURVE_POINTS).contains(&points) {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "verify curve_points",
+            points,
+            format!("2 ..= {MAX_CURVE_POINTS}"),
+        ))
+    }
+}
+
+/// Checks a sensitivity fraction, in (0, 0.5] (what [`sensitivity`] accepts).
+///
+/// # Errors
+/// [`Error::Invalid`] outside the range.
+pub fn check_fraction(fraction: f64) -> Result<()> {
+    if fraction > 0.0 && fraction <= 0.5 {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            "verify sensitivity (fraction)",
+            stochgeo::Value(fraction),
+            "in (0, 0.5]",
+        ))
+    }
+}
+
 /// The evaluation at `x`: the optimiser's record if it visited `x`, else a new one.
 fn sample(problem: &Problem, optimum: &Optimum, x: Vec<f64>) -> Sample {
     let known = optimum
@@ -67,13 +99,7 @@ fn sample(problem: &Problem, optimum: &Optimum, x: Vec<f64>) -> Sample {
 /// [`Error::Invalid`] for `points` outside 2 ..= [`MAX_CURVE_POINTS`]. A point the analysis
 /// refuses is a [`Sample`] with its error, not a failure of the whole.
 pub fn curves(problem: &Problem, optimum: &Optimum, points: usize) -> Result<Vec<Curve>> {
-    if !(2..=MAX_CURVE_POINTS).contains(&points) {
-        return Err(Error::invalid(
-            "curve_points",
-            points,
-            format!("2 ..= {MAX_CURVE_POINTS}"),
-        ));
-    }
+    check_curve_points(points)?;
     let best = &optimum.best.x;
     let mut out = Vec::new();
     for (i, v) in problem.variables().iter().enumerate() {
@@ -111,20 +137,21 @@ pub fn curves(problem: &Problem, optimum: &Optimum, points: usize) -> Result<Vec
 ///
 /// # Errors
 /// [`Error::Invalid`] for a fraction outside (0, 0.5].
-pub fn sensitivity(problem: &Problem, optimum: &Optimum, fraction: f64) -> Result<Vec<Sensitivity>> {
-    if !(fraction > 0.0 && fraction <= 0.5) {
-        return Err(Error::invalid(
-            "sensitivity fraction",
-            stochgeo::Value(fraction),
-            "in (0, 0.5]",
-        ));
-    }
+pub fn sensitivity(
+    problem: &Problem,
+    optimum: &Optimum,
+    fraction: f64,
+) -> Result<Vec<Sensitivity>> {
+    check_fraction(fraction)?;
     let best = &optimum.best;
     let sense = problem.objective().sense();
     let mut out = Vec::new();
     for (i, v) in problem.variables().iter().enumerate() {
         let (lo, hi) = v.bounds();
-        for (side, xi) in [-1i8, 1].into_iter().zip(v.parameter().neighbours(best.x[i], fraction)) {
+        for (side, xi) in [-1i8, 1]
+            .into_iter()
+            .zip(v.parameter().neighbours(best.x[i], fraction))
+        {
             let mut x = best.x.clone();
             x[i] = xi;
             let sample = sample(problem, optimum, x);

@@ -40,7 +40,10 @@ fn single_uav_optimum_reproduces_the_reported_elevation_angles() {
         let closed = closed_angle(env);
         let reported = env.reported_optimal_elevation_deg();
         // The closed condition and the paper's table agree to their two decimals.
-        assert!((closed - reported).abs() < 0.006, "{env}: closed {closed}° vs reported {reported}°");
+        assert!(
+            (closed - reported).abs() < 0.006,
+            "{env}: closed {closed}° vs reported {reported}°"
+        );
         let base = Network::builder()
             .channel(Channel::environment(env).with_noise(noise))
             .build()
@@ -69,8 +72,14 @@ fn single_uav_optimum_reproduces_the_reported_elevation_angles() {
                 "{env}, {pl} dB: h = {h:.2} m, R = {r:.2} m, θ = {theta:.4}° (closed {closed:.4}°, reported {reported}°), {} evaluations",
                 opt.evaluations.len()
             );
-            assert!((theta - closed).abs() < 0.005, "{env} {pl} dB: {theta} vs {closed}");
-            assert!((theta - reported).abs() < 0.01, "{env} {pl} dB: {theta} vs {reported}");
+            assert!(
+                (theta - closed).abs() < 0.005,
+                "{env} {pl} dB: {theta} vs {closed}"
+            );
+            assert!(
+                (theta - reported).abs() < 0.01,
+                "{env} {pl} dB: {theta} vs {reported}"
+            );
             // The radius is the largest: the channel's own radius a little either side is not
             // larger (to the bisection's 1e-9 relative).
             for f in [0.99, 1.01] {

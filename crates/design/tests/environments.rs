@@ -42,7 +42,10 @@ fn height_optimum_in_each_environment_matches_a_dense_grid() {
         let what = format!("{env}: k = {k}, λ = {lambda:.2} /km², θ = {t:.2} dB, {p_dbm:.1} dBm");
         assert_matches_grid(&p, &opt, &g, 1e-6, &what);
         let s = p.variables()[0].coordinate(opt.best.x[0]);
-        assert!(s > 0.0 && s < 1.0, "{what}: the optimum should be interior, s = {s}");
+        assert!(
+            s > 0.0 && s < 1.0,
+            "{what}: the optimum should be interior, s = {s}"
+        );
     }
 }
 
@@ -99,8 +102,14 @@ fn two_variable_design_under_a_coverage_constraint_matches_a_grid_search() {
         .map(|c| c.1)
         .fold(f64::INFINITY, f64::min);
     eprintln!("coarse grid: least feasible λ = {best_grid:.4} /km²");
-    assert!(best_grid.is_finite(), "the coarse grid found no feasible design");
-    assert!(l <= best_grid * (1.0 + 1e-12), "optimiser λ {l} > grid's {best_grid}");
+    assert!(
+        best_grid.is_finite(),
+        "the coarse grid found no feasible design"
+    );
+    assert!(
+        l <= best_grid * (1.0 + 1e-12),
+        "optimiser λ {l} > grid's {best_grid}"
+    );
     // The finer grid: heights h ± 2 coarse cells (38 m), λ from one coarse cell below
     // (a factor 32^0.1) up to the optimiser's.
     let cell_h = 38.0;

@@ -7,8 +7,8 @@ mod common;
 use common::{Mix, assert_matches_grid, grid_1d};
 use stochgeo::{Analysis, Channel, Environment, HeightLaw, Network, Noise};
 use uavcomp_design::{
-    Constraint, Error, Method, Objective, Options, Parameter, Problem, Variable, curves,
-    optimize, sensitivity,
+    Constraint, Error, Method, Objective, Options, Parameter, Problem, Variable, curves, optimize,
+    sensitivity,
 };
 
 fn var(p: Parameter, lo: f64, hi: f64) -> Variable {
@@ -43,11 +43,20 @@ fn one_variable_answers_match_dense_grids() {
                 b.heights(HeightLaw::Fixed(80.0)),
                 Variable::new(Parameter::Lambda, 2.0, 200.0, true).unwrap(),
             ),
-            2 => (b.heights(HeightLaw::Fixed(60.0)), var(Parameter::Alpha, 2.1, 5.0)),
+            2 => (
+                b.heights(HeightLaw::Fixed(60.0)),
+                var(Parameter::Alpha, 2.1, 5.0),
+            ),
             _ => (b, var(Parameter::Hmax, 60.0, 600.0)),
         };
-        let p = Problem::new(base.build().unwrap(), Analysis::Exact, vec![v], coverage(t), vec![])
-            .unwrap();
+        let p = Problem::new(
+            base.build().unwrap(),
+            Analysis::Exact,
+            vec![v],
+            coverage(t),
+            vec![],
+        )
+        .unwrap();
         let g = grid_1d(&p, 0, &[0.0], 41);
         for method in [Method::Brent, Method::GoldenSection] {
             let o = Options {
@@ -70,7 +79,10 @@ fn one_variable_answers_match_dense_grids() {
 #[test]
 fn integers_are_enumerated() {
     let base = Network::builder().nakagami(1.5, 1.0).build().unwrap();
-    let vars = vec![var(Parameter::K, 1.0, 3.0), var(Parameter::Height, 5.0, 300.0)];
+    let vars = vec![
+        var(Parameter::K, 1.0, 3.0),
+        var(Parameter::Height, 5.0, 300.0),
+    ];
     let p = Problem::new(base.clone(), Analysis::Exact, vars, coverage(-3.0), vec![]).unwrap();
     let opt = optimize(&p, &Options::default(), None).unwrap();
     assert_eq!(opt.method, "brent");
@@ -107,8 +119,14 @@ fn an_unmeetable_constraint_is_reported_infeasible() {
         threshold_db: 10.0,
         at_least: 0.99,
     };
-    let p = Problem::new(base.clone(), Analysis::Exact, vec![h], Objective::Rate, vec![target])
-        .unwrap();
+    let p = Problem::new(
+        base.clone(),
+        Analysis::Exact,
+        vec![h],
+        Objective::Rate,
+        vec![target],
+    )
+    .unwrap();
     let opt = optimize(&p, &Options::default(), None).unwrap();
     assert!(!opt.feasible());
     assert!(opt.evaluations.iter().all(|e| !e.feasible()));
@@ -117,10 +135,16 @@ fn an_unmeetable_constraint_is_reported_infeasible() {
     let free_opt = optimize(&free, &Options::default(), None).unwrap();
     assert_matches_grid(&free, &free_opt, &g, 1e-7, "unconstrained");
     let reached = opt.best.constraints[0];
-    eprintln!("infeasible: best coverage reached {reached} (target 0.99), unconstrained {}", free_opt.best.objective);
+    eprintln!(
+        "infeasible: best coverage reached {reached} (target 0.99), unconstrained {}",
+        free_opt.best.objective
+    );
     assert!((reached - free_opt.best.objective).abs() < 1e-6);
     assert!((opt.best.violation - (0.99 - reached)).abs() < 1e-12);
 }
+
+/// A problem's parts and a word its refusal must contain.
+type Case = (Network, Vec<Variable>, Objective, Vec<Constraint>, &'static str);
 
 /// Bad input is a typed error naming what is wrong, before any evaluation.
 #[test]
@@ -131,9 +155,21 @@ fn bad_problems_are_refused_before_any_work() {
         .build()
         .unwrap();
     let h = var(Parameter::Height, 10.0, 300.0);
-    let cases: Vec<(Network, Vec<Variable>, Objective, Vec<Constraint>, &str)> = vec![
-        (paper.clone(), vec![], coverage(0.0), vec![], "number of variables"),
-        (paper.clone(), vec![h, h], coverage(0.0), vec![], "at most once"),
+    let cases: Vec<Case> = vec![
+        (
+            paper.clone(),
+            vec![],
+            coverage(0.0),
+            vec![],
+            "number of variables",
+        ),
+        (
+            paper.clone(),
+            vec![h, h],
+            coverage(0.0),
+            vec![],
+            "at most once",
+        ),
         (
             paper.clone(),
             vec![h, var(Parameter::Hmin, 10.0, 50.0)],
@@ -143,14 +179,35 @@ fn bad_problems_are_refused_before_any_work() {
         ),
         (
             paper.clone(),
-            vec![var(Parameter::Hmin, 10.0, 200.0), var(Parameter::Hmax, 100.0, 300.0)],
+            vec![
+                var(Parameter::Hmin, 10.0, 200.0),
+                var(Parameter::Hmax, 100.0, 300.0),
+            ],
             coverage(0.0),
             vec![],
             "hmin's upper bound",
         ),
-        (paper.clone(), vec![var(Parameter::Height, 10.0, 2e5)], coverage(0.0), vec![], "height"),
-        (paper.clone(), vec![var(Parameter::K, 1.0, 20.0)], coverage(0.0), vec![], "k = 20"),
-        (paper.clone(), vec![h], coverage(80.0), vec![], "threshold_db"),
+        (
+            paper.clone(),
+            vec![var(Parameter::Height, 10.0, 2e5)],
+            coverage(0.0),
+            vec![],
+            "height",
+        ),
+        (
+            paper.clone(),
+            vec![var(Parameter::K, 1.0, 20.0)],
+            coverage(0.0),
+            vec![],
+            "k = 20",
+        ),
+        (
+            paper.clone(),
+            vec![h],
+            coverage(80.0),
+            vec![],
+            "threshold_db",
+        ),
         (
             paper.clone(),
             vec![h],
@@ -161,8 +218,20 @@ fn bad_problems_are_refused_before_any_work() {
             vec![],
             "not implemented yet",
         ),
-        (paper.clone(), vec![h], Objective::MinimiseLambda, vec![], "without the variable lambda"),
-        (urban.clone(), vec![var(Parameter::Alpha, 2.5, 4.0)], coverage(0.0), vec![], "alpha"),
+        (
+            paper.clone(),
+            vec![h],
+            Objective::MinimiseLambda,
+            vec![],
+            "without the variable lambda",
+        ),
+        (
+            urban.clone(),
+            vec![var(Parameter::Alpha, 2.5, 4.0)],
+            coverage(0.0),
+            vec![],
+            "alpha",
+        ),
         (
             paper.clone(),
             vec![var(Parameter::TxPowerDbm, 0.0, 30.0)],
@@ -190,7 +259,11 @@ fn bad_problems_are_refused_before_any_work() {
             "at_least",
         ),
         (
-            Network::builder().density_per_km2(1.0).disk(200.0).build().unwrap(),
+            Network::builder()
+                .density_per_km2(1.0)
+                .disk(200.0)
+                .build()
+                .unwrap(),
             vec![h],
             Objective::Rate,
             vec![],
@@ -213,7 +286,10 @@ fn bad_problems_are_refused_before_any_work() {
     )
     .unwrap_err();
     assert!(matches!(e, Error::Unsupported { .. }), "{e}");
-    assert!(e.to_string().contains("analysis 'exact'") && e.to_string().contains("k = 17"), "{e}");
+    assert!(
+        e.to_string().contains("analysis 'exact'") && e.to_string().contains("k = 17"),
+        "{e}"
+    );
 }
 
 /// The same problem gives the same evaluations, bit for bit, on one thread and on two.
@@ -228,8 +304,14 @@ fn optimisation_is_deterministic_across_threads() {
         threshold_db: -5.0,
         at_least: 0.9,
     };
-    let p = Problem::new(base, Analysis::Exact, vars, Objective::AreaSpectralEfficiency, vec![c])
-        .unwrap();
+    let p = Problem::new(
+        base,
+        Analysis::Exact,
+        vars,
+        Objective::AreaSpectralEfficiency,
+        vec![c],
+    )
+    .unwrap();
     let o = Options {
         max_iterations: 20,
         ..Options::default()
@@ -269,7 +351,12 @@ fn curves_and_sensitivity_around_the_optimum() {
     assert!(cs[0].samples.iter().any(|s| s.x == opt.best.x));
     for s in &cs[0].samples {
         let e = s.outcome.as_ref().unwrap();
-        assert!(e.objective <= opt.best.objective + 1e-7, "{} > {}", e.objective, opt.best.objective);
+        assert!(
+            e.objective <= opt.best.objective + 1e-7,
+            "{} > {}",
+            e.objective,
+            opt.best.objective
+        );
     }
     let sens = sensitivity(&p, &opt, 0.1).unwrap();
     assert_eq!(sens.len(), 2);

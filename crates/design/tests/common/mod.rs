@@ -53,7 +53,10 @@ pub fn assert_matches_grid(p: &Problem, opt: &Optimum, g: &[Evaluation], eps: f6
         opt.evaluations.len(),
         fg
     );
-    assert!(fo >= fg - eps, "{what}: optimiser {fo} below the grid's {fg}");
+    assert!(
+        fo >= fg - eps,
+        "{what}: optimiser {fo} below the grid's {fg}"
+    );
     assert!(
         fo <= fg + rise + eps,
         "{what}: optimiser {fo} above grid {fg} by more than a cell's rise {rise}"
