@@ -37,6 +37,9 @@ pub enum Error {
         /// Why.
         source: uavcomp::stochgeo::Error,
     },
+    /// A design problem was refused, or its optimisation failed (`uavcomp optimize`).
+    #[error(transparent)]
+    Design(#[from] design::Error),
     /// A computed number is NaN or infinite: it is never printed or written.
     #[error("{what} is not finite ({value}) at {context}")]
     NonFinite {

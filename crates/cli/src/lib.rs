@@ -1,6 +1,8 @@
 //! The `uavcomp` command-line program as a library: `eval` (one scenario), `study` (parameter
 //! sweeps split into shards of the engine's chunks, resumable, with an exact merge), `merge`,
-//! `plot` (curves of a study's outputs through `output::plot`), and the Slurm tooling (job-array scripts, a one-node local cluster for tests).
+//! `plot` (curves of a study's outputs through `output::plot`), `optimize` (network design:
+//! argmin over the exact analysis, verified at the optimum), and the Slurm tooling (job-array
+//! scripts, a one-node local cluster for tests).
 //!
 //! One serde struct, [`ScenarioArgs`], is the `eval` flags, `eval --config` TOML, a study's
 //! `[fixed]` table and each study point; [`ScenarioArgs::resolve`] is its only validation.
@@ -10,6 +12,9 @@ pub mod channel_args;
 pub mod engine;
 mod error;
 pub mod eval;
+pub mod optimize;
+mod optimize_output;
+mod optimize_run;
 pub mod plot;
 pub mod progress;
 pub mod scenario;

@@ -1,9 +1,10 @@
 //! `uavcomp`: evaluate a scenario, run (sharded, resumable) parameter studies, merge and plot
-//! them, and submit them to Slurm. Exit code 0 on success, 2 on bad input, 1 on environment failures.
+//! them, submit them to Slurm, and optimise a network design. Exit code 0 on success, 2 on bad input, 1 on environment failures.
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use uavcomp_cli::eval::{EvalArgs, eval_and_print};
+use uavcomp_cli::optimize::{OptimizeOptions, Plan, run};
 use uavcomp_cli::plot::{Output, PlotSpec, default_stem, plot};
 use uavcomp_cli::slurm::{SlurmOptions, submit, write_scripts};
 use uavcomp_cli::study::{
@@ -32,6 +33,59 @@ enum Cmd {
     Merge(MergeArgs),
     /// Plot a merged study's output against a swept axis (PNG + SVG).
     Plot(PlotArgs),
+    /// Find the design (height, density, k, power, antennas) that optimises an objective
+    /// under constraints, verified at the optimum (see docs/design.md).
+    Optimize(OptimizeArgs),
+}
+
+#[derive(clap::Args)]
+struct OptimizeArgs {
+    /// The problem file (TOML; see docs/design.md).
+    plan: PathBuf,
+    /// Output folder (owned by this run: optimum.json, CSVs, plots, REPORT.md).
+    #[arg(long)]
+    out: PathBuf,
+    /// Threads (1 ..= 1024) [default: the machine's CPUs]; the results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn optimize_cmd(a: &OptimizeArgs) -> Result<()> {
+    let plan = Plan::from_file(&a.plan)?;
+    let threads = a
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
+    let r = run(
+        &plan,
+        &OptimizeOptions {
+            out: a.out.clone(),
+            threads,
+            quiet: a.quiet,
+        },
+    )?;
+    let at: Vec<String> = r
+        .variables
+        .iter()
+        .map(|v| {
+            format!("{} = {} {}", v.name, v.value, v.unit)
+                .trim_end()
+                .to_string()
+        })
+        .collect();
+    println!(
+        "{}{} {} = {} at {} ({} evaluations); wrote {}",
+        if r.feasible { "" } else { "infeasible: " },
+        r.objective.sense,
+        r.objective.label,
+        r.objective.value,
+        at.join(", "),
+        r.optimizer.evaluations,
+        a.out.join("optimum.json").display()
+    );
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -248,6 +302,7 @@ fn main() {
         Cmd::Study(a) => study(a),
         Cmd::Merge(a) => merge_cmd(a),
         Cmd::Plot(a) => plot_cmd(a),
+        Cmd::Optimize(a) => optimize_cmd(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e}");
