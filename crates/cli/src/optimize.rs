@@ -274,8 +274,8 @@ impl Plan {
     }
 
     /// The scenario of design point `x` — `[fixed]` with each variable's key set, the
-    /// thresholds those of the problem (0 dB if it has none) — as `uavcomp eval --config`
-    /// reads it.
+    /// thresholds those of the problem (0 dB if it has none), the problem's analysis — as
+    /// `uavcomp eval --config` reads it.
     ///
     /// # Errors
     /// As [`ScenarioArgs::to_table`].
@@ -283,6 +283,7 @@ impl Plan {
         let mut s = scenario_at(&self.file.fixed, self.problem.variables(), x)?;
         let t = self.problem.thresholds_db();
         s.thresholds_db = Some(if t.is_empty() { vec![0.0] } else { t.to_vec() });
+        s.variant = Some(self.problem.analysis().name());
         Ok(s)
     }
 }

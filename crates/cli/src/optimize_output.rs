@@ -382,7 +382,18 @@ fn markdown(r: &Report) -> String {
     for q in &r.sensitivity {
         let (obj, lost) = match (&q.error, q.objective, q.relative_loss) {
             (Some(e), _, _) => (format!("refused: {e}"), String::new()),
-            (None, Some(f), Some(l)) => (human(f, 6), format!("{} %", human(100.0 * l, 3))),
+            (None, Some(f), Some(l)) => (
+                format!(
+                    "{}{}",
+                    human(f, 6),
+                    if q.feasible == Some(false) {
+                        " (infeasible)"
+                    } else {
+                        ""
+                    }
+                ),
+                format!("{} %", human(100.0 * l, 3)),
+            ),
             (None, Some(f), None) => (human(f, 6), String::new()),
             _ => (String::new(), String::new()),
         };
