@@ -429,7 +429,12 @@ fn markdown(r: &Report) -> String {
         }
         s.push('\n');
     }
-    for f in r.files.iter().filter(|f| f.ends_with(".png")) {
+    // Our own file names (lower-case `.png` by construction).
+    for f in r
+        .files
+        .iter()
+        .filter(|f| Path::new(f).extension() == Some("png".as_ref()))
+    {
         let _ = writeln!(s, "![{f}]({f})");
     }
     let _ = writeln!(s, "\nFiles: {}.", r.files.join(", "));

@@ -9,7 +9,7 @@ use std::path::Path;
 use std::time::Duration;
 use uavcomp_cli::optimize::{Plan, PlanFile};
 
-const LIMIT: Duration = Duration::from_secs(600);
+const LIMIT: Duration = Duration::from_mins(10);
 
 /// A (height, λ) design at the paper's channel with k = 1 and m = 2 (the closed k = 1 form:
 /// fast): the largest area spectral efficiency whose coverage at 0 dB stays ≥ `target`.
@@ -205,7 +205,7 @@ fn a_run_writes_its_files_identically_for_any_thread_count() {
         "REPORT.md",
     ] {
         assert!(outs[1].join(f).is_file(), "{f} missing");
-        if !f.ends_with(".md") {
+        if f != "REPORT.md" {
             assert_eq!(
                 std::fs::read(outs[0].join(f)).unwrap(),
                 std::fs::read(outs[1].join(f)).unwrap(),

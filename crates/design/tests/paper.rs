@@ -144,7 +144,13 @@ fn an_unmeetable_constraint_is_reported_infeasible() {
 }
 
 /// A problem's parts and a word its refusal must contain.
-type Case = (Network, Vec<Variable>, Objective, Vec<Constraint>, &'static str);
+type Case = (
+    Network,
+    Vec<Variable>,
+    Objective,
+    Vec<Constraint>,
+    &'static str,
+);
 
 /// Bad input is a typed error naming what is wrong, before any evaluation.
 #[test]

@@ -121,6 +121,13 @@ pub(crate) fn cli_error(e: uavcomp_cli::Error) -> PyErr {
             PyFileNotFoundError::new_err(msg)
         }
         E::Io { .. } => PyRuntimeError::new_err(msg),
+        // A problem the analysis cannot answer (a corner it refuses, a point where it cannot
+        // reach its accuracy, an objective not implemented yet) is an UnsupportedError.
+        E::Design(
+            design::Error::Unsupported { .. }
+            | design::Error::NotYet { .. }
+            | design::Error::Evaluation { .. },
+        ) => UnsupportedError::new_err(msg),
         _ => PyValueError::new_err(msg),
     }
 }

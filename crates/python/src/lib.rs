@@ -12,7 +12,8 @@
 //! `density_per_km2`), thresholds in dB at this edge, rates in nats.
 //!
 //! Modules: [`network`] (`Network`), [`channel`] (`Channel`), [`value`] (hash and pickling), [`evaluator`] (`Evaluator`), [`simulate`]
-//! (the Monte Carlo run), [`studies`] (studies and the case studies).
+//! (the Monte Carlo run), [`studies`] (studies and the case studies), [`optimize`] (network
+//! design through the CLI's `optimize`).
 
 mod args;
 mod channel;
@@ -20,6 +21,7 @@ mod errors;
 mod evaluator;
 mod interrupt;
 mod network;
+mod optimize;
 mod simulate;
 mod studies;
 mod value;
@@ -35,6 +37,7 @@ fn _uavcomp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<evaluator::Evaluator>()?;
     m.add_function(wrap_pyfunction!(simulate::_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(studies::_study, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize::_optimize, m)?)?;
     m.add_function(wrap_pyfunction!(studies::_formation_case_study, m)?)?;
     m.add_function(wrap_pyfunction!(studies::_tracking_case_study, m)?)?;
     m.add_function(wrap_pyfunction!(interrupt::_busy_wait, m)?)?;

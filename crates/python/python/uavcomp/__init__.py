@@ -22,7 +22,9 @@ True
 
 import numpy as _np
 
-from ._results import CaseStudyResult, SimulationResult, StudyResult
+import json as _json
+
+from ._results import CaseStudyResult, OptimizeResult, SimulationResult, StudyResult
 from ._uavcomp import (
     LIMITS,
     Channel,
@@ -39,11 +41,13 @@ __all__ = [
     "Evaluator",
     "LIMITS",
     "Network",
+    "OptimizeResult",
     "SimulationResult",
     "StudyResult",
     "UnsupportedError",
     "__version__",
     "formation_case_study",
+    "optimize",
     "simulate",
     "study",
     "to_pandas",
@@ -152,6 +156,49 @@ def study(plan, out=None, threads=1):
                 for k, v in res[table].items()
             }
     return StudyResult(res)
+
+
+def optimize(problem, out=None, threads=1):
+    """Finds the network design that optimises an objective under constraints, as
+    ``uavcomp optimize`` does (the same code path: the same optimum, bit for bit).
+
+    Parameters
+    ----------
+    problem : str, os.PathLike or dict
+        A TOML problem file's path, or the same structure as a dict (``docs/design.md``):
+        ``fixed`` (scenario keys), ``variable`` (a list of ``{"name", "bounds": [lo, hi]}``),
+        ``objective`` (``{"maximise": "coverage", "threshold_db": 0}``, ...), ``constraint``
+        (a list of ``{"quantity": "coverage", "threshold_db", "at_least"}`` or
+        ``{"quantity": "rate", "at_least"}`` in nats), ``optimizer``, ``verify``.
+    out : str or os.PathLike, optional
+        The run's folder (optimum.json, CSVs, plots, REPORT.md); default a folder named after
+        the problem's hash in the temporary directory.
+    threads : int, default 1
+        Worker threads, in [1, 1024]; the results do not depend on it.
+
+    Returns
+    -------
+    OptimizeResult
+        ``optimum.json`` as a read-only mapping: ``feasible``, ``objective`` (name, sense,
+        label, unit, value), ``variables`` (name, unit, value, lo, hi, log), ``constraints``,
+        ``optimizer`` (method, evaluations, iterations), ``sensitivity``, ``simulation`` (the
+        Monte Carlo check with its 95 % intervals), ``scenario``, ``files``, ``run``.
+        An infeasible problem is an answer (``feasible`` False, the least shortfall), not an
+        error.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``problem`` names a file that does not exist.
+    ValueError
+        An invalid problem (unknown variable, empty or inverted bounds, a value out of range).
+    UnsupportedError
+        The analysis cannot evaluate the objective somewhere in the bounds, or an objective
+        not implemented yet (the meta distribution's reliability).
+    TypeError
+        ``problem`` is neither a path nor a dict.
+    """
+    return OptimizeResult(_json.loads(_uavcomp._optimize(problem, out, threads)))
 
 
 def formation_case_study(seed=1, dt_out=1.0):

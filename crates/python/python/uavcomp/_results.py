@@ -1,4 +1,5 @@
-"""Result objects of :func:`uavcomp.simulate`, :func:`uavcomp.study` and the case studies.
+"""Result objects of :func:`uavcomp.simulate`, :func:`uavcomp.study`, :func:`uavcomp.optimize`
+and the case studies.
 
 Each is a read-only mapping (``res["coverage"]`` as before) with attribute access
 (``res.coverage``), ``to_dataframe()`` (tidy: one row per observation, pandas optional) and
@@ -10,7 +11,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-__all__ = ["SimulationResult", "StudyResult", "CaseStudyResult"]
+__all__ = ["SimulationResult", "StudyResult", "CaseStudyResult", "OptimizeResult"]
 
 
 def _pandas():
@@ -279,3 +280,40 @@ class CaseStudyResult(_Result):
         if table == "ue" and "ue_t" in self._data:
             return pd.DataFrame({"t": self.ue_t, "x": self.ue_x[:, 0], "y": self.ue_x[:, 1]})
         raise KeyError(f"no table {table!r}: 'trajectory'" + (", 'ue'" if "ue_t" in self._data else ""))
+
+
+class OptimizeResult(_Result):
+    """The answer of a design problem (:func:`uavcomp.optimize`): ``optimum.json`` as a
+    read-only mapping, numbers exactly as the CLI wrote them.
+
+    Attributes
+    ----------
+    feasible : bool
+        Whether the best design meets every constraint (False: none inside the bounds does;
+        the design is the one with the least shortfall).
+    objective : dict
+        ``name``, ``sense``, ``label``, ``unit`` and the ``value`` at the best design.
+    variables : list of dict
+        Each variable's ``name``, ``unit``, ``value`` and bounds ``lo``, ``hi``.
+    constraints : list of dict
+        Each constraint's ``label``, target ``at_least``, ``value`` and ``met``.
+    optimizer, sensitivity, simulation, scenario, files, run
+        As in ``optimum.json`` (``docs/design.md``).
+    """
+
+    __slots__ = ()
+
+    def to_dataframe(self):
+        """The best design's variables as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per variable: ``name``, ``unit``, ``value``, ``lo``, ``hi``, ``log``.
+
+        Raises
+        ------
+        ImportError
+            pandas is not installed.
+        """
+        return _pandas().DataFrame(self._data["variables"])
