@@ -48,6 +48,7 @@ fn check_figures(out: &Path) {
             ("serving", "serving_speed"),
             ("claims", "coverage_vs_k"),
             ("channel", "channel"),
+            ("design", "design"),
         ]);
     for (fig, stem) in figures {
         let path = out.join(fig).join(format!("{stem}.layout.json"));

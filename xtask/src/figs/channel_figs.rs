@@ -28,7 +28,7 @@ fn noise() -> JobResult<Noise> {
 /// The figure's scenario in `env` (λ = 16 /km², the 4 nearest, the link budget above), every UAV
 /// at `height` (m) if given, else the paper's U(50, 300) m: the study's `[fixed]` table, and,
 /// resolved, the network the analysis evaluates — so analysis and simulation share one model.
-fn scenario(env: Environment, height: Option<f64>) -> ScenarioArgs {
+pub(super) fn scenario(env: Environment, height: Option<f64>) -> ScenarioArgs {
     let (p, fc, b, nf) = BUDGET;
     ScenarioArgs {
         lambda: Some(16.0),

@@ -2,6 +2,7 @@
 
 mod channel_figs;
 mod control_figs;
+mod design_figs;
 mod fig2;
 mod serving_figs;
 mod sir_figs;
@@ -70,5 +71,10 @@ pub const JOBS: &[Job] = &[
         name: "channel",
         what: "extension: LoS/NLoS environments with noise, coverage vs threshold and height",
         run: channel_figs::channel,
+    },
+    Job {
+        name: "design",
+        what: "extension: the coverage-optimal UAV altitude per environment vs density, beside the single-UAV optimum (uavcomp optimize)",
+        run: design_figs::design,
     },
 ];
