@@ -44,7 +44,7 @@ fn plan(
     lambda: Option<f64>,
     objective: ObjectiveSpec,
     bounds: [f64; 2],
-    tolerance: f64,
+    (tolerance, scan): (f64, usize),
 ) -> JobResult<Plan> {
     let mut fixed = scenario(env, None);
     fixed.scheme = Some("proposed".into());
@@ -61,7 +61,7 @@ fn plan(
         constraints: Vec::new(),
         optimizer: OptimizerSpec {
             tolerance: Some(tolerance),
-            scan_points: Some(9),
+            scan_points: Some(scan),
             ..OptimizerSpec::default()
         },
         verify: VerifySpec {
@@ -73,7 +73,11 @@ fn plan(
 }
 
 /// One network optimum: (height m, coverage, evaluations).
-fn network_optimum(env: Environment, lambda: f64, tolerance: f64) -> JobResult<(f64, f64, usize)> {
+fn network_optimum(
+    env: Environment,
+    lambda: f64,
+    search: (f64, usize),
+) -> JobResult<(f64, f64, usize)> {
     let p = plan(
         env,
         Some(lambda),
@@ -83,7 +87,7 @@ fn network_optimum(env: Environment, lambda: f64, tolerance: f64) -> JobResult<(
             ..ObjectiveSpec::default()
         },
         HEIGHTS_M,
-        tolerance,
+        search,
     )?;
     let o = design::optimize(p.problem(), p.options(), None)?;
     Ok((o.best.x[0], o.best.objective, o.evaluations.len()))
@@ -106,7 +110,7 @@ fn single_optimum(env: Environment) -> JobResult<(f64, f64, f64)> {
             ..ObjectiveSpec::default()
         },
         SINGLE_HEIGHTS_M,
-        1e-9,
+        (1e-9, 9),
     )?;
     let o = design::optimize(p.problem(), p.options(), None)?;
     Ok((pl, o.best.x[0], o.best.objective))
@@ -123,7 +127,9 @@ pub fn design(ctx: &Ctx) -> JobResult<JobReport> {
     let t0 = Instant::now();
     let dir = ctx.dir("design");
     let lambdas = densities(ctx.full);
-    let tolerance = if ctx.full { 1e-4 } else { 1e-3 };
+    // (tolerance in the log-height coordinate, scan points): the quick run's 3e-3 is 1.6 % in
+    // height over 5–1000 m, enough for the figure; the full run's 1e-4 is 0.05 %.
+    let search = if ctx.full { (1e-4, 9) } else { (3e-3, 7) };
     let jobs: Vec<(Environment, f64)> = Environment::ALL
         .into_iter()
         .flat_map(|e| lambdas.iter().map(move |&l| (e, l)))
@@ -132,7 +138,7 @@ pub fn design(ctx: &Ctx) -> JobResult<JobReport> {
     // in order, so the CSV does not depend on the thread count.
     let net: Vec<(f64, f64, usize)> = jobs
         .par_iter()
-        .map(|&(e, l)| network_optimum(e, l, tolerance).map_err(|err| err.to_string()))
+        .map(|&(e, l)| network_optimum(e, l, search).map_err(|err| err.to_string()))
         .collect::<Result<_, _>>()?;
     let single: Vec<(f64, f64, f64)> = Environment::ALL
         .into_iter()
@@ -258,7 +264,7 @@ pub fn design(ctx: &Ctx) -> JobResult<JobReport> {
         &Figure::row(
             vec![Chart::D2(h_panel), Chart::D2(a_panel)],
             (680, 500),
-            Some("Extension: the altitude maximising P(SINR > 0 dB) of a network (k = 1, exact analysis; solid) and the single-UAV optimum of Al-Hourani et al. 2014 for the same link budget (dashed). Right: elevation to the mean nearest-UAV distance 1/(2√λ), and Al-Hourani's edge angle."),
+            Some("Solid: the altitude maximising P(SINR > 0 dB) of a network (k = 1, exact analysis); dashed: the single-UAV optimum (Al-Hourani 2014), same budget."),
         ),
         "design",
     )?;
@@ -272,7 +278,8 @@ pub fn design(ctx: &Ctx) -> JobResult<JobReport> {
                 "densities_per_km2": lambdas,
                 "threshold_db": THRESHOLD_DB,
                 "height_bounds_m": HEIGHTS_M,
-                "tolerance": tolerance,
+                "tolerance": search.0,
+                "scan_points": search.1,
                 "scenario": scenario(Environment::Urban, None),
                 "k": 1,
             }),
@@ -318,45 +325,40 @@ fn report_body(
             }
         }
     }
-    let urban = |l: f64| {
-        jobs.iter()
-            .zip(net)
-            .find(|((e, x), _)| *e == Environment::Urban && *x == l)
-            .map(|(_, &(hh, _, _))| hh)
-    };
     let (lo, hi) = (lambdas[0], lambdas[lambdas.len() - 1]);
-    let falls = Environment::ALL.into_iter().all(|env| {
-        let hs: Vec<f64> = jobs
+    // Per environment: the altitudes in λ order, the elevations' range, the single link's.
+    let mut ranges = Vec::new();
+    let (mut spread, mut gap_lo, mut gap_hi, mut ratio, mut falls) =
+        (0.0f64, f64::INFINITY, 0.0f64, 0.0f64, true);
+    for (ei, env) in Environment::ALL.into_iter().enumerate() {
+        let rows: Vec<(f64, f64)> = jobs
             .iter()
             .zip(net)
             .filter(|((e, _), _)| *e == env)
-            .map(|(_, r)| r.0)
+            .map(|(&(_, l), r)| (r.0, elevation_deg(r.0, l)))
             .collect();
-        hs.windows(2).all(|w| w[1] < w[0])
-    });
-    let ratio_max = jobs
-        .iter()
-        .zip(net)
-        .map(|((e, _), r)| {
-            r.0 / single[Environment::ALL.iter().position(|x| x == e).unwrap_or(0)].1
-        })
-        .fold(0.0, f64::max);
-    if let (Some(a), Some(b)) = (urban(lo), urban(hi)) {
-        let _ = writeln!(
-            body,
-            "\nIn urban the network's coverage-optimal altitude is {} m at λ = {} /km² and {} m at {} /km², against {} m for a single UAV with the same budget; {}every network optimum here is at most {} % of its environment's single-link altitude.",
-            h(a, 3),
-            h(lo, 3),
-            h(b, 3),
-            h(hi, 3),
-            h(single[1].1, 3),
-            if falls {
-                "in every environment it falls as the density, and with it the interference, grows, and "
-            } else {
-                ""
-            },
-            h(100.0 * ratio_max, 2)
-        );
+        let (_, sh, sr) = single[ei];
+        let single_angle = sh.atan2(sr).to_degrees();
+        let a_min = rows.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+        let a_max = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+        falls &= rows.windows(2).all(|w| w[1].0 < w[0].0);
+        spread = spread.max(a_max - a_min);
+        gap_lo = gap_lo.min(single_angle - a_max);
+        gap_hi = gap_hi.max(single_angle - a_min);
+        ratio = rows.iter().map(|r| r.0 / sh).fold(ratio, f64::max);
+        ranges.push(format!("{env} {}–{}°", h(a_min, 3), h(a_max, 3)));
     }
+    let _ = writeln!(
+        body,
+        "\nWith interfering neighbours the coverage-optimal altitude is far below the single link's — at most {} % of its environment's single-UAV altitude — and, as λ (and with it the interference) grows from {} to {} /km², it {} with an elevation to the mean nearest-UAV distance that moves by at most {}° ({}), {}–{}° below Al-Hourani's single-UAV angles.",
+        h(100.0 * ratio, 2),
+        h(lo, 3),
+        h(hi, 3),
+        if falls { "falls" } else { "changes" },
+        h(spread, 2),
+        ranges.join(", "),
+        h(gap_lo, 2),
+        h(gap_hi, 2)
+    );
     body
 }
