@@ -104,7 +104,7 @@ pub struct OptimizerSpec {
     /// Scan points per continuous variable (3 ..= 65).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scan_points: Option<usize>,
-    /// Tolerance as a fraction of each variable's range (1e-12 ..= 0.1) [default 1e-4].
+    /// Tolerance as a fraction of each variable's range (1e-12 ..= 0.1) [default 1e-3].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
     /// Most iterations of one solver run (1 ..= 10 000) [default 200].

@@ -2,7 +2,7 @@
 //! method (or golden-section search) inside the scan's best bracket, several by a scan grid and
 //! Nelder–Mead in bounded coordinates.
 
-use crate::tracker::{Angles, Line, Point, Progress, Tracker, angle_of};
+use crate::tracker::{Angles, Line, Point, Progress, Tracker, angle_of, unit_of};
 use crate::{Error, Evaluation, Problem, Result};
 use argmin::core::{Executor, IterState, KV, Problem as ArgminProblem, Solver, State};
 use argmin::core::{TerminationReason, TerminationStatus, observers::ObserverMode};
@@ -19,10 +19,11 @@ pub const MAX_INTEGER_POINTS: usize = 256;
 pub const MAX_SCAN_POINTS: usize = 1024;
 
 /// Nelder–Mead stops when its best cost has improved by less than this, relative to
-/// max(1, |cost|), over the last [`STALL_WINDOW`]·n iterations (n continuous variables): well
-/// below what the exact analysis resolves (~5e-6 in a probability), so it ends a search that
-/// only moves through the analysis's own noise.
-pub const STALL_TOLERANCE: f64 = 1e-7;
+/// max(1, |cost|), over the last [`STALL_WINDOW`]·n iterations (n continuous variables): below
+/// what the exact analysis resolves (~5e-6 in a probability), so it ends a search that only
+/// moves through the analysis's own noise. It also stops when its best point has moved
+/// by less than the tolerance in every coordinate over that window.
+pub const STALL_TOLERANCE: f64 = 1e-6;
 
 /// Nelder–Mead's stall window, iterations per continuous variable (see [`STALL_TOLERANCE`]).
 pub const STALL_WINDOW: u64 = 10;
@@ -83,8 +84,9 @@ pub struct Options {
     /// variable, 5 per variable for two, 3 for more.
     pub scan_points: Option<usize>,
     /// The tolerance in the optimiser's coordinate s ∈ [0, 1] (a fraction of each variable's
-    /// range, or of its log-range), in [1e-12, 0.1]: Brent's absolute tolerance, the width at
-    /// which golden-section stops.
+    /// range, or of its log-range), in [1e-12, 0.1] [default 1e-3: 0.6 m over 10–600 m]:
+    /// Brent's absolute tolerance, the width at which golden-section stops, the move below
+    /// which Nelder–Mead counts as stalled.
     pub tolerance: f64,
     /// Most iterations of one solver run (1 ..= 10 000).
     pub max_iterations: u64,
@@ -95,7 +97,7 @@ impl Default for Options {
         Self {
             method: Method::Auto,
             scan_points: None,
-            tolerance: 1e-4,
+            tolerance: 1e-3,
             max_iterations: 200,
         }
     }
@@ -218,7 +220,8 @@ impl Optimum {
 /// * several: a grid of `scan_points` per variable, then Nelder–Mead (argmin `NelderMead`)
 ///   from the grid's best point with a first simplex of one grid step per variable, in the
 ///   coordinates s = (1 + sin u)/2, so every vertex is inside the box; it stops when its best
-///   cost stalls ([`STALL_TOLERANCE`]), its costs' spread is below 1e-12, or at
+///   cost stalls ([`STALL_TOLERANCE`]) or its best point stops moving by `tolerance` over
+///   [`STALL_WINDOW`]·n iterations, its costs' spread is below 1e-12, or at
 ///   `max_iterations`.
 ///
 /// Constraints are handled by feasibility-first ranking ([`Problem::cost`]). The answer is the
@@ -482,6 +485,7 @@ fn nelder_mead(tracker: &Tracker<'_>, scan: usize, o: &Options) -> Result<(u64, 
     let solver = Stall {
         inner: nm,
         window: STALL_WINDOW * n as u64,
+        tolerance: o.tolerance,
         history: VecDeque::new(),
     };
     run(tracker, Angles { tracker }, solver, "nelder-mead", |st| {
@@ -489,18 +493,22 @@ fn nelder_mead(tracker: &Tracker<'_>, scan: usize, o: &Options) -> Result<(u64, 
     })
 }
 
-/// Nelder–Mead with a stall test ([`STALL_TOLERANCE`]): argmin's own test looks at the spread
-/// of the simplex's costs only, which the analysis's noise keeps above any useful threshold.
+/// Nelder–Mead with a stall test: argmin's own test looks at the spread of the simplex's
+/// costs only, which the analysis's noise keeps above any useful threshold. It stops when, over
+/// the last `window` iterations, either the best cost improved by less than
+/// [`STALL_TOLERANCE`]·max(1, |cost|) or the best point moved by less than `tolerance` in every
+/// coordinate s (the tolerance the one-variable solvers meet).
 struct Stall<S> {
     inner: S,
     window: u64,
-    history: VecDeque<f64>,
+    tolerance: f64,
+    /// (best cost, best point's coordinates s) of the last `window` + 1 iterations.
+    history: VecDeque<(f64, Vec<f64>)>,
 }
 
-impl<O, S, P> Solver<O, IterState<P, (), (), (), (), f64>> for Stall<S>
+impl<O, S> Solver<O, IterState<Point, (), (), (), (), f64>> for Stall<S>
 where
-    S: Solver<O, IterState<P, (), (), (), (), f64>>,
-    P: Clone,
+    S: Solver<O, IterState<Point, (), (), (), (), f64>>,
 {
     fn name(&self) -> &str {
         self.inner.name()
@@ -509,8 +517,8 @@ where
     fn init(
         &mut self,
         problem: &mut ArgminProblem<O>,
-        state: IterState<P, (), (), (), (), f64>,
-    ) -> std::result::Result<(IterState<P, (), (), (), (), f64>, Option<KV>), argmin::core::Error>
+        state: IterState<Point, (), (), (), (), f64>,
+    ) -> std::result::Result<(IterState<Point, (), (), (), (), f64>, Option<KV>), argmin::core::Error>
     {
         self.inner.init(problem, state)
     }
@@ -518,22 +526,32 @@ where
     fn next_iter(
         &mut self,
         problem: &mut ArgminProblem<O>,
-        state: IterState<P, (), (), (), (), f64>,
-    ) -> std::result::Result<(IterState<P, (), (), (), (), f64>, Option<KV>), argmin::core::Error>
+        state: IterState<Point, (), (), (), (), f64>,
+    ) -> std::result::Result<(IterState<Point, (), (), (), (), f64>, Option<KV>), argmin::core::Error>
     {
         self.inner.next_iter(problem, state)
     }
 
-    fn terminate(&mut self, state: &IterState<P, (), (), (), (), f64>) -> TerminationStatus {
+    fn terminate(&mut self, state: &IterState<Point, (), (), (), (), f64>) -> TerminationStatus {
         let status = self.inner.terminate(state);
         if status.terminated() {
             return status;
         }
         let c = state.get_best_cost();
-        self.history.push_back(c);
+        let s: Vec<f64> = state
+            .get_best_param()
+            .map(|p| p.0.iter().map(|&u| unit_of(u)).collect())
+            .unwrap_or_default();
+        self.history.push_back((c, s));
         if self.history.len() as u64 > self.window {
-            let old = self.history.pop_front().unwrap_or(c);
-            if old - c < STALL_TOLERANCE * c.abs().max(1.0) {
+            let (old_c, old_s) = self.history.pop_front().unwrap_or_default();
+            let (_, new_s) = &self.history[self.history.len() - 1];
+            let still = old_s.len() == new_s.len()
+                && old_s
+                    .iter()
+                    .zip(new_s)
+                    .all(|(a, b)| (a - b).abs() < self.tolerance);
+            if still || old_c - c < STALL_TOLERANCE * c.abs().max(1.0) {
                 return TerminationStatus::Terminated(TerminationReason::SolverConverged);
             }
         }
