@@ -385,7 +385,7 @@ impl Evaluator {
     /// τ = 0 (edges 0, 1e-4, 1e-3, 3e-3, 0.01, 0.03, 0.1, 0.2, 0.35, 0.5, 0.75, 1, then unit
     /// panels), and the coverage at τ_end: the tests' independent route to the rate, through
     /// the coverage curve. The grading matters: P(SIR > x) can fall from 1 to 0.8 within
-    /// x < 0.05 (k = 1), and unit panels from τ = 0 (6 points each, this route before Issue 15)
+    /// x < 0.05 (k = 1), and unit panels from τ = 0 (6 points each, as a first version of this route had)
     /// were 6.3e-4 nats off there.
     #[cfg(test)]
     fn rate_by_thresholds(&self, tau_end: u32) -> Result<(f64, f64)> {

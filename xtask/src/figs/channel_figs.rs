@@ -1,4 +1,4 @@
-//! Extension (not in the paper, Issue 12): coverage under the Al-Hourani LoS/NLoS environments
+//! Extension (not in the paper): coverage under the Al-Hourani LoS/NLoS environments
 //! with thermal noise — vs the SINR threshold, and at 0 dB vs a fixed UAV height.
 //!
 //! The simulations run as studies of the cli (`common::simulate_study`, the `uavcomp study`
@@ -306,7 +306,7 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
     )?;
     Ok(JobReport {
         fig: "channel",
-        title: "Extension: LoS/NLoS environments with noise (Issue 12)".into(),
+        title: "Extension: LoS/NLoS environments with noise".into(),
         body,
     })
 }
