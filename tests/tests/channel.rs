@@ -1,4 +1,4 @@
-//! Channels (Issue 12): the extended exact analysis against the channel simulation over a
+//! Channels: the extended exact analysis against the channel simulation over a
 //! randomised set of settings, and the default channel leaving the paper's paths untouched.
 #![allow(missing_docs)]
 
@@ -40,7 +40,7 @@ fn settings() -> Vec<Network> {
             let lo = rng.random_range(30.0..120.0);
             let hi = lo + rng.random_range(0.0..250.0);
             Network::builder()
-                .comp_size(rng.random_range(1..=4))
+                .k(rng.random_range(1..=4))
                 .heights(HeightLaw::Uniform { min: lo, max: hi })
                 .disk(1000.0)
                 .channel(ch)
@@ -60,7 +60,7 @@ fn channel_analysis_matches_simulation_over_randomised_settings() {
         let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
         let cfg = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k: net.k() }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             100 + i as u64,
@@ -97,20 +97,13 @@ fn channel_rate_matches_simulation() {
         .with_antennas(2)
         .with_noise(Noise::new(20.0, 2e9, 10e6, 7.0).unwrap());
     let net = Network::builder()
-        .comp_size(2)
+        .k(2)
         .disk(1000.0)
         .channel(ch)
         .build()
         .unwrap();
     let r = net.ergodic_rate(Analysis::Exact).unwrap();
-    let cfg = RunConfig::new(
-        net.clone(),
-        vec![Scheme::Proposed { k: 2 }],
-        vec![0.0],
-        20_000,
-        7,
-    )
-    .unwrap();
+    let cfg = RunConfig::new(net.clone(), vec![Scheme::Proposed], vec![0.0], 20_000, 7).unwrap();
     let est = run(&cfg, &|_, _| {}).unwrap()[0].rate().unwrap();
     let sigma = est.ci95 / 1.96;
     assert!(
@@ -148,14 +141,7 @@ fn default_channel_leaves_the_paper_paths_untouched() {
         b.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
     );
     let run_of = |n: &Network| {
-        let cfg = RunConfig::new(
-            n.clone(),
-            vec![Scheme::Proposed { k: 4 }],
-            vec![0.0],
-            5_000,
-            3,
-        )
-        .unwrap();
+        let cfg = RunConfig::new(n.clone(), vec![Scheme::Proposed], vec![0.0], 5_000, 3).unwrap();
         serde_json::to_string(&run(&cfg, &|_, _| {}).unwrap()).unwrap()
     };
     assert_eq!(run_of(&net), run_of(&back));
@@ -190,7 +176,7 @@ fn figure_scenario_analysis_matches_simulation() {
         let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
         let cfg = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k: 4 }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             500 + i as u64,
@@ -242,7 +228,7 @@ fn strongest_association_with_a_height_spread_matches_simulation() {
             .with_association(Association::StrongestAverage)
             .with_noise(Noise::new(18.0, 2e9, 10e6, 7.0).unwrap());
         let net = Network::builder()
-            .comp_size(k)
+            .k(k)
             .heights(HeightLaw::Uniform { min: lo, max: hi })
             .disk(radius)
             .density_per_km2(density)
@@ -252,7 +238,7 @@ fn strongest_association_with_a_height_spread_matches_simulation() {
         let ana = net.coverage_probability(Analysis::Exact, &lin).unwrap();
         let cfg = RunConfig::new(
             net.clone(),
-            vec![Scheme::Proposed { k }],
+            vec![Scheme::Proposed],
             th_db.to_vec(),
             drops,
             900 + i as u64,
@@ -274,4 +260,101 @@ fn strongest_association_with_a_height_spread_matches_simulation() {
         }
     }
     assert!(fails.is_empty(), "{fails:?}");
+}
+
+/// The noise-limited, strongest-association, fixed-height high-rise-urban case (the reported
+/// disagreement's kind; `tests/examples/channel_discrepancy.rs` runs it at 3.4·10⁷ drops).
+fn noise_limited_strongest(k: usize, tx_dbm: f64) -> Network {
+    Network::builder()
+        .k(k)
+        .heights(HeightLaw::Fixed(100.0))
+        .density_per_km2(1.0)
+        .disk(2000.0)
+        .channel(
+            Channel::environment(Environment::HighRiseUrban)
+                .with_noise(Noise::new(tx_dbm, 2e9, 10e6, 7.0).unwrap())
+                .with_association(Association::StrongestAverage),
+        )
+        .build()
+        .unwrap()
+}
+
+/// Main answered these with typed errors — the k-th strongest's state law at the edge of the
+/// gap between the LoS and NLoS gain ranges (20 dBm), and a Richardson estimate of 1.5e-4
+/// (35 dBm: the noise jump of F_I(T²/γ − σ²) counted at lattice points made the lattice sum
+/// first order) — and where it answered such cases it could be 3.3e-4 off. Now they answer,
+/// within 4σ of 10⁶ simulated drops (at 3.4·10⁷ drops: within 3.2σ, |Δ| ≤ 1.8e-4).
+#[test]
+fn noise_limited_strongest_association_at_a_fixed_height_matches_simulation() {
+    let th_db = [-5.0, 0.0, 5.0, 10.0];
+    let lin: Vec<f64> = th_db.iter().map(|&t| db(t)).collect();
+    let drops = 1_000_000;
+    for (k, p) in [(1, 20.0), (1, 35.0)] {
+        let net = noise_limited_strongest(k, p);
+        let ev = net.best_evaluator().unwrap();
+        assert_eq!(ev.analysis(), Analysis::Exact);
+        let ana = ev.coverage(&lin).unwrap();
+        let cfg = RunConfig::new(net, vec![Scheme::Proposed], th_db.to_vec(), drops, 26).unwrap();
+        let est = run(&cfg, &|_, _| {}).unwrap();
+        for (c, &a) in est[0].coverage().unwrap().iter().zip(&ana) {
+            let sigma = (a * (1.0 - a) / drops as f64).sqrt();
+            let z = (c.p - a) / sigma;
+            assert!(
+                z.abs() < 4.0,
+                "k = {k}, {p} dBm, {} dB: analysis {a}, simulation {} (z = {z:.2})",
+                c.threshold_db,
+                c.p
+            );
+        }
+    }
+}
+
+/// The exact route's domain is one for every channel: k ≤ 16 is checked for a non-default
+/// channel too (main's evaluator returned early for every non-default channel and ran the
+/// channel route at any k).
+#[test]
+fn the_exact_domain_is_checked_for_every_channel() {
+    let net = Network::builder()
+        .k(17)
+        .channel(Channel::environment(Environment::Urban))
+        .build()
+        .unwrap();
+    let e = net.evaluator(Analysis::Exact).unwrap_err().to_string();
+    assert!(e.contains("k = 17") && e.contains("16"), "{e}");
+    assert!(net.best_evaluator().is_err());
+}
+
+/// The rate's definition, one rule: without noise P(N ≤ k) > 1e-6 is refused (SIR = ∞ in
+/// drops without interferer), with noise the SINR is finite and the rate answers.
+#[test]
+fn the_rate_is_defined_under_noise_whatever_the_interference_free_probability() {
+    let build = |noise: bool| {
+        let mut ch = Channel::environment(Environment::Suburban);
+        if noise {
+            ch = ch.with_noise(Noise::new(10.0, 2e9, 10e6, 7.0).unwrap());
+        }
+        Network::builder()
+            .k(1)
+            .density_per_km2(1.0)
+            .disk(800.0)
+            .heights(HeightLaw::Fixed(80.0))
+            .channel(ch)
+            .build()
+            .unwrap()
+    };
+    let sir = build(false);
+    assert!(sir.at_most_probability(1) > 1e-6);
+    let e = sir
+        .evaluator(Analysis::Exact)
+        .unwrap()
+        .ergodic_rate()
+        .unwrap_err();
+    assert!(e.to_string().contains("P(N <= k)"), "{e}");
+    let sinr = build(true);
+    let rate = sinr
+        .evaluator(Analysis::Exact)
+        .unwrap()
+        .ergodic_rate()
+        .unwrap();
+    assert!(rate.is_finite() && rate > 0.0, "{rate}");
 }

@@ -11,7 +11,7 @@ use uavcomp_design::{Constraint, Objective, Options, Parameter, Problem, Variabl
 /// Urban, k = 1, λ = 4 /km², the link budget at `p_dbm` dBm (2 GHz, 10 MHz, NF 7 dB).
 fn urban(p_dbm: f64) -> Network {
     Network::builder()
-        .comp_size(1)
+        .k(1)
         .density_per_km2(4.0)
         .channel(
             Channel::environment(Environment::Urban)

@@ -19,7 +19,7 @@
 //! use uavcomp_design::{Objective, Options, Parameter, Problem, Variable, optimize};
 //! use stochgeo::{Analysis, Network};
 //! // The paper's network with k = 1: at which common height is P(SIR > 0 dB) largest?
-//! let base = Network::builder().comp_size(1).build().unwrap();
+//! let base = Network::builder().k(1).build().unwrap();
 //! let height = Variable::new(Parameter::Height, 10.0, 500.0, false).unwrap();
 //! let p = Problem::new(base, Analysis::Exact, vec![height],
 //!     Objective::Coverage { threshold_db: 0.0 }, vec![]).unwrap();

@@ -195,7 +195,7 @@ impl Problem {
                             .map_err(model)?;
                     channel = channel.with_noise(noise);
                 }
-                Parameter::K => b = b.comp_size(x as usize),
+                Parameter::K => b = b.k(x as usize),
                 Parameter::Antennas => channel = channel.with_antennas(x as usize),
             }
         }

@@ -11,7 +11,7 @@ use uavcomp_design::{Constraint, Objective, Options, Parameter, Problem, Variabl
 
 fn network(env: Environment, k: usize, lambda: f64, p_dbm: f64) -> Network {
     Network::builder()
-        .comp_size(k)
+        .k(k)
         .density_per_km2(lambda)
         .channel(Channel::environment(env).with_noise(Noise::new(p_dbm, 2e9, 10e6, 7.0).unwrap()))
         .build()

@@ -33,7 +33,7 @@ fn one_variable_answers_match_dense_grids() {
         let alpha = rng.uniform(2.3, 4.5);
         let t = rng.uniform(-10.0, 10.0);
         let b = Network::builder()
-            .comp_size(k)
+            .k(k)
             .nakagami(m, 1.0)
             .alpha(alpha)
             .disk(2000.0);
@@ -90,7 +90,7 @@ fn integers_are_enumerated() {
     let mut best = (0.0, f64::NEG_INFINITY);
     for k in 1..=3 {
         let pk = Problem::new(
-            base.to_builder().comp_size(k).build().unwrap(),
+            base.to_builder().k(k).build().unwrap(),
             Analysis::Exact,
             vec![var(Parameter::Height, 5.0, 300.0)],
             coverage(-3.0),
@@ -113,7 +113,7 @@ fn integers_are_enumerated() {
 /// unconstrained problem finds too.
 #[test]
 fn an_unmeetable_constraint_is_reported_infeasible() {
-    let base = Network::builder().comp_size(2).build().unwrap();
+    let base = Network::builder().k(2).build().unwrap();
     let h = var(Parameter::Height, 10.0, 400.0);
     let target = Constraint::Coverage {
         threshold_db: 10.0,
@@ -301,7 +301,7 @@ fn bad_problems_are_refused_before_any_work() {
 /// The same problem gives the same evaluations, bit for bit, on one thread and on two.
 #[test]
 fn optimisation_is_deterministic_across_threads() {
-    let base = Network::builder().comp_size(3).build().unwrap();
+    let base = Network::builder().k(3).build().unwrap();
     let vars = vec![
         var(Parameter::Height, 20.0, 300.0),
         Variable::new(Parameter::Lambda, 4.0, 64.0, true).unwrap(),
@@ -339,7 +339,7 @@ fn optimisation_is_deterministic_across_threads() {
 #[test]
 fn curves_and_sensitivity_around_the_optimum() {
     let base = Network::builder()
-        .comp_size(1)
+        .k(1)
         .channel(Channel::paper())
         .build()
         .unwrap();
@@ -382,7 +382,7 @@ fn curves_and_sensitivity_around_the_optimum() {
 fn design_points_change_only_their_parameters() {
     let noise = Noise::new(20.0, 2e9, 10e6, 7.0).unwrap();
     let base = Network::builder()
-        .comp_size(2)
+        .k(2)
         .channel(Channel::environment(Environment::Suburban).with_noise(noise))
         .build()
         .unwrap();

@@ -1,4 +1,4 @@
-//! The default channel costs the engine nothing (Issue 12, see docs/performance.md, "channel"):
+//! The default channel costs the engine nothing (see docs/performance.md, "channel"):
 //! the proposed scheme on the builder's network (no channel set) against the same network with
 //! `.channel(Channel::default())` (the `is_paper()` branch), alternated in one run.
 #![allow(missing_docs)]
@@ -29,14 +29,8 @@ fn bench(c: &mut Criterion) {
             order.reverse();
         }
         for (name, net) in order {
-            let cfg = RunConfig::new(
-                net.clone(),
-                vec![Scheme::Proposed { k: 4 }],
-                th.clone(),
-                drops,
-                1,
-            )
-            .unwrap();
+            let cfg =
+                RunConfig::new(net.clone(), vec![Scheme::Proposed], th.clone(), drops, 1).unwrap();
             g.bench_function(format!("proposed_{name}_round{round}"), |b| {
                 b.iter(|| pool.install(|| run(&cfg, &|_, _| {}).unwrap()));
             });

@@ -5,11 +5,12 @@
 use serde::{Deserialize, Serialize};
 use stochgeo::MAX_INTERFERENCE_FREE_PROBABILITY;
 
-use crate::exact::ExactSum;
+use crate::exact_sum::ExactSum;
+use crate::scheme::Target;
+use crate::stats::{mean_ci, wilson};
 use crate::{DropSample, Error, Result, Scheme};
 
-/// z of a two-sided 95 % interval.
-const Z95: f64 = 1.959_963_984_540_054;
+use crate::stats::Z95;
 
 /// Largest |threshold| in dB the engine accepts (±200 dB: linear 10⁻²⁰ … 10²⁰, far beyond any
 /// physical SIR, and far from overflow in 10^(γ/10)).
@@ -225,6 +226,8 @@ impl RateEstimate {
 #[serde(try_from = "EstimateData", into = "EstimateData")]
 pub struct Estimate {
     scheme: Scheme,
+    /// The CoMP size k of the simulated network (the proposed scheme's set size).
+    k: usize,
     thresholds_db: Vec<f64>,
     /// Linear thresholds, derived from `thresholds_db` (not serialised).
     thresholds: Vec<f64>,
@@ -267,6 +270,7 @@ impl Sums {
 #[serde(deny_unknown_fields)]
 struct EstimateData {
     scheme: Scheme,
+    k: usize,
     thresholds_db: Vec<f64>,
     interference_free_probability: f64,
     drops: u64,
@@ -281,6 +285,7 @@ impl From<Estimate> for EstimateData {
     fn from(e: Estimate) -> Self {
         Self {
             scheme: e.scheme,
+            k: e.k,
             thresholds_db: e.thresholds_db,
             interference_free_probability: e.interference_free_probability,
             drops: e.drops,
@@ -298,7 +303,10 @@ impl TryFrom<EstimateData> for Estimate {
     fn try_from(d: EstimateData) -> Result<Self> {
         let bad = |why: String| Err(Error::InvalidEstimate(why));
         let mut e = Estimate::new(
-            d.scheme,
+            Target {
+                scheme: d.scheme,
+                k: d.k,
+            },
             &d.thresholds_db,
             d.interference_free_probability,
             None,
@@ -359,19 +367,20 @@ impl TryFrom<EstimateData> for Estimate {
 }
 
 impl Estimate {
-    /// An empty estimate of `scheme` at these thresholds (dB, |γ| ≤ [`MAX_THRESHOLD_DB`]), for a
-    /// network with P(N ≤ set size) = `interference_free_probability`.
+    /// An empty estimate of a scheme on a network of CoMP size k (`target`) at these thresholds
+    /// (dB, |γ| ≤ [`MAX_THRESHOLD_DB`]), for a network with P(N ≤ set size) =
+    /// `interference_free_probability`.
     pub(crate) fn new(
-        scheme: Scheme,
+        target: Target,
         thresholds_db: &[f64],
         interference_free_probability: f64,
         histograms: Option<[Histogram; 3]>,
     ) -> Result<Self> {
         validate_thresholds(thresholds_db)?;
-        if scheme.size() == 0 || scheme.size() > crate::MAX_COMP_SIZE {
+        if target.size() == 0 || target.size() > crate::MAX_COMP_SIZE {
             return Err(Error::InvalidParameter {
                 name: "CoMP set size",
-                value: scheme.size() as f64,
+                value: target.size() as f64,
                 valid: "1..=1024 (MAX_COMP_SIZE)",
             });
         }
@@ -383,7 +392,8 @@ impl Estimate {
             });
         }
         Ok(Self {
-            scheme,
+            scheme: target.scheme,
+            k: target.k,
             thresholds_db: thresholds_db.to_vec(),
             thresholds: thresholds_db
                 .iter()
@@ -446,8 +456,8 @@ impl Estimate {
                 what: what.to_string(),
             })
         };
-        if self.scheme != o.scheme {
-            return incompatible(&format!("schemes ({} vs {})", self.scheme, o.scheme));
+        if self.scheme != o.scheme || self.k != o.k {
+            return incompatible(&format!("schemes ({} vs {})", self.name(), o.name()));
         }
         if self.thresholds_db.len() != o.thresholds_db.len()
             || self
@@ -484,6 +494,22 @@ impl Estimate {
     /// The scheme estimated.
     pub fn scheme(&self) -> Scheme {
         self.scheme
+    }
+
+    /// The CoMP size k of the simulated network (the proposed scheme's set size).
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// The CoMP set size of the scheme on the simulated network ([`Scheme::size`] at k).
+    pub fn set_size(&self) -> usize {
+        self.scheme.size(self.k)
+    }
+
+    /// The scheme's stable name on the simulated network ([`Scheme::name`] at k: `proposed`
+    /// at the paper's k = 4, `proposed2` at k = 2, `conventional3`, …).
+    pub fn name(&self) -> String {
+        self.scheme.name(self.k)
     }
 
     /// Thresholds γ (dB).
@@ -533,19 +559,8 @@ impl Estimate {
     }
 
     fn wilson(&self, count: u64, quantity: &'static str) -> Result<(f64, f64, f64)> {
-        if self.drops == 0 {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: "no drops".into(),
-            });
-        }
-        let n = self.drops as f64;
-        let p = count as f64 / n;
-        let z2 = Z95 * Z95;
-        let denom = 1.0 + z2 / n;
-        let centre = (p + z2 / (2.0 * n)) / denom;
-        let half = Z95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
-        Ok((p, half, centre))
+        let w = wilson(count, self.drops, quantity)?;
+        Ok((w.p, w.ci95, w.centre))
     }
 
     /// Coverage P(SIR > γ) per threshold over all drops (outages not covered), with Wilson 95 %
@@ -569,33 +584,6 @@ impl Estimate {
             .collect()
     }
 
-    /// Mean and 95 % half-width of a quantity with exact sums `s`, `s2` over `n` drops.
-    fn mean_ci(n: u64, s: &ExactSum, s2: &ExactSum, quantity: &'static str) -> Result<(f64, f64)> {
-        if n < 2 {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: format!("{n} drops enter it: at least 2 are needed for an interval"),
-            });
-        }
-        let (Some(s), Some(s2)) = (s.value(), s2.value()) else {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: "a sum overflowed the double range".into(),
-            });
-        };
-        let nf = n as f64;
-        let m = s / nf;
-        let var = (s2 / nf - m * m).max(0.0) * nf / (nf - 1.0);
-        let ci = Z95 * (var / nf).sqrt();
-        if !(m.is_finite() && ci.is_finite()) {
-            return Err(Error::NoEstimate {
-                quantity,
-                reason: "a moment overflowed the double range".into(),
-            });
-        }
-        Ok((m, ci))
-    }
-
     /// Ergodic rate E[ln(1 + SIR)] (nats per channel use) with its 95 % interval: the mean over
     /// the drops that have an interferer or are outages (rate 0); drops without interferer are
     /// left out (their rate is infinite), which is within every interval the engine can reach
@@ -612,12 +600,12 @@ impl Estimate {
                     "P(N <= {}) = {:.3e} > {MAX_INTERFERENCE_FREE_PROBABILITY:e}: drops without \
                      interferer (SIR = +inf) make the interference-limited mean rate infinite; \
                      enlarge the region or the density",
-                    self.scheme.size(),
+                    self.set_size(),
                     self.interference_free_probability
                 ),
             });
         }
-        let (nats, ci95) = Self::mean_ci(
+        let (nats, ci95) = mean_ci(
             self.drops - self.interference_free,
             &self.sums.rate,
             &self.sums.rate2,
@@ -631,7 +619,7 @@ impl Estimate {
     /// # Errors
     /// [`Error::NoEstimate`] with fewer than two served drops, or on overflow.
     pub fn signal_mean(&self) -> Result<(f64, f64)> {
-        let (m, c) = Self::mean_ci(
+        let (m, c) = mean_ci(
             self.served_drops(),
             &self.sums.signal,
             &self.sums.signal2,
@@ -645,7 +633,7 @@ impl Estimate {
     /// # Errors
     /// [`Error::NoEstimate`] with fewer than two served drops, or on overflow.
     pub fn interference_mean(&self) -> Result<(f64, f64)> {
-        let (m, c) = Self::mean_ci(
+        let (m, c) = mean_ci(
             self.served_drops(),
             &self.sums.interference,
             &self.sums.interference2,

@@ -90,7 +90,9 @@ pub(crate) fn model_error(e: stochgeo::Error) -> PyErr {
 pub(crate) fn engine_error(e: montecarlo::Error) -> PyErr {
     match e {
         montecarlo::Error::Model(m) => model_error(m),
-        montecarlo::Error::InvalidParameter { .. } | montecarlo::Error::UnknownScheme(_) => {
+        montecarlo::Error::InvalidParameter { .. }
+        | montecarlo::Error::UnknownScheme(_)
+        | montecarlo::Error::SchemeConflict { .. } => {
             PyValueError::new_err(for_python(&e.to_string()))
         }
         montecarlo::Error::NoEstimate { .. } => {

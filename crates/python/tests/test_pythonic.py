@@ -526,7 +526,7 @@ def test_simulate_uses_the_networks_k():
                  "--thresholds-db", ",".join(map(str, THRESHOLDS_DB)))["simulation"]
     assert sim.coverage.tolist() == [c["p"] for c in j["coverage"]]
     assert uavcomp.simulate(net, scheme="proposed2", drops=10).k == 2
-    with pytest.raises(ValueError, match=r"k = 2.*k = 3"):
+    with pytest.raises(ValueError, match=r"k = 3.*k = 2"):
         uavcomp.simulate(net, scheme="proposed3", drops=10)
     assert uavcomp.simulate(net, scheme="conventional", drops=10).scheme == "conventional2"
 
@@ -544,9 +544,9 @@ def test_the_keyword_is_analysis():
 # --- case studies do not depend on the output step (the control helper's fix) --------------
 
 
-@pytest.mark.xfail(reason="settling is measured on the sampled output until the control "
-                          "crate measures it on the integrator's steps", strict=False)
 def test_settling_does_not_depend_on_the_output_step():
+    """Settling is located on the integrator's own steps (control::Settling), so the output
+    step only decides what is recorded: main read it off the samples (0.96 / 0.9 / 0.5 s)."""
     s = [uavcomp.tracking_case_study(dt_out=dt).velocity_settling_s for dt in (0.02, 0.1, 0.5)]
     assert max(s) - min(s) <= 0.02, s
     f = [uavcomp.formation_case_study(dt_out=dt).velocity_settling_s for dt in (1.0, 10.0)]

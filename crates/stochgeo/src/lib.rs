@@ -7,8 +7,8 @@
 //! * Lemma 1 / Lemma 2 Gamma approximations in every variant ([`SignalFit`],
 //!   [`InterferenceFit`]), Theorem 3 ([`Theorem3`]) and the [`Analysis`] routes;
 //! * [`Evaluator`] ([`Network::evaluator`]): one prepared route, the only place that decides
-//!   whether a route can evaluate a network; [`reference`]: the slow independent routes that
-//!   the tests use as oracles;
+//!   whether a route can evaluate a network; `reference` (compiled for the unit tests only): the
+//!   slow independent routes that the tests use as oracles;
 //! * [`numerics`]: incomplete gamma of any order, parabolic cylinder D, quadrature, Laplace
 //!   inversion.
 //!
@@ -30,8 +30,11 @@ mod exact_logt;
 mod lemmas;
 mod network;
 pub mod numerics;
-pub mod reference;
+#[cfg(test)]
+mod reference;
+mod routes;
 pub mod sampling;
+mod toolkit;
 
 pub use channel::{
     Association, Channel, Environment, LinkState, LosProbability, MAX_ANTENNAS, Noise, Propagation,
@@ -42,11 +45,10 @@ pub use coverage::{
     MAX_RATE_TERMS, MIN_RULE_SHAPE, Quantity, SMALL_INTERFERENCE_SHAPE, Theorem3,
 };
 pub use error::{Error, Result, Value};
-pub use evaluator::{
-    Evaluator, MAX_CLOSED_K1_M, MAX_EXACT_K, MAX_EXACT_M, MAX_THRESHOLD, MIN_THRESHOLD,
-};
+pub use evaluator::{Evaluator, MAX_THRESHOLD, MIN_THRESHOLD};
 pub use lemmas::{GammaParams, InterferenceFit, SignalFit};
 pub use network::{
     HeightLaw, MAX_INTERFERENCE_FREE_PROBABILITY, Nakagami, Network, NetworkBuilder, Region,
     TabulatedHeights, limits,
 };
+pub use routes::{MAX_CLOSED_K1_M, MAX_EXACT_K, MAX_EXACT_M};

@@ -1,4 +1,4 @@
-//! Extensions (not figures of the paper): the tracking swarm serving a moving user (Issue 13),
+//! Extensions (not figures of the paper): the tracking swarm serving a moving user,
 //! and the numbers behind the paper's untested claims.
 
 use crate::common::{
@@ -8,7 +8,6 @@ use crate::common::{
 use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
 use std::fmt::Write as _;
 use std::time::Instant;
-use uavcomp::montecarlo::Scheme;
 use uavcomp::scenarios::{formation_settling_time, noisy_formation_mse};
 use uavcomp::serving::{self, Motion, ServingConfig, ServingEstimate, Strategy};
 use uavcomp::stochgeo::{Analysis, Network};
@@ -89,8 +88,14 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
     let est = serving_run(&zig, drops, ctx.seed + 1, "zigzag over time")?;
     let cov_t: Vec<Vec<Vec<(f64, f64)>>> = Strategy::ALL
         .iter()
-        .map(|&s| est.coverage_over_time(s))
-        .collect();
+        .map(|&s| {
+            Ok(est
+                .coverage_over_time(s)?
+                .into_iter()
+                .map(|row| row.into_iter().map(|w| (w.p, w.ci95)).collect())
+                .collect())
+        })
+        .collect::<JobResult<_>>()?;
     write_csv(
         &dir.join("over_time.csv"),
         &[
@@ -102,7 +107,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             "rate_nats",
         ],
         Strategy::ALL.iter().enumerate().flat_map(|(si, &s)| {
-            let rate = est.rate_over_time(s);
+            let rate = est.rate_over_time(s).ok();
             let cov = &cov_t[si];
             let th = est.thresholds_db.clone();
             times.iter().enumerate().flat_map(move |(j, &t)| {
@@ -224,7 +229,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             )?;
             let mut cells = Vec::new();
             for (si, &s) in Strategy::ALL.iter().enumerate() {
-                let (p, ci) = e.time_averaged_coverage(s)[1];
+                let (p, ci) = e.time_averaged_coverage(s)?[1];
                 let (r, rci) = e.time_averaged_rate(s).unwrap_or((f64::NAN, f64::NAN));
                 speed_rows.push(vec![
                     name.into(),
@@ -237,8 +242,8 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
                     f(e.handovers_per_drop(s)),
                     f(e.impulses_per_drop(s)),
                     f(e.effort_per_drop(s)),
-                    f(e.sir_quantile_db(s, 0.05)),
-                    f(e.sir_quantile_db(s, 0.5)),
+                    f(e.sir_quantile_db(s, 0.05)?),
+                    f(e.sir_quantile_db(s, 0.5)?),
                 ]);
                 pts[si].push((v, p));
                 cells.push(format!("{p:.3} ± {ci:.3}"));
@@ -312,7 +317,7 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
             ctx.seed + 200 + ti as u64,
             &format!("τ = {tau} s"),
         )?;
-        let (p, ci) = e.time_averaged_coverage(Strategy::Track)[1];
+        let (p, ci) = e.time_averaged_coverage(Strategy::Track)?[1];
         tau_rows.push(vec![
             f(tau),
             f(p),
@@ -367,8 +372,8 @@ pub fn serving(ctx: &Ctx) -> JobResult<JobReport> {
     )?;
 
     let avg = |s: Strategy| {
-        let (p, ci) = est.time_averaged_coverage(s)[1];
-        format!("{p:.3} ± {ci:.3}")
+        est.time_averaged_coverage(s)
+            .map_or("—".into(), |c| format!("{:.3} ± {:.3}", c[1].0, c[1].1))
     };
     let rate = |s: Strategy| {
         est.time_averaged_rate(s)
@@ -547,11 +552,9 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
         rows,
     )?;
     // The Delaunay-triangle CoMP set (Fig. 2's idea) beside the proposed 3 and 4 nearest.
-    let schemes = [
-        Scheme::DelaunayTriangle,
-        Scheme::Proposed { k: 3 },
-        Scheme::Proposed { k: 4 },
-    ];
+    // Each text states its network's k (delaunay 3, proposed3 3, proposed the paper's 4); the
+    // study runs the three members on common drops.
+    let schemes = ["delaunay", "proposed3", "proposed"].map(String::from);
     let th = vec![-5.0, 0.0, 5.0];
     let ddrops = ctx.drops(20_000, 1_000_000);
     // A study with a scheme axis on common drops (`common_drops`: one engine run applies the three
@@ -571,15 +574,15 @@ pub fn claims(ctx: &Ctx) -> JobResult<JobReport> {
     let mut dtable =
         String::from("| CoMP set (α = 3) | −5 dB | 0 dB | 5 dB |\n|---|---|---|---|\n");
     let mut drows = Vec::new();
-    for (s, e) in schemes.iter().zip(&est) {
+    for e in &est {
         let cov = e.coverage()?;
         let cells: Vec<String> = cov
             .iter()
             .map(|c| format!("{:.4} ± {:.4}", c.p, c.ci95))
             .collect();
-        let _ = writeln!(dtable, "| {} | {} |", s.name(), cells.join(" | "));
+        let _ = writeln!(dtable, "| {} | {} |", e.name(), cells.join(" | "));
         for c in &cov {
-            drows.push(vec![s.name(), f(c.threshold_db), f(c.p), f(c.ci95)]);
+            drows.push(vec![e.name(), f(c.threshold_db), f(c.p), f(c.ci95)]);
         }
     }
     write_csv(
