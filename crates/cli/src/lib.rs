@@ -2,13 +2,15 @@
 //! sweeps split into shards of the engine's chunks, resumable, with an exact merge), `merge`,
 //! `plot` (curves of a study's outputs through `output::plot`), `optimize` (network design:
 //! argmin over the exact analysis, verified at the optimum), and the Slurm tooling (job-array
-//! scripts, a one-node local cluster for tests).
+//! scripts, a one-node local cluster for tests). [`command`] is the layer of `study` and `merge`
+//! that draws the default plots after the study machinery wrote its tables.
 //!
 //! One serde struct, [`ScenarioArgs`], is the `eval` flags, `eval --config` TOML, a study's
 //! `[fixed]` table and each study point; [`ScenarioArgs::resolve`] is its only validation.
 //! `cargo xtask eval` calls [`eval::eval_and_print`], the binary calls the same.
 
 pub mod channel_args;
+pub mod command;
 pub mod engine;
 mod error;
 pub mod eval;
@@ -64,8 +66,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-/// FNV-1a (64 bit) of `bytes`, as 16 hex digits: the identity of a study file in `meta.json`
-/// and in every partial result (a check that parts belong together, not a cryptographic hash).
+/// The text of an input file (a study, a problem, a scenario).
+///
+/// # Errors
+/// [`Error::Input`] if it cannot be read, [`Error::Parse`] if it is not UTF-8 (both exit 2).
+pub fn read_text(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::input(path, e))?;
+    String::from_utf8(bytes).map_err(|e| Error::Parse {
+        path: path.into(),
+        message: e.to_string(),
+    })
+}
+
+/// FNV-1a (64 bit) of `bytes`, as 16 hex digits: a study's id (of its canonical text) and a part
+/// file's checksum (a check against accidents, not a cryptographic hash).
 pub fn fnv1a64(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {

@@ -25,7 +25,7 @@ pub use crate::optimize_run::{OptimizeOptions, Report, run, run_report};
 pub struct PlanFile {
     /// The scenario every design starts from (any key of [`ScenarioArgs`] but
     /// `thresholds_db`, which the objective and constraints set). `drops` and `seed` are the
-    /// Monte Carlo check's; `variant` the analysis (default `exact`).
+    /// Monte Carlo check's; `analysis` the analysis (default `exact`).
     #[serde(default)]
     pub fixed: ScenarioArgs,
     /// The design variables.
@@ -155,7 +155,7 @@ impl Default for VerifySpec {
 #[derive(Clone, Debug)]
 pub struct Plan {
     file: PlanFile,
-    hash: String,
+    id: String,
     problem: Problem,
     options: Options,
 }
@@ -164,28 +164,26 @@ impl Plan {
     /// Reads and validates a problem file.
     ///
     /// # Errors
-    /// Unreadable or malformed file; anything [`Plan::new`] refuses.
+    /// Unreadable or malformed file; anything [`Plan::new`] refuses (named with the file).
     pub fn from_file(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        let text = String::from_utf8(bytes.clone()).map_err(|e| Error::Parse {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
+        let text = crate::read_text(path)?;
         let file: PlanFile = toml::from_str(&text).map_err(|e| Error::Parse {
             path: path.into(),
             message: e.to_string(),
         })?;
-        Self::new(file, &fnv1a64(&bytes))
+        Self::new(file).map_err(|e| e.in_file(path))
     }
 
-    /// Validates `file` (whose bytes hash to `hash`): the scenario, the problem, the options
-    /// and the verification settings. Nothing is computed.
+    /// Validates `file`: the scenario, the problem, the options and the verification
+    /// settings. Nothing is computed. Its id is the FNV-1a of its canonical TOML (what `toml`
+    /// writes for the parsed value: comments, key order and the spelling of numbers do not
+    /// count), so a file and the same problem as a Python dict have one id.
     ///
     /// # Errors
     /// [`Error::Invalid`], [`Error::Model`] / [`Error::Engine`] from the scenario,
     /// [`Error::Design`] from the problem (bounds, corners the analysis refuses, the
     /// reliability objective not yet implemented).
-    pub fn new(file: PlanFile, hash: &str) -> Result<Self> {
+    pub fn new(file: PlanFile) -> Result<Self> {
         if let Some(t) = &file.fixed.thresholds_db {
             return Err(Error::invalid(
                 "[fixed] thresholds_db",
@@ -223,7 +221,7 @@ impl Plan {
                 "a scheme with an analysis (proposed, without): the objective is the analysis's",
             ));
         }
-        let analysis = match (&file.fixed.variant, base.variant()) {
+        let analysis = match (&file.fixed.analysis, base.variant()) {
             (Some(_), Some(a)) => a,
             _ => Analysis::Exact,
         };
@@ -248,9 +246,13 @@ impl Plan {
         options.validate(&problem)?;
         check_curve_points(file.verify.curve_points)?;
         check_fraction(file.verify.sensitivity)?;
+        let canonical = toml::to_string(&file).map_err(|e| Error::Parse {
+            path: "problem".into(),
+            message: e.to_string(),
+        })?;
         Ok(Self {
+            id: fnv1a64(canonical.as_bytes()),
             file,
-            hash: hash.into(),
             problem,
             options,
         })
@@ -260,9 +262,9 @@ impl Plan {
     pub fn file(&self) -> &PlanFile {
         &self.file
     }
-    /// FNV-1a of the file's bytes (of the JSON text for a Python dict).
-    pub fn hash(&self) -> &str {
-        &self.hash
+    /// The plan's id: FNV-1a of its canonical TOML (16 hex digits).
+    pub fn id(&self) -> &str {
+        &self.id
     }
     /// The design problem.
     pub fn problem(&self) -> &Problem {
@@ -283,7 +285,7 @@ impl Plan {
         let mut s = scenario_at(&self.file.fixed, self.problem.variables(), x)?;
         let t = self.problem.thresholds_db();
         s.thresholds_db = Some(if t.is_empty() { vec![0.0] } else { t.to_vec() });
-        s.variant = Some(self.problem.analysis().name());
+        s.analysis = Some(self.problem.analysis().name());
         Ok(s)
     }
 }

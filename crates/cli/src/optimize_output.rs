@@ -4,7 +4,7 @@
 //! variable, and the markdown of `REPORT.md`. Every file is written atomically.
 
 use crate::optimize::Plan;
-use crate::optimize_run::{Report, out_err, run_report};
+use crate::optimize_run::{Report, run_report};
 use crate::{Error, Result, write_atomic};
 use design::{Curve, Evaluation, Objective, Optimum, Parameter, Problem, Sample, Sensitivity};
 use output::num::{csv as num, human};
@@ -101,7 +101,7 @@ fn head(p: &Problem, first: &[&str], last: &[&str]) -> Vec<String> {
 
 fn csv_file(path: &Path, header: &[String], rows: Vec<Vec<String>>) -> Result<()> {
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
-    output::write_csv(path, &header, rows).map_err(out_err)
+    Ok(output::write_csv(path, &header, rows)?)
 }
 
 /// A sample's cells: the evaluation's (empty where refused), then `status` and `message`.
@@ -317,9 +317,8 @@ fn plot_curve(p: &Problem, c: &Curve, report: &Report, stem: &Path) -> Result<()
         charts.push(Chart::D2(panel));
     }
     let fig = Figure::row(charts, (640, 440), None);
-    output::plot::render(&fig, stem)
-        .map(|_| ())
-        .map_err(out_err)
+    output::plot::render(&fig, stem)?;
+    Ok(())
 }
 
 /// `REPORT.md`: the answer first, then the verification.

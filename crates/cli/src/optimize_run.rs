@@ -33,8 +33,8 @@ pub struct Report {
     pub program: String,
     /// The program's version.
     pub version: String,
-    /// FNV-1a of the plan file's bytes.
-    pub plan_fnv1a64: String,
+    /// The plan's id: FNV-1a of its canonical TOML (the same for a file and its dict).
+    pub plan_id: String,
     /// The analysis that evaluated every design (`exact`, …).
     pub analysis: String,
     /// Whether the best design meets every constraint (false: infeasible inside the bounds;
@@ -199,15 +199,6 @@ pub struct RunInfo {
     pub threads: usize,
 }
 
-/// An `output` error as the cli's: a busy or foreign folder is bad input (exit 2), I/O is the
-/// environment's (exit 1).
-pub(crate) fn out_err(e: output::Error) -> Error {
-    match e {
-        output::Error::Io { path, source, .. } => Error::io(path, source),
-        other => Error::Parts(other.to_string()),
-    }
-}
-
 /// Runs `plan` into `opts.out` (a folder owned by this run) and returns the report written
 /// there as `optimum.json`.
 ///
@@ -220,7 +211,7 @@ pub fn run(plan: &Plan, opts: &OptimizeOptions) -> Result<Report> {
     let members = member_names();
     let names: Vec<&str> = members.iter().map(String::as_str).collect();
     let pool = crate::pool(opts.threads)?;
-    let dir = output::RunDir::open(&opts.out, &id, &names, "uavcomp optimize").map_err(out_err)?;
+    let dir = output::RunDir::open(&opts.out, &id, &names, "uavcomp optimize")?;
     let (mut report, optimum, curves, sens) = pool.install(|| compute(plan, opts.quiet))?;
     report.run = RunInfo {
         run_id: id.to_string(),
@@ -228,7 +219,7 @@ pub fn run(plan: &Plan, opts: &OptimizeOptions) -> Result<Report> {
         threads: opts.threads,
     };
     let md = write_outputs(plan, &mut report, &optimum, &curves, &sens, &opts.out)?;
-    dir.finish(&md).map_err(out_err)?;
+    dir.finish(&md)?;
     Ok(report)
 }
 
@@ -296,7 +287,7 @@ fn compute(plan: &Plan, quiet: bool) -> Result<(Report, Optimum, Vec<Curve>, Vec
     let report = Report {
         program: "uavcomp".into(),
         version: env!("CARGO_PKG_VERSION").into(),
-        plan_fnv1a64: plan.hash().into(),
+        plan_id: plan.id().into(),
         analysis: problem.analysis().name(),
         feasible: optimum.feasible(),
         objective: ObjectiveReport {

@@ -356,7 +356,7 @@ at_least = 0.5
     };
     for text in plans {
         let file: PlanFile = toml::from_str(text).unwrap();
-        let plan = Plan::new(file, "test").unwrap();
+        let plan = Plan::new(file).unwrap();
         let p = plan.problem();
         for _ in 0..50 {
             let x: Vec<f64> = p.variables().iter().map(|v| v.at(uniform())).collect();

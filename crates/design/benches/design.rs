@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("height_urban_1_thread", |b| {
         b.iter(|| pool.install(|| optimize(&height, &Options::default(), None).unwrap()));
     });
-    g.measurement_time(Duration::from_secs(120));
+    g.measurement_time(Duration::from_mins(2));
     g.bench_function("height_lambda_constrained_urban_1_thread", |b| {
         b.iter(|| pool.install(|| optimize(&design, &Options::default(), None).unwrap()));
     });

@@ -195,30 +195,14 @@ pub(crate) fn _study<'py>(
     out: Option<std::path::PathBuf>,
     threads: Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use crate::args::DictOrPath;
     use uavcomp_cli::study::{RunOptions, Shard, Study, StudyFile, run_study};
     let threads = crate::args::threads(&threads)?;
-    let plan = if let Ok(dict) = study.cast::<PyDict>() {
-        let json: String = py
-            .import("json")?
-            .call_method1("dumps", (dict,))?
-            .extract()?;
-        let file: StudyFile = serde_json::from_str(&json)
-            .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("invalid study: {e}")))?;
-        Study::new(
-            file,
-            &uavcomp_cli::fnv1a64(json.as_bytes()),
-            std::path::Path::new("<dict>"),
-        )
-        .map_err(cli_error)?
-    } else {
-        let path: std::path::PathBuf = study.extract().map_err(|_| {
-            crate::errors::wrong_type(
-                "study",
-                "a path (str or os.PathLike) to a TOML study file or a dict",
-                &study,
-            )
-        })?;
-        Study::from_file(&path).map_err(cli_error)?
+    let plan = match crate::args::dict_or_path::<StudyFile>("study", "study", &study)? {
+        DictOrPath::Dict(file) => {
+            Study::new(file, std::path::Path::new("<dict>")).map_err(cli_error)?
+        }
+        DictOrPath::Path(path) => Study::from_file(&path).map_err(cli_error)?,
     };
     let out =
         out.unwrap_or_else(|| std::env::temp_dir().join(format!("uavcomp-study-{}", plan.id())));

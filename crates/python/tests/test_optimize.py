@@ -56,10 +56,9 @@ def test_optimize_equals_the_cli_bit_for_bit(tmp_path):
     assert got == want
     for f in ("evaluations.csv", "curves.csv", "sensitivity.csv", "optimum.toml"):
         assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
-    # The same problem as a dict: the same optimum (only the input's hash differs).
+    # The same problem as a dict: the same report, its id included (the canonical TOML's).
     from_dict = dict(uavcomp.optimize(tomllib.loads(PLAN), out=tmp_path / "dict"))
     from_dict.pop("run")
-    assert from_dict.pop("plan_fnv1a64") != want.pop("plan_fnv1a64")
     assert from_dict == want
 
 

@@ -69,7 +69,7 @@ fn plan(
             ..VerifySpec::default()
         },
     };
-    Ok(Plan::new(file, "design figure")?)
+    Ok(Plan::new(file)?)
 }
 
 /// One network optimum: (height m, coverage, evaluations).
