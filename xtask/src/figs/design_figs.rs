@@ -350,7 +350,7 @@ fn report_body(
     }
     let _ = writeln!(
         body,
-        "\nWith interfering neighbours the coverage-optimal altitude is far below the single link's — at most {} % of its environment's single-UAV altitude — and, as λ (and with it the interference) grows from {} to {} /km², it {} with an elevation to the mean nearest-UAV distance that moves by at most {}° ({}), {}–{}° below Al-Hourani's single-UAV angles.",
+        "\nWith interfering neighbours the coverage-optimal altitude is below the single link's — at most {} % of its environment's single-UAV altitude — and, as λ (and with it the interference) grows from {} to {} /km², it {} with an elevation to the mean nearest-UAV distance that moves by at most {}° ({}), {}–{}° below Al-Hourani's single-UAV angles.",
         h(100.0 * ratio, 2),
         h(lo, 3),
         h(hi, 3),
