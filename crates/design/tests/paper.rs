@@ -20,18 +20,25 @@ fn coverage(t: f64) -> Objective {
 }
 
 /// Randomized one-variable problems over the paper's model (non-integer and small m, α near 2
-/// and large, k up to 3, thresholds −10…10 dB, a variable among height, λ (log), α, hmax):
+/// and large, k up to 3, thresholds −10…10 dB, a variable among height, λ (log), α, hmax;
+/// then two extreme cases: k = 8 with m = 0.55 at +35 dB, k = 12 at −40 dB):
 /// the optimiser's answer equals a 41-point grid's to the grid's resolution, by Brent and by
 /// golden-section search. At the paper's channel these objectives are monotone, so the optima
 /// sit on a bound (the interior optima of the LoS/NLoS channels are in `environments.rs`).
 #[test]
 fn one_variable_answers_match_dense_grids() {
     let mut rng = Mix(29);
-    for case in 0..4 {
-        let k = 1 + (case % 3);
-        let m = rng.uniform(0.6, 4.0);
+    for case in 0..6 {
+        let (k, m, t) = match case {
+            4 => (8, 0.55, 35.0),
+            5 => (12, rng.uniform(0.6, 4.0), -40.0),
+            _ => (
+                1 + (case % 3),
+                rng.uniform(0.6, 4.0),
+                rng.uniform(-10.0, 10.0),
+            ),
+        };
         let alpha = rng.uniform(2.3, 4.5);
-        let t = rng.uniform(-10.0, 10.0);
         let b = Network::builder()
             .k(k)
             .nakagami(m, 1.0)

@@ -130,7 +130,11 @@ impl Kind {
                 stochgeo::Error::InvalidParameter { .. } => Self::Value,
                 _ => Self::Unsupported,
             },
-            E::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => Self::NotFound,
+            E::Io { source, .. } | E::Input { source, .. }
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                Self::NotFound
+            }
             E::Io { .. } => Self::Runtime,
             // A design the analysis cannot answer (a corner it refuses, a point where it
             // cannot reach its accuracy, an objective not implemented yet).
