@@ -1,6 +1,7 @@
 //! The `uavcomp` command-line program as a library: `eval` (one scenario), `study` (parameter
 //! sweeps split into shards of the engine's chunks, resumable, with an exact merge), `merge`,
-//! `plot` (curves of a study's outputs through `output::plot`), and the Slurm tooling (job-array
+//! `plot` (curves of a study's outputs through `output::plot`), `optimize` (network design:
+//! argmin over the exact analysis, verified at the optimum), and the Slurm tooling (job-array
 //! scripts, a one-node local cluster for tests). [`command`] is the layer of `study` and `merge`
 //! that draws the default plots after the study machinery wrote its tables.
 //!
@@ -13,6 +14,9 @@ pub mod command;
 pub mod engine;
 mod error;
 pub mod eval;
+pub mod optimize;
+mod optimize_output;
+mod optimize_run;
 pub mod plot;
 pub mod progress;
 pub mod scenario;
@@ -59,6 +63,18 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     output::write_atomic(path, bytes).map_err(|e| match e {
         output::Error::Io { path, source, .. } => Error::io(&path, source),
         other => Error::io(path, std::io::Error::other(other.to_string())),
+    })
+}
+
+/// The text of an input file (a study, a problem, a scenario).
+///
+/// # Errors
+/// [`Error::Input`] if it cannot be read, [`Error::Parse`] if it is not UTF-8 (both exit 2).
+pub fn read_text(path: &Path) -> Result<String> {
+    let bytes = std::fs::read(path).map_err(|e| Error::input(path, e))?;
+    String::from_utf8(bytes).map_err(|e| Error::Parse {
+        path: path.into(),
+        message: e.to_string(),
     })
 }
 

@@ -178,11 +178,7 @@ impl Study {
     /// [`Error::Input`] naming the path if it cannot be read (exit 2: it is the input); as
     /// [`StudyFile::parse`] and [`Self::new`].
     pub fn from_file(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::input(path, e))?;
-        let text = String::from_utf8(bytes).map_err(|e| Error::Parse {
-            path: path.into(),
-            message: e.to_string(),
-        })?;
+        let text = crate::read_text(path)?;
         Self::new(StudyFile::parse(&text, path)?, path)
     }
 
