@@ -49,9 +49,8 @@
 //! inversions by the one-pass [`InterferenceTable::cdf`] (≤ 1e-10 from the per-s inversion),
 //! now the largest part (~300 inversions at heights near 0).
 
-use crate::network::Network;
-use crate::numerics::{euler_max_abs_s, gamma_p, gamma_q, ln_gamma};
-use crate::toolkit::psi::InterferenceTable;
+use crate::exact::model::{Conditional, Model, StateScales};
+use crate::numerics::{gamma_p, gamma_q, ln_gamma};
 use crate::{Error, Result};
 use num_complex::Complex64;
 use rustfft::Fft;
@@ -98,24 +97,23 @@ const LOW_MASS: f64 = 1e-12;
 /// (monotone: the error is at most this).
 const CDF_FLOOR: f64 = 1e-12;
 
-/// P(SIR > γ | u_k) at each threshold (≤ 0 gives 1) on the grid in ln t, for the k-th UAV's
-/// scale mixture `kth` and the inner UAVs' `inner` (empty for k = 1), both as (c, weight):
-/// amplitude c·‖h‖ (c in m^{−α/2}, the weights sum to 1). `y_q` is a point with
-/// 1 − F_I(y_q | u_k) ≤ 2e-8 (W, as the interference).
+/// P(SIR > γ | ·) at each threshold (≤ 0 gives 1) on the grid in ln t, for the conditional
+/// laws `cond` of a node of `model` (the k-th UAV's scale mixture and the inner UAVs', each
+/// per link state: amplitude c·A_ξ, c in m^{−α/2}, the weights sum to 1). `y_q` is a point
+/// with 1 − F_I(y_q | ·) ≤ 2e-8 (W, as the interference).
 ///
 /// Accuracy: the fine value, accepted when the two grids differ by ≤ [`LOGT_TOLERANCE`]
 /// (absolute) at every threshold.
 ///
 /// # Errors
 /// [`Error::Quadrature`] when y_q is not finite, the grid would exceed [`MAX_LOGT_POINTS`] or
-/// the two-grid estimate stays above [`LOGT_TOLERANCE`] after two refinements; the
-/// interference table's errors.
+/// the two-grid estimate stays above [`LOGT_TOLERANCE`] after two refinements; with noise
+/// (the coverage functional jumps at t = √(γσ²), where the grid's third-order rule does not
+/// hold); the interference table's errors.
 pub(crate) fn coverage_given_uk(
-    net: &Network,
-    u: f64,
+    model: &Model<'_>,
+    cond: &Conditional,
     thresholds: &[f64],
-    kth: &[(f64, f64)],
-    inner: &[(f64, f64)],
     y_q: f64,
 ) -> Result<Vec<f64>> {
     let pos: Vec<Test> = thresholds
@@ -127,7 +125,7 @@ pub(crate) fn coverage_given_uk(
     if pos.is_empty() {
         return Ok(vec![1.0; thresholds.len()]);
     }
-    let Some(fine) = solve(net, u, &pos, (kth, inner), y_q)? else {
+    let Some(fine) = solve(model, cond, &pos, y_q)? else {
         // No interferer beyond r_k: SIR = ∞, every threshold is covered.
         return Ok(vec![1.0; thresholds.len()]);
     };
@@ -161,11 +159,9 @@ pub(crate) fn coverage_given_uk(
 /// # Errors
 /// As [`coverage_given_uk`].
 pub(crate) fn rate_given_uk(
-    net: &Network,
-    u: f64,
+    model: &Model<'_>,
+    cond: &Conditional,
     x_max: f64,
-    kth: &[(f64, f64)],
-    inner: &[(f64, f64)],
     y_q: f64,
 ) -> Result<Vec<f64>> {
     if !(x_max > 0.0 && x_max.is_finite()) {
@@ -176,7 +172,7 @@ pub(crate) fn rate_given_uk(
         });
     }
     let tests = [Test::Rate(x_max), Test::Coverage(x_max)];
-    match solve(net, u, &tests, (kth, inner), y_q)? {
+    match solve(model, cond, &tests, y_q)? {
         Some(v) => Ok(vec![
             crate::toolkit::rate::checked_nonnegative("ln t grid: conditional rate", v[0])?,
             crate::toolkit::rate::checked_probability("ln t grid: P(SIR > x_max | u_k)", v[1])?,
@@ -218,36 +214,44 @@ impl Test {
 /// # Errors
 /// As [`coverage_given_uk`].
 fn solve(
-    net: &Network,
-    u: f64,
+    model: &Model<'_>,
+    cond: &Conditional,
     tests: &[Test],
-    (kth, inner): (Mixture<'_>, Mixture<'_>),
     y_q: f64,
 ) -> Result<Option<Vec<f64>>> {
+    if model.sigma2 > 0.0 {
+        return Err(Error::Quadrature {
+            what: "exact coverage (ln t grid): with noise the coverage functional jumps at t = √(γσ²), where the grid's third-order rule does not hold",
+            value: model.sigma2,
+            error: f64::NAN,
+        });
+    }
     let gmax = tests.iter().map(|t| t.top()).fold(0.0f64, f64::max);
     let y_q = if y_q.is_finite() && y_q > 0.0 {
         y_q
     } else {
-        match far_upper_point(net, u)? {
+        match far_upper_point(model, cond)? {
             Some(y) => y,
             None => return Ok(None),
         }
     };
-    let f = net.fading();
-    let law = shared_law(f.m, f.omega);
-    let law = &*law;
+    let laws: Vec<_> = model.laws.iter().map(|l| shared_law(l.m, l.omega)).collect();
     let t_hi = (gmax * y_q).sqrt();
     // P(A ≤ a) = P(m, m a²/Ω) ≤ (m a²/Ω)^m/Γ(m + 1): a_lo below which each component (and so
-    // each mixture) holds ≤ LOW_MASS.
-    let z_lo = ((LOW_MASS.ln() + ln_gamma(f.m + 1.0)) / f.m).exp();
-    let a_lo = (z_lo * f.omega / f.m).sqrt();
-    let c_min = kth
-        .iter()
-        .chain(inner)
-        .filter(|&&(_, w)| w > 0.0)
-        .map(|&(c, _)| c)
-        .fold(f64::INFINITY, f64::min);
-    let t_lo = (c_min * a_lo).min(t_hi * (-4.0f64).exp());
+    // each mixture) holds ≤ LOW_MASS; the lowest c·a_lo over the states' components.
+    let mut t_lo = f64::INFINITY;
+    for (xi, l) in model.laws.iter().enumerate() {
+        let z_lo = ((LOW_MASS.ln() + ln_gamma(l.m + 1.0)) / l.m).exp();
+        let a_lo = (z_lo * l.omega / l.m).sqrt();
+        let c_min = cond.kth[xi]
+            .iter()
+            .chain(&cond.inner[xi])
+            .filter(|&&(_, w)| w > 0.0)
+            .map(|&(c, _)| c)
+            .fold(f64::INFINITY, f64::min);
+        t_lo = t_lo.min(c_min * a_lo);
+    }
+    let t_lo = t_lo.min(t_hi * (-4.0f64).exp());
     if !(t_lo > 0.0 && t_lo.is_finite()) {
         return Err(Error::Quadrature {
             what: "exact coverage (ln t grid): no positive lower end of the amplitude law",
@@ -259,10 +263,9 @@ fn solve(
     for attempt in 0..LOGT_ATTEMPTS {
         let scale = 0.5f64.powi(attempt);
         let values = two_grids(
-            net,
-            u,
+            (model, cond),
             (tests, y_q, t_lo),
-            (kth, inner, law),
+            &laws,
             LOGT_STEP * scale,
             LOGT_Y_STEP * scale,
         )?;
@@ -281,7 +284,7 @@ fn solve(
     }
     Err(Error::Quadrature {
         what: "exact coverage (ln t grid): the two-grid error estimate exceeds 5e-6",
-        value: u,
+        value: tests.first().map_or(f64::NAN, |t| t.top()),
         error: worst,
     })
 }
@@ -293,10 +296,9 @@ fn solve(
 /// [`Error::Quadrature`] when the grid would exceed [`MAX_LOGT_POINTS`]; the interference
 /// table's errors.
 fn two_grids(
-    net: &Network,
-    u: f64,
+    (model, cond): (&Model<'_>, &Conditional),
     (tests, y_q, t_lo): (&[Test], f64, f64),
-    (kth, inner, law): (Mixture<'_>, Mixture<'_>, &Law),
+    laws: &[std::rc::Rc<Law>],
     h: f64,
     dy: f64,
 ) -> Result<Vec<Vec<f64>>> {
@@ -315,9 +317,11 @@ fn two_grids(
     }
     let ln_t_lo = t_lo.ln();
     let ln_y_min = 2.0 * ln_t_lo - gmax.ln();
-    let fi = FiTable::new(net, u, y_q, ln_y_min, dy)?;
-    let pk = PartialMoments::new(law, kth, ln_t_lo, h, n);
-    let pi = (!inner.is_empty()).then(|| PartialMoments::new(law, inner, ln_t_lo, h, n));
+    let fi = FiTable::new((model, cond), y_q, ln_y_min, dy)?;
+    let pk = PartialMoments::new(&groups(laws, &cond.kth), ln_t_lo, h, n);
+    let pi = cond
+        .has_inner()
+        .then(|| PartialMoments::new(&groups(laws, &cond.inner), ln_t_lo, h, n));
     let mut values = Vec::with_capacity(2);
     for stride in [1usize, 2] {
         let grid = Grid::new(ln_t_lo, h * stride as f64, (n - 2) / stride + 2);
@@ -343,7 +347,7 @@ fn two_grids(
                     (Test::Coverage(g), _) | (Test::Rate(g), None) => grid.phi0(&fi, stride, g),
                 };
                 if let Some(shift) = &shift {
-                    for _ in 1..net.k() {
+                    for _ in 1..model.net.k() {
                         phi = grid.apply_fast(&phi, shift);
                     }
                 }
@@ -358,30 +362,32 @@ fn two_grids(
 /// A Nakagami scale mixture as (scale c, weight) pairs: amplitude c·‖h‖.
 type Mixture<'a> = &'a [(f64, f64)];
 
+/// A per-state mixture as (amplitude law, components) groups.
+fn groups<'a>(laws: &'a [std::rc::Rc<Law>], sc: &'a StateScales) -> Vec<(&'a Law, Mixture<'a>)> {
+    laws.iter()
+        .map(|l| &**l)
+        .zip(sc.iter().map(Vec::as_slice))
+        .collect()
+}
+
 /// The largest number of doublings (of the distance above E[I | u_k]) in the search for y_q.
 const MAX_UPPER_DOUBLINGS: usize = 64;
 
-/// A point y_q with 1 − F_I(y_q | u_k) ≤ 2e-8 where the uniform route's search (six doublings
-/// from mean + 10 sd) ends without one: heavy-tailed I | u_k at small u_k and heights near 0
+/// A point y_q with 1 − F_I(y_q | ·) ≤ 2e-8 where the uniform route's search (six doublings
+/// from mean + 10 sd) ends without one: heavy-tailed I at small u_k and heights near 0
 /// (sd/mean ~ 10²). The same test, up to [`MAX_UPPER_DOUBLINGS`] doublings, one Laplace table
-/// (its s range covers every larger y). `None` when I | u_k = 0 (no interferer beyond r_k).
+/// (its s range covers every larger y). `None` when I = 0 (no interferer).
 ///
 /// # Errors
 /// [`Error::Quadrature`] when no such point is found; the table's errors.
-fn far_upper_point(net: &Network, u: f64) -> Result<Option<f64>> {
-    let (mean, var) = net.interference_mean_var_given(u)?;
+fn far_upper_point(model: &Model<'_>, cond: &Conditional) -> Result<Option<f64>> {
+    let (mean, _) = model.interference_moments(&cond.interference)?;
     if mean <= 0.0 {
         return Ok(None);
     }
-    let y0 = mean + 10.0 * var.sqrt();
-    let table = InterferenceTable::new(net, u, euler_max_abs_s(y0))?;
-    let mut y = y0;
-    for _ in 0..MAX_UPPER_DOUBLINGS {
-        let cdf = table.cdf(y)?;
-        if 1.0 - cdf <= crate::toolkit::psi::UPPER_POINT_TAIL {
-            return Ok(Some(y));
-        }
-        y = mean + 2.0 * (y - mean);
+    let y = model.upper_point(&cond.interference, MAX_UPPER_DOUBLINGS)?;
+    if y.is_finite() {
+        return Ok(Some(y));
     }
     Err(Error::Quadrature {
         what: "exact coverage (ln t grid): no point where F_I(y | u_k) ≈ 1",

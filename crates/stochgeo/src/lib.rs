@@ -20,7 +20,6 @@
 //! ```
 
 mod channel;
-mod channel_analysis;
 mod coverage;
 mod distance;
 mod error;

@@ -142,12 +142,10 @@ enum ExactStrategy {
     /// The paper's channel, k = 1 and integer m ≤ [`MAX_CLOSED_K1_M`]: exact derivatives of
     /// the Laplace transform.
     ClosedK1 { m: u32 },
-    /// The paper's channel otherwise: conditioning on u_k, the uniform T grid with the ln t
-    /// strategy as its fallback (`exact.rs`, `exact_logt.rs`).
+    /// Every other network, whatever its channel: the link model's conditioning rule and
+    /// conditional laws (`exact/model.rs`), the uniform T grid with the ln t strategy as its
+    /// fallback (`exact.rs`, `exact_logt.rs`).
     Grid,
-    /// Any other link model (LoS/NLoS, noise, antennas, association): `channel_analysis.rs`,
-    /// on the same toolkit (Ψ tables with the checked inversion, convolver, rate integral).
-    LinkModel,
 }
 
 /// The approximation-free route, for every channel.
@@ -160,8 +158,7 @@ pub(crate) struct ExactRoute {
 impl ExactRoute {
     /// Checks the exact route's domain, the same for every channel: k ≤ [`MAX_EXACT_K`] and
     /// every link state's Nakagami m ≤ [`MAX_EXACT_M`] (the network's m for the paper's single
-    /// state); a non-default channel adds its own needs (heights above 0 where serving path
-    /// gains would be unbounded).
+    /// state); a LoS/NLoS or strongest-association channel is analysed on a disk only.
     ///
     /// # Errors
     /// [`Error::Unsupported`] naming the parameter, its value and the supported range;
@@ -188,14 +185,10 @@ impl ExactRoute {
                 ));
             }
         }
-        let strategy = if net.channel().is_paper() {
-            match closed_k1_order(net.k(), net.fading().m) {
-                Some(m) => ExactStrategy::ClosedK1 { m },
-                None => ExactStrategy::Grid,
-            }
-        } else {
-            crate::channel_analysis::check_channel(net)?;
-            ExactStrategy::LinkModel
+        crate::exact::Model::new(net)?;
+        let strategy = match closed_k1_order(net.k(), net.fading().m) {
+            Some(m) if net.channel().is_paper() => ExactStrategy::ClosedK1 { m },
+            _ => ExactStrategy::Grid,
         };
         Ok(Self {
             net: net.clone(),
@@ -203,13 +196,12 @@ impl ExactRoute {
         })
     }
 
-    /// The strategy's name, for the tests: `closed-k1` with its m, `grid`, `link-model`.
+    /// The strategy's name, for the tests: `closed-k1` with its m, `grid`.
     #[cfg(test)]
     pub(crate) fn strategy(&self) -> String {
         match self.strategy {
             ExactStrategy::ClosedK1 { m } => format!("closed-k1 m = {m}"),
             ExactStrategy::Grid => "grid".into(),
-            ExactStrategy::LinkModel => "link-model".into(),
         }
     }
 
@@ -220,20 +212,15 @@ impl ExactRoute {
                 .map(|&g| self.net.exact_coverage_k1(m, g))
                 .collect(),
             ExactStrategy::Grid => self.net.exact_coverage_curve(thresholds),
-            ExactStrategy::LinkModel => self.net.channel_coverage(thresholds),
         }
     }
 
-    /// The exact rate: for the paper's channel (both forms; the closed k = 1 form has no rate
-    /// of its own) one sweep over u_k (`Network::exact_rate_truncated`: the logistic
-    /// convolution of each node's F_I table with its T density) at x_max = e^14 − 1, then
-    /// e^50 − 1 if P(SIR > e^14 − 1) > 1e-6 (directly at e^50 − 1 where a lower bound on that
-    /// probability shows it), with the tail check; for another link model the toolkit's
-    /// threshold integral with its tail check.
+    /// The exact rate, for every channel (both forms; the closed k = 1 form has no rate of
+    /// its own): one sweep over the conditioning nodes (`Network::exact_rate_truncated`: the
+    /// logistic convolution of each node's F_I table — with noise its SINR kernel — with its
+    /// T density) at x_max = e^14 − 1, then e^50 − 1 if P(SINR > e^14 − 1) > 1e-6 (directly at
+    /// e^50 − 1 where a lower bound on that probability shows it), with the tail check.
     pub(crate) fn ergodic_rate(&self) -> Result<f64> {
-        if matches!(self.strategy, ExactStrategy::LinkModel) {
-            return self.net.channel_ergodic_rate();
-        }
         let x_first = 14f64.exp_m1();
         // Where a lower bound on P(SIR > e¹⁴ − 1) (no inversion: `rate_tail_exceeds`)
         // already exceeds the tolerance by the margin [`RATE_SKIP_MARGIN`], the first pass's

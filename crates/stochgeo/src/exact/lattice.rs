@@ -1,35 +1,38 @@
 //! F_I(y | u_k) on the memoised log-y lattice of one u_k node (its attempts share the
 //! inversions).
 
+use super::model::{Conditional, Model};
 use super::{CDF_FLOOR, Want};
 use crate::Result;
-use crate::network::Network;
-use crate::numerics::euler_max_abs_s;
 use crate::toolkit::grids::{Y_GRID, Y_PER_UNIT, y_points_per_unit};
 use crate::toolkit::psi::InterferenceTable;
 
-/// F_I(y | u_k) on the log-y grids of the attempts of one u_k node of the exact route
-/// ([`Network::exact_conditional`]), memoised by grid index so that an attempt with a wider
+/// F_I(y | ·) on the log-y grids of the attempts of one conditioning node of the exact route
+/// ([`Model::node`]), memoised by grid index so that an attempt with a wider
 /// (t_max doubled) or finer (T grid refined) T grid re-inverts no point an earlier attempt
 /// already inverted.
 ///
 /// The first attempt fixes the node's lattice: ln y = `origin` + j·`dy` for integer j, with
-/// the first attempt's grid exactly as [`Network::conditional_on_grid`] sizes it (≥ [`Y_GRID`]
+/// the first attempt's grid exactly as [`Model::on_grid`] sizes it (≥ [`Y_GRID`]
 /// points, ≥ [`Y_PER_UNIT`] per unit of ln y; for the rate a step that divides ln x_max).
 /// Later attempts keep the step and the origin and only extend the index range to cover their
 /// own [y_lo, y_hi]: the step stays ≤ 1/[`Y_PER_UNIT`] (the interpolation error bound holds)
 /// and for the rate it still divides ln x_max. The Laplace table is rebuilt only when a point
 /// below the smallest y its s_max covers must be inverted (each value comes from a table valid
 /// at its y; tables for different s_max differ only by the cut of their two-term expansion,
-/// ≤ 1e-12 of Ψ). Deterministic: the sequence of attempts of a node does not depend on the
-/// thread count.
+/// ≤ 1e-12 of Ψ; a link model's per-state tables are valid for every s). Deterministic: the
+/// sequence of attempts of a node does not depend on the thread count.
+///
+/// With noise the coverage reads F_I at y = t²/γ − σ², which reaches y → 0 at t → √(γσ²):
+/// the lattice then reaches down to [`NOISE_FLOOR_RATIO`]·σ² (below it F_I is held at its
+/// lowest value; `sums::NoisySum` bounds what that costs), and a value counts as "below the
+/// floor" when it is within [`CDF_FLOOR`] of the void probability P(I = 0) (F_I ≥ P(I = 0)
+/// on y > 0, so the values below two such points are that within the floor).
 pub(super) struct InterferenceGrid {
-    /// u_k = λπr_k² of the node (dimensionless).
-    pub(super) u: f64,
     /// (origin, dy, shift) of the lattice in ln y (y in W), set by the first attempt; `shift`
     /// = ln x_max / dy for the rate, 0 for the coverage.
     pub(super) lattice: Option<(f64, f64, usize)>,
-    /// The Laplace table and the smallest y (W) it may be inverted at.
+    /// The paper channel's Laplace table and the smallest y (W) it may be inverted at.
     pub(super) table: Option<(f64, InterferenceTable)>,
     /// F_I at lattice index j (clamped to [0, 1]), as inverted.
     pub(super) memo: std::collections::BTreeMap<i64, f64>,
@@ -37,12 +40,10 @@ pub(super) struct InterferenceGrid {
     pub(super) per_unit: f64,
 }
 
-/// The points per unit of ln y of a u_k node's F_I lattice: the toolkit's rule
-/// ([`y_points_per_unit`]) for the conditional moments of I given u_k.
-pub(super) fn y_per_unit(net: &Network, u: f64) -> Result<f64> {
-    let (mean, var) = net.interference_mean_var_given(u)?;
-    Ok(y_points_per_unit(mean, var))
-}
+/// The smallest y of a noisy coverage's F_I lattice, as a fraction of σ²: at 1e-9 the T mass
+/// whose F_I(t²/γ − σ²) is read below the lattice lies within t ∈ (t*, t*·(1 + 5e-10)],
+/// t* = √(γσ²) (`sums::NoisySum`).
+pub(super) const NOISE_FLOOR_RATIO: f64 = 1e-9;
 
 /// The F_I samples of one attempt: cdf[i] = F_I(e^{y_lo + i·dy}), i < cdf.len().
 pub(super) struct InterferenceSamples {
@@ -57,10 +58,9 @@ pub(super) struct InterferenceSamples {
 }
 
 impl InterferenceGrid {
-    /// An empty grid for the u_k node `u` (dimensionless): nothing is inverted yet.
-    pub(super) fn new(u: f64) -> Self {
+    /// An empty grid: nothing is inverted yet.
+    pub(super) fn new() -> Self {
         Self {
-            u,
             lattice: None,
             table: None,
             memo: std::collections::BTreeMap::new(),
@@ -69,20 +69,27 @@ impl InterferenceGrid {
     }
 
     /// F_I on a grid covering [y_lo, y_hi] (ln y, y in W) for `want`, with the rules of
-    /// [`Network::exact_coverage_curve`]: 1 at and above y_q (1 − F_I ≤ 2e-8 there), 0 below
-    /// the first two consecutive points (going down) with F_I < [`CDF_FLOOR`], inverted in
-    /// between.
+    /// [`Network::exact_coverage_curve`]: 1 at and above y_q (1 − F_I ≤ 2e-8 there), P(I = 0)
+    /// (0 for the SIR) below the first two consecutive points (going down) with
+    /// F_I − P(I = 0) < [`CDF_FLOOR`], inverted in between.
     pub(super) fn samples(
         &mut self,
-        net: &Network,
+        (model, cond): (&Model<'_>, &Conditional),
         want: Want<'_>,
         (y_lo, y_hi): (f64, f64),
         y_q: f64,
     ) -> Result<InterferenceSamples> {
         let first = self.lattice.is_none();
         if first {
-            self.per_unit = y_per_unit(net, self.u)?;
+            let (mean, var) = model.interference_moments(&cond.interference)?;
+            self.per_unit = y_points_per_unit(mean, var);
         }
+        // With noise the floor test is against P(I = 0) (0 for the SIR: the same test).
+        let void = if model.sigma2 > 0.0 {
+            model.void_probability(&cond.interference)
+        } else {
+            0.0
+        };
         let per_unit = self.per_unit;
         let (origin, dy, shift) = *self.lattice.get_or_insert_with(|| match want {
             // At least Y_GRID points, and ≥ `per_unit` per unit of ln y; for the rate, a step
@@ -119,7 +126,7 @@ impl InterferenceGrid {
         let mut below = 0;
         for i in (0..top).rev() {
             if below >= 2 {
-                cdf[i] = 0.0;
+                cdf[i] = void;
                 continue;
             }
             let j = j_lo + i as i64;
@@ -127,13 +134,15 @@ impl InterferenceGrid {
                 Some(&v) => v,
                 None => {
                     let y = (origin + j as f64 * dy).exp();
-                    let v = self.invert(net, y, y_lo.exp())?.clamp(0.0, 1.0);
+                    let v = model
+                        .cdf(&cond.interference, &mut self.table, y, y_lo.exp())?
+                        .clamp(0.0, 1.0);
                     self.memo.insert(j, v);
                     v
                 }
             };
             cdf[i] = v;
-            below = if v < CDF_FLOOR { below + 1 } else { 0 };
+            below = if v - void < CDF_FLOOR { below + 1 } else { 0 };
         }
         Ok(InterferenceSamples {
             y_lo,
@@ -141,20 +150,5 @@ impl InterferenceGrid {
             shift,
             cdf,
         })
-    }
-
-    /// F_I(y) (y in W) by [`InterferenceTable::cdf`], the table (re)built for the grid
-    /// bottom `y_bottom` (W) when the current one does not cover y.
-    pub(super) fn invert(&mut self, net: &Network, y: f64, y_bottom: f64) -> Result<f64> {
-        if let Some((y_min, table)) = &self.table
-            && *y_min <= y
-        {
-            return table.cdf(y);
-        }
-        let y_min = y_bottom.min(y);
-        let table = InterferenceTable::new(net, self.u, euler_max_abs_s(y_min))?;
-        let v = table.cdf(y)?;
-        self.table = Some((y_min, table));
-        Ok(v)
     }
 }

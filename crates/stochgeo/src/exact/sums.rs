@@ -44,6 +44,8 @@ pub(super) struct TBody<'a> {
     pub(super) w: Vec<f64>,
     pub(super) cum: Vec<f64>,
     ln_t2: &'a [f64],
+    /// The grid index of the first point (t_j = (start + i)·dt for point i).
+    start: usize,
 }
 
 impl<'a> TBody<'a> {
@@ -64,8 +66,14 @@ impl<'a> TBody<'a> {
         Self {
             w,
             cum,
+            start: range.start,
             ln_t2: &ln_t2[range],
         }
+    }
+
+    /// The number of points.
+    pub(super) fn len(&self) -> usize {
+        self.w.len()
     }
 }
 
@@ -130,6 +138,240 @@ pub(super) fn logistic_convolution(cdf: &[f64], dy: f64, shift: usize) -> Vec<f6
             sum -= 0.5 * (k(lo) + k(last));
             let beyond = ((i as f64 - last as f64) * dy).exp().ln_1p();
             sum * dy + 0.5 * (1.0 + cdf[last]) * beyond
+        })
+        .collect()
+}
+
+/// P(SINR > g | ·) and the half-width of its truncation bracket with noise σ² > 0:
+/// E_T φ(T), φ(t) = F_I(t²/g − σ²) for t > t* = √(gσ²), 0 below, on the T grid t_j = j·dt.
+///
+/// Method. Where φ is smooth on the scale of a cell the grid's trapezoid weights w_j read
+/// φ(t_j), as [`cover_given_uk`] does. Near t* it is not: φ jumps there from 0 to P(I = 0)
+/// and then follows F_I at y = (t² − t*²)/g, whose logarithm changes by ≈ dt/(t − t*) over
+/// a cell — far more than the F_I lattice's step in the first cells above t*. There each
+/// node's weight stands for T's (trapezoid) density, linear between the nodes, so node j gets
+/// the hat average φ̄_j = ∫ hat_j·φ dt / ∫ hat_j (hat_j the linear B-spline of node j, the
+/// trapezoid rule's own reading of the grid: second order for every φ), from the cells'
+/// moments ∫ φ dt and ∫ (t − t_c)·φ dt. Those are integrals in v = ln y (dt = g·e^v/(2t)·dv):
+/// 4-point Gauss–Legendre on each cell of the F_I lattice (where its interpolant is a cubic)
+/// and closed forms where the interpolant is constant (below and above the lattice). A node
+/// whose hat spans at most one lattice step in ln y takes φ(t_j).
+///
+/// Below the lattice F_I is held at its lowest value; the third value returned bounds what
+/// that costs, (lowest − P(I = 0)) × T's mass where it is read (the lattice reaches down to
+/// [`super::lattice::NOISE_FLOOR_RATIO`]·σ², or to where F_I is P(I = 0) within its floor).
+pub(super) struct NoisySum<'a> {
+    pub(super) cdf_at: &'a Hermite,
+    /// The F_I lattice: ln of its lowest y, its step in ln y, its number of points, its lowest
+    /// and highest values.
+    pub(super) lattice: (f64, f64, usize, f64, f64),
+    pub(super) body: &'a TBody<'a>,
+    /// T's grid step (m^{…}, T's unit) and number of points.
+    pub(super) grid: (f64, usize),
+    pub(super) sigma2: f64,
+    /// P(I = 0).
+    pub(super) void: f64,
+}
+
+impl NoisySum<'_> {
+    /// (value, truncation half-width, bound of the error below the lattice) at threshold g.
+    pub(super) fn cover(&self, g: f64, (t_max, y_q): (f64, f64), lost: f64) -> (f64, f64, f64) {
+        let ((dt, n_grid), s2, body) = (self.grid, self.sigma2, self.body);
+        let dy = self.lattice.1;
+        let t_star = (g * s2).sqrt();
+        let n = body.len();
+        let t_of = |j: usize| j as f64 * dt;
+        let y_of = |t: f64| t * t / g - s2;
+        let node = |i: usize| body.start + i;
+        // The first point above t*, and the first from which the hat lies above t* and spans
+        // at most one lattice step in ln y (both monotone in i).
+        let above = partition(n, |i| t_of(node(i)) <= t_star);
+        let smooth = above
+            + partition(n - above, |i| {
+                let j = node(above + i);
+                let (lo, hi) = (t_of(j.saturating_sub(1)), t_of(j + 1));
+                !(lo > t_star && (y_of(hi) / y_of(lo)).ln() <= dy)
+            });
+        let mut sum = 0.0;
+        let mut below = 0.0;
+        let first = above.saturating_sub(1);
+        if first < smooth {
+            // Cell moments for the global cells c0..=c1 that the hats of points first..smooth
+            // reach: from the left cell of the first to the right cell of the last.
+            let c0 = node(first).saturating_sub(1);
+            let c1 = (node(smooth - 1)).min(n_grid.saturating_sub(2));
+            let cells: Vec<(f64, f64, f64)> = (c0..=c1)
+                .map(|c| self.cell_moments(g, t_star, (t_of(c), t_of(c + 1))))
+                .collect();
+            let at = |c: usize| cells[c - c0];
+            for i in first..smooth {
+                let j = node(i);
+                let (mut num, mut area, mut reach) = (0.0, 0.0, 0.0);
+                if j >= 1 && j - 1 >= c0 {
+                    let (_, m1, b) = at(j - 1);
+                    num += m1;
+                    area += 0.5 * dt * dt;
+                    reach += b;
+                }
+                if j + 1 < n_grid && j <= c1 {
+                    let (m0, m1, b) = at(j);
+                    num += dt * m0 - m1;
+                    area += 0.5 * dt * dt;
+                    reach += b;
+                }
+                if area > 0.0 {
+                    sum += body.w[i] * (num / area).clamp(0.0, 1.0);
+                }
+                // The share of the node's mass read below the lattice (hat ≤ 1 there).
+                below += body.w[i] * (reach / dt).min(1.0);
+            }
+        }
+        if smooth < n {
+            sum += self.cdf_at.weighted_sum(
+                |i| y_of(t_of(node(smooth + i))).ln(),
+                &body.w[smooth..],
+                &body.cum[smooth..],
+                (0.0, 1.0),
+            );
+        }
+        let y_end = y_of(t_max);
+        let mut f_end = if y_end > 0.0 {
+            self.cdf_at.eval(y_end.ln()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if y_end >= y_q * (1.0 - 1e-12) {
+            f_end = f_end.max(1.0 - UPPER_POINT_TAIL);
+        }
+        let (lowest, void) = (self.lattice.3, self.void);
+        (
+            sum + 0.5 * lost * (1.0 + f_end),
+            0.5 * lost * (1.0 - f_end),
+            (lowest - void).max(0.0) * below,
+        )
+    }
+
+    /// ∫ φ dt and ∫ (t − a)·φ dt over the cell [a, b] (φ = 0 up to t*), and the length of the
+    /// part of the cell where F_I is read below the lattice.
+    fn cell_moments(&self, g: f64, t_star: f64, (a, b): (f64, f64)) -> (f64, f64, f64) {
+        let s2 = self.sigma2;
+        let lo = a.max(t_star);
+        if b <= lo {
+            return (0.0, 0.0, 0.0);
+        }
+        let (y_lo_ln, dy, ny, lowest, highest) = self.lattice;
+        let t_at = |v: f64| (g * (v.exp() + s2)).sqrt();
+        let v_of = |t: f64| (t * t / g - s2).ln();
+        let v_a = if lo <= t_star {
+            f64::NEG_INFINITY
+        } else {
+            v_of(lo)
+        };
+        let v_b = v_of(b);
+        let v_last = y_lo_ln + (ny - 1) as f64 * dy;
+        let (mut m0, mut m1, mut reach) = (0.0, 0.0, 0.0);
+        // Constant parts: ∫ c dt = c·(t₂ − t₁), ∫ (t − a)·c dt = c·((t₂ − a)² − (t₁ − a)²)/2.
+        let mut constant = |c: f64, t1: f64, t2: f64| {
+            m0 += c * (t2 - t1);
+            m1 += c * ((t2 - a).powi(2) - (t1 - a).powi(2)) / 2.0;
+        };
+        if v_a < y_lo_ln {
+            let t2 = if v_b <= y_lo_ln { b } else { t_at(y_lo_ln) };
+            constant(lowest, lo, t2);
+            reach += t2 - lo;
+        }
+        if v_b > v_last {
+            let t1 = if v_a >= v_last { lo } else { t_at(v_last) };
+            constant(highest, t1, b);
+        }
+        let (from, to) = (v_a.max(y_lo_ln), v_b.min(v_last));
+        if to > from {
+            let gl = crate::numerics::cached_gauss_legendre(4);
+            let k0 = ((from - y_lo_ln) / dy).floor().max(0.0) as usize;
+            let k1 = (((to - y_lo_ln) / dy).ceil().max(0.0) as usize).min(ny - 1);
+            for k in k0..k1.max(k0 + 1) {
+                let c = (y_lo_ln + k as f64 * dy).max(from);
+                let d = (y_lo_ln + (k + 1) as f64 * dy).min(to);
+                if d <= c {
+                    continue;
+                }
+                for (v, wv) in gl.on(c, d) {
+                    let t = t_at(v);
+                    let f = self.cdf_at.eval(v).clamp(0.0, 1.0) * wv * g * v.exp() / (2.0 * t);
+                    m0 += f;
+                    m1 += f * (t - a);
+                }
+            }
+        }
+        (m0, m1, reach)
+    }
+}
+
+/// The number of leading indices in 0..n where `pred` holds (`pred` true then false).
+fn partition(n: usize, pred: impl Fn(usize) -> bool) -> usize {
+    let (mut a, mut b) = (0, n);
+    while a < b {
+        let mid = a + (b - a) / 2;
+        if pred(mid) {
+            a = mid + 1;
+        } else {
+            b = mid;
+        }
+    }
+    a
+}
+
+/// The SINR rate's test function G(a) = E[ln(1 + min(e^a/(I + σ²), x_max))] (nats) at
+/// a_i = `y_lo` + (`shift` + i)·`dy`, i = 0.., from F_I on its lattice (`cdf` at ln y =
+/// `y_lo` + l·`dy`), for σ² > 0.
+///
+/// Method: by parts in y, G(a) = ∫_{y_c}^{∞} F_I(y)·K_a(y) dy with
+/// K_a(y) = e^a/((y + σ²)(y + σ² + e^a)) and y_c = max(0, e^a/x_max − σ²) (where the cap
+/// binds, ln(1 + min(·)) is constant); for σ² = 0 this is [`logistic_convolution`] (in
+/// v = ln y, K_a·y = σ(a − v)). On the lattice: the trapezoid rule in v (F_I and y·K_a are
+/// smooth there), a partial first cell from y_c; below the lattice F_I is its lowest value
+/// and above it within [its highest value, 1] (midpoint), both with ∫ K_a dy in closed form,
+/// ln(1 + e^a/(y₁ + σ²)) − ln(1 + e^a/(y₂ + σ²)).
+pub(super) fn noisy_rate_kernel(
+    cdf: &[f64],
+    (y_lo, dy, shift): (f64, f64, usize),
+    sigma2: f64,
+    x_max: f64,
+) -> Vec<f64> {
+    let ny = cdf.len();
+    let last = ny - 1;
+    let ys: Vec<f64> = (0..ny).map(|l| (y_lo + l as f64 * dy).exp()).collect();
+    // ∫_{y1}^{y2} K_a dy for E = e^a.
+    let band = |e: f64, y1: f64, y2: f64| (e / (y1 + sigma2)).ln_1p() - (e / (y2 + sigma2)).ln_1p();
+    (shift.min(ny)..ny)
+        .map(|i| {
+            let a = y_lo + i as f64 * dy;
+            let e = a.exp();
+            let y_c = (e / x_max - sigma2).max(0.0);
+            let k = |l: usize| cdf[l] * e * ys[l] / ((ys[l] + sigma2) * (ys[l] + sigma2 + e));
+            let mut g = 0.0;
+            // Below the lattice: F = cdf[0].
+            if y_c < ys[0] {
+                g += cdf[0] * band(e, y_c, ys[0]);
+            }
+            // The lattice: from the first node at or above y_c (partial cell before it).
+            let l0 = ys.partition_point(|&y| y < y_c);
+            if l0 < ny {
+                if l0 > 0 && y_c > 0.0 {
+                    // The partial cell [ln y_c, v_{l0}]: trapezoid with F linear in v.
+                    let (vc, v1) = (y_c.ln(), y_lo + l0 as f64 * dy);
+                    let frac = (vc - (v1 - dy)) / dy;
+                    let f_c = cdf[l0 - 1] + (cdf[l0] - cdf[l0 - 1]) * frac;
+                    let k_c = f_c * e * y_c / ((y_c + sigma2) * (y_c + sigma2 + e));
+                    g += 0.5 * (v1 - vc) * (k_c + k(l0));
+                }
+                let mut s: f64 = (l0..ny).map(k).sum();
+                s -= 0.5 * (k(l0) + k(last));
+                g += s * dy;
+            }
+            // Above the lattice: F within [cdf[last], 1].
+            g += 0.5 * (1.0 + cdf[last]) * (e / (ys[last] + sigma2)).ln_1p();
+            g
         })
         .collect()
 }

@@ -5,26 +5,32 @@
 #[allow(clippy::wildcard_imports)]
 use super::*;
 
+/// How many [`Law`]s a thread keeps ([`shared_law`]): one per link state of a channel.
+const CACHED_LAWS: usize = 4;
+
 thread_local! {
-    /// The last [`Law`] built on this thread. Its incomplete-gamma tables (~3·11 000
-    /// `gamma_p` calls, ~5 % of a refused node's fallback) depend only on (m, Ω), so the
-    /// refused u_k nodes of one network share them; a pure cache (the same values).
-    static LAST_LAW: std::cell::RefCell<Option<std::rc::Rc<Law>>> =
-        const { std::cell::RefCell::new(None) };
+    /// The last [`Law`]s built on this thread (most recent last). Their incomplete-gamma
+    /// tables (~3·11 000 `gamma_p` calls, ~5 % of a refused node's fallback) depend only on
+    /// (m, Ω), so the refused nodes of one network share them; a pure cache (the same values).
+    static LAST_LAWS: std::cell::RefCell<Vec<std::rc::Rc<Law>>> =
+        const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// [`Law::new`]`(m, omega)`, from this thread's cache when (m, Ω) is that of the last call.
+/// [`Law::new`]`(m, omega)`, from this thread's cache when (m, Ω) is that of a recent call.
 pub(super) fn shared_law(m: f64, omega: f64) -> std::rc::Rc<Law> {
-    LAST_LAW.with(|cell| {
+    LAST_LAWS.with(|cell| {
         let mut cached = cell.borrow_mut();
-        if let Some(law) = cached.as_ref()
-            && law.m.to_bits() == m.to_bits()
-            && law.omega.to_bits() == omega.to_bits()
+        if let Some(law) = cached
+            .iter()
+            .find(|l| l.m.to_bits() == m.to_bits() && l.omega.to_bits() == omega.to_bits())
         {
             return law.clone();
         }
         let law = std::rc::Rc::new(Law::new(m, omega));
-        *cached = Some(law.clone());
+        if cached.len() == CACHED_LAWS {
+            cached.remove(0);
+        }
+        cached.push(law.clone());
         law
     })
 }
@@ -188,11 +194,40 @@ impl PartialMoments {
     /// positions differ from the per-node ln z by ≤ N·2h·1e-16 ≈ 2e-13 in ln z, a change of
     /// ≤ 1e-12 relative in t and far below the table's 6e-14 in P). Other h: [`Law::p`] per
     /// node. (`tests::partial_moments_match_gamma_p_per_node`: against gamma_p node by node.)
-    pub(super) fn new(law: &Law, scales: &[(f64, f64)], ln_t_lo: f64, h: f64, n: usize) -> Self {
+    pub(super) fn new(
+        groups: &[(&Law, &[(f64, f64)])],
+        ln_t_lo: f64,
+        h: f64,
+        n: usize,
+    ) -> Self {
         let mut c = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         // Per component, beyond z_big its full moments are added from that node on: a
         // difference array, prefix-summed at the end.
         let mut step = [vec![0.0; n + 1], vec![0.0; n + 1], vec![0.0; n + 1]];
+        let mut total = 0.0;
+        for &(law, scales) in groups {
+            Self::add(law, scales, (ln_t_lo, h), (&mut c, &mut step, &mut total));
+        }
+        for r in 0..3 {
+            let mut run = 0.0;
+            for i in 0..n {
+                run += step[r][i];
+                c[r][i] += run;
+            }
+        }
+        Self { c, total }
+    }
+
+    /// Adds one link state's mixture (components of the amplitude law `law`) to the
+    /// cumulative moments `c`, their steps beyond z_big and the total weight.
+    #[allow(clippy::type_complexity)]
+    fn add(
+        law: &Law,
+        scales: &[(f64, f64)],
+        (ln_t_lo, h): (f64, f64),
+        (c, step, total): (&mut [Vec<f64>; 3], &mut [Vec<f64>; 3], &mut f64),
+    ) {
+        let n = c[0].len();
         let ln_ratio = (law.m / law.omega).ln();
         let cells = 2.0 * h / law.step;
         let stride = cells.round();
@@ -202,12 +237,11 @@ impl PartialMoments {
         let series_grow = [0, 1, 2].map(|r| (2.0 * h * law.s(r)).exp());
         let series_inv = [0, 1, 2].map(|r| 1.0 / (law.s(r) + 1.0));
         let z_grow = (2.0 * h).exp();
-        let mut total = 0.0;
         for &(sc, w) in scales {
             if w <= 0.0 {
                 continue;
             }
-            total += w;
+            *total += w;
             let k = [0, 1, 2].map(|r| w * sc.powi(r as i32) * law.moments[r]);
             let ln_z0 = ln_ratio - 2.0 * sc.ln() + 2.0 * ln_t_lo;
             let ln_z_at = |i: usize| ln_z0 + 2.0 * (i - 1) as f64 * h;
@@ -279,14 +313,6 @@ impl PartialMoments {
                 }
             }
         }
-        for r in 0..3 {
-            let mut run = 0.0;
-            for i in 0..n {
-                run += step[r][i];
-                c[r][i] += run;
-            }
-        }
-        Self { c, total }
     }
 
     /// The Stieltjes weights of this mixture on `grid` (every `stride`-th fine node) and the

@@ -172,11 +172,17 @@ pub(super) struct FiTable {
 }
 
 impl FiTable {
-    pub(super) fn new(net: &Network, u: f64, y_q: f64, ln_y_min: f64, dy: f64) -> Result<Self> {
+    pub(super) fn new(
+        (model, cond): (&Model<'_>, &Conditional),
+        y_q: f64,
+        ln_y_min: f64,
+        dy: f64,
+    ) -> Result<Self> {
         let ln_top = y_q.ln();
         let count = (((ln_top - ln_y_min) / dy).ceil().max(1.0) as usize + 4).min(MAX_Y_POINTS);
         let y_bottom = (ln_top - count as f64 * dy).exp();
-        let table = InterferenceTable::new(net, u, euler_max_abs_s(y_bottom))?;
+        // One table valid down to the bottom (the first inversion builds it).
+        let mut table = None;
         let mut vals = vec![1.0];
         let mut below = 0;
         for j in 1..=count {
@@ -186,7 +192,9 @@ impl FiTable {
             // `log_laplace_complex`, to ≤ 1e-10 (`exact::tests::batched_euler_cdf_matches_per_point_inversion`),
             // at a fraction of the cost for non-integer m (one complex log per node and k
             // either way, but no per-s cut searches and a vectorised integer-m path).
-            let v = table.cdf(y)?.clamp(0.0, 1.0);
+            let v = model
+                .cdf(&cond.interference, &mut table, y, y_bottom)?
+                .clamp(0.0, 1.0);
             vals.push(v);
             below = if v < CDF_FLOOR { below + 1 } else { 0 };
             if below >= 2 {
