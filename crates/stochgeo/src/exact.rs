@@ -306,18 +306,6 @@ impl Network {
         Model::new(self)?.over_nodes(want, len, rule, u_nodes)
     }
 
-    /// Mean and variance of T | u_k for the quadrature nodes the grid uses (the paper
-    /// channel's mixtures `kth`, `inner`; see [`Model::grid_signal_moments`]).
-    #[cfg(test)]
-    fn grid_signal_moments(&self, kth: &[(f64, f64)], inner: &[(f64, f64)]) -> (f64, f64) {
-        let model = Model::new(self).expect("the paper channel's model");
-        model.grid_signal_moments(&model::Conditional {
-            kth: vec![kth.to_vec()],
-            inner: vec![inner.to_vec()],
-            interference: model::Interference::Beyond { u: 0.0 },
-        })
-    }
-
     /// A point y with 1 − F_I(y | u) ≤ [`UPPER_POINT_TAIL`] (by inversion, from mean + 10 sd
     /// outward), or ∞.
     pub(crate) fn interference_upper_point(&self, u: f64) -> Result<f64> {

@@ -467,15 +467,6 @@ impl<'a> Model<'a> {
             .map(|(s, l)| super::density::mixture_mass_below(s, (l.m, l.omega), x))
             .sum()
     }
-
-    /// The largest k-th term scale (for the grids' lower ends): max c over the states.
-    pub(crate) fn min_scale(sc: &StateScales) -> f64 {
-        sc.iter()
-            .flatten()
-            .filter(|&&(_, w)| w > 0.0)
-            .map(|&(c, _)| c)
-            .fold(f64::INFINITY, f64::min)
-    }
 }
 
 /// Λ(G > g): the mean number of UAVs on the disk whose average path gain exceeds g.

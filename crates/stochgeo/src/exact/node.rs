@@ -114,6 +114,7 @@ impl Model<'_> {
                 cond,
                 &mut fi,
             )? {
+                ref o if std::env::var("A2_DEBUG").is_ok() && { eprintln!("node t_max={t_max:e} t_cover={t_cover:e} n={n} outcome={}", match o { GridOutcome::Done(_) => "done", GridOutcome::Refine => "refine", GridOutcome::Widen => "widen"}); false } => unreachable!(),
                 GridOutcome::Done(v) => return Ok(v),
                 GridOutcome::Refine if n < MAX_T_GRID && refined < 3 => {
                     n *= 2;
@@ -176,7 +177,7 @@ impl Model<'_> {
     /// that the product exceeds [`ATOM_SKIP`]: then every uniform attempt would be refused
     /// for the atoms its convolutions drop at t = 0, and [`Self::node`] goes to the ln t grid
     /// at once. False for k = 1.
-    fn atoms_unresolvable(&self, cond: &Conditional, t_max: f64) -> bool {
+    pub(super) fn atoms_unresolvable(&self, cond: &Conditional, t_max: f64) -> bool {
         if !cond.has_inner() {
             return false;
         }
@@ -213,8 +214,15 @@ impl Model<'_> {
     }
 
     /// T's density on a grid of `n` points, step dt, with the mixtures' resolution checks:
-    /// `None` when the grid must be refined, else (f_T, the narrow components' mass).
-    fn t_density(&self, tabs: &Tables, n: usize, dt: f64, cond: &Conditional) -> Option<(Vec<f64>, f64)> {
+    /// `None` when the grid must be refined, else (f_T, the narrow components' mass, the
+    /// atoms' products the convolutions dropped at t = 0).
+    fn t_density(
+        &self,
+        tabs: &Tables,
+        n: usize,
+        dt: f64,
+        cond: &Conditional,
+    ) -> Option<(Vec<f64>, f64, f64)> {
         let tabs: Vec<_> = tabs.iter().map(|t| t.with_n(n)).collect();
         // Σ over the states of a per-state mixture's densities on the grid: (grid values,
         // exact mass, endpoint defect, narrow mass).
@@ -246,6 +254,7 @@ impl Model<'_> {
             return None;
         }
         let mut narrow_mass = narrow_k;
+        let mut dropped = 0.0;
         if cond.has_inner() {
             let (g_in, exact_in, defect_in, narrow_in) = mixture(&cond.inner);
             if (trapezoid_mass(&g_in, dt) - exact_in).abs() > RESOLUTION_TOLERANCE
@@ -266,13 +275,14 @@ impl Model<'_> {
                 return None;
             }
             f_t = sum;
+            dropped = atom_loss;
         }
-        Some((f_t, narrow_mass))
+        Some((f_t, narrow_mass, dropped))
     }
 
     /// One attempt of [`Self::node`] on a grid of `n` points over [0, t_max].
     #[allow(clippy::too_many_arguments)]
-    fn on_grid(
+    pub(super) fn on_grid(
         &self,
         want: Want<'_>,
         (gmin, gmax, y_q): (f64, f64, f64),
@@ -284,7 +294,7 @@ impl Model<'_> {
     ) -> Result<GridOutcome> {
         let s2 = self.sigma2;
         let dt = t_max / (n - 1) as f64;
-        let Some((f_t, narrow_mass)) = self.t_density(tabs, n, dt, cond) else {
+        let Some((f_t, narrow_mass, dropped)) = self.t_density(tabs, n, dt, cond) else {
             return Ok(GridOutcome::Refine);
         };
         // Trapezoid weights and the lower end of T's support (cumulative mass 1e-14).
@@ -307,6 +317,17 @@ impl Model<'_> {
         // mixtures' resolution tolerances has lost mass inside [0, t_max] instead, and its
         // values would be wrong by that much: refused, never accepted.
         if lost > signal_tail_bound(t_moments, t_max) + self.net.k() as f64 * RESOLUTION_TOLERANCE
+        {
+            return Ok(GridOutcome::Refine);
+        }
+        if std::env::var("A2_DEBUG").is_ok() { eprintln!("  lost={lost:e} dropped={dropped:e} bound={:e}", signal_tail_bound(t_moments, t_max)); }
+        // `lost` holds the atoms' products the convolutions dropped at t = 0 (≤ the tolerance
+        // checked above), which the rate's bracket of the mass beyond t_max puts up to
+        // ln(1 + x_max) nats from their true place (SINR ≈ 0), and which no widening
+        // recovers: where that could exceed the rate's tolerance (LoS/NLoS mixtures, whose
+        // NLoS terms sit within a few cells of t = 0), refine.
+        if let Want::Rate { x_max } = want
+            && dropped * x_max.ln_1p() > RATE_TRUNCATION_TOLERANCE
         {
             return Ok(GridOutcome::Refine);
         }

@@ -1,5 +1,8 @@
 //! Unit tests of `exact` (a sibling file: the module itself holds no test code).
 
+use super::density::{GridTables, convolve_repeatedly, trapezoid_mass};
+use super::lattice::InterferenceGrid;
+use super::node::GridOutcome;
 use super::*;
 use crate::HeightLaw;
 use crate::numerics::GaussLegendre;
@@ -185,6 +188,30 @@ fn trapezoid_convolution_reports_the_atoms_it_drops_at_zero() {
     assert!(missing <= loss2 + 1e-15, "{missing} {loss2}");
 }
 
+/// The exact route's values of `want` at one u_k node of `net` (the model's conditional laws,
+/// the route's tables).
+fn at_node(net: &Network, u: f64, want: Want<'_>) -> Result<Vec<f64>> {
+    let model = Model::new(net)?;
+    let cond = model.conditional(u, false)?;
+    model.node(want, &model.tables(), &cond)
+}
+
+/// The ln t grid's coverage at one u_k node of `net`.
+fn logt_coverage(net: &Network, u: f64, th: &[f64]) -> Result<Vec<f64>> {
+    let model = Model::new(net)?;
+    let cond = model.conditional(u, false)?;
+    let y_q = net.interference_upper_point(u)?;
+    crate::exact_logt::coverage_given_uk(&model, &cond, th, y_q)
+}
+
+/// The ln t grid's truncated rate and P(SIR > x_max) at one u_k node of `net`.
+fn logt_rate(net: &Network, u: f64, x_max: f64) -> Result<Vec<f64>> {
+    let model = Model::new(net)?;
+    let cond = model.conditional(u, false)?;
+    let y_q = net.interference_upper_point(u)?;
+    crate::exact_logt::rate_given_uk(&model, &cond, x_max, y_q)
+}
+
 #[test]
 fn signal_tail_bound_holds_for_known_laws() {
     // Exponential(1) (mean 1, variance 1): P(T > t) = e^{−t} ≤ the bound; the bound is
@@ -224,21 +251,13 @@ fn uniform_route_agrees_with_the_ln_t_grid_where_t_sits_in_the_first_cell() {
         })
         .build()
         .unwrap();
-    let tabs = GridTables::new(T_GRID, net.fading().m);
     let x_max = 14f64.exp_m1();
     let th = [10f64.powf(5.5)];
     for u in [1.2683, 4.1557, 9.5468] {
-        let (kth, inner) = net.signal_scales(u);
-        let y_q = net.interference_upper_point(u).unwrap();
-        let rate = net
-            .exact_conditional(u, Want::Rate { x_max }, &tabs, InnerRule::Best)
-            .unwrap();
-        let logt = crate::exact_logt::rate_given_uk(&net, u, x_max, &kth, &inner, y_q).unwrap();
-        let cover = net
-            .exact_conditional(u, Want::Coverage(&th), &tabs, InnerRule::Best)
-            .unwrap();
-        let logt_cover =
-            crate::exact_logt::coverage_given_uk(&net, u, &th, &kth, &inner, y_q).unwrap();
+        let rate = at_node(&net, u, Want::Rate { x_max }).unwrap();
+        let logt = logt_rate(&net, u, x_max).unwrap();
+        let cover = at_node(&net, u, Want::Coverage(&th)).unwrap();
+        let logt_cover = logt_coverage(&net, u, &th).unwrap();
         eprintln!(
             "u = {u}: rate {} vs {}, end {:e} vs {:e}, P(SIR > 55 dB) {:e} vs {:e}",
             rate[0], logt[0], rate[1], logt[1], cover[0], logt_cover[0]
@@ -278,14 +297,13 @@ fn atom_skip_fires_only_where_the_finest_uniform_grid_refuses() {
     let paper = Network::builder().build().unwrap();
     let x_max = 50f64.exp_m1();
     let th = [0.1, 1.0, 10.0];
-    let tabs = GridTables::new(MAX_T_GRID, 0.5);
     let mut fired = 0;
     for (net, expect_skip) in [(&corner, true), (&paper, false)] {
-        let tabs_net = GridTables::new(MAX_T_GRID, net.fading().m);
-        let tabs = if expect_skip { &tabs } else { &tabs_net };
+        let model = Model::new(net).unwrap();
+        let tabs = vec![GridTables::new(MAX_T_GRID, net.fading().m)];
         for u in [2e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 4.0] {
-            let (kth, inner) = net.signal_scales(u);
-            let (mean, var) = net.grid_signal_moments(&kth, &inner);
+            let cond = model.conditional(u, false).unwrap();
+            let (mean, var) = model.grid_signal_moments(&cond);
             let y_q = net.interference_upper_point(u).unwrap();
             for want in [Want::Coverage(&th), Want::Rate { x_max }] {
                 let gmax = match want {
@@ -297,7 +315,7 @@ fn atom_skip_fires_only_where_the_finest_uniform_grid_refuses() {
                     Want::Rate { .. } => RATE_LOW_THRESHOLD,
                 };
                 let t_max = (mean + 14.0 * var.sqrt()).min((gmax * y_q).sqrt());
-                let skip = net.atoms_unresolvable(&kth, &inner, t_max);
+                let skip = model.atoms_unresolvable(&cond, t_max);
                 if !expect_skip {
                     assert!(!skip, "paper network, u = {u}");
                     continue;
@@ -306,16 +324,15 @@ fn atom_skip_fires_only_where_the_finest_uniform_grid_refuses() {
                     continue;
                 }
                 fired += 1;
-                let mut fi = InterferenceGrid::new(u);
-                let outcome = net
-                    .conditional_on_grid(
+                let mut fi = InterferenceGrid::new();
+                let outcome = model
+                    .on_grid(
                         want,
                         (gmin, gmax, y_q),
                         (t_max, false, (mean, var)),
                         MAX_T_GRID,
-                        tabs,
-                        &kth,
-                        &inner,
+                        &tabs,
+                        &cond,
                         &mut fi,
                     )
                     .unwrap();
@@ -451,15 +468,12 @@ fn skipping_negligible_u_nodes_moves_the_sums_by_at_most_their_weight() {
         .filter(|&(_, w)| w.abs() <= NEGLIGIBLE_U_WEIGHT)
         .collect();
     assert!(skipped.len() >= 3, "{}", skipped.len());
-    let tabs = GridTables::new(T_GRID, net.fading().m);
     let th = [0.1, 1.0, 10.0];
     let x_max = 14f64.exp_m1();
     let full = |want: Want<'_>, len: usize| -> Vec<f64> {
         let mut total = vec![0.0; len];
         for &(u, w) in &nodes {
-            let v = net
-                .exact_conditional(u, want, &tabs, InnerRule::Best)
-                .unwrap();
+            let v = at_node(&net, u, want).unwrap();
             for (t, x) in total.iter_mut().zip(v) {
                 *t += w * x;
             }

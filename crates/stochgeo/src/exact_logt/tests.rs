@@ -2,6 +2,29 @@
 
 use super::law::P_TABLE_X0;
 use super::*;
+use crate::exact::model::Model;
+use crate::network::Network;
+
+/// [`coverage_given_uk`] at one u_k node of `net` (the paper channel's conditional laws).
+fn cov_at(net: &Network, u: f64, th: &[f64], yq: f64) -> Result<Vec<f64>> {
+    let model = Model::new(net)?;
+    let cond = model.conditional(u, false)?;
+    coverage_given_uk(&model, &cond, th, yq)
+}
+
+/// [`rate_given_uk`] at one u_k node of `net`.
+fn rate_at(net: &Network, u: f64, x_max: f64, yq: f64) -> Result<Vec<f64>> {
+    let model = Model::new(net)?;
+    let cond = model.conditional(u, false)?;
+    rate_given_uk(&model, &cond, x_max, yq)
+}
+
+/// [`FiTable::new`] at one u_k node of `net`.
+fn fi_table(net: &Network, u: f64, yq: f64, ln_y_min: f64, dy: f64) -> Result<FiTable> {
+    let model = Model::new(net)?;
+    let cond = model.conditional(u, false)?;
+    FiTable::new((&model, &cond), yq, ln_y_min, dy)
+}
 use crate::network::HeightLaw;
 use crate::numerics::GaussLegendre;
 use rayon::prelude::*;
@@ -16,9 +39,8 @@ fn logt_curve(net: &Network, th: &[f64]) -> Result<Vec<f64>> {
         .exact_u_rule()
         .par_iter()
         .map(|&(u, _)| {
-            let (kth, inner) = net.signal_scales(u);
             let yq = net.interference_upper_point(u).unwrap();
-            coverage_given_uk(net, u, th, &kth, &inner, yq)
+            cov_at(net, u, th, yq)
         })
         .collect();
     let mut total = vec![0.0; th.len()];
@@ -53,9 +75,8 @@ fn logt_rate_curve(net: &Network, x_max: f64) -> Result<(f64, f64)> {
         .exact_u_rule()
         .par_iter()
         .map(|&(u, _)| {
-            let (kth, inner) = net.signal_scales(u);
             let yq = net.interference_upper_point(u)?;
-            rate_given_uk(net, u, x_max, &kth, &inner, yq)
+            rate_at(net, u, x_max, yq)
         })
         .collect();
     let (mut rate, mut end) = (0.0, 0.0);
@@ -148,12 +169,11 @@ fn rate_matches_the_threshold_integral_of_its_own_coverage() {
     let nodes = tau_nodes(14);
     let th: Vec<f64> = nodes.iter().map(|&(t, _)| t.exp_m1()).collect();
     for (net, u) in two_nodes() {
-        let (kth, inner) = net.signal_scales(u);
         let yq = net.interference_upper_point(u).unwrap();
-        let v = rate_given_uk(&net, u, x_max, &kth, &inner, yq).unwrap();
-        let cov = coverage_given_uk(&net, u, &th, &kth, &inner, yq).unwrap();
+        let v = rate_at(&net, u, x_max, yq).unwrap();
+        let cov = cov_at(&net, u, &th, yq).unwrap();
         let integral: f64 = nodes.iter().zip(&cov).map(|(&(_, w), p)| w * p).sum();
-        let end = coverage_given_uk(&net, u, &[x_max], &kth, &inner, yq).unwrap()[0];
+        let end = cov_at(&net, u, &[x_max], yq).unwrap()[0];
         eprintln!(
             "k = {}, u = {u}: rate {} integral {integral} (|Δ| = {:e}); end {:e} vs {end:e}",
             net.k(),
@@ -218,7 +238,7 @@ fn fast_shift_operator_matches_the_direct_sum() {
         let (kth, inner) = net.signal_scales(u);
         let yq = match net.interference_upper_point(u).unwrap() {
             y if y.is_finite() => y,
-            _ => far_upper_point(&net, u).unwrap().unwrap(),
+            _ => { let model = Model::new(&net).unwrap(); far_upper_point(&model, &model.conditional(u, false).unwrap()).unwrap().unwrap() },
         };
         let f = net.fading();
         let law = Law::new(f.m, f.omega);
@@ -232,8 +252,8 @@ fn fast_shift_operator_matches_the_direct_sum() {
         let h = LOGT_STEP;
         let cells = ((t_hi / t_lo).ln() / h / 4.0).ceil() as usize * 4;
         let n = cells + 2;
-        let fi = FiTable::new(&net, u, yq, 2.0 * t_lo.ln() - db(20.0).ln(), LOGT_Y_STEP).unwrap();
-        let pi = PartialMoments::new(&law, &inner, t_lo.ln(), h, n);
+        let fi = fi_table(&net, u, yq, 2.0 * t_lo.ln() - db(20.0).ln(), LOGT_Y_STEP).unwrap();
+        let pi = PartialMoments::new(&[(&law, &inner[..])], t_lo.ln(), h, n);
         for stride in [1usize, 2] {
             let grid = Grid::new(t_lo.ln(), h * stride as f64, (n - 2) / stride + 2);
             let wi = pi.weights(&grid, stride);
@@ -319,7 +339,7 @@ fn partial_moments_match_gamma_p_per_node() {
         let ln_t_lo = (0.1f64 * 1e-10).ln();
         for h in [LOGT_STEP, 0.5 * LOGT_STEP, 0.013] {
             let n = (80.0 / (2.0 * h)) as usize;
-            let pm = PartialMoments::new(&law, &scales, ln_t_lo, h, n);
+            let pm = PartialMoments::new(&[(&law, &scales[..])], ln_t_lo, h, n);
             let mut worst_h: f64 = 0.0;
             for r in 0..3 {
                 let full: f64 = scales
@@ -375,10 +395,10 @@ fn rate_test_function_window_sums_match_the_direct_sum() {
     for (net, u) in two_nodes() {
         let yq = match net.interference_upper_point(u).unwrap() {
             y if y.is_finite() => y,
-            _ => far_upper_point(&net, u).unwrap().unwrap(),
+            _ => { let model = Model::new(&net).unwrap(); far_upper_point(&model, &model.conditional(u, false).unwrap()).unwrap().unwrap() },
         };
         let ln_t_lo = 0.5 * yq.ln() - 30.0;
-        let fi = FiTable::new(&net, u, yq, 2.0 * ln_t_lo - 10.0, LOGT_Y_STEP).unwrap();
+        let fi = fi_table(&net, u, yq, 2.0 * ln_t_lo - 10.0, LOGT_Y_STEP).unwrap();
         for stride in [1usize, 2] {
             for x_max in [1.0, 1e3, 1e6] {
                 let fast = GTable::new(&fi, stride, x_max, ln_t_lo);
@@ -422,10 +442,9 @@ fn slow_scenario_timing() {
         let t0 = std::time::Instant::now();
         let a = net.uniform_conditional_coverage(u, &th);
         let t1 = t0.elapsed().as_secs_f64();
-        let (kth, inner) = net.signal_scales(u);
         let yq = net.interference_upper_point(u).unwrap();
         let t0 = std::time::Instant::now();
-        let b = coverage_given_uk(&net, u, &th, &kth, &inner, yq);
+        let b = cov_at(&net, u, &th, yq);
         let t2 = t0.elapsed().as_secs_f64();
         t_all += t1;
         t_fb += t2;
@@ -602,9 +621,9 @@ fn direct_double_quadrature_at_k2(uniform: bool) {
         let got = if uniform {
             net.uniform_conditional_coverage(u, &th).unwrap()
         } else {
-            coverage_given_uk(&net, u, &th, &kth, &inner, yq).unwrap()
+            cov_at(&net, u, &th, yq).unwrap()
         };
-        let fi = FiTable::new(&net, u, yq, (yq * 1e-12).ln(), 1.0 / 64.0).unwrap();
+        let fi = fi_table(&net, u, yq, (yq * 1e-12).ln(), 1.0 / 64.0).unwrap();
         let gl = GaussLegendre::new(8);
         let ln_norm = 2f64.ln() + m * m.ln() - ln_gamma(m);
         let nodes: Vec<(f64, f64)> = (0..60)
@@ -662,10 +681,10 @@ fn matches_a_direct_quadrature_at_k1_for_small_and_non_integer_m() {
             },
             2500.0,
         );
-        let (kth, inner) = net.signal_scales(u);
+        let (kth, _) = net.signal_scales(u);
         let yq = net.interference_upper_point(u).unwrap();
-        let got = coverage_given_uk(&net, u, &th, &kth, &inner, yq).unwrap();
-        let fi = FiTable::new(&net, u, yq, (yq * 1e-14).ln(), 1.0 / 64.0).unwrap();
+        let got = cov_at(&net, u, &th, yq).unwrap();
+        let fi = fi_table(&net, u, yq, (yq * 1e-14).ln(), 1.0 / 64.0).unwrap();
         let gl = GaussLegendre::new(8);
         let s_top = 6f64.powf(2.0 * m);
         let ln_k = 2f64.ln() + m * m.ln() - ln_gamma(m) - (2.0 * m).ln();
