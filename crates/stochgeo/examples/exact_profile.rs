@@ -8,56 +8,22 @@
 //! `urban_noise_4ant_strongest_k2`, `high_rise_noise_limited_k1`; quantities: `curve`
 //! (16 thresholds, −10…20 dB) or `rate`.
 
+#[path = "../benches/common/mod.rs"]
+mod common;
+
 use std::time::Instant;
-use uavcomp_stochgeo::{
-    Analysis, Association, Channel, Environment, HeightLaw, Network, Noise,
-};
-
-fn urban(antennas: usize, association: Association, k: usize) -> Network {
-    let noise = Noise::new(20.0, 2e9, 10e6, 7.0).expect("noise");
-    Network::builder()
-        .k(k)
-        .channel(
-            Channel::environment(Environment::Urban)
-                .with_noise(noise)
-                .with_antennas(antennas)
-                .with_association(association),
-        )
-        .build()
-        .expect("network")
-}
-
-fn scenario(name: &str) -> Network {
-    match name {
-        "paper_k4" => Network::builder().build().expect("network"),
-        "urban_noise_k4" => urban(1, Association::NearestHorizontal, 4),
-        "urban_noise_8ant_strongest_k4" => urban(8, Association::StrongestAverage, 4),
-        "urban_noise_4ant_strongest_k2" => urban(4, Association::StrongestAverage, 2),
-        "high_rise_noise_limited_k1" => Network::builder()
-            .k(1)
-            .heights(HeightLaw::Fixed(100.0))
-            .density_per_km2(1.0)
-            .disk(2000.0)
-            .channel(
-                Channel::environment(Environment::HighRiseUrban)
-                    .with_noise(Noise::new(10.0, 2e9, 10e6, 7.0).expect("noise"))
-                    .with_antennas(8)
-                    .with_association(Association::StrongestAverage),
-            )
-            .build()
-            .expect("network"),
-        other => panic!("unknown scenario {other}"),
-    }
-}
+use uavcomp_stochgeo::Analysis;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let name = args.first().map_or("urban_noise_k4", String::as_str);
     let what = args.get(1).map_or("curve", String::as_str);
-    let net = scenario(name);
-    let th: Vec<f64> = (0..16)
-        .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
-        .collect();
+    if !common::NAMES.contains(&name) {
+        eprintln!("scenarios: {}", common::NAMES.join(", "));
+        std::process::exit(2);
+    }
+    let net = common::scenario(name);
+    let th = common::thresholds();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

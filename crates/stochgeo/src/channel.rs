@@ -5,8 +5,8 @@
 //!
 //! [`Channel::paper`] (the [`Default`]) is exactly the model of the paper: every link has the
 //! network's α and Nakagami m, no noise (SIR), one antenna, the k nearest UAVs by horizontal
-//! distance. Every other channel is analysed by `channel_analysis.rs` and simulated by the
-//! engine's channel drop; see `docs/model.md`, section "Channels".
+//! distance. Every channel is analysed by the one exact pipeline (`exact`, its link model in
+//! `exact/model.rs`) and simulated by the engine's channel drop; see `docs/model.md`, section "Channels".
 //!
 //! Received power of a link in state ξ ∈ {LoS, NLoS} at 3D distance d (m):
 //! P_t · G₁ · 10^{−η_ξ/10} · d^{−α_ξ} · g, with G₁ = (c/4πf)² the free-space gain at 1 m and g

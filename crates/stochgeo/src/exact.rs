@@ -105,11 +105,7 @@ pub(crate) enum InnerRule {
 impl InnerRule {
     /// Whether this is the product rule (the tests' reference).
     fn is_product(self) -> bool {
-        #[cfg(test)]
-        if self == Self::Product {
-            return true;
-        }
-        false
+        !matches!(self, Self::Best)
     }
 }
 

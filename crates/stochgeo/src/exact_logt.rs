@@ -235,7 +235,11 @@ fn solve(
             None => return Ok(None),
         }
     };
-    let laws: Vec<_> = model.laws.iter().map(|l| shared_law(l.m, l.omega)).collect();
+    let laws: Vec<_> = model
+        .laws
+        .iter()
+        .map(|l| shared_law(l.m, l.omega))
+        .collect();
     let t_hi = (gmax * y_q).sqrt();
     // P(A ≤ a) = P(m, m a²/Ω) ≤ (m a²/Ω)^m/Γ(m + 1): a_lo below which each component (and so
     // each mixture) holds ≤ LOW_MASS; the lowest c·a_lo over the states' components.

@@ -83,7 +83,7 @@ enum Kind {
     /// The paper's single state, nearest association.
     Paper,
     /// Any other link model.
-    Channel(Populations),
+    Channel(Box<Populations>),
 }
 
 /// The link model of a network for the exact route (see the module documentation).
@@ -127,7 +127,7 @@ impl<'a> Model<'a> {
                     valid: "> 0 when k > 1 or with the strongest association (unbounded path gains)",
                 });
             }
-            Kind::Channel(Populations::new(net))
+            Kind::Channel(Box::new(Populations::new(net)))
         };
         let laws = ch
             .states(net.alpha(), net.fading().m)
@@ -145,6 +145,16 @@ impl<'a> Model<'a> {
         })
     }
 
+    /// The model of `net` built from its populations even at the paper's channel (the
+    /// single state, nearest association), which [`Self::new`] tabulates in closed form: the
+    /// tests run the paper's channel through both and compare.
+    #[cfg(test)]
+    pub(crate) fn through_populations(net: &'a Network) -> Result<Self> {
+        let mut model = Self::new(net)?;
+        model.kind = Kind::Channel(Box::new(Populations::new(net)));
+        Ok(model)
+    }
+
     /// The conditioning nodes (x, weight × density): x = u_k for the nearest association,
     /// x = g_k (the k-th strongest average path gain) for the strongest.
     ///
@@ -152,7 +162,9 @@ impl<'a> Model<'a> {
     /// The strongest rule's errors.
     pub(crate) fn rule(&self) -> Result<Vec<(f64, f64)>> {
         match &self.kind {
-            Kind::Channel(p) if self.net.channel().association() == Association::StrongestAverage => {
+            Kind::Channel(p)
+                if self.net.channel().association() == Association::StrongestAverage =>
+            {
                 self.strongest_rule(p)
             }
             _ => Ok(self.net.exact_u_rule()),
@@ -205,7 +217,7 @@ impl<'a> Model<'a> {
             }
         }
         let inner = if self.net.k() > 1 {
-            self.serving_population(p, |xi| Region {
+            Self::serving_population(p, |xi| Region {
                 state: xi,
                 r: (0.0, rk),
                 w: (0.0, f64::INFINITY),
@@ -241,10 +253,16 @@ impl<'a> Model<'a> {
         let c = g.sqrt();
         let kth = weights
             .iter()
-            .map(|&w| if w > 0.0 { vec![(c, w / total)] } else { Vec::new() })
+            .map(|&w| {
+                if w > 0.0 {
+                    vec![(c, w / total)]
+                } else {
+                    Vec::new()
+                }
+            })
             .collect();
         let inner = if self.net.k() > 1 {
-            self.serving_population(p, |xi| Region {
+            Self::serving_population(p, |xi| Region {
                 state: xi,
                 r: (0.0, p.radius()),
                 w: (0.0, w_star[xi]),
@@ -266,9 +284,10 @@ impl<'a> Model<'a> {
 
     /// One serving term drawn from the populations `region(ξ)` (summed over the states): its
     /// scale mixture per state, c = √G_ξ(w), normalised to total weight 1.
-    fn serving_population(&self, p: &Populations, region: impl Fn(usize) -> Region) -> StateScales {
-        let nodes: Vec<Vec<(f64, f64)>> =
-            (0..p.states().len()).map(|xi| p.nodes(&region(xi))).collect();
+    fn serving_population(p: &Populations, region: impl Fn(usize) -> Region) -> StateScales {
+        let nodes: Vec<Vec<(f64, f64)>> = (0..p.states().len())
+            .map(|xi| p.nodes(&region(xi)))
+            .collect();
         let total: f64 = nodes.iter().flatten().map(|n| n.1).sum();
         nodes
             .into_iter()
@@ -310,8 +329,16 @@ impl<'a> Model<'a> {
     /// as (i/8)³, (i/8)⁵ at k = 1), mapped to ln g and split at every gain where the
     /// conditional laws kink (a state's w*(g) crossing h² or R² + h² at an end or knot h of
     /// the height law: there the k-th strongest's state law jumps for a fixed height — the
-    /// LoS-to-NLoS switch of high-rise urban — or kinks), 6 Gauss–Legendre nodes in ln g per
+    /// LoS-to-NLoS switch of high-rise urban — or kinks), 12 Gauss–Legendre nodes in ln g per
     /// piece, as (g, weight·(dv/d ln g)·Gamma_k(v(g))).
+    ///
+    /// Why 12 nodes: noise-limited, the conditional coverage is a step in g of width
+    /// ~1/√(N·m) in ln g (the serving gain concentrates with N antennas), sharper than the
+    /// Gamma(k) density the panels are graded for. Against the independent Laplace-derivative
+    /// route (`tests::k1_fixed_height_matches_the_laplace_derivative_route`: high-rise urban,
+    /// k = 1, H = 100 m, λ = 1 /km², 10–20 dBm, N = 1 and 8), 6 nodes were up to 4.4e-4 off
+    /// (N = 8, 10 dB; +9e-5 at 0 dB: the ~1e-4 that a 3.4·10⁷-drop simulation showed), 12
+    /// nodes ≤ 4.3e-6, 24 nodes ≤ 2e-6.
     ///
     /// Why in ln g: the conditional laws are functions of g; nodes placed in v need g(v), a
     /// root search per node, while here v(g) and dv/d ln g come from the populations at g
@@ -322,21 +349,14 @@ impl<'a> Model<'a> {
     /// [`Error::Quadrature`] when a panel edge cannot be found.
     fn strongest_rule(&self, p: &Populations) -> Result<Vec<(f64, f64)>> {
         const PANELS: usize = 8;
-        const POINTS: usize = 6;
+        const POINTS: usize = 12;
         let k = self.net.k();
         let kf = k as f64;
         let v_top = (kf + 8.0 * kf.sqrt() + 12.0).min(self.net.mean_count());
         let grade = if k == 1 { 5 } else { 3 };
-        let (hmin, hmax) = p.height_range();
         let r2 = p.radius() * p.radius();
         let ns = p.states().len();
-        let g_max = (0..ns)
-            .map(|xi| p.gain(xi, (hmin * hmin).max(1e-300)))
-            .fold(0.0, f64::max);
-        let g_min = (0..ns)
-            .map(|xi| p.gain(xi, r2 + hmax * hmax))
-            .fold(f64::INFINITY, f64::min);
-        let (x_lo, x_hi) = (g_min.ln(), g_max.ln());
+        let (x_lo, x_hi) = log_gain_bracket(p);
         let mut edges: Vec<f64> = vec![x_hi];
         for i in 1..=PANELS {
             let v = v_top * (i as f64 / PANELS as f64).powi(grade);
@@ -500,6 +520,21 @@ fn strongest_state_density(p: &Populations, g: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The range of ln g (g the average path gain) over the disk and the heights: [ln of the
+/// weakest gain at (R, Hmax), ln of the strongest at (0, Hmin)].
+fn log_gain_bracket(p: &Populations) -> (f64, f64) {
+    let (hmin, hmax) = p.height_range();
+    let r2 = p.radius() * p.radius();
+    let ns = p.states().len();
+    let g_max = (0..ns)
+        .map(|xi| p.gain(xi, (hmin * hmin).max(1e-300)))
+        .fold(0.0, f64::max);
+    let g_min = (0..ns)
+        .map(|xi| p.gain(xi, r2 + hmax * hmax))
+        .fold(f64::INFINITY, f64::min);
+    (g_min.ln(), g_max.ln())
+}
+
 /// ln g with Λ(G > g) = v, g within e^{x_lo…x_hi}: bisection safeguarded by the bracket with
 /// Newton steps from the density dΛ/d ln g (at most 100 steps; to 1e-12 in ln g).
 ///
@@ -525,8 +560,7 @@ fn log_gain_for_count(p: &Populations, v: f64, (x_lo, x_hi): (f64, f64)) -> Resu
         } else {
             0.5 * (lo + hi)
         };
-        if (next - x).abs() <= 1e-12 * x.abs().max(1.0) || hi - lo <= 1e-12 * x.abs().max(1.0)
-        {
+        if (next - x).abs() <= 1e-12 * x.abs().max(1.0) || hi - lo <= 1e-12 * x.abs().max(1.0) {
             return Ok(next);
         }
         x = next;
@@ -537,3 +571,6 @@ fn log_gain_for_count(p: &Populations, v: f64, (x_lo, x_hi): (f64, f64)) -> Resu
         error: hi - lo,
     })
 }
+
+#[cfg(test)]
+mod tests;

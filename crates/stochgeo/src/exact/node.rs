@@ -43,7 +43,10 @@ pub(super) type Tables = Vec<GridTables>;
 impl Model<'_> {
     /// The grid tables for the route's first T grid, one per link state.
     pub(super) fn tables(&self) -> Tables {
-        self.laws.iter().map(|l| GridTables::new(T_GRID, l.m)).collect()
+        self.laws
+            .iter()
+            .map(|l| GridTables::new(T_GRID, l.m))
+            .collect()
     }
 
     /// The values of `want` at the conditioning node x given its conditional laws `cond`
@@ -54,7 +57,23 @@ impl Model<'_> {
     ///
     /// # Errors
     /// [`Error::Quadrature`] when neither grid reaches its accuracy; the tables' errors.
-    pub(super) fn node(&self, want: Want<'_>, tabs: &Tables, cond: &Conditional) -> Result<Vec<f64>> {
+    pub(super) fn node(
+        &self,
+        want: Want<'_>,
+        tabs: &Tables,
+        cond: &Conditional,
+    ) -> Result<Vec<f64>> {
+        self.node_from(want, tabs, cond, T_GRID)
+    }
+
+    /// [`Self::node`] with the first uniform grid of `n0` points (the tests compare grids).
+    pub(super) fn node_from(
+        &self,
+        want: Want<'_>,
+        tabs: &Tables,
+        cond: &Conditional,
+        n0: usize,
+    ) -> Result<Vec<f64>> {
         let (gmin, gmax) = match want {
             Want::Coverage(thresholds) => {
                 let pos: Vec<f64> = thresholds.iter().copied().filter(|&g| g > 0.0).collect();
@@ -99,7 +118,7 @@ impl Model<'_> {
         if self.atoms_unresolvable(cond, t_max) {
             return fallback(GridOutcome::Refine, t_max);
         }
-        let mut n = T_GRID;
+        let mut n = n0;
         let mut fi = InterferenceGrid::new();
         // At most three refinements of the grid and eight widenings of t_max.
         let (mut refined, mut widened) = (0, 0);
@@ -114,7 +133,6 @@ impl Model<'_> {
                 cond,
                 &mut fi,
             )? {
-                ref o if std::env::var("A2_DEBUG").is_ok() && { eprintln!("node t_max={t_max:e} t_cover={t_cover:e} n={n} outcome={}", match o { GridOutcome::Done(_) => "done", GridOutcome::Refine => "refine", GridOutcome::Widen => "widen"}); false } => unreachable!(),
                 GridOutcome::Done(v) => return Ok(v),
                 GridOutcome::Refine if n < MAX_T_GRID && refined < 3 => {
                     n *= 2;
@@ -316,11 +334,9 @@ impl Model<'_> {
         // t_max is above the mean); a grid whose `lost` exceeds the bound by more than the
         // mixtures' resolution tolerances has lost mass inside [0, t_max] instead, and its
         // values would be wrong by that much: refused, never accepted.
-        if lost > signal_tail_bound(t_moments, t_max) + self.net.k() as f64 * RESOLUTION_TOLERANCE
-        {
+        if lost > signal_tail_bound(t_moments, t_max) + self.net.k() as f64 * RESOLUTION_TOLERANCE {
             return Ok(GridOutcome::Refine);
         }
-        if std::env::var("A2_DEBUG").is_ok() { eprintln!("  lost={lost:e} dropped={dropped:e} bound={:e}", signal_tail_bound(t_moments, t_max)); }
         // `lost` holds the atoms' products the convolutions dropped at t = 0 (≤ the tolerance
         // checked above), which the rate's bracket of the mass beyond t_max puts up to
         // ln(1 + x_max) nats from their true place (SINR ≈ 0), and which no widening
@@ -362,7 +378,12 @@ impl Model<'_> {
             let low = t_lo * t_lo / gmax - s2;
             let floor = NOISE_FLOOR_RATIO * s2;
             let low = if low > 0.0 { low.min(floor) } else { floor };
-            (low.ln(), (t_max * t_max / gmin - s2).max(low * std::f64::consts::E).ln())
+            (
+                low.ln(),
+                (t_max * t_max / gmin - s2)
+                    .max(low * std::f64::consts::E)
+                    .ln(),
+            )
         } else {
             ((t_lo * t_lo / gmax).ln(), (t_max * t_max / gmin).ln())
         };

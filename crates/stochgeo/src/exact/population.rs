@@ -200,7 +200,7 @@ impl Populations {
     /// table, whose error is measured there (`InterferenceTable::uniform_height_nodes`).
     pub(crate) fn nodes(&self, reg: &Region) -> Vec<(f64, f64)> {
         let (lo, hi) = self.w_range(reg);
-        if !(hi > lo && lo > 0.0) || !hi.is_finite() {
+        if !(hi > lo && lo > 0.0 && hi.is_finite()) {
             return Vec::new();
         }
         let (ra2, rb2) = (reg.r.0 * reg.r.0, reg.r.1 * reg.r.1);
@@ -289,4 +289,3 @@ impl Populations {
         self.nodes(reg).iter().map(|n| n.1).sum()
     }
 }
-

@@ -3,7 +3,7 @@
 
 use super::UPPER_POINT_TAIL;
 use super::density::GridTables;
-use crate::toolkit::interp::Hermite;
+use crate::toolkit::interp::{Hermite, partition};
 
 /// An upper bound on P(T > t) for a law on [0, ∞) with mean μ and variance σ² (`moments`):
 /// min(1, μ/t) (Markov) and, for t > μ, σ²/(σ² + (t − μ)²) (Cantelli). A mean that is not
@@ -207,7 +207,7 @@ impl NoisySum<'_> {
             for i in first..smooth {
                 let j = node(i);
                 let (mut num, mut area, mut reach) = (0.0, 0.0, 0.0);
-                if j >= 1 && j - 1 >= c0 {
+                if j > c0 {
                     let (_, m1, b) = at(j - 1);
                     num += m1;
                     area += 0.5 * dt * dt;
@@ -305,20 +305,6 @@ impl NoisySum<'_> {
         }
         (m0, m1, reach)
     }
-}
-
-/// The number of leading indices in 0..n where `pred` holds (`pred` true then false).
-fn partition(n: usize, pred: impl Fn(usize) -> bool) -> usize {
-    let (mut a, mut b) = (0, n);
-    while a < b {
-        let mid = a + (b - a) / 2;
-        if pred(mid) {
-            a = mid + 1;
-        } else {
-            b = mid;
-        }
-    }
-    a
 }
 
 /// The SINR rate's test function G(a) = E[ln(1 + min(e^a/(I + σ²), x_max))] (nats) at

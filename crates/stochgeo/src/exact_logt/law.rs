@@ -194,12 +194,7 @@ impl PartialMoments {
     /// positions differ from the per-node ln z by ≤ N·2h·1e-16 ≈ 2e-13 in ln z, a change of
     /// ≤ 1e-12 relative in t and far below the table's 6e-14 in P). Other h: [`Law::p`] per
     /// node. (`tests::partial_moments_match_gamma_p_per_node`: against gamma_p node by node.)
-    pub(super) fn new(
-        groups: &[(&Law, &[(f64, f64)])],
-        ln_t_lo: f64,
-        h: f64,
-        n: usize,
-    ) -> Self {
+    pub(super) fn new(groups: &[(&Law, &[(f64, f64)])], ln_t_lo: f64, h: f64, n: usize) -> Self {
         let mut c = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         // Per component, beyond z_big its full moments are added from that node on: a
         // difference array, prefix-summed at the end.

@@ -238,7 +238,12 @@ fn fast_shift_operator_matches_the_direct_sum() {
         let (kth, inner) = net.signal_scales(u);
         let yq = match net.interference_upper_point(u).unwrap() {
             y if y.is_finite() => y,
-            _ => { let model = Model::new(&net).unwrap(); far_upper_point(&model, &model.conditional(u, false).unwrap()).unwrap().unwrap() },
+            _ => {
+                let model = Model::new(&net).unwrap();
+                far_upper_point(&model, &model.conditional(u, false).unwrap())
+                    .unwrap()
+                    .unwrap()
+            }
         };
         let f = net.fading();
         let law = Law::new(f.m, f.omega);
@@ -395,7 +400,12 @@ fn rate_test_function_window_sums_match_the_direct_sum() {
     for (net, u) in two_nodes() {
         let yq = match net.interference_upper_point(u).unwrap() {
             y if y.is_finite() => y,
-            _ => { let model = Model::new(&net).unwrap(); far_upper_point(&model, &model.conditional(u, false).unwrap()).unwrap().unwrap() },
+            _ => {
+                let model = Model::new(&net).unwrap();
+                far_upper_point(&model, &model.conditional(u, false).unwrap())
+                    .unwrap()
+                    .unwrap()
+            }
         };
         let ln_t_lo = 0.5 * yq.ln() - 30.0;
         let fi = fi_table(&net, u, yq, 2.0 * ln_t_lo - 10.0, LOGT_Y_STEP).unwrap();

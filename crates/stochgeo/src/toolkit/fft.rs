@@ -82,15 +82,6 @@ impl Convolver {
             .process_outofplace_with_scratch(&mut self.a, out, &mut self.scratch);
     }
 
-    /// The real part of the inverse transform of `spec` (length L), normalised by 1/L: the
-    /// circular convolution whose spectrum `spec` is, all L values. `spec` is used as work
-    /// space.
-    pub(crate) fn inverse(&mut self, spec: &mut [Complex64]) -> &[Complex64] {
-        self.inv
-            .process_outofplace_with_scratch(spec, &mut self.b, &mut self.scratch);
-        &self.b
-    }
-
     /// The spectrum of `x` multiplied by `other` (length L), inverted: the full linear
     /// convolution of `x` with the sequence of spectrum `other`, unnormalised (multiply by
     /// 1/L), as the complex buffer of length L.
@@ -145,17 +136,6 @@ mod tests {
                 "{i}: {} vs {direct}",
                 got[i]
             );
-        }
-        // The inverse of a product of spectra: the same convolution.
-        let mut spec: Vec<Complex64> = c
-            .spectrum(&f)
-            .iter()
-            .zip(&g_hat)
-            .map(|(a, b)| a * b)
-            .collect();
-        let back: Vec<f64> = c.inverse(&mut spec).iter().map(|z| z.re * norm).collect();
-        for i in 0..73 {
-            assert!((back[i] - got[i]).abs() < 1e-14);
         }
     }
 }

@@ -164,7 +164,7 @@ impl Hermite {
 }
 
 /// The number of leading indices in 0..n where `pred` holds (`pred` true then false).
-fn partition(n: usize, pred: impl Fn(usize) -> bool) -> usize {
+pub(crate) fn partition(n: usize, pred: impl Fn(usize) -> bool) -> usize {
     let (mut a, mut b) = (0, n);
     // Bisection: at most ⌈log₂(n + 1)⌉ steps.
     while a < b {

@@ -1,7 +1,10 @@
-//! The ergodic rate's shared pieces: R = E[ln(1 + SINR)] = ∫₀^∞ P(SINR > e^τ − 1) dτ (nats)
-//! by a threshold integral with its tail check, and the guards that refuse a value that is not
-//! a number instead of reporting it (a NaN rate must never become 0 nats).
+//! The ergodic rate's shared pieces: the tail check of a truncated rate, the guards that
+//! refuse a value that is not a number instead of reporting it (a NaN rate must never become
+//! 0 nats), and (for the tests) R = E[ln(1 + SINR)] = ∫₀^∞ P(SINR > e^τ − 1) dτ (nats) by a
+//! threshold integral over any route's coverage: the independent check of the exact route's
+//! rate, which convolves F_I with its kernels instead.
 
+#[cfg(test)]
 use crate::numerics::GaussLegendre;
 use crate::{Error, Result};
 
@@ -10,11 +13,13 @@ use crate::{Error, Result};
 /// NLoS link against LoS interferers gives SIR ≪ 1 with a power-law tail (unit panels from
 /// τ = 0 were 6.3e-4 nats off at k = 1; decades below 1e-3 missing cost 1.7e-3 nats at
 /// high-rise urban, k = 1). Above τ = 1 unit panels follow.
+#[cfg(test)]
 const GRADED_EDGES: [f64; 14] = [
     0.0, 1e-6, 1e-5, 1e-4, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0,
 ];
 
 /// Gauss–Legendre points per panel of the threshold integral.
+#[cfg(test)]
 const RATE_PANEL_POINTS: usize = 8;
 
 /// The largest P(SINR > e^τ_end − 1) at which a threshold integral truncated at τ_end is
@@ -33,6 +38,7 @@ pub(crate) const RATE_TAIL_TOLERANCE: f64 = 1e-6;
 ///
 /// # Errors
 /// The coverage's errors.
+#[cfg(test)]
 pub(crate) fn threshold_integral(
     tau_end: u32,
     coverage: impl FnOnce(&[f64]) -> Result<Vec<f64>>,
