@@ -4,6 +4,7 @@
 
 mod density;
 mod lattice;
+mod logt;
 pub(crate) mod model;
 mod node;
 mod population;
@@ -213,7 +214,7 @@ impl Network {
     /// (against the independent closed k = 1 route, which uses no grid and no inversion:
     /// 5.1e-6 at −6 dB, ≤ 2e-6 elsewhere over −10…30 dB; at k = 2 < 1e-6 of a direct double
     /// quadrature per u_k node; at the paper's k = 4, 5.9e-7 of the ln t route of
-    /// `exact_logt`), dominated by the grids.
+    /// `exact::logt`), dominated by the grids.
     ///
     /// # Errors
     /// [`Error::Quadrature`] when the grid cannot resolve the densities or the truncation

@@ -25,7 +25,6 @@ mod distance;
 mod error;
 mod evaluator;
 mod exact;
-mod exact_logt;
 mod lemmas;
 mod network;
 pub mod numerics;

@@ -144,7 +144,7 @@ enum ExactStrategy {
     ClosedK1 { m: u32 },
     /// Every other network, whatever its channel: the link model's conditioning rule and
     /// conditional laws (`exact/model.rs`), the uniform T grid with the ln t strategy as its
-    /// fallback (`exact.rs`, `exact_logt.rs`).
+    /// fallback (`exact.rs`, `exact/logt.rs`).
     Grid,
 }
 

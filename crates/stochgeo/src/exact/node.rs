@@ -1,7 +1,7 @@
 //! One conditioning node of the exact route, the same strategy sequence for every channel:
 //! the uniform T grid (densities of the per-state scale mixtures, k − 1 FFT convolutions,
 //! the memoised F_I lattice, the sums) with its refusals — refine the grid, widen it — and
-//! the ln t grid (`exact_logt`) where the uniform grid refuses.
+//! the ln t grid (`exact::logt`) where the uniform grid refuses.
 
 use super::density::{
     ENDPOINT_CORRECTION_TOLERANCE, GridTables, add_nakagami_mixture, convolve_repeatedly,
@@ -93,10 +93,10 @@ impl Model<'_> {
         let mut t_max = t_mom.min(t_cover);
         let fallback = |outcome: GridOutcome, t_max: f64| -> Result<Vec<f64>> {
             // The uniform grid refuses: the grid in ln t where it reaches its accuracy
-            // (`exact_logt`, coverage and rate), else this typed error.
+            // (`exact::logt`, coverage and rate), else this typed error.
             let fallback = match want {
-                Want::Coverage(th) => crate::exact_logt::coverage_given_uk(self, cond, th, y_q),
-                Want::Rate { x_max } => crate::exact_logt::rate_given_uk(self, cond, x_max, y_q),
+                Want::Coverage(th) => super::logt::coverage_given_uk(self, cond, th, y_q),
+                Want::Rate { x_max } => super::logt::rate_given_uk(self, cond, x_max, y_q),
             };
             if let Ok(v) = fallback {
                 return Ok(v);
@@ -150,7 +150,7 @@ impl Model<'_> {
                     // exact only to second order in dt) where the functional varies, so a
                     // coarser grid is not accepted silently (a twice-widened grid at fixed n
                     // once gave a node 1.0e-4 nats off its own coverage integral). Beyond
-                    // [`MAX_T_GRID`] the node goes to the ln t grid (`exact_logt`).
+                    // [`MAX_T_GRID`] the node goes to the ln t grid (`exact::logt`).
                     if matches!(want, Want::Rate { .. }) {
                         n *= 2;
                     }

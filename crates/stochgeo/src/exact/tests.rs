@@ -201,7 +201,7 @@ fn logt_coverage(net: &Network, u: f64, th: &[f64]) -> Result<Vec<f64>> {
     let model = Model::new(net)?;
     let cond = model.conditional(u, false)?;
     let y_q = net.interference_upper_point(u)?;
-    crate::exact_logt::coverage_given_uk(&model, &cond, th, y_q)
+    super::logt::coverage_given_uk(&model, &cond, th, y_q)
 }
 
 /// The ln t grid's truncated rate and P(SIR > x_max) at one u_k node of `net`.
@@ -209,7 +209,7 @@ fn logt_rate(net: &Network, u: f64, x_max: f64) -> Result<Vec<f64>> {
     let model = Model::new(net)?;
     let cond = model.conditional(u, false)?;
     let y_q = net.interference_upper_point(u)?;
-    crate::exact_logt::rate_given_uk(&model, &cond, x_max, y_q)
+    super::logt::rate_given_uk(&model, &cond, x_max, y_q)
 }
 
 #[test]
@@ -237,7 +237,7 @@ fn uniform_route_agrees_with_the_ln_t_grid_where_t_sits_in_the_first_cell() {
     // within a cell of 0, where the trapezoid convolutions drop the atom products. Before
     // the check on that loss (and on `lost` against the moments' tail bound) the uniform
     // route accepted these nodes with 52 % of T's mass "beyond t_max": conditional rates
-    // of 9.55 nats where the ln t grid (exact_logt, an independent method: test-function
+    // of 9.55 nats where the ln t grid (exact::logt, an independent method: test-function
     // convolutions against exact partial moments) gives 4.16, and P(SIR > e¹⁴ | u_k) of
     // 0.53 instead of 1.9e-3. Whatever route answers, the values must agree with it.
     let net = Network::builder()

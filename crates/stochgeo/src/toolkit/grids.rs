@@ -7,7 +7,7 @@ pub(crate) const Y_GRID: usize = 96;
 
 /// The least density of an F_I grid, points per unit of ln y. With the fourth-order Hermite
 /// slopes the interpolation error falls as h⁴: against the direct double quadrature at k = 2
-/// (`exact_logt::tests::uniform_route_matches_a_direct_double_quadrature_at_k2`) 6 points per
+/// (`exact::logt::tests::uniform_route_matches_a_direct_double_quadrature_at_k2`) 6 points per
 /// unit left 2.5e-6 (1.6e-5 with Catmull–Rom slopes), 8 leave < 1e-6, at ≈ 4/3 of the
 /// inversions.
 pub(crate) const Y_PER_UNIT: f64 = 8.0;

@@ -32,7 +32,7 @@ pub(crate) fn interp(x0: f64, dx: f64, f: &[f64], x: f64) -> f64 {
 /// dominated the exact route — F_I on 6 points per unit of ln y put P(SIR > γ | u_k) up to
 /// 1.6e-5 off a direct double quadrature at k = 2 (m = 2, u_k = 2.5, 0 dB), 4.3e-5 on the
 /// paper's k = 4 curve. Fourth-order slopes make the error O(h⁴) for the same samples
-/// (`exact_logt::tests::uniform_route_matches_a_direct_double_quadrature_at_k2`).
+/// (`exact::logt::tests::uniform_route_matches_a_direct_double_quadrature_at_k2`).
 pub(crate) fn hermite_slope(f: &[f64], j: usize) -> f64 {
     let n = f.len();
     if j >= 2 && j + 2 < n {

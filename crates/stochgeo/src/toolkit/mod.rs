@@ -9,7 +9,7 @@
 //! * [`psi`]: the interference's Ψ / Laplace table and its checked Euler inversion (with its
 //!   block extensions).
 //!
-//! The routes (`exact` with its ln t fallback `exact_logt`, the Gamma routes) bring the model
+//! The routes (`exact` with its ln t fallback `exact::logt`, the Gamma routes) bring the model
 //! and call these parts;
 //! only the Ψ table's builders read the network's geometry.
 

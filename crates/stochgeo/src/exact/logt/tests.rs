@@ -1,4 +1,4 @@
-//! Unit tests of `exact_logt` (a sibling file: the module itself holds no test code).
+//! Unit tests of `exact::logt` (a sibling file: the module itself holds no test code).
 
 use super::law::P_TABLE_X0;
 use super::*;

@@ -49,7 +49,7 @@
 //! inversions by the one-pass [`InterferenceTable::cdf`] (≤ 1e-10 from the per-s inversion),
 //! now the largest part (~300 inversions at heights near 0).
 
-use crate::exact::model::{Conditional, Model, StateScales};
+use super::model::{Conditional, Model, StateScales};
 use crate::numerics::{gamma_p, gamma_q, ln_gamma};
 use crate::{Error, Result};
 use num_complex::Complex64;
