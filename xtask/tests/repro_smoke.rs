@@ -46,8 +46,10 @@ fn check_figures(out: &Path) {
         .chain([
             ("serving", "serving_time"),
             ("serving", "serving_speed"),
+            ("serving", "serving_links"),
             ("claims", "coverage_vs_k"),
             ("channel", "channel"),
+            ("design", "design"),
         ]);
     for (fig, stem) in figures {
         let path = out.join(fig).join(format!("{stem}.layout.json"));

@@ -283,3 +283,37 @@ pub(crate) fn thresholds_db(obj: &Bound<'_, PyAny>) -> PyResult<RealArray> {
     }
     Ok(a)
 }
+
+/// A file's structure given as a dict, or the path of the TOML file.
+pub(crate) enum DictOrPath<T> {
+    /// The dict, read into `T` through JSON (serde's checks: unknown keys, wrong types).
+    Dict(T),
+    /// The path (str or os.PathLike).
+    Path(std::path::PathBuf),
+}
+
+/// Reads `obj` (argument `name`) as a dict of `T`'s structure or as the path of a TOML
+/// `what` file (study, problem).
+pub(crate) fn dict_or_path<T: serde::de::DeserializeOwned>(
+    name: &str,
+    what: &str,
+    obj: &Bound<'_, PyAny>,
+) -> PyResult<DictOrPath<T>> {
+    if let Ok(dict) = obj.cast::<pyo3::types::PyDict>() {
+        let py = obj.py();
+        let json: String = py
+            .import(intern!(py, "json"))?
+            .call_method1(intern!(py, "dumps"), (dict,))?
+            .extract()?;
+        return serde_json::from_str(&json)
+            .map(DictOrPath::Dict)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("invalid {name}: {e}")));
+    }
+    obj.extract().map(DictOrPath::Path).map_err(|_| {
+        wrong_type(
+            name,
+            &format!("a path (str or os.PathLike) to a TOML {what} file or a dict"),
+            obj,
+        )
+    })
+}

@@ -119,8 +119,8 @@ impl Kind {
     /// A CLI-library error (studies, scenarios): by its innermost error (an error with a
     /// context — the file, the point — keeps its class): the model's and the engine's as
     /// above, an analysis that cannot answer `UnsupportedError` (a bad parameter
-    /// `ValueError`), a missing file `FileNotFoundError`, other I/O `RuntimeError`, bad input
-    /// `ValueError`.
+    /// `ValueError`), a design the analysis cannot answer `UnsupportedError`, a missing file
+    /// `FileNotFoundError`, other I/O `RuntimeError`, bad input `ValueError`.
     fn of_cli(e: &uavcomp_cli::Error) -> Self {
         use uavcomp_cli::Error as E;
         match e.root() {
@@ -130,8 +130,19 @@ impl Kind {
                 stochgeo::Error::InvalidParameter { .. } => Self::Value,
                 _ => Self::Unsupported,
             },
-            E::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => Self::NotFound,
+            E::Io { source, .. } | E::Input { source, .. }
+                if source.kind() == std::io::ErrorKind::NotFound =>
+            {
+                Self::NotFound
+            }
             E::Io { .. } => Self::Runtime,
+            // A design the analysis cannot answer (a corner it refuses, a point where it
+            // cannot reach its accuracy, an objective not implemented yet).
+            E::Design(
+                design::Error::Unsupported { .. }
+                | design::Error::NotYet { .. }
+                | design::Error::Evaluation { .. },
+            ) => Self::Unsupported,
             _ => Self::Value,
         }
     }

@@ -3,11 +3,13 @@
 
 use control::{Graph, Tracking, UePath, Vec3};
 use montecarlo::DropSampler;
-use rand::{Rng, RngExt};
 use serde::Serialize;
 use stochgeo::{Network, Region};
 
 use crate::error::{Result, invalid};
+use crate::field::{Field, Interferers, MAX_MEAN_UAVS, check_extended_count, user_reach};
+use crate::links::{Blockage, DEFAULT_CARRIER_HZ, Fading, UMA_LOS_CORRELATION_DISTANCE};
+use crate::motion::Motion;
 
 /// Drops per chunk of [`run`](crate::run): each chunk has its own RNG stream (seed, chunk index). Smaller
 /// than the engine's [`montecarlo::CHUNK`] (4096) because one drop here is a whole trajectory
@@ -15,21 +17,17 @@ use crate::error::{Result, invalid};
 /// over the threads.
 pub const CHUNK: u64 = 8;
 
-/// Radius R₀ of Q₀ for the serving swarm (m): the case study's R₀ = 0 ("every impulse acts"),
-/// raised to 1 µm so that the rounding of p_i − (p_i − p_0) − p_0 (≈ 1e-13 m) in a swarm that is
-/// exactly in formation does not count as an error that needs an impulse.
+/// Default radius R₀ of Q₀ for the serving swarm (m): the case study's R₀ = 0 ("every impulse
+/// acts"), raised to 1 µm so that the rounding of p_i − (p_i − p_0) − p_0 (≈ 1e-13 m) in a swarm
+/// that is exactly in formation does not count as an error that needs an impulse.
 pub const R0: f64 = 1e-6;
 
-/// Largest user speed accepted (m/s).
-pub const MAX_SPEED: f64 = 100.0;
 /// Largest horizon accepted (s).
 pub const MAX_HORIZON: f64 = 3600.0;
 /// Largest number of output times per drop.
 pub const MAX_OUTPUTS: usize = 100_000;
 /// Largest number of impulses per drop (horizon / τ).
 pub const MAX_IMPULSES: f64 = 2e6;
-/// Largest mean number of UAVs per drop λπR² (bounds the memory of one drop).
-pub const MAX_MEAN_UAVS: f64 = 1e5;
 /// Largest number of drops of one [`run`](crate::run).
 pub const MAX_DROPS: u64 = 1 << 40;
 
@@ -39,100 +37,6 @@ pub const SIR_HIST_LO_DB: f64 = -30.0;
 /// Upper edge of the SIR histogram (dB).
 pub const SIR_HIST_HI_DB: f64 = 50.0;
 pub(crate) const SIR_BINS: usize = 80;
-
-/// How the user moves; every path starts at the origin (the centre of the network's disk).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
-pub enum Motion {
-    /// A static user at the origin.
-    Static,
-    /// A straight line at `speed` (m/s) with a heading drawn uniformly per drop.
-    Straight {
-        /// Speed (m/s).
-        speed: f64,
-    },
-    /// The zigzag of Section IV-C (headings +45°, −45°, +45°, turns at 20 s and 25 s) at
-    /// `speed` (m/s).
-    Zigzag {
-        /// Speed (m/s).
-        speed: f64,
-    },
-    /// A random-waypoint walk without pauses: waypoints uniform in the disk of radius `radius`
-    /// (m) around the origin, visited at `speed` (m/s).
-    RandomWaypoint {
-        /// Speed (m/s).
-        speed: f64,
-        /// Radius of the waypoint disk (m).
-        radius: f64,
-    },
-}
-
-impl Motion {
-    /// The user's speed (m/s).
-    pub fn speed(&self) -> f64 {
-        match *self {
-            Self::Static => 0.0,
-            Self::Straight { speed }
-            | Self::Zigzag { speed }
-            | Self::RandomWaypoint { speed, .. } => speed,
-        }
-    }
-
-    /// The same kind of motion at another speed (m/s); `Static` stays static.
-    pub fn with_speed(self, speed: f64) -> Self {
-        match self {
-            Self::Static => Self::Static,
-            Self::Straight { .. } => Self::Straight { speed },
-            Self::Zigzag { .. } => Self::Zigzag { speed },
-            Self::RandomWaypoint { radius, .. } => Self::RandomWaypoint { speed, radius },
-        }
-    }
-
-    fn validate(&self) -> Result<()> {
-        let s = self.speed();
-        if !(0.0..=MAX_SPEED).contains(&s) {
-            return Err(invalid("user speed (m/s)", s, "in [0, MAX_SPEED = 100]"));
-        }
-        if let Self::RandomWaypoint { radius, .. } = *self
-            && !(radius > 0.0 && radius.is_finite())
-        {
-            return Err(invalid("waypoint radius (m)", radius, "> 0 and finite"));
-        }
-        Ok(())
-    }
-
-    /// The path of one drop (draws from `rng` for the random kinds). A waypoint walk gets
-    /// enough waypoints to last `horizon` (s): each leg is at least 1 mm long.
-    pub(crate) fn path<R: Rng + ?Sized>(&self, horizon: f64, rng: &mut R) -> Result<UePath> {
-        let p = match *self {
-            Self::Static | Self::RandomWaypoint { speed: 0.0, .. } => {
-                UePath::stationary([0.0, 0.0])
-            }
-            Self::Straight { speed } => UePath::straight(
-                [0.0, 0.0],
-                speed,
-                std::f64::consts::TAU * rng.random::<f64>(),
-            ),
-            Self::Zigzag { speed } => UePath::zigzag([0.0, 0.0], speed),
-            Self::RandomWaypoint { speed, radius } => {
-                let need = speed * horizon;
-                let mut len = 0.0;
-                let mut prev = [0.0, 0.0];
-                let mut w = Vec::new();
-                // Bounded: the expected leg is ≈ 0.9·radius, and at most MAX_LEGS − 1 legs.
-                while len <= need && w.len() + 1 < control::MAX_LEGS {
-                    let r = radius * rng.random::<f64>().sqrt();
-                    let phi = std::f64::consts::TAU * rng.random::<f64>();
-                    let q = [r * phi.cos(), r * phi.sin()];
-                    len += (q[0] - prev[0]).hypot(q[1] - prev[1]).max(1e-3);
-                    prev = q;
-                    w.push(q);
-                }
-                UePath::through_waypoints([0.0, 0.0], &w, speed)
-            }
-        };
-        Ok(p?)
-    }
-}
 
 /// The three ways of serving the moving user, evaluated on common random numbers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
@@ -170,23 +74,40 @@ pub struct ServingConfig {
     motion: Motion,
     horizon: f64,
     dt_out: f64,
-    coherence: f64,
+    fading: Fading,
+    blockage: Blockage,
+    field: Field,
+    interferers: Interferers,
     tau: f64,
     delta_x: f64,
     delta_v: f64,
     c: f64,
     vmax: f64,
+    r0: f64,
+    /// The averaging window (s) asked for, if any.
+    window: Option<f64>,
     thresholds_db: Vec<f64>,
     times: Vec<f64>,
+    /// Each output time's averaging window, and the windows' (start, end) times (s).
+    window_of: Vec<usize>,
+    windows: Vec<(f64, f64)>,
+    /// ρ² of the fading over one output step (Gauss–Markov), fixed by the motion's speed.
+    rho2: Option<f64>,
 }
 
 /// Unchecked parameters of a [`ServingConfig`].
 ///
-/// Defaults: the zigzag at 10 m/s, horizon 40 s, output every 0.1 s, fading coherence
-/// interval 0.1 s, the tracking case study's τ = 0.02 s, δx^max = 0.2 m, δv^max = 0.2 m/s,
-/// c = 0.1, vmax = 20 m/s, thresholds −5, 0, 5 dB. The links are the network's own: its
-/// channel (link states, path gains, fading, antennas, noise, association) through the Monte
-/// Carlo engine's link model.
+/// Defaults: the zigzag at 10 m/s, horizon 40 s, output every 0.1 s; Gauss–Markov fading at
+/// the channel's carrier (its link budget's, else [`DEFAULT_CARRIER_HZ`] = 2 GHz), blockage
+/// correlated over [`UMA_LOS_CORRELATION_DISTANCE`] = 50 m, the disk following the user,
+/// hovering interferers; the tracking case study's τ = 0.02 s, δx^max = 0.2 m,
+/// δv^max = 0.2 m/s, c = 0.1, vmax = 20 m/s, R₀ = [`R0`]; thresholds −5, 0, 5 dB. The links
+/// are the network's own: its channel (link states, path gains, fading, antennas, noise,
+/// association) through the Monte Carlo engine's link model.
+///
+/// Independent links on the start's disk (every link redrawn each coherence interval, the
+/// interferers on the disk centred at the user's start):
+/// `.fading(Fading::Block { coherence }).blockage(Blockage::Independent).field(Field::StartDisk)`.
 #[derive(Clone, Debug)]
 pub struct ServingBuilder {
     cfg: ServingConfig,
@@ -208,9 +129,30 @@ impl ServingBuilder {
         self.cfg.dt_out = dt;
         self
     }
-    /// Fading coherence interval (s): the fading is redrawn whenever ⌊t / T_c⌋ changes.
-    pub fn coherence(mut self, t: f64) -> Self {
-        self.cfg.coherence = t;
+    /// How the links' fading evolves ([`Fading`]).
+    pub fn fading(mut self, f: Fading) -> Self {
+        self.cfg.fading = f;
+        self
+    }
+    /// How the links' LoS/NLoS states evolve ([`Blockage`]; no effect on one-state channels).
+    pub fn blockage(mut self, b: Blockage) -> Self {
+        self.cfg.blockage = b;
+        self
+    }
+    /// Which UAVs the user sees ([`Field`]).
+    pub fn field(mut self, f: Field) -> Self {
+        self.cfg.field = f;
+        self
+    }
+    /// How the UAVs outside the swarm move ([`Interferers`]).
+    pub fn interferers(mut self, i: Interferers) -> Self {
+        self.cfg.interferers = i;
+        self
+    }
+    /// Radius R₀ of the tracking's Q₀ (m), >= 0: impulses act only on errors beyond it, so R₀
+    /// sets how often the swarm communicates.
+    pub fn r0(mut self, r0: f64) -> Self {
+        self.cfg.r0 = r0;
         self
     }
     /// Impulse interval τ of the tracking (s) — the paper's Δt_k (the issue's δ).
@@ -229,9 +171,16 @@ impl ServingBuilder {
         self.cfg.c = c;
         self
     }
-    /// UAV speed limit between impulses (m/s).
+    /// UAV speed limit (m/s), held through the impulses.
     pub fn vmax(mut self, v: f64) -> Self {
         self.cfg.vmax = v;
+        self
+    }
+    /// Length of the windows of the time-averaged curves (s): a multiple of the output
+    /// interval, at most the horizon. Default: the largest multiple of the output interval up
+    /// to 1 s (at least one interval), capped by the horizon.
+    pub fn window(mut self, w: f64) -> Self {
+        self.cfg.window = Some(w);
         self
     }
     /// Coverage thresholds (dB), finite, at least one.
@@ -243,9 +192,10 @@ impl ServingBuilder {
     ///
     /// # Errors
     /// [`crate::Error::InvalidParameter`] naming the parameter, its value and the valid range: a
-    /// network on the plane or with λπR² above [`MAX_MEAN_UAVS`], a bad motion, horizon,
-    /// output or coherence interval, thresholds, or tracking parameter (checked by building
-    /// the tracking of a lone leader).
+    /// network on the plane or with λπR² above [`MAX_MEAN_UAVS`] (with a following disk: of the
+    /// disk the user's reach needs), a bad motion, horizon, output interval, fading, blockage,
+    /// interferer motion, thresholds, or tracking parameter (checked by building the tracking
+    /// of a lone leader).
     pub fn build(mut self) -> Result<ServingConfig> {
         let c = &self.cfg;
         if c.network.region() == Region::Plane {
@@ -281,12 +231,29 @@ impl ServingBuilder {
                 "an integer <= MAX_OUTPUTS = 1e5",
             ));
         }
-        if !(c.coherence > 0.0 && c.coherence.is_finite()) {
+        let w = c.window.unwrap_or_else(|| {
+            (c.dt_out * (1.0 / c.dt_out + 1e-9).floor().max(1.0)).min(c.horizon)
+        });
+        let per = w / c.dt_out;
+        if !(w > 0.0 && w <= c.horizon * (1.0 + 1e-12))
+            || (per - per.round()).abs() > 1e-9 * per.max(1.0)
+            || per.round() < 1.0
+        {
             return Err(invalid(
-                "coherence interval (s)",
-                c.coherence,
-                "> 0 and finite",
+                "averaging window (s)",
+                w,
+                "a positive multiple of the output interval, at most the horizon",
             ));
+        }
+        c.fading.validate()?;
+        c.blockage.validate()?;
+        c.interferers.validate()?;
+        if c.field == Field::FollowUser {
+            let reach = user_reach(&c.motion, c.horizon) + c.interferers.reach();
+            check_extended_count(c.network.lambda_pi(), c.network.radius(), reach)?;
+        }
+        if !(c.r0 >= 0.0 && c.r0.is_finite()) {
+            return Err(invalid("R₀ of Q₀ (m)", c.r0, ">= 0 and finite"));
         }
         if !(c.tau > 0.0 && c.horizon / c.tau <= MAX_IMPULSES) {
             return Err(invalid(
@@ -305,6 +272,20 @@ impl ServingBuilder {
         self.cfg
             .tracking(UePath::stationary([0.0, 0.0])?, [0.0, 0.0, 100.0], None)?;
         self.cfg.times = control::output_times(self.cfg.horizon, self.cfg.dt_out)?;
+        let nw = ((self.cfg.horizon / w) - 1e-9).ceil().max(1.0) as usize;
+        self.cfg.window_of = self
+            .cfg
+            .times
+            .iter()
+            .map(|&t| ((t / w + 1e-9).floor() as usize).min(nw - 1))
+            .collect();
+        self.cfg.windows = (0..nw)
+            .map(|i| (i as f64 * w, ((i + 1) as f64 * w).min(self.cfg.horizon)))
+            .collect();
+        self.cfg.rho2 = self
+            .cfg
+            .fading
+            .power_correlation(self.cfg.motion.speed(), self.cfg.dt_out);
         Ok(self.cfg)
     }
 }
@@ -313,20 +294,34 @@ impl ServingConfig {
     /// A scenario on `network` (which must be on a disk; its k is the CoMP set size); see
     /// [`ServingBuilder`] for the defaults.
     pub fn builder(network: Network) -> ServingBuilder {
+        let carrier_hz = network
+            .channel()
+            .noise()
+            .map_or(DEFAULT_CARRIER_HZ, |n| n.frequency_hz());
         ServingBuilder {
             cfg: ServingConfig {
                 network,
                 motion: Motion::Zigzag { speed: 10.0 },
                 horizon: 40.0,
                 dt_out: 0.1,
-                coherence: 0.1,
+                fading: Fading::GaussMarkov { carrier_hz },
+                blockage: Blockage::Exponential {
+                    distance: UMA_LOS_CORRELATION_DISTANCE,
+                },
+                field: Field::FollowUser,
+                interferers: Interferers::Hover,
                 tau: 0.02,
                 delta_x: 0.2,
                 delta_v: 0.2,
                 c: 0.1,
                 vmax: 20.0,
+                r0: R0,
+                window: None,
                 thresholds_db: vec![-5.0, 0.0, 5.0],
                 times: vec![],
+                window_of: vec![],
+                windows: vec![],
+                rho2: None,
             },
         }
     }
@@ -355,6 +350,15 @@ impl ServingConfig {
     pub fn times(&self) -> &[f64] {
         &self.times
     }
+    /// The averaging windows of the time-averaged curves: (start, end) (s); the last holds the
+    /// output time at the horizon.
+    pub fn windows(&self) -> &[(f64, f64)] {
+        &self.windows
+    }
+    /// The averaging window of each output time (indices into [`Self::windows`]).
+    pub(crate) fn window_of(&self) -> &[usize] {
+        &self.window_of
+    }
     /// Coverage thresholds (dB).
     pub fn thresholds_db(&self) -> &[f64] {
         &self.thresholds_db
@@ -363,9 +367,30 @@ impl ServingConfig {
     pub fn tau(&self) -> f64 {
         self.tau
     }
-    /// Fading coherence interval (s).
-    pub fn coherence(&self) -> f64 {
-        self.coherence
+    /// How the links' fading evolves.
+    pub fn fading(&self) -> Fading {
+        self.fading
+    }
+    /// How the links' LoS/NLoS states evolve.
+    pub fn blockage(&self) -> Blockage {
+        self.blockage
+    }
+    /// Which UAVs the user sees.
+    pub fn field(&self) -> Field {
+        self.field
+    }
+    /// How the UAVs outside the swarm move.
+    pub fn interferers(&self) -> Interferers {
+        self.interferers
+    }
+    /// Radius R₀ of the tracking's Q₀ (m).
+    pub fn r0(&self) -> f64 {
+        self.r0
+    }
+    /// The fading's power correlation ρ² over one output step (`None` for independent
+    /// blocks): J₀(2π f_D Δt)² with f_D from the user's speed.
+    pub fn power_correlation(&self) -> Option<f64> {
+        self.rho2
     }
 
     pub(crate) fn tracking(
@@ -379,7 +404,7 @@ impl ServingConfig {
             .vmax(self.vmax)
             .tau(self.tau)
             .saturation(self.delta_x, self.delta_v)
-            .r0(R0)
+            .r0(self.r0)
             .leader_offset(leader_offset);
         if let Some((g, o)) = followers {
             b = b.followers(g, o);

@@ -1,4 +1,4 @@
-//! Extension (not in the paper, Issue 12): coverage under the Al-Hourani LoS/NLoS environments
+//! Extension (not in the paper): coverage under the Al-Hourani LoS/NLoS environments
 //! with thermal noise — vs the SINR threshold, and at 0 dB vs a fixed UAV height.
 //!
 //! The simulations run as studies of the cli (`common::simulate_study`, the `uavcomp study`
@@ -28,7 +28,7 @@ fn noise() -> JobResult<Noise> {
 /// The figure's scenario in `env` (λ = 16 /km², the 4 nearest, the link budget above), every UAV
 /// at `height` (m) if given, else the paper's U(50, 300) m: the study's `[fixed]` table, and,
 /// resolved, the network the analysis evaluates — so analysis and simulation share one model.
-fn scenario(env: Environment, height: Option<f64>) -> ScenarioArgs {
+pub(super) fn scenario(env: Environment, height: Option<f64>) -> ScenarioArgs {
     let (p, fc, b, nf) = BUDGET;
     ScenarioArgs {
         lambda: Some(16.0),
@@ -306,7 +306,7 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
     )?;
     Ok(JobReport {
         fig: "channel",
-        title: "Extension: LoS/NLoS environments with noise (Issue 12)".into(),
+        title: "Extension: LoS/NLoS environments with noise".into(),
         body,
     })
 }
