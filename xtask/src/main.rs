@@ -3,7 +3,8 @@
 //! * `cargo xtask repro [--fig figN]… [--quick|--full] [--drops N] [--seed S] [--out DIR] [--jobs K]`
 //!   reproduces the paper's figures (CSV + JSON metadata + PNG/SVG) and writes DIR/REPORT.md;
 //! * `cargo xtask eval …` evaluates one scenario, analysis beside simulation (`uavcomp eval`);
-//! * `cargo xtask slurm up|down` starts and stops a one-node Slurm cluster on this machine.
+//! * `cargo xtask slurm up|down` starts and stops a one-node Slurm cluster on this machine;
+//! * `cargo xtask scan-corners [--full]` times the exact route at the corners of its domain.
 
 // A binary has no public API: `pub` here only crosses modules.
 #![allow(unreachable_pub, missing_docs)]
@@ -13,6 +14,7 @@
 mod common;
 mod eval;
 mod figs;
+mod scan;
 mod slurm;
 
 use clap::{Parser, Subcommand};
@@ -40,6 +42,8 @@ enum Cmd {
     Eval(Box<eval::EvalArgs>),
     /// Start (`up`) or stop (`down`) a one-node Slurm cluster on this machine (root).
     Slurm(slurm::SlurmArgs),
+    /// Time the exact route's 16-threshold curve at the corners of its accepted domain.
+    ScanCorners(scan::ScanArgs),
 }
 
 #[derive(clap::Args, Clone)]
@@ -324,5 +328,6 @@ fn main() {
         Cmd::Repro(a) => repro(&a),
         Cmd::Eval(a) => eval::eval(&a),
         Cmd::Slurm(a) => slurm::slurm(&a),
+        Cmd::ScanCorners(a) => scan::scan(&a),
     }
 }
