@@ -20,13 +20,11 @@
 //! ```
 
 mod channel;
-mod channel_analysis;
 mod coverage;
 mod distance;
 mod error;
 mod evaluator;
 mod exact;
-mod exact_logt;
 mod lemmas;
 mod network;
 pub mod numerics;
