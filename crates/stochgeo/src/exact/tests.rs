@@ -875,69 +875,6 @@ fn u_rule_matches_a_rule_of_three_times_the_nodes() {
     assert!(worst_rate < 2e-6, "{worst_rate}");
 }
 
-/// The u_k rule's scan: candidates against a reference of twice the panels, over
-/// −10…30 dB and the truncated rate (x_max = e¹⁴ − 1), printed per network.
-#[test]
-#[ignore = "one-off scan of u_k rules (minutes in release)"]
-fn u_rule_scan() {
-    use std::fmt::Write;
-    let th: Vec<f64> = (0..21)
-        .map(|i| 10f64.powf((-10.0 + 2.0 * f64::from(i)) / 10.0))
-        .collect();
-    let x_max = 14f64.exp_m1();
-    type Cand = (usize, usize, i32, (f64, f64));
-    let cands: Vec<Cand> = vec![
-        (12, 6, 3, (12.0, 20.0)),
-        (8, 6, 3, (8.0, 12.0)),
-        (8, 6, 4, (8.0, 12.0)),
-        (8, 6, 5, (8.0, 12.0)),
-        (10, 6, 3, (8.0, 12.0)),
-        (8, 8, 3, (8.0, 12.0)),
-        (6, 6, 3, (8.0, 12.0)),
-        (5, 6, 3, (8.0, 12.0)),
-    ];
-    let mut worst = vec![(0.0f64, 0.0f64); cands.len()];
-    let pick: Option<usize> = std::env::var("SCAN_NET").ok().map(|v| v.parse().unwrap());
-    for (idx, net) in scan_networks().iter().enumerate() {
-        if pick.is_some_and(|p| p != idx) {
-            continue;
-        }
-        let eval = |nodes: &[(f64, f64)]| {
-            let c = net
-                .exact_over_uk(Want::Coverage(&th), th.len(), InnerRule::Best, nodes)
-                .unwrap();
-            let r = net
-                .exact_over_uk(Want::Rate { x_max }, 2, InnerRule::Best, nodes)
-                .unwrap();
-            (c, r[0])
-        };
-        let t0 = std::time::Instant::now();
-        let (rc, rr) = eval(&net.graded_u_rule(24, 6, 3, (12.0, 20.0)));
-        let mut line = format!(
-            "net {idx}: k={} m={} a={} l={:e} h={:?} rate={rr:.6}:",
-            net.k(),
-            net.fading().m,
-            net.alpha(),
-            net.lambda(),
-            net.heights()
-        );
-        for (i, &(p, n, g, t)) in cands.iter().enumerate() {
-            let (c, r) = eval(&net.graded_u_rule(p, n, g, t));
-            let dc = c
-                .iter()
-                .zip(&rc)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            let dr = (r - rr).abs();
-            worst[i].0 = worst[i].0.max(dc);
-            worst[i].1 = worst[i].1.max(dr);
-            let _ = write!(line, " [{p}x{n}g{g}t{}: {dc:.1e} {dr:.1e}]", t.0);
-        }
-        eprintln!("{line} ({:.1} s)", t0.elapsed().as_secs_f64());
-    }
-    eprintln!("worst: {worst:?}");
-}
-
 /// Networks of the u_k rule's checks: k = 1…16, m from 0.5 to 5, α = 2.5 and 4, λ from 1
 /// to 100 /km², fixed heights and a low Hmin.
 fn scan_networks() -> Vec<Network> {

@@ -428,47 +428,6 @@ fn rate_test_function_window_sums_match_the_direct_sum() {
     assert!(worst < 1e-13, "{worst}");
 }
 
-/// Timing of the slowest sweep scenario (13 of `analysis_sweep`: every u_k node refused
-/// by the uniform grid): per node the uniform route (with its fallback) and the fallback
-/// alone. Not a check: `cargo test --release -p uavcomp-stochgeo -- --ignored
-/// slow_scenario_timing --nocapture`.
-#[test]
-#[ignore = "timing harness"]
-fn slow_scenario_timing() {
-    let net = net(
-        4.79,
-        19.4,
-        0.75,
-        3,
-        HeightLaw::Uniform {
-            min: 1.0,
-            max: 150.0,
-        },
-        2214.0,
-    );
-    let th = thresholds();
-    let (mut t_all, mut t_fb) = (0.0, 0.0);
-    for &(u, _) in &net.exact_u_rule() {
-        let t0 = std::time::Instant::now();
-        let a = net.uniform_conditional_coverage(u, &th);
-        let t1 = t0.elapsed().as_secs_f64();
-        let yq = net.interference_upper_point(u).unwrap();
-        let t0 = std::time::Instant::now();
-        let b = cov_at(&net, u, &th, yq);
-        let t2 = t0.elapsed().as_secs_f64();
-        t_all += t1;
-        t_fb += t2;
-        eprintln!(
-            "u = {u:.4}: route {t1:.3} s, fallback {t2:.3} s, same {}",
-            a.as_ref().ok() == b.as_ref().ok()
-        );
-    }
-    eprintln!("total: route {t_all:.2} s, fallback alone {t_fb:.2} s");
-    let t0 = std::time::Instant::now();
-    let v = net.exact_coverage_curve(&th).unwrap();
-    eprintln!("curve {v:?} in {:.2} s", t0.elapsed().as_secs_f64());
-}
-
 #[test]
 fn matches_the_closed_k1_form_where_scales_spread() {
     // The closed k = 1 form (exact Laplace derivatives at s = mγ/(Ωc²), no T grid, no
