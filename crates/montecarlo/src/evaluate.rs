@@ -1,21 +1,23 @@
 //! One evaluation of every scheme on a drop: the CoMP set each scheme (and the association
-//! rule) chooses, then S = (Σ_{Φ0} √(path gain)·‖h‖)² and I + σ² over the rest — for every
-//! link model and drop path that builds a [`Realisation`].
+//! rule) chooses, then S = (Σ_{Φ0} √(path gain)·‖h‖)² (coherent combining, the paper) or
+//! Σ_{Φ0} path gain·‖h‖² (non-coherent) and I + σ² over the rest — for every link model and
+//! drop path that builds a [`Realisation`].
 
 use geometry::{Containing, Point2, Triangulation2, simplex};
-use stochgeo::{Association, Network};
+use stochgeo::{Association, Combining, Network};
 
 use crate::realisation::{DropSample, Realisation};
 use crate::scheme::{Scheme, Target};
 
 /// What the evaluation needs of the network: λπ (the drop's u to metres), the normalised noise
 /// σ² added to every sample's interference, the association rule of the proposed scheme (and
-/// of the one UAV without CoMP).
+/// of the one UAV without CoMP), how the set's signals combine.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Rules {
     pub(crate) lambda_pi: f64,
     pub(crate) noise: f64,
     pub(crate) association: Association,
+    pub(crate) combining: Combining,
 }
 
 impl Rules {
@@ -24,7 +26,26 @@ impl Rules {
             lambda_pi: net.lambda_pi(),
             noise: net.channel().normalized_noise(),
             association: net.channel().association(),
+            combining: net.channel().combining(),
         }
+    }
+}
+
+/// The signal of the set `set` of `drop` under `combining`: (Σ √(path gain)·‖h‖)² (coherent,
+/// folded from 0 in the set's order) or Σ path gain·‖h‖² (non-coherent).
+fn signal(drop: &Realisation, set: &[usize], combining: Combining) -> f64 {
+    match combining {
+        Combining::Coherent => {
+            let t = set.iter().fold(0.0, |acc, &i| {
+                let l = &drop.uavs[i].link;
+                acc + l.path_gain.sqrt() * l.amplitude
+            });
+            t * t
+        }
+        Combining::NonCoherent => set.iter().fold(0.0, |acc, &i| {
+            let l = &drop.uavs[i].link;
+            acc + l.path_gain * l.amplitude * l.amplitude
+        }),
     }
 }
 
@@ -131,20 +152,18 @@ fn strongest_first(drop: &Realisation, k: usize, out: &mut Vec<usize>) {
 }
 
 /// S and I + σ² of the CoMP set `set` (indices into `drop`, distinct) with noise σ² =
-/// `noise`: S = (Σ_set √(path gain)·‖h‖)², I by a direct sum over the complement (exactly +0
-/// when `set` holds every UAV).
+/// `noise`: S = (Σ_set √(path gain)·‖h‖)² under coherent `combining`, Σ_set path gain·‖h‖²
+/// under non-coherent; I by a direct sum over the complement (exactly +0 when `set` holds
+/// every UAV).
 pub fn set_sample(
     drop: &Realisation,
     set: &[usize],
     noise: f64,
+    combining: Combining,
     sorted: &mut Vec<usize>,
 ) -> DropSample {
-    let t = set.iter().fold(0.0, |acc, &i| {
-        let l = &drop.uavs[i].link;
-        acc + l.path_gain.sqrt() * l.amplitude
-    });
     DropSample {
-        signal: t * t,
+        signal: signal(drop, set, combining),
         interference: complement_sum(drop, set, sorted) + noise,
     }
 }
@@ -259,16 +278,22 @@ fn evaluate(
     if associated && rules.association == Association::StrongestAverage {
         // The k strongest and the rest, each summed in the selection's order.
         strongest_first(drop, n, idx);
-        let t: f64 = idx[..n]
-            .iter()
-            .map(|&i| drop.uavs[i].link.path_gain.sqrt() * drop.uavs[i].link.amplitude)
-            .sum();
+        let signal = match rules.combining {
+            Combining::Coherent => {
+                let t: f64 = idx[..n]
+                    .iter()
+                    .map(|&i| drop.uavs[i].link.path_gain.sqrt() * drop.uavs[i].link.amplitude)
+                    .sum();
+                t * t
+            }
+            Combining::NonCoherent => signal(drop, &idx[..n], rules.combining),
+        };
         let i: f64 = idx[n..]
             .iter()
             .map(|&i| drop.uavs[i].link.path_gain * drop.uavs[i].link.interference_gain)
             .sum();
         return Some(DropSample {
-            signal: t * t,
+            signal,
             interference: i + rules.noise,
         });
     }
@@ -293,7 +318,10 @@ fn evaluate(
     }
     let interference = interference_beyond(drop, set, total_interference, own, sorted);
     Some(DropSample {
-        signal: t * t,
+        signal: match rules.combining {
+            Combining::Coherent => t * t,
+            Combining::NonCoherent => signal(drop, set, rules.combining),
+        },
         interference: if rules.noise > 0.0 {
             interference + rules.noise
         } else {

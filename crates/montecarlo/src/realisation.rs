@@ -41,16 +41,35 @@ pub(crate) fn check_mean_count(net: &Network) -> Result<f64> {
 }
 
 /// The link of one UAV to the user: its state and the gains drawn for it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Link {
     /// Link state index: 0 for the single state of the paper's channel or LoS, 1 for NLoS.
     pub state: usize,
-    /// Path gain 10^{−η/10}·d^{−α} of the state (m^{−α}; d^{−α} for the paper's channel).
+    /// Path gain of the state with its shadowing, 10^{−η/10}·d^{−α}·`shadowing` (m^{−α};
+    /// d^{−α} for the paper's channel).
     pub path_gain: f64,
     /// Serving amplitude ‖h‖ (‖h‖² ~ Gamma(N·m, Ω/m) for N antennas with MRT; dimensionless).
     pub amplitude: f64,
-    /// Interference power gain |g|² ~ Gamma(m, Ω/m) (dimensionless).
+    /// Interference power gain: |g|² ~ Gamma(m, Ω/m), or the MRT projection |hᴴw|²
+    /// (dimensionless).
     pub interference_gain: f64,
+    /// The shadowing factor 10^{−X/10} in `path_gain` (dimensionless; exactly 1 without
+    /// shadowing): a process that moves the UAV recomputes the path gain from the geometry and
+    /// keeps this factor.
+    pub shadowing: f64,
+}
+
+impl Default for Link {
+    /// State 0, zero gains, no shadowing (factor 1).
+    fn default() -> Self {
+        Self {
+            state: 0,
+            path_gain: 0.0,
+            amplitude: 0.0,
+            interference_gain: 0.0,
+            shadowing: 1.0,
+        }
+    }
 }
 
 /// One UAV of a drop, in the unit-rate coordinates of the analysis.
@@ -112,7 +131,8 @@ impl Realisation {
 /// Signal power S, interference-plus-noise I + σ² and SINR of one CoMP set on one drop.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DropSample {
-    /// S = (Σ_{Φ0} √(path gain)·‖h‖)² (W per unit transmit power).
+    /// S = (Σ_{Φ0} √(path gain)·‖h‖)² under coherent combining, Σ_{Φ0} path gain·‖h‖² under
+    /// non-coherent combining (W per unit transmit power).
     pub signal: f64,
     /// I + σ² = Σ_{∉Φ0} path gain·|g|² + the normalised noise σ² (W per unit transmit power; σ²
     /// = 0 for the paper's interference-limited channel).

@@ -5,6 +5,7 @@
 use control::{UePath, Vec3};
 use dynamics::Method;
 use montecarlo::{DropSampler, Link, LinkModel, Realisation, Uav, association_set, set_sample};
+use stochgeo::Combining;
 use rand::{Rng, RngExt};
 use serde::Serialize;
 
@@ -82,14 +83,8 @@ impl Block {
                 0.0
             };
             let state = m.state_of(x, r2.sqrt(), h);
-            let (a2, gain) = m.draw_gains(rng, state);
             self.x.push(x);
-            self.hover.push(Link {
-                state,
-                path_gain: 0.0,
-                amplitude: a2.sqrt(),
-                interference_gain: gain,
-            });
+            self.hover.push(m.draw_state_link(rng, state, r2, h));
         }
         self.track.clear();
         for (s, &i) in swarm.iter().enumerate() {
@@ -98,13 +93,7 @@ impl Block {
             let link = if state == self.hover[i].state {
                 self.hover[i]
             } else {
-                let (a2, gain) = m.draw_gains(rng, state);
-                Link {
-                    state,
-                    path_gain: 0.0,
-                    amplitude: a2.sqrt(),
-                    interference_gain: gain,
-                }
+                m.draw_state_link(rng, state, r2, h)
             };
             self.track.push(link);
         }
@@ -138,7 +127,7 @@ impl Views {
             h,
             phi: 0.0,
             link: Link {
-                path_gain: m.path_gain(link.state, r2 + h * h),
+                path_gain: m.path_gain(link.state, r2, h) * link.shadowing,
                 ..link
             },
         };
@@ -164,15 +153,15 @@ impl Views {
     /// the hovering UAVs (`reselect`, recomputed into `next`), the start set where it flies.
     fn sinr(
         &self,
-        noise: f64,
+        (noise, combining): (f64, Combining),
         start: &[usize],
         reselect: &[usize],
         work: &mut Vec<usize>,
     ) -> [f64; 3] {
         [
-            set_sample(&self.hover, start, noise, work).sir(),
-            set_sample(&self.hover, reselect, noise, work).sir(),
-            set_sample(&self.track, start, noise, work).sir(),
+            set_sample(&self.hover, start, noise, combining, work).sir(),
+            set_sample(&self.hover, reselect, noise, combining, work).sir(),
+            set_sample(&self.track, start, noise, combining, work).sir(),
         ]
     }
 }
@@ -246,7 +235,7 @@ pub fn simulate_drop<R: Rng + ?Sized>(
         .iter()
         .map(|d| 10f64.powf(d / 10.0))
         .collect();
-    let noise = model.noise();
+    let noise = (model.noise(), model.combining());
     let mut block = Block::from_drop(&drop, &start);
     let mut extra = Block::default();
     let mut current = 0u64;

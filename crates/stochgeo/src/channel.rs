@@ -1,23 +1,43 @@
 //! Air-to-ground channels beyond the paper's single-exponent, interference-limited model:
 //! probabilistic LoS/NLoS links (Al-Hourani, Kandeepan & Lardner, "Optimal LAP altitude for
-//! maximum coverage", IEEE Wireless Commun. Lett. 3(6):569–572, 2014), thermal noise (SINR),
-//! N transmit antennas with MRT, and the association rule of the CoMP set.
+//! maximum coverage", IEEE Wireless Commun. Lett. 3(6):569–572, 2014; frequency-dependent
+//! excess losses and shadowing of Al-Hourani, Kandeepan & Jamalipour, IEEE GLOBECOM 2014), the
+//! 3GPP TR 36.777 aerial models (UMa-AV, UMi-AV, RMa-AV), log-normal shadowing, a handset
+//! above ground, thermal noise (SINR), N transmit antennas with MRT (and the interferers' true
+//! projection gains), coherent or non-coherent CoMP, and the association rule of the set.
 //!
 //! [`Channel::paper`] (the [`Default`]) is exactly the model of the paper: every link has the
 //! network's α and Nakagami m, no noise (SIR), one antenna, the k nearest UAVs by horizontal
-//! distance. Every other channel is analysed by `channel_analysis.rs` and simulated by the
-//! engine's channel drop; see `docs/model.md`, section "Channels".
+//! distance, the user at height 0. Every other channel is simulated by the engine's link model
+//! and analysed, as far as the analysis knows its options, by `channel_analysis.rs` (through
+//! `exact_form.rs`); see `docs/model.md`, section "Channels".
 //!
-//! Received power of a link in state ξ ∈ {LoS, NLoS} at 3D distance d (m):
-//! P_t · G₁ · 10^{−η_ξ/10} · d^{−α_ξ} · g, with G₁ = (c/4πf)² the free-space gain at 1 m and g
-//! the small-scale power gain. Inside the library powers are normalised by P_t·G₁, so the
-//! *path gain* of a link is 10^{−η_ξ/10}·d^{−α_ξ} (m^{−α_ξ}) and the noise is σ²/(P_t·G₁).
+//! Received power of a link in state ξ ∈ {LoS, NLoS} at 3D distance d (m), d² = r² +
+//! (h − h_u)² for a UAV at height h, horizontal distance r and a handset at height h_u:
+//! P_t · G₁ · 10^{−η_ξ/10} · d^{−α_ξ} · 10^{−X/10} · g, with G₁ = (c/4πf)² the free-space gain at
+//! 1 m, X the shadowing (dB) and g the small-scale power gain. Inside the library powers are
+//! normalised by P_t·G₁, so the *path gain* of a link is 10^{−η_ξ/10}·d^{−α_ξ} (m^{−α_ξ}; for a
+//! 3GPP scenario 10^{−PL_ξ/10} with PL_ξ relative to free space at 1 m) and the noise is
+//! σ²/(P_t·G₁). The Nakagami spread Ω multiplies the small-scale gains of signal and
+//! interference alike: it is dimensionless, and with noise Ω ≠ 1 acts as 10 log₁₀Ω dB of
+//! transmit power.
+
+mod environment;
+mod noise;
+mod options;
+mod radius;
+pub(crate) mod shadowing;
+pub(crate) mod tgpp;
 
 use crate::error::check;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::str::FromStr;
+
+pub use environment::{EXCESS_LOSS_FREQUENCIES_HZ, Environment, LosProbability};
+pub use noise::Noise;
+pub use options::{Association, Combining, InterfererGain};
+pub use shadowing::{ElevationSigma, MAX_SHADOWING_DB, Shadowing};
+pub use tgpp::{AerialScenario, Branch};
 
 /// Speed of light in vacuum (m/s).
 pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
@@ -25,184 +45,12 @@ pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 /// Thermal noise power spectral density at 290 K (dBm/Hz), the −174 dBm/Hz of link budgets.
 pub const THERMAL_NOISE_DBM_PER_HZ: f64 = -174.0;
 
-/// The four ITU-R environments of Al-Hourani, Kandeepan & Lardner, "Optimal LAP altitude for
-/// maximum coverage", IEEE Wireless Commun. Lett. 3(6):569–572, 2014, Table I: the S-curve
-/// parameters (a, b) of their Eq. (5), fitted to the ITU-R P.1410 building statistics, and the
-/// mean excess losses η_LoS, η_NLoS (dB) of their ray tracing at 2 GHz. The same 16 numbers are
-/// quoted by Bor-Yaliniz, El-Keyi & Yanikomeroglu (IEEE ICC 2016) and in public code
-/// (`zhangxiaochen95/cross_layer_opt_with_grl`, `envs/chan_models.py`); see `docs/model.md`,
-/// "Citation check".
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Environment {
-    /// Suburban: a = 4.88, b = 0.43, η_LoS = 0.1 dB, η_NLoS = 21 dB.
-    Suburban,
-    /// Urban: a = 9.61, b = 0.16, η_LoS = 1 dB, η_NLoS = 20 dB.
-    Urban,
-    /// Dense urban: a = 12.08, b = 0.11, η_LoS = 1.6 dB, η_NLoS = 23 dB.
-    DenseUrban,
-    /// High-rise urban: a = 27.23, b = 0.08, η_LoS = 2.3 dB, η_NLoS = 34 dB.
-    HighRiseUrban,
-}
+/// The largest number of transmit antennas per UAV accepted.
+pub const MAX_ANTENNAS: usize = 64;
 
-impl Environment {
-    /// All four, from the most open to the densest.
-    pub const ALL: [Self; 4] = [
-        Self::Suburban,
-        Self::Urban,
-        Self::DenseUrban,
-        Self::HighRiseUrban,
-    ];
-
-    /// (a, b, η_LoS dB, η_NLoS dB) of Al-Hourani et al. (2014), Table I; a and b are the
-    /// S-curve parameters of P_LoS(θ) with θ in degrees.
-    pub fn parameters(self) -> (f64, f64, f64, f64) {
-        match self {
-            Self::Suburban => (4.88, 0.43, 0.1, 21.0),
-            Self::Urban => (9.61, 0.16, 1.0, 20.0),
-            Self::DenseUrban => (12.08, 0.11, 1.6, 23.0),
-            Self::HighRiseUrban => (27.23, 0.08, 2.3, 34.0),
-        }
-    }
-
-    /// The optimal elevation angle (degrees) that Al-Hourani et al. (2014) report for this
-    /// environment (their analysis of the coverage radius, Eq. (12) and Fig. 3): the angle
-    /// θ = atan(h/R) of the altitude that maximises the coverage radius for any maximum path
-    /// loss. Not confirmed by a stored independent source (`docs/model.md`, "Citation
-    /// check"); the test derives the same angles from Table I to 0.001°.
-    pub fn reported_optimal_elevation_deg(self) -> f64 {
-        match self {
-            Self::Suburban => 20.34,
-            Self::Urban => 42.44,
-            Self::DenseUrban => 54.62,
-            Self::HighRiseUrban => 75.52,
-        }
-    }
-}
-
-impl fmt::Display for Environment {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::Suburban => "suburban",
-            Self::Urban => "urban",
-            Self::DenseUrban => "dense-urban",
-            Self::HighRiseUrban => "high-rise-urban",
-        })
-    }
-}
-
-impl FromStr for Environment {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        Self::ALL
-            .into_iter()
-            .find(|e| e.to_string() == s)
-            .ok_or(Error::InvalidParameter {
-                name: "environment",
-                value: f64::NAN,
-                valid: "one of suburban, urban, dense-urban, high-rise-urban",
-            })
-    }
-}
-
-/// The probability that a link is line-of-sight, as a function of its elevation angle θ
-/// (degrees, 0 = horizon, 90 = overhead). Validated by [`LosProbability::validate`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum LosProbability {
-    /// P_LoS(θ) = 1/(1 + a·exp(−b(θ − a))) (Al-Hourani et al. 2014, Eq. (5)); a > 0, b > 0.
-    Sigmoid {
-        /// a (dimensionless, of the order of degrees).
-        a: f64,
-        /// b (per degree).
-        b: f64,
-    },
-    /// A user-supplied table: P_LoS at increasing angles (degrees), linear in between,
-    /// constant beyond the first and last knots.
-    Table {
-        /// Strictly increasing angles in [0, 90] degrees, at least two.
-        angles_deg: Vec<f64>,
-        /// Probabilities in [0, 1] at those angles.
-        probability: Vec<f64>,
-    },
-}
-
-impl LosProbability {
-    /// The Al-Hourani sigmoid of an environment.
-    pub fn environment(env: Environment) -> Self {
-        let (a, b, _, _) = env.parameters();
-        Self::Sigmoid { a, b }
-    }
-
-    /// Validates the parameters.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] naming the offending field.
-    pub fn validate(&self) -> Result<()> {
-        match self {
-            Self::Sigmoid { a, b } => {
-                check("LoS sigmoid a", *a, *a > 0.0, "> 0 and finite")?;
-                check("LoS sigmoid b (per degree)", *b, *b > 0.0, "> 0 and finite")
-            }
-            Self::Table {
-                angles_deg,
-                probability,
-            } => {
-                if angles_deg.len() < 2 || angles_deg.len() != probability.len() {
-                    return Err(Error::InvalidParameter {
-                        name: "LoS table: number of knots",
-                        value: angles_deg.len() as f64,
-                        valid: ">= 2, equal lengths of angles and probabilities",
-                    });
-                }
-                for (i, &t) in angles_deg.iter().enumerate() {
-                    let ok = (0.0..=90.0).contains(&t) && (i == 0 || t > angles_deg[i - 1]);
-                    check(
-                        "LoS table angle (degrees)",
-                        t,
-                        ok,
-                        "in [0, 90] and strictly increasing",
-                    )?;
-                }
-                for &p in probability {
-                    check(
-                        "LoS table probability",
-                        p,
-                        (0.0..=1.0).contains(&p),
-                        "in [0, 1]",
-                    )?;
-                }
-                Ok(())
-            }
-        }
-    }
-
-    /// P_LoS at elevation angle θ (degrees).
-    pub fn at_angle_deg(&self, theta: f64) -> f64 {
-        match self {
-            Self::Sigmoid { a, b } => 1.0 / (1.0 + a * (-b * (theta - a)).exp()),
-            Self::Table {
-                angles_deg,
-                probability,
-            } => {
-                let n = angles_deg.len();
-                if theta <= angles_deg[0] {
-                    return probability[0];
-                }
-                if theta >= angles_deg[n - 1] {
-                    return probability[n - 1];
-                }
-                let i = angles_deg.partition_point(|&t| t <= theta) - 1;
-                let s = (theta - angles_deg[i]) / (angles_deg[i + 1] - angles_deg[i]);
-                probability[i] * (1.0 - s) + probability[i + 1] * s
-            }
-        }
-    }
-
-    /// P_LoS of a UAV at horizontal distance r (m) and height h (m): θ = atan2(h, r) in degrees.
-    pub fn at(&self, r: f64, h: f64) -> f64 {
-        self.at_angle_deg(h.atan2(r).to_degrees())
-    }
-}
+/// The largest handset height h_u accepted (m): a user on a 30-storey roof; the 3GPP aerial
+/// scenarios bound it further by their terrestrial node's height.
+pub const MAX_HANDSET_HEIGHT_M: f64 = 100.0;
 
 /// The propagation parameters of one link state: path-loss exponent α, excess loss η (dB, on
 /// top of the free-space reference at 1 m), Nakagami shape m. Construct with [`LinkState::new`].
@@ -229,7 +77,10 @@ impl TryFrom<LinkStateRaw> for LinkState {
 }
 
 impl LinkState {
-    /// A link state with exponent α > 0, excess loss η ≥ 0 dB and Nakagami m ≥ 0.5.
+    /// A link state with exponent α > 0, excess loss η in [−50, 200] dB and Nakagami m in
+    /// [0.5, 50]. η is the loss at 1 m relative to free space; it is negative where a fit's
+    /// intercept lies below free space (3GPP UMa-AV at a fixed height: η_LoS = −4.45 dB with
+    /// α = 2.2, η_NLoS ≈ −17.5 dB with α ≈ 3.3–3.6).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the parameter.
@@ -243,8 +94,8 @@ impl LinkState {
         check(
             "link-state excess loss η (dB)",
             excess_loss_db,
-            (0.0..=200.0).contains(&excess_loss_db),
-            "in [0, 200] dB",
+            (-50.0..=200.0).contains(&excess_loss_db),
+            "in [-50, 200] dB",
         )?;
         check(
             "link-state Nakagami m",
@@ -266,7 +117,7 @@ impl LinkState {
     pub fn excess_loss_db(&self) -> f64 {
         self.excess_loss_db
     }
-    /// The linear excess gain 10^{−η/10} (dimensionless, ≤ 1).
+    /// The linear excess gain 10^{−η/10} (dimensionless; > 1 where η < 0).
     pub fn excess_gain(&self) -> f64 {
         10f64.powf(-self.excess_loss_db / 10.0)
     }
@@ -285,174 +136,51 @@ impl LinkState {
 pub enum Propagation {
     /// The paper: every link has the network's α and Nakagami m, no excess loss.
     Single,
-    /// Each link is LoS with probability P_LoS(θ), NLoS otherwise, independently of every other
-    /// link and of the fading (the standard independence assumption).
+    /// Each link is LoS with probability P_LoS, NLoS otherwise, independently of every other
+    /// link and of the fading (the standard independence assumption); each state a power law.
     LosNlos {
-        /// P_LoS(θ).
+        /// P_LoS.
         probability: LosProbability,
         /// The LoS state.
         los: LinkState,
         /// The NLoS state.
         nlos: LinkState,
     },
+    /// A 3GPP TR 36.777 aerial scenario: P_LoS (Table B-1) and the path loss of each state
+    /// (Table B-2) depend on the UAV height as well as the distances
+    /// ([`AerialScenario`]); states independent as for [`Propagation::LosNlos`]. The small-scale
+    /// fading is Nakagami with the given m per state (our choice: the report specifies its own
+    /// fast-fading model, which the paper's analysis cannot use).
+    Aerial {
+        /// The scenario.
+        scenario: AerialScenario,
+        /// Nakagami m of LoS links.
+        m_los: f64,
+        /// Nakagami m of NLoS links.
+        m_nlos: f64,
+    },
 }
-
-/// Thermal noise from a link budget: σ² = −174 dBm/Hz + 10 log₁₀ B + NF, against a transmit
-/// power P_t and the free-space gain at 1 m, (c/4πf)². Construct with [`Noise::new`].
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "NoiseRaw")]
-#[allow(clippy::struct_field_names)] // `noise_figure_db` is the link-budget term's own name
-pub struct Noise {
-    tx_power_dbm: f64,
-    frequency_hz: f64,
-    bandwidth_hz: f64,
-    noise_figure_db: f64,
-}
-
-#[derive(Deserialize)]
-#[allow(clippy::struct_field_names)] // the serialised keys of `Noise`
-struct NoiseRaw {
-    tx_power_dbm: f64,
-    frequency_hz: f64,
-    bandwidth_hz: f64,
-    noise_figure_db: f64,
-}
-
-impl TryFrom<NoiseRaw> for Noise {
-    type Error = Error;
-    fn try_from(r: NoiseRaw) -> Result<Self> {
-        Self::new(
-            r.tx_power_dbm,
-            r.frequency_hz,
-            r.bandwidth_hz,
-            r.noise_figure_db,
-        )
-    }
-}
-
-impl Noise {
-    /// Transmit power (dBm), carrier frequency (Hz), bandwidth (Hz), noise figure (dB).
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`]: P_t in [−50, 80] dBm, f in [1e6, 1e12] Hz, B in
-    /// [1, 1e11] Hz, NF in [0, 40] dB.
-    pub fn new(
-        tx_power_dbm: f64,
-        frequency_hz: f64,
-        bandwidth_hz: f64,
-        noise_figure_db: f64,
-    ) -> Result<Self> {
-        check(
-            "transmit power (dBm)",
-            tx_power_dbm,
-            (-50.0..=80.0).contains(&tx_power_dbm),
-            "in [-50, 80] dBm",
-        )?;
-        check(
-            "carrier frequency (Hz)",
-            frequency_hz,
-            (1e6..=1e12).contains(&frequency_hz),
-            "in [1e6, 1e12] Hz",
-        )?;
-        check(
-            "bandwidth (Hz)",
-            bandwidth_hz,
-            (1.0..=1e11).contains(&bandwidth_hz),
-            "in [1, 1e11] Hz",
-        )?;
-        check(
-            "noise figure (dB)",
-            noise_figure_db,
-            (0.0..=40.0).contains(&noise_figure_db),
-            "in [0, 40] dB",
-        )?;
-        Ok(Self {
-            tx_power_dbm,
-            frequency_hz,
-            bandwidth_hz,
-            noise_figure_db,
-        })
-    }
-    /// Transmit power (dBm).
-    pub fn tx_power_dbm(&self) -> f64 {
-        self.tx_power_dbm
-    }
-    /// Carrier frequency (Hz).
-    pub fn frequency_hz(&self) -> f64 {
-        self.frequency_hz
-    }
-    /// Bandwidth (Hz).
-    pub fn bandwidth_hz(&self) -> f64 {
-        self.bandwidth_hz
-    }
-    /// Noise figure (dB).
-    pub fn noise_figure_db(&self) -> f64 {
-        self.noise_figure_db
-    }
-    /// Noise power −174 dBm/Hz + 10 log₁₀ B + NF (dBm).
-    pub fn noise_power_dbm(&self) -> f64 {
-        THERMAL_NOISE_DBM_PER_HZ + 10.0 * self.bandwidth_hz.log10() + self.noise_figure_db
-    }
-    /// Free-space path loss at 1 m, 20 log₁₀(4πf/c) (dB); 38.4 dB at 2 GHz.
-    pub fn reference_loss_db(&self) -> f64 {
-        20.0 * (4.0 * std::f64::consts::PI * self.frequency_hz / SPEED_OF_LIGHT).log10()
-    }
-    /// The noise normalised by P_t·G₁ (in the units of path gains, m^{−α}):
-    /// 10^{(σ²_dBm − P_t,dBm + FSPL₁)/10}.
-    pub fn normalized_power(&self) -> f64 {
-        10f64.powf((self.noise_power_dbm() - self.tx_power_dbm + self.reference_loss_db()) / 10.0)
-    }
-}
-
-/// How the typical user chooses its k serving UAVs (the CoMP set of `Scheme::Proposed`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Association {
-    /// The paper: the k nearest by horizontal distance.
-    #[default]
-    NearestHorizontal,
-    /// The k largest average received powers 10^{−η/10}d^{−α} (link state known, fading
-    /// averaged).
-    StrongestAverage,
-}
-
-impl fmt::Display for Association {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Self::NearestHorizontal => "nearest",
-            Self::StrongestAverage => "strongest",
-        })
-    }
-}
-
-impl FromStr for Association {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "nearest" => Ok(Self::NearestHorizontal),
-            "strongest" => Ok(Self::StrongestAverage),
-            _ => Err(Error::InvalidParameter {
-                name: "association",
-                value: f64::NAN,
-                valid: "nearest or strongest",
-            }),
-        }
-    }
-}
-
-/// The largest number of transmit antennas per UAV accepted.
-pub const MAX_ANTENNAS: usize = 64;
 
 /// The air-to-ground channel of a [`crate::Network`]. [`Channel::paper`] is the default.
 ///
 /// ```
-/// use uavcomp_stochgeo::{Association, Channel, Environment, Noise};
+/// use uavcomp_stochgeo::{
+///     AerialScenario, Association, Channel, Combining, Environment, InterfererGain, Noise,
+///     Shadowing,
+/// };
 /// let ch = Channel::environment(Environment::Urban)
 ///     .with_noise(Noise::new(30.0, 2e9, 10e6, 7.0).unwrap())
 ///     .with_antennas(4)
 ///     .with_association(Association::StrongestAverage);
 /// assert!(!ch.is_paper());
 /// assert!(Channel::paper().is_paper());
+/// // 3GPP UMa-AV with its own shadowing, a 1.5 m handset, non-coherent CoMP, true MRT gains.
+/// let aerial = Channel::aerial(AerialScenario::UmaAv)
+///     .with_shadowing(Shadowing::Aerial)
+///     .with_handset_height(1.5)
+///     .with_combining(Combining::NonCoherent)
+///     .with_interferer_gain(InterfererGain::Projection);
+/// assert!(aerial.validate().is_ok());
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Channel {
@@ -460,6 +188,23 @@ pub struct Channel {
     noise: Option<Noise>,
     antennas: usize,
     association: Association,
+    /// Omitted from the serialised form when none, so existing JSON is unchanged (and so for
+    /// the keys below).
+    #[serde(default, skip_serializing_if = "Shadowing::is_none")]
+    shadowing: Shadowing,
+    #[serde(default, skip_serializing_if = "Combining::is_coherent")]
+    combining: Combining,
+    #[serde(default, skip_serializing_if = "InterfererGain::is_gamma")]
+    interferer_gain: InterfererGain,
+    /// The handset height h_u (m).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    handset_height: f64,
+}
+
+/// Serde's test for the default handset height.
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's `skip_serializing_if` passes a reference
+fn is_zero(h: &f64) -> bool {
+    *h == 0.0
 }
 
 impl Default for Channel {
@@ -469,38 +214,56 @@ impl Default for Channel {
 }
 
 impl Channel {
-    /// The paper's channel: single state (the network's α, m), SIR, one antenna, nearest.
+    /// The paper's channel: single state (the network's α, m), SIR, one antenna, nearest, no
+    /// shadowing, coherent CoMP, Gamma interferer gains, the user at height 0.
     pub fn paper() -> Self {
         Self {
             propagation: Propagation::Single,
             noise: None,
             antennas: 1,
             association: Association::NearestHorizontal,
+            shadowing: Shadowing::None,
+            combining: Combining::Coherent,
+            interferer_gain: InterfererGain::Gamma,
+            handset_height: 0.0,
         }
     }
 
     /// An Al-Hourani environment: P_LoS the sigmoid of Table I, both states free-space
-    /// exponent α = 2 (their model: FSPL + η_ξ), excess losses η_LoS, η_NLoS of Table I,
-    /// Nakagami m = 2 in LoS (the paper's LoS value) and m = 1 (Rayleigh) in NLoS; SIR, one
-    /// antenna, nearest association until changed.
+    /// exponent α = 2 (their model: FSPL + η_ξ), excess losses η_LoS, η_NLoS of Table I (their
+    /// 2 GHz ray tracing, used at any carrier), Nakagami m = 2 in LoS (the paper's LoS value)
+    /// and m = 1 (Rayleigh) in NLoS; SIR, one antenna, nearest association until changed.
     pub fn environment(env: Environment) -> Self {
         let (_, _, el, en) = env.parameters();
-        Self {
-            propagation: Propagation::LosNlos {
-                probability: LosProbability::environment(env),
-                los: LinkState {
-                    alpha: 2.0,
-                    excess_loss_db: el,
-                    m: 2.0,
-                },
-                nlos: LinkState {
-                    alpha: 2.0,
-                    excess_loss_db: en,
-                    m: 1.0,
-                },
+        Self::los_nlos(
+            LosProbability::environment(env),
+            LinkState {
+                alpha: 2.0,
+                excess_loss_db: el,
+                m: 2.0,
             },
-            ..Self::paper()
+            LinkState {
+                alpha: 2.0,
+                excess_loss_db: en,
+                m: 1.0,
+            },
+        )
+    }
+
+    /// [`Self::environment`] with the excess losses at the carrier `frequency_hz` (Al-Hourani,
+    /// Kandeepan & Jamalipour, GLOBECOM 2014: 700 MHz, 2 GHz, 5.8 GHz, linear in between;
+    /// [`Environment::excess_losses_at`]). At 2 GHz exactly [`Self::environment`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a frequency outside [7e8, 5.8e9] Hz.
+    pub fn environment_at(env: Environment, frequency_hz: f64) -> Result<Self> {
+        let (el, en) = env.excess_losses_at(frequency_hz)?;
+        let mut ch = Self::environment(env);
+        if let Propagation::LosNlos { los, nlos, .. } = &mut ch.propagation {
+            los.excess_loss_db = el;
+            nlos.excess_loss_db = en;
         }
+        Ok(ch)
     }
 
     /// A LoS/NLoS channel with any P_LoS and states.
@@ -515,12 +278,52 @@ impl Channel {
         }
     }
 
-    /// Replaces the LoS and NLoS states (no effect on a single-state channel).
+    /// A 3GPP TR 36.777 aerial scenario ([`Propagation::Aerial`]) with Nakagami m = 2 in LoS
+    /// and m = 1 in NLoS (as the Al-Hourani presets), no shadowing until
+    /// [`Shadowing::Aerial`] is set, the handset at height 0 until set.
+    pub fn aerial(scenario: AerialScenario) -> Self {
+        Self {
+            propagation: Propagation::Aerial {
+                scenario,
+                m_los: 2.0,
+                m_nlos: 1.0,
+            },
+            ..Self::paper()
+        }
+    }
+
+    /// Replaces the LoS and NLoS states (no effect on a single-state or aerial channel).
     pub fn with_states(mut self, los_state: LinkState, nlos_state: LinkState) -> Self {
         if let Propagation::LosNlos { los, nlos, .. } = &mut self.propagation {
             *los = los_state;
             *nlos = nlos_state;
         }
+        self
+    }
+
+    /// Replaces the Nakagami m of the LoS and NLoS states of a LoS/NLoS or aerial channel (no
+    /// effect on a single state, whose m is the network's); validated by [`Self::validate`].
+    pub fn with_fading_m(mut self, m_los: f64, m_nlos: f64) -> Self {
+        match &mut self.propagation {
+            Propagation::Single => {}
+            Propagation::LosNlos { los, nlos, .. } => {
+                los.m = m_los;
+                nlos.m = m_nlos;
+            }
+            Propagation::Aerial {
+                m_los: l, m_nlos: n, ..
+            } => {
+                *l = m_los;
+                *n = m_nlos;
+            }
+        }
+        self
+    }
+
+    /// The channel with its propagation replaced, every other option kept (the exact
+    /// route's equivalent form of a 3GPP channel, `exact_form.rs`).
+    pub(crate) fn with_propagation(mut self, p: Propagation) -> Self {
+        self.propagation = p;
         self
     }
 
@@ -539,6 +342,32 @@ impl Channel {
     /// The association rule.
     pub fn with_association(mut self, a: Association) -> Self {
         self.association = a;
+        self
+    }
+
+    /// Log-normal shadowing per link and state ([`Shadowing`]).
+    pub fn with_shadowing(mut self, s: Shadowing) -> Self {
+        self.shadowing = s;
+        self
+    }
+
+    /// How the CoMP set's signals combine ([`Combining`]).
+    pub fn with_combining(mut self, c: Combining) -> Self {
+        self.combining = c;
+        self
+    }
+
+    /// The law of the interferers' beamformed gains ([`InterfererGain`]).
+    pub fn with_interferer_gain(mut self, g: InterfererGain) -> Self {
+        self.interferer_gain = g;
+        self
+    }
+
+    /// The handset height h_u (m, in [0, 100], at most the lowest UAV height; for a 3GPP
+    /// scenario at most its terrestrial node's height): θ = atan((h − h_u)/r),
+    /// d² = r² + (h − h_u)².
+    pub fn with_handset_height(mut self, h_u: f64) -> Self {
+        self.handset_height = h_u;
         self
     }
 
@@ -567,13 +396,31 @@ impl Channel {
     pub fn association(&self) -> Association {
         self.association
     }
+    /// The shadowing.
+    pub fn shadowing(&self) -> Shadowing {
+        self.shadowing
+    }
+    /// How the CoMP set's signals combine.
+    pub fn combining(&self) -> Combining {
+        self.combining
+    }
+    /// The law of the interferers' gains.
+    pub fn interferer_gain(&self) -> InterfererGain {
+        self.interferer_gain
+    }
+    /// The handset height h_u (m).
+    pub fn handset_height(&self) -> f64 {
+        self.handset_height
+    }
 
     /// Validates the channel on its own (the link model is a leaf: it knows nothing of the
-    /// region; the network's builder adds the checks that need one, e.g. α > 2 for every
-    /// state on the infinite plane).
+    /// region or the heights; the network's builder adds the checks that need them:
+    /// [`Self::check_geometry`], and α > 2 for every state on the infinite plane).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`]: antennas outside 1..=64, a bad LoS law, a bad link state.
+    /// [`Error::InvalidParameter`]: antennas outside 1..=64, a bad LoS law, a bad link state
+    /// or Nakagami m, a bad shadowing σ or 3GPP shadowing without a 3GPP scenario, a handset
+    /// height outside [0, 100] m (or above a 3GPP scenario's terrestrial node).
     pub fn validate(&self) -> Result<()> {
         if !(1..=MAX_ANTENNAS).contains(&self.antennas) {
             return Err(Error::InvalidParameter {
@@ -582,23 +429,89 @@ impl Channel {
                 valid: "in 1..=64",
             });
         }
-        if let Propagation::LosNlos {
-            probability,
-            los,
-            nlos,
-        } = &self.propagation
-        {
-            probability.validate()?;
-            for s in [los, nlos] {
-                LinkState::new(s.alpha, s.excess_loss_db, s.m)?;
+        match &self.propagation {
+            Propagation::Single => {}
+            Propagation::LosNlos {
+                probability,
+                los,
+                nlos,
+            } => {
+                probability.validate()?;
+                for s in [los, nlos] {
+                    LinkState::new(s.alpha, s.excess_loss_db, s.m)?;
+                }
             }
+            Propagation::Aerial { m_los, m_nlos, .. } => {
+                for m in [m_los, m_nlos] {
+                    check(
+                        "link-state Nakagami m",
+                        *m,
+                        (0.5..=50.0).contains(m),
+                        "in [0.5, 50]",
+                    )?;
+                }
+            }
+        }
+        self.shadowing.validate()?;
+        if self.shadowing == Shadowing::Aerial
+            && !matches!(self.propagation, Propagation::Aerial { .. })
+        {
+            return Err(Error::InvalidParameter {
+                name: "shadowing 'aerial' (the 3GPP σ_SF): channel's 3GPP scenario",
+                value: f64::NAN,
+                valid: "a 3GPP aerial channel (uma-av, umi-av, rma-av)",
+            });
+        }
+        let h_u = self.handset_height;
+        check(
+            "handset height h_u (m)",
+            h_u,
+            (0.0..=MAX_HANDSET_HEIGHT_M).contains(&h_u),
+            "in [0, 100] m",
+        )?;
+        if let Propagation::Aerial { scenario, .. } = self.propagation {
+            check(
+                "handset height h_u (m) for a 3GPP aerial scenario",
+                h_u,
+                h_u <= scenario.base_station_height(),
+                "at most the report's terrestrial antenna height: 25 m (UMa-AV), 10 m (UMi-AV), 35 m (RMa-AV)",
+            )?;
         }
         Ok(())
     }
 
-    /// The link states of the channel, in a fixed order (index ξ of
+    /// The checks that need the network's heights and region (called by the network's
+    /// builder): the handset at most as high as the lowest UAV, Hmin ≥ h_u; a 3GPP scenario's
+    /// height range for every UAV height and its largest horizontal distance for the disk.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the height or radius and the valid range.
+    pub fn check_geometry(&self, hmin: f64, hmax: f64, radius: f64) -> Result<()> {
+        check(
+            "lowest UAV height Hmin (m) above the handset",
+            hmin,
+            hmin >= self.handset_height,
+            ">= the handset height h_u (UAVs fly above the user)",
+        )?;
+        if let Propagation::Aerial { scenario, .. } = self.propagation {
+            scenario.check_height(hmin)?;
+            scenario.check_height(hmax)?;
+            check(
+                "disk radius R (m) for a 3GPP aerial scenario",
+                radius,
+                radius <= scenario.max_horizontal_distance(),
+                "at most the scenario's largest d_2D: 4000 m (UMa-AV, UMi-AV), 10000 m (RMa-AV); not the infinite plane",
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The power-law link states of the channel, in a fixed order (index ξ of
     /// [`Self::state_probability`]): one for a single-state channel, built from the network's
-    /// exponent `alpha` and Nakagami `m` with no excess loss; LoS then NLoS otherwise.
+    /// exponent `alpha` and Nakagami `m` with no excess loss; LoS then NLoS for a LoS/NLoS
+    /// channel. **Empty** for a 3GPP aerial channel, whose exponent and intercept depend on the
+    /// UAV height ([`Self::path_gain`] gives its path gains; the exact analysis reduces a
+    /// fixed-height aerial network to power-law states in `exact_form.rs`).
     pub fn states(&self, alpha: f64, m: f64) -> Vec<LinkState> {
         match &self.propagation {
             Propagation::Single => vec![LinkState {
@@ -607,153 +520,92 @@ impl Channel {
                 m,
             }],
             Propagation::LosNlos { los, nlos, .. } => vec![*los, *nlos],
+            Propagation::Aerial { .. } => Vec::new(),
+        }
+    }
+
+    /// The number of link states (1 or 2).
+    pub fn state_count(&self) -> usize {
+        if self.is_state_mixture() { 2 } else { 1 }
+    }
+
+    /// The Nakagami m of state ξ (the network's `m` for the single state).
+    pub fn state_m(&self, xi: usize, m: f64) -> f64 {
+        match (&self.propagation, xi) {
+            (Propagation::Single, _) => m,
+            (Propagation::LosNlos { los, .. }, 0) => los.m,
+            (Propagation::LosNlos { nlos, .. }, _) => nlos.m,
+            (Propagation::Aerial { m_los, .. }, 0) => *m_los,
+            (Propagation::Aerial { m_nlos, .. }, _) => *m_nlos,
         }
     }
 
     /// P(state ξ) (dimensionless) of a link to a UAV at horizontal distance r and height h
-    /// (m), ξ indexing [`Self::states`]: 1 for the single state; P_LoS(θ) for ξ = 0 and
-    /// 1 − P_LoS(θ) for ξ = 1 of a LoS/NLoS channel; 0 for any other index.
+    /// (m), ξ indexing the states: 1 for the single state; P_LoS for ξ = 0 and 1 − P_LoS for
+    /// ξ = 1 of a LoS/NLoS channel (at the elevation θ = atan((h − h_u)/r)) or of a 3GPP
+    /// scenario (at d_2D = r, h_UT = h); 0 for any other index.
     pub fn state_probability(&self, xi: usize, r: f64, h: f64) -> f64 {
-        match (&self.propagation, xi) {
-            (Propagation::Single, 0) => 1.0,
-            (Propagation::LosNlos { probability, .. }, 0) => probability.at(r, h),
-            (Propagation::LosNlos { probability, .. }, 1) => 1.0 - probability.at(r, h),
+        let p_los = match &self.propagation {
+            Propagation::Single => return if xi == 0 { 1.0 } else { 0.0 },
+            Propagation::LosNlos { probability, .. } => {
+                probability.at(r, h - self.handset_height)
+            }
+            Propagation::Aerial { scenario, .. } => scenario.los_probability(r, h),
+        };
+        match xi {
+            0 => p_los,
+            1 => 1.0 - p_los,
             _ => 0.0,
         }
     }
 
-    /// Whether the state probabilities depend on the geometry (r, h): false for the single
-    /// state, true for LoS/NLoS.
-    pub fn is_state_mixture(&self) -> bool {
-        matches!(self.propagation, Propagation::LosNlos { .. })
-    }
-
-    /// The link states with their probabilities for a UAV at horizontal distance r and height
-    /// h (m): `[(P, state)]`, one entry (probability 1) for a single-state channel, whose state
-    /// is built from the network's `alpha` and `m` with no excess loss.
-    pub fn states_at(&self, r: f64, h: f64, alpha: f64, m: f64) -> [(f64, LinkState); 2] {
+    /// The path gain (m^{−α}, without shadowing) of state ξ for a UAV at squared horizontal
+    /// distance r² (m²) and height h (m): 10^{−η_ξ/10}·d^{−α_ξ}, d² = r² + (h − h_u)² (the
+    /// single state: exponent `alpha`, the network's, and η = 0); for a 3GPP scenario
+    /// 10^{−PL_ξ(d, h)/10} ([`AerialScenario::path_loss_db`], relative to free space at 1 m).
+    pub fn path_gain(&self, alpha: f64, xi: usize, r2: f64, h: f64) -> f64 {
+        let dh = h - self.handset_height;
+        let d2 = r2 + dh * dh;
         match &self.propagation {
-            Propagation::Single => [
-                (
-                    1.0,
-                    LinkState {
-                        alpha,
-                        excess_loss_db: 0.0,
-                        m,
-                    },
-                ),
-                (
-                    0.0,
-                    LinkState {
-                        alpha,
-                        excess_loss_db: 0.0,
-                        m,
-                    },
-                ),
-            ],
-            Propagation::LosNlos {
-                probability,
-                los,
-                nlos,
-            } => {
-                let p = probability.at(r, h);
-                [(p, *los), (1.0 - p, *nlos)]
+            Propagation::Single => d2.powf(-alpha / 2.0),
+            Propagation::LosNlos { los, nlos, .. } => {
+                (if xi == 0 { los } else { nlos }).path_gain(d2)
+            }
+            Propagation::Aerial { scenario, .. } => {
+                10f64.powf(-scenario.path_loss_db(xi == 0, d2.sqrt(), h) / 10.0)
             }
         }
     }
 
-    /// The mean path loss in dB of Al-Hourani et al. (2014), Eq. (4)–(6), for a UAV at height
-    /// h and horizontal distance r (m): FSPL(1 m) + P_LoS·(10α_LoS log₁₀d + η_LoS) +
-    /// (1 − P_LoS)(10α_NLoS log₁₀d + η_NLoS) (dB). With α = 2 this is their
-    /// 20 log₁₀(4πfd/c) + P_LoS η_LoS + P_NLoS η_NLoS.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] without noise (no carrier frequency) or for a single-state
-    /// channel.
-    pub fn mean_path_loss_db(&self, h: f64, r: f64) -> Result<f64> {
-        let (Some(noise), Propagation::LosNlos { los, nlos, .. }) = (self.noise, &self.propagation)
-        else {
-            return Err(Error::InvalidParameter {
-                name: "channel for the mean path loss",
-                value: f64::NAN,
-                valid: "a LoS/NLoS channel with a link budget (noise: carrier frequency)",
-            });
-        };
-        let d = h.hypot(r);
-        let [(p, _), _] = self.states_at(r, h, 2.0, 1.0);
-        let l = |s: &LinkState| 10.0 * s.alpha * d.log10() + s.excess_loss_db;
-        Ok(noise.reference_loss_db() + p * l(los) + (1.0 - p) * l(nlos))
+    /// The shadowing standard deviation σ_ξ (dB) of state ξ for a UAV at horizontal distance
+    /// r and height h (m): 0 without shadowing; the constant of the state; Al-Hourani's
+    /// σ_ξ(θ), θ = atan((h − h_u)/r) in degrees; the 3GPP σ_SF(h).
+    pub fn shadowing_db(&self, xi: usize, r: f64, h: f64) -> f64 {
+        match self.shadowing {
+            Shadowing::None => 0.0,
+            Shadowing::Constant { los_db, nlos_db } => {
+                if xi == 0 {
+                    los_db
+                } else {
+                    nlos_db
+                }
+            }
+            Shadowing::Elevation { los, nlos } => {
+                let theta = (h - self.handset_height).atan2(r).to_degrees();
+                (if xi == 0 { los } else { nlos }).at_deg(theta)
+            }
+            Shadowing::Aerial => match self.propagation {
+                Propagation::Aerial { scenario, .. } => scenario.shadowing_db(xi == 0, h),
+                // Refused by `validate`: 3GPP shadowing needs a 3GPP scenario.
+                _ => 0.0,
+            },
+        }
     }
 
-    /// The single-UAV coverage radius of Al-Hourani et al. (2014): the largest horizontal
-    /// distance R (m) at which the mean path loss ([`Self::mean_path_loss_db`]) of a UAV at
-    /// height h (m) is at most `max_path_loss_db`; 0 if even r = 0 exceeds it.
-    ///
-    /// Method: the path loss is scanned outward on a geometric grid (factor 1.01) to its first
-    /// crossing, then bisected to 1e-9 relative (80 halvings). Bounded loops: the scan stops at
-    /// 1e7 m.
-    ///
-    /// # Errors
-    /// As [`Self::mean_path_loss_db`]; h ≤ 0.
-    pub fn coverage_radius(&self, h: f64, max_path_loss_db: f64) -> Result<f64> {
-        check("UAV altitude h (m)", h, h > 0.0, "> 0 and finite")?;
-        let over =
-            |r: f64| -> Result<bool> { Ok(self.mean_path_loss_db(h, r)? > max_path_loss_db) };
-        if over(0.0)? {
-            return Ok(0.0);
-        }
-        let (mut lo, mut hi) = (0.0, 1.0);
-        while !over(hi)? {
-            lo = hi;
-            hi *= 1.01;
-            if hi > 1e7 {
-                return Err(Error::InvalidParameter {
-                    name: "maximum path loss (dB)",
-                    value: max_path_loss_db,
-                    valid: "reached within 1e7 m",
-                });
-            }
-        }
-        for _ in 0..80 {
-            let mid = 0.5 * (lo + hi);
-            if over(mid)? {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        Ok(lo)
-    }
-
-    /// The altitude (m) maximising [`Self::coverage_radius`], with that radius (m): golden-
-    /// section search on [1, 10 000] m (120 steps, to ~1e-9 relative), after a coarse scan
-    /// (the radius is unimodal in h in Al-Hourani's analysis).
-    ///
-    /// # Errors
-    /// As [`Self::coverage_radius`].
-    pub fn optimal_altitude(&self, max_path_loss_db: f64) -> Result<(f64, f64)> {
-        let f = |h: f64| self.coverage_radius(h, max_path_loss_db);
-        let mut best = (1.0, f(1.0)?);
-        let mut h = 1.0;
-        while h < 10_000.0 {
-            h *= 1.05;
-            let r = f(h)?;
-            if r > best.1 {
-                best = (h, r);
-            }
-        }
-        let (mut a, mut b) = (best.0 / 1.05, best.0 * 1.05);
-        let g = (5f64.sqrt() - 1.0) / 2.0;
-        for _ in 0..120 {
-            let (c, d) = (b - g * (b - a), a + g * (b - a));
-            if f(c)? > f(d)? {
-                b = d;
-            } else {
-                a = c;
-            }
-        }
-        let h = 0.5 * (a + b);
-        Ok((h, f(h)?))
+    /// Whether the state probabilities depend on the geometry (r, h): false for the single
+    /// state, true for LoS/NLoS and 3GPP channels.
+    pub fn is_state_mixture(&self) -> bool {
+        !matches!(self.propagation, Propagation::Single)
     }
 }
 

@@ -26,6 +26,7 @@ mod distance;
 mod error;
 mod evaluator;
 mod exact;
+mod exact_form;
 mod exact_logt;
 mod lemmas;
 mod network;
@@ -37,8 +38,10 @@ pub mod sampling;
 mod toolkit;
 
 pub use channel::{
-    Association, Channel, Environment, LinkState, LosProbability, MAX_ANTENNAS, Noise, Propagation,
-    SPEED_OF_LIGHT, THERMAL_NOISE_DBM_PER_HZ,
+    AerialScenario, Association, Branch, Channel, Combining, EXCESS_LOSS_FREQUENCIES_HZ,
+    ElevationSigma, Environment, InterfererGain, LinkState, LosProbability, MAX_ANTENNAS,
+    MAX_HANDSET_HEIGHT_M, MAX_SHADOWING_DB, Noise, Propagation, SPEED_OF_LIGHT, Shadowing,
+    THERMAL_NOISE_DBM_PER_HZ,
 };
 pub use coverage::{
     Analysis, CONDITIONAL_PROBE_LOW_UK, CONDITIONAL_PROBE_POINTS, CONDITIONAL_WORK_BUDGET,

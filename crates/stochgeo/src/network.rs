@@ -574,6 +574,8 @@ impl NetworkBuilder {
                 )?;
             }
         }
+        let (hmin, hmax) = n.heights.range();
+        n.channel.check_geometry(hmin, hmax, n.radius())?;
         Ok(n)
     }
 }

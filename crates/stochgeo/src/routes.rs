@@ -47,7 +47,7 @@ fn check_moment_route(net: &Network, route: &'static str, with_k1: bool) -> Resu
     if !net.channel().is_paper() {
         return Err(unsupported(
             route,
-            "a non-default channel (LoS/NLoS, noise, antennas, association) is analysed by the exact route only; the Gamma fits of Lemmas 1-2 are not extended (docs/model.md, Channels)".to_string(),
+            "a non-default channel (LoS/NLoS, 3GPP, noise, antennas, association, handset height, shadowing, combining, interferer gains) is analysed by the exact route only; the Gamma fits of Lemmas 1-2 are not extended (docs/model.md, Channels)".to_string(),
         ));
     }
     let (hmin, hmax) = net.heights().range();
@@ -158,16 +158,21 @@ pub(crate) struct ExactRoute {
 }
 
 impl ExactRoute {
-    /// Checks the exact route's domain, the same for every channel: k ≤ [`MAX_EXACT_K`] and
-    /// every link state's Nakagami m ≤ [`MAX_EXACT_M`] (the network's m for the paper's single
-    /// state); a non-default channel adds its own needs (heights above 0 where serving path
-    /// gains would be unbounded).
+    /// Checks the exact route's domain, the same for every channel: the channel options the
+    /// route knows, in the equivalent form it integrates (`exact_form`: the handset height as
+    /// shifted heights, a fixed-height 3GPP scenario as power-law states; refused: shadowing,
+    /// non-coherent combining, projection gains beyond N = 1 or m = 1), k ≤ [`MAX_EXACT_K`]
+    /// and every link state's Nakagami m ≤ [`MAX_EXACT_M`] (the network's m for the paper's
+    /// single state); a non-default channel adds its own needs (heights above 0 where serving
+    /// path gains would be unbounded).
     ///
     /// # Errors
-    /// [`Error::Unsupported`] naming the parameter, its value and the supported range;
-    /// [`Error::InvalidParameter`] from the channel's check.
+    /// [`Error::Unsupported`] naming the parameter or option, its value and the supported
+    /// range; [`Error::InvalidParameter`] from the channel's check.
     pub(crate) fn new(net: &Network) -> Result<Self> {
         let name = "exact";
+        let form = crate::exact_form::exact_form(net)?;
+        let net = form.as_ref();
         if net.k() > MAX_EXACT_K {
             return Err(unsupported(
                 name,

@@ -177,6 +177,7 @@ impl Samplers {
                 path_gain: *p,
                 amplitude: a.sqrt(),
                 interference_gain: *g,
+                shadowing: 1.0,
             };
         }
     }

@@ -65,7 +65,8 @@ fn validation_names_the_parameter() {
     assert!((ch.state_probability(1, 100.0, 100.0) - (1.0 - p)).abs() < 1e-15);
     assert_eq!(Channel::paper().state_probability(0, 1.0, 1.0), 1.0);
     assert_eq!(Channel::paper().state_probability(1, 1.0, 1.0), 0.0);
-    assert!(LinkState::new(2.0, -1.0, 1.0).is_err());
+    assert!(LinkState::new(2.0, -51.0, 1.0).is_err());
+    assert!(LinkState::new(2.0, -4.45, 1.0).is_ok());
     assert!("urban".parse::<Environment>().unwrap() == Environment::Urban);
     assert!("rural".parse::<Environment>().is_err());
     assert_eq!(
