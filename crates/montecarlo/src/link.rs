@@ -179,7 +179,13 @@ impl LinkModel {
     /// distance `r` (m) and height `h` (m), X = σ_ξ·Z dB with Z ~ N(0, 1) drawn from `rng`
     /// (σ_ξ from [`Channel::shadowing_db`]); exactly 1 without drawing when the channel has no
     /// shadowing.
-    pub fn draw_shadowing<R: Rng + ?Sized>(&self, rng: &mut R, state: usize, r: f64, h: f64) -> f64 {
+    pub fn draw_shadowing<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        state: usize,
+        r: f64,
+        h: f64,
+    ) -> f64 {
         if self.channel.shadowing().is_none() {
             return 1.0;
         }

@@ -5,9 +5,9 @@
 use control::{UePath, Vec3};
 use dynamics::Method;
 use montecarlo::{DropSampler, Link, LinkModel, Realisation, Uav, association_set, set_sample};
-use stochgeo::Combining;
 use rand::{Rng, RngExt};
 use serde::Serialize;
+use stochgeo::Combining;
 
 use crate::config::{ServingConfig, Strategy, complete_graph};
 use crate::error::{Result, invalid};

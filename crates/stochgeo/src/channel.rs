@@ -311,7 +311,9 @@ impl Channel {
                 nlos.m = m_nlos;
             }
             Propagation::Aerial {
-                m_los: l, m_nlos: n, ..
+                m_los: l,
+                m_nlos: n,
+                ..
             } => {
                 *l = m_los;
                 *n = m_nlos;
@@ -547,9 +549,7 @@ impl Channel {
     pub fn state_probability(&self, xi: usize, r: f64, h: f64) -> f64 {
         let p_los = match &self.propagation {
             Propagation::Single => return if xi == 0 { 1.0 } else { 0.0 },
-            Propagation::LosNlos { probability, .. } => {
-                probability.at(r, h - self.handset_height)
-            }
+            Propagation::LosNlos { probability, .. } => probability.at(r, h - self.handset_height),
             Propagation::Aerial { scenario, .. } => scenario.los_probability(r, h),
         };
         match xi {

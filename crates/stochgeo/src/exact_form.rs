@@ -138,11 +138,7 @@ fn aerial_state(
     let (branches, n) = scenario.branches(los, h);
     let top = |d: f64| {
         (0..n)
-            .max_by(|&i, &j| {
-                branches[i]
-                    .loss_db(d)
-                    .total_cmp(&branches[j].loss_db(d))
-            })
+            .max_by(|&i, &j| branches[i].loss_db(d).total_cmp(&branches[j].loss_db(d)))
             .unwrap_or(0)
     };
     let (near, far) = (top(dh), top(d_max));
@@ -170,3 +166,6 @@ fn shifted(heights: &HeightLaw, h_u: f64) -> Result<HeightLaw> {
         )?),
     })
 }
+
+#[cfg(test)]
+mod tests;

@@ -111,4 +111,3 @@ impl Noise {
         10f64.powf((self.noise_power_dbm() - self.tx_power_dbm + self.reference_loss_db()) / 10.0)
     }
 }
-

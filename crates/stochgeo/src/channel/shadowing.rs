@@ -116,7 +116,12 @@ impl Shadowing {
                 ("shadowing σ of LoS links (dB)", los_db),
                 ("shadowing σ of NLoS links (dB)", nlos_db),
             ] {
-                check(name, *s, (0.0..=MAX_SHADOWING_DB).contains(s), "in [0, 60] dB")?;
+                check(
+                    name,
+                    *s,
+                    (0.0..=MAX_SHADOWING_DB).contains(s),
+                    "in [0, 60] dB",
+                )?;
             }
         }
         Ok(())

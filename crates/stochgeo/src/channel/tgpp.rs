@@ -244,3 +244,6 @@ impl FromStr for AerialScenario {
             })
     }
 }
+
+#[cfg(test)]
+mod tests;
