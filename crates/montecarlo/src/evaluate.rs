@@ -407,4 +407,88 @@ mod tests {
             }
         }
     }
+
+    /// Non-coherent combining: S = Σ_set path gain·‖h‖² (powers add) for every scheme and
+    /// both association rules, against a direct sum over the set the coherent evaluation of
+    /// the same drop chose; I + σ² unchanged; `set_sample` agrees.
+    #[test]
+    fn non_coherent_combining_adds_powers() {
+        use stochgeo::{Channel, Environment, Noise};
+        for assoc in [
+            Association::NearestHorizontal,
+            Association::StrongestAverage,
+        ] {
+            let ch = Channel::environment(Environment::Urban)
+                .with_antennas(2)
+                .with_noise(Noise::new(20.0, 2e9, 10e6, 7.0).unwrap())
+                .with_association(assoc);
+            let coherent = Network::builder().channel(ch.clone()).build().unwrap();
+            let non = Network::builder()
+                .channel(ch.with_combining(Combining::NonCoherent))
+                .build()
+                .unwrap();
+            let model = crate::LinkModel::new(&coherent).unwrap();
+            let schemes = [
+                Scheme::Proposed,
+                Scheme::WithoutComp,
+                Scheme::Conventional { n: 3 },
+                Scheme::Nearest3d { n: 2 },
+            ];
+            let targets = Target::all_of(&schemes, coherent.k());
+            let (rc, rn) = (Rules::of(&coherent), Rules::of(&non));
+            let mut rng = ChaCha8Rng::seed_from_u64(11);
+            let mut drop = Realisation::default();
+            let (mut scratch, mut set, mut sorted) = (Scratch::default(), Vec::new(), Vec::new());
+            for _ in 0..30 {
+                model.drop(&mut rng, &mut drop);
+                let c = evaluate_all(&drop, &targets, &rc, &mut scratch).to_vec();
+                let n = evaluate_all(&drop, &targets, &rn, &mut scratch).to_vec();
+                for (t, (c, n)) in targets.iter().zip(c.iter().zip(&n)) {
+                    let (c, n) = (c.unwrap(), n.unwrap());
+                    assert_eq!(c.interference, n.interference);
+                    // The set: the UAVs whose amplitudes make the coherent signal.
+                    let chosen: Vec<usize> = match t.scheme {
+                        Scheme::Proposed | Scheme::WithoutComp => {
+                            association_set(&drop, assoc, t.size(), &mut set).unwrap();
+                            set.clone()
+                        }
+                        _ => {
+                            let mut r = Rankings::default();
+                            r.prepare(&drop, &[*t], rc.lambda_pi);
+                            match t.scheme {
+                                Scheme::Conventional { n } => r.power[..n].to_vec(),
+                                Scheme::Nearest3d { n } => r.distance[..n].to_vec(),
+                                _ => unreachable!(),
+                            }
+                        }
+                    };
+                    let link = |i: &usize| drop.uavs[*i].link;
+                    let amp: f64 = chosen
+                        .iter()
+                        .map(|i| link(i).path_gain.sqrt() * link(i).amplitude)
+                        .sum();
+                    let pow: f64 = chosen
+                        .iter()
+                        .map(|i| link(i).path_gain * link(i).amplitude * link(i).amplitude)
+                        .sum();
+                    assert!(
+                        (c.signal / (amp * amp) - 1.0).abs() < 1e-12,
+                        "{:?}",
+                        t.scheme
+                    );
+                    assert!((n.signal / pow - 1.0).abs() < 1e-12, "{:?}", t.scheme);
+                    assert!(n.signal < c.signal || chosen.len() == 1, "{:?}", t.scheme);
+                    let direct = set_sample(
+                        &drop,
+                        &chosen,
+                        rn.noise,
+                        Combining::NonCoherent,
+                        &mut sorted,
+                    );
+                    assert!((direct.signal / pow - 1.0).abs() < 1e-12);
+                    assert!((direct.interference / n.interference - 1.0).abs() < 1e-9);
+                }
+            }
+        }
+    }
 }

@@ -241,3 +241,6 @@ impl LinkModel {
         });
     }
 }
+
+#[cfg(test)]
+mod tests;
