@@ -16,6 +16,8 @@
 //! A link's state is a function of a uniform draw and the geometry ([`LinkModel::state_of`]),
 //! and its gains and shadowing are drawn given the state ([`LinkModel::draw_state_link`]): a
 //! process that correlates links over time supplies its own uniforms through the same calls.
+//! [`LinkModel::drop_beyond`] continues a drop beyond the network's disk (for a user that
+//! moves away from the disk's centre).
 //!
 //! Every option's default draws what the engine drew before it existed, in the same order:
 //! with the paper's interferer law and no shadowing a link consumes (the state's uniform,) the
@@ -38,6 +40,8 @@ struct StateLaw {
     /// Gamma(m, 1/m): one entry's power of the interferer's own user's channel, whose
     /// direction is its MRT beam (the scale cancels in the unit beam).
     beam: Gamma<f64>,
+    /// (N·m, m, Ω/m): the two shapes and the scale of the paper's gain laws.
+    law: (f64, f64, f64),
 }
 
 /// The link model of a network, prepared once per run.
@@ -85,6 +89,7 @@ impl LinkModel {
                     serving: gamma(n * m, f.omega / m)?,
                     interference: gamma(m, f.omega / m)?,
                     beam: gamma(m, 1.0 / m)?,
+                    law: (n * m, m, f.omega / m),
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -141,6 +146,31 @@ impl LinkModel {
         } else {
             0
         }
+    }
+
+    /// P_LoS at horizontal distance `r` (m) and height `h` (m) (dimensionless; 1 for a
+    /// one-state channel, whose single state has index 0 like LoS): the channel's
+    /// [`Channel::state_probability`] of state 0.
+    pub fn los_probability(&self, r: f64, h: f64) -> f64 {
+        if self.random_state() {
+            self.channel.state_probability(0, r, h)
+        } else {
+            1.0
+        }
+    }
+
+    /// The paper's fading laws of state `state`: (N·m, m, Ω/m) — the serving gain ‖h‖² ~
+    /// Gamma(N·m, Ω/m) and the interference gain |g|² ~ Gamma(m, Ω/m) (shapes and the common
+    /// scale). With projection interferer gains ([`Self::projection_gains`]) the interference
+    /// gain is not Gamma(m, Ω/m); the serving gain's law holds either way.
+    pub fn gain_law(&self, state: usize) -> (f64, f64, f64) {
+        self.states[state].law
+    }
+
+    /// Whether the interferers' gains are drawn as projections of channel vectors on MRT beams
+    /// ([`InterfererGain::Projection`]) rather than from Gamma(m, Ω/m).
+    pub fn projection_gains(&self) -> bool {
+        self.projection.is_some()
     }
 
     /// Path gain of state `state` for a UAV at squared horizontal distance `r2` (m²) and height
@@ -232,8 +262,48 @@ impl LinkModel {
     /// and [`Self::draw_link`].
     pub fn drop<R: Rng + ?Sized>(&self, rng: &mut R, drop: &mut Realisation) {
         drop.clear();
+        self.push_points(rng, 0.0, self.u_max, drop);
+    }
+
+    /// Appends to `drop` the network's PPP beyond its disk: the points with λπR² < u ≤ `u_to`
+    /// (u = λπr², r the horizontal distance in m), in increasing u, each with a height, an
+    /// azimuth and [`Self::draw_link`] — the drop of a larger disk, continued independently of
+    /// the points inside (a PPP's points on disjoint sets are independent), so that a drop
+    /// already drawn keeps its bits. An engine drop stays sorted. Nothing is appended when
+    /// `u_to` ≤ λπR².
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] when `u_to` is not finite or above [`crate::MAX_MEAN_UAVS`].
+    pub fn drop_beyond<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        u_to: f64,
+        drop: &mut Realisation,
+    ) -> Result<()> {
+        if !(u_to.is_finite() && u_to <= crate::MAX_MEAN_UAVS) {
+            return Err(Error::InvalidParameter {
+                name: "mean UAV count of the extended disk λπr²",
+                value: u_to,
+                valid: "finite and <= 1e6 (MAX_MEAN_UAVS)",
+            });
+        }
+        if u_to > self.u_max {
+            self.push_points(rng, self.u_max, u_to, drop);
+        }
+        Ok(())
+    }
+
+    /// The ordered PPP on (`u_from`, `u_to`] pushed onto `drop` (u = u_from + Σ E_i).
+    fn push_points<R: Rng + ?Sized>(
+        &self,
+        rng: &mut R,
+        u_from: f64,
+        u_to: f64,
+        drop: &mut Realisation,
+    ) {
         let uavs = &mut drop.uavs;
-        ordered_points(rng, self.u_max, usize::MAX, |rng, u| {
+        ordered_points(rng, u_to - u_from, usize::MAX, |rng, du| {
+            let u = u_from + du;
             let h = self.heights.sample(rng);
             let phi = std::f64::consts::TAU * rng.random::<f64>();
             let link = self.draw_link(rng, u / self.lambda_pi, h);

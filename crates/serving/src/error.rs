@@ -22,6 +22,14 @@ pub enum Error {
         /// Valid range in words.
         valid: &'static str,
     },
+    /// A channel option the serving scenario does not simulate over time.
+    #[error("the serving scenario cannot simulate the channel option {option}: {reason}")]
+    Unsupported {
+        /// The channel option.
+        option: &'static str,
+        /// Why, and what is supported.
+        reason: &'static str,
+    },
     /// No ergodic rate: served drops with an infinite SINR (no interferer, no noise) are too
     /// likely for the mean to be finite.
     #[error(

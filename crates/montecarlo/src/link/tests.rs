@@ -288,3 +288,43 @@ fn a_handset_above_ground_enters_the_drawn_links() {
         "the geometry must tell the handset apart"
     );
 }
+
+/// The continued drop leaves the drop's own points untouched and adds a PPP on the annulus:
+/// the added count has the Poisson mean and variance u_to − λπR² within 4σ, every added point
+/// lies in the annulus, and the drop stays sorted by u.
+#[test]
+fn drop_beyond_adds_a_poisson_annulus_and_keeps_the_drop() {
+    let net = Network::builder().disk(500.0).build().unwrap();
+    let m = LinkModel::new(&net).unwrap();
+    let u_max = net.mean_count();
+    let u_to = 4.0 * u_max;
+    let (mut rng, mut again) = (ChaCha8Rng::seed_from_u64(5), ChaCha8Rng::seed_from_u64(5));
+    let (mut d, mut plain) = (Realisation::new(), Realisation::new());
+    let runs = 2000;
+    let (mut s, mut s2) = (0.0, 0.0);
+    for _ in 0..runs {
+        m.drop(&mut rng, &mut d);
+        m.drop(&mut again, &mut plain);
+        let n0 = d.uavs().len();
+        assert_eq!(d.uavs(), plain.uavs());
+        m.drop_beyond(&mut rng, u_to, &mut d).unwrap();
+        m.drop_beyond(&mut again, u_to, &mut plain).unwrap();
+        let added = &d.uavs()[n0..];
+        assert!(added.iter().all(|x| x.u > u_max && x.u <= u_to));
+        assert!(d.uavs().windows(2).all(|w| w[0].u <= w[1].u) && d.sorted);
+        let c = added.len() as f64;
+        s += c;
+        s2 += c * c;
+    }
+    let mean = s / f64::from(runs);
+    let var = s2 / f64::from(runs) - mean * mean;
+    let lam = u_to - u_max;
+    let sigma = (lam / f64::from(runs)).sqrt();
+    assert!((mean - lam).abs() < 4.0 * sigma, "{mean} vs {lam}");
+    assert!((var / lam - 1.0).abs() < 0.15, "variance {var} vs {lam}");
+    assert!(m.drop_beyond(&mut rng, f64::NAN, &mut d).is_err());
+    assert!(m.drop_beyond(&mut rng, 2e6, &mut d).is_err());
+    let n = d.uavs().len();
+    m.drop_beyond(&mut rng, 0.5 * u_max, &mut d).unwrap();
+    assert_eq!(d.uavs().len(), n);
+}
