@@ -94,7 +94,8 @@ pub struct ScenarioArgs {
     #[arg(long, alias = "variant")]
     #[serde(default, alias = "variant", skip_serializing_if = "Option::is_none")]
     pub analysis: Option<String>,
-    /// The channel: LoS/NLoS environment, link budget (SINR), antennas, association; in TOML a
+    /// The channel: LoS/NLoS environment (Al-Hourani or 3GPP TR 36.777), link budget (SINR),
+    /// antennas, association, shadowing, handset height, combining, interferer gain; in TOML a
     /// `[channel]` table (an overlay replaces it whole). Default: the paper's channel.
     #[command(flatten)]
     #[serde(

@@ -11,18 +11,20 @@ use pyo3::types::{PyDict, PyFloat, PyTuple};
 use uavcomp::stochgeo;
 use uavcomp_cli::channel_args::ChannelArgs;
 
-/// The air-to-ground channel of a network (the CLI's `--environment`, link-budget, antenna
-/// and association flags; every key optional).
+/// The air-to-ground channel of a network (the CLI's `--environment`, link-budget, antenna,
+/// association, shadowing, handset, combining and interferer-gain flags; every key optional).
 ///
 /// Parameters
 /// ----------
 /// environment : str, optional
 ///     LoS/NLoS environment of Al-Hourani et al. (2014): ``"suburban"``, ``"urban"``,
-///     ``"dense-urban"`` or ``"high-rise-urban"``. Default: the paper's single-state channel.
+///     ``"dense-urban"`` or ``"high-rise-urban"``; or a 3GPP TR 36.777 aerial scenario:
+///     ``"uma-av"``, ``"umi-av"``, ``"rma-av"``. Default: the paper's single-state channel.
 /// m_los, m_nlos : float, optional
 ///     Nakagami m of LoS / NLoS links, in [0.5, 100] (with ``environment``; defaults 2 and 1).
 /// alpha_los, alpha_nlos : float, optional
-///     Path-loss exponents of LoS / NLoS links, in (0, 10] (with ``environment``; default 2).
+///     Path-loss exponents of LoS / NLoS links, in (0, 10] (with an Al-Hourani
+///     ``environment``; default 2).
 /// tx_power_dbm : float, optional
 ///     Transmit power in dBm, in [-50, 80]. Any link-budget key turns the SIR into the SINR
 ///     (default 30 dBm).
@@ -37,6 +39,24 @@ use uavcomp_cli::channel_args::ChannelArgs;
 /// association : str, optional
 ///     ``"nearest"`` (the paper: the k nearest by horizontal distance) or ``"strongest"``
 ///     (the k largest average received powers).
+/// shadowing : str, optional
+///     ``"off"`` (default) or ``"on"``: log-normal shadowing with σ from the environment's
+///     source (Al-Hourani et al., GLOBECOM 2014 elevation fits at the carrier; TR 36.777
+///     Table B-3), or the constant ``shadowing_db``.
+/// shadowing_db : float, optional
+///     Constant shadowing σ in dB, in [0, 60], of LoS links (or the single state) and of NLoS
+///     links unless ``shadowing_nlos_db``; turns shadowing on.
+/// shadowing_nlos_db : float, optional
+///     Constant shadowing σ of NLoS links in dB, in [0, 60] (with ``shadowing_db`` and an
+///     environment).
+/// handset_height_m : float, optional
+///     The user's antenna height above ground in m, in [0, 100], at most the lowest UAV (for a
+///     3GPP scenario at most 25, 10, 35 m); default 0.
+/// combining : str, optional
+///     ``"coherent"`` (the paper: the CoMP amplitudes add) or ``"non-coherent"`` (powers add).
+/// interferer_gain : str, optional
+///     ``"gamma"`` (the paper's Gamma(m, Ω/m)) or ``"projection"`` (an interferer's channel
+///     vector projected on its own MRT beam; what N > 1 antennas physically give).
 ///
 /// Raises
 /// ------
@@ -61,7 +81,9 @@ pub(crate) struct Channel {
 }
 
 /// The unit of each channel keyword, as the user gives it.
-const CHANNEL_UNITS: [&str; 11] = ["", "", "", "", "", " dBm", " GHz", " MHz", " dB", "", ""];
+const CHANNEL_UNITS: [&str; 17] = [
+    "", "", "", "", "", " dBm", " GHz", " MHz", " dB", "", "", "", " dB", " dB", " m", "", "",
+];
 
 /// A refused channel, blaming the keyword: the library's message speaks of the link budget in
 /// Hz; the keyword that caused it is found by building the channel from that key alone (with the
@@ -96,7 +118,7 @@ fn channel_error(args: &ChannelArgs, message: &str) -> PyErr {
 }
 
 /// The keys of a channel in the order of [`ChannelArgs`] (repr, state, getters).
-const CHANNEL_KEYS: [&str; 11] = [
+const CHANNEL_KEYS: [&str; 17] = [
     "environment",
     "m_los",
     "m_nlos",
@@ -108,10 +130,16 @@ const CHANNEL_KEYS: [&str; 11] = [
     "noise_figure_db",
     "antennas",
     "association",
+    "shadowing",
+    "shadowing_db",
+    "shadowing_nlos_db",
+    "handset_height_m",
+    "combining",
+    "interferer_gain",
 ];
 
 impl Channel {
-    fn build(kw: &[Option<Bound<'_, PyAny>>; 11]) -> PyResult<Self> {
+    fn build(kw: &[Option<Bound<'_, PyAny>>; 17]) -> PyResult<Self> {
         let num = |i: usize| -> PyResult<Option<f64>> {
             kw[i].as_ref().map(|v| real(CHANNEL_KEYS[i], v)).transpose()
         };
@@ -134,6 +162,12 @@ impl Channel {
             noise_figure_db: num(8)?,
             antennas,
             association: word(10)?,
+            shadowing: word(11)?,
+            shadowing_db: num(12)?,
+            shadowing_nlos_db: num(13)?,
+            handset_height_m: num(14)?,
+            combining: word(15)?,
+            interferer_gain: word(16)?,
         };
         if args.environment.is_none()
             && (args.m_los.is_some()
@@ -149,15 +183,12 @@ impl Channel {
         // The library's parse errors of these two names print the value as NaN: name it here.
         if let Some(e) = &args.environment
             && e.parse::<stochgeo::Environment>().is_err()
+            && e.parse::<stochgeo::AerialScenario>().is_err()
         {
-            let names: Vec<String> = stochgeo::Environment::ALL
-                .iter()
-                .map(ToString::to_string)
-                .collect();
             return Err(invalid(
                 "environment",
                 format!("'{e}'"),
-                format!("one of {}", names.join(", ")),
+                uavcomp_cli::channel_args::environment_names(),
             ));
         }
         if let Some(a) = &args.association
@@ -203,6 +234,12 @@ impl Channel {
             f(a.noise_figure_db),
             antennas,
             s(&a.association),
+            s(&a.shadowing),
+            f(a.shadowing_db),
+            f(a.shadowing_nlos_db),
+            f(a.handset_height_m),
+            s(&a.combining),
+            s(&a.interferer_gain),
         ];
         Ok(CHANNEL_KEYS
             .iter()
@@ -220,7 +257,7 @@ impl Channel {
     }
 
     pub(crate) fn from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let mut kw: [Option<Bound<'_, PyAny>>; 11] = Default::default();
+        let mut kw: [Option<Bound<'_, PyAny>>; 17] = Default::default();
         for (k, v) in state.iter() {
             let key = text("channel state key", &k)?;
             let i = CHANNEL_KEYS.iter().position(|c| *c == key).ok_or_else(|| {
@@ -239,7 +276,7 @@ impl Channel {
 #[pymethods]
 impl Channel {
     #[new]
-    #[pyo3(signature = (*, environment=None, m_los=None, m_nlos=None, alpha_los=None, alpha_nlos=None, tx_power_dbm=None, frequency_ghz=None, bandwidth_mhz=None, noise_figure_db=None, antennas=None, association=None))]
+    #[pyo3(signature = (*, environment=None, m_los=None, m_nlos=None, alpha_los=None, alpha_nlos=None, tx_power_dbm=None, frequency_ghz=None, bandwidth_mhz=None, noise_figure_db=None, antennas=None, association=None, shadowing=None, shadowing_db=None, shadowing_nlos_db=None, handset_height_m=None, combining=None, interferer_gain=None))]
     fn new<'py>(
         environment: Option<Bound<'py, PyAny>>,
         m_los: Option<Bound<'py, PyAny>>,
@@ -252,6 +289,12 @@ impl Channel {
         noise_figure_db: Option<Bound<'py, PyAny>>,
         antennas: Option<Bound<'py, PyAny>>,
         association: Option<Bound<'py, PyAny>>,
+        shadowing: Option<Bound<'py, PyAny>>,
+        shadowing_db: Option<Bound<'py, PyAny>>,
+        shadowing_nlos_db: Option<Bound<'py, PyAny>>,
+        handset_height_m: Option<Bound<'py, PyAny>>,
+        combining: Option<Bound<'py, PyAny>>,
+        interferer_gain: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Self> {
         Self::build(&[
             environment,
@@ -265,6 +308,12 @@ impl Channel {
             noise_figure_db,
             antennas,
             association,
+            shadowing,
+            shadowing_db,
+            shadowing_nlos_db,
+            handset_height_m,
+            combining,
+            interferer_gain,
         ])
     }
 
@@ -287,6 +336,30 @@ impl Channel {
     #[getter]
     fn association(&self) -> String {
         self.inner.association().to_string()
+    }
+    /// The handset height above ground (m; 0 unless set).
+    #[getter]
+    fn handset_height_m(&self) -> f64 {
+        self.inner.handset_height()
+    }
+    /// ``"coherent"`` or ``"non-coherent"``.
+    #[getter]
+    fn combining(&self) -> String {
+        self.inner.combining().to_string()
+    }
+    /// ``"gamma"`` or ``"projection"``.
+    #[getter]
+    fn interferer_gain(&self) -> String {
+        self.inner.interferer_gain().to_string()
+    }
+    /// ``"on"`` when the links carry log-normal shadowing, else ``"off"``.
+    #[getter]
+    fn shadowing(&self) -> &'static str {
+        if self.inner.shadowing().is_none() {
+            "off"
+        } else {
+            "on"
+        }
     }
     /// The noise power normalised by the transmit power and the 1 m free-space gain (in units
     /// of path gain, m^-α); 0 for an SIR channel.

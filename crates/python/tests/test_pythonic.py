@@ -33,7 +33,9 @@ def cli_channel_flags():
     text = cli("eval", "--help").stdout
     flags = re.findall(r"--([a-z0-9-]+)", text)
     channel = {"environment", "m-los", "m-nlos", "alpha-los", "alpha-nlos", "tx-power-dbm",
-               "frequency-ghz", "bandwidth-mhz", "noise-figure-db", "antennas", "association"}
+               "frequency-ghz", "bandwidth-mhz", "noise-figure-db", "antennas", "association",
+               "shadowing", "shadowing-db", "shadowing-nlos-db", "handset-height-m", "combining",
+               "interferer-gain"}
     found = [f for f in flags if f in channel]
     assert set(found) == channel, f"the CLI's channel flags changed: {sorted(set(found))}"
     return sorted(f.replace("-", "_") for f in channel)
@@ -54,6 +56,12 @@ def test_every_channel_flag_of_the_cli_is_a_channel_keyword():
          ["--environment", "suburban", "--m-los", "3", "--m-nlos", "1.5", "--alpha-los", "2.1",
           "--alpha-nlos", "2.9", "--tx-power-dbm", "20", "--frequency-ghz", "3.5",
           "--bandwidth-mhz", "20", "--noise-figure-db", "5"]),
+        (dict(environment="uma-av", shadowing="on", handset_height_m=1.5,
+              combining="non-coherent", antennas=2, interferer_gain="projection"),
+         ["--environment", "uma-av", "--shadowing", "on", "--handset-height-m", "1.5",
+          "--combining", "non-coherent", "--antennas", "2", "--interferer-gain", "projection"]),
+        (dict(environment="urban", shadowing_db=3.0, shadowing_nlos_db=7.0),
+         ["--environment", "urban", "--shadowing-db", "3", "--shadowing-nlos-db", "7"]),
     ],
 )
 def test_a_channel_simulates_as_the_cli_does(keywords, flags):
@@ -97,6 +105,13 @@ def test_a_channel_reaches_the_analysis():
         (dict(association="loudest"), ValueError, "association = 'loudest'"),
         (dict(environment=1), TypeError, "environment"),
         (dict(tx_power_dbm=True), TypeError, "tx_power_dbm"),
+        (dict(environment="uma"), ValueError, "environment = 'uma': must be one of suburban"),
+        (dict(combining="joint"), ValueError, "combining = 'joint'"),
+        (dict(interferer_gain="x"), ValueError, "interferer_gain = 'x'"),
+        (dict(shadowing="maybe"), ValueError, "shadowing = 'maybe'"),
+        (dict(shadowing_db=70.0), ValueError, "shadowing_db = 70.0 dB"),
+        (dict(handset_height_m=-1.0), ValueError, "handset_height_m = -1.0 m"),
+        (dict(handset_height_m="1.5"), TypeError, "handset_height_m"),
     ],
 )
 def test_bad_channels_raise_with_the_keyword_named(keywords, exc, word):

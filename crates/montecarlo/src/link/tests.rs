@@ -70,7 +70,7 @@ fn the_default_laws_keep_the_draws_of_the_gamma_model() {
     let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(7), ChaCha8Rng::seed_from_u64(7));
     let p = stochgeo::LosProbability::environment(Environment::Urban);
     for i in 0..2000 {
-        let (r, h) = (10.0 + i as f64, 50.0 + (i % 250) as f64);
+        let (r, h) = (10.0 + f64::from(i), 50.0 + f64::from(i % 250));
         let link = lm.draw_link(&mut a, r * r, h);
         let x: f64 = b.random();
         let state = usize::from(x >= p.at(r, h));

@@ -15,7 +15,8 @@ class UnsupportedError(ValueError):
     """An analysis cannot evaluate this network or quantity to its stated accuracy."""
 
 class Channel:
-    """The air-to-ground channel (Al-Hourani LoS/NLoS, link budget, antennas, association)."""
+    """The air-to-ground channel (Al-Hourani or 3GPP LoS/NLoS, link budget, antennas,
+    association, shadowing, handset height, combining, interferer gain)."""
 
     def __init__(
         self,
@@ -31,6 +32,12 @@ class Channel:
         noise_figure_db: Optional[Real] = None,
         antennas: Optional[int] = None,
         association: Optional[str] = None,
+        shadowing: Optional[str] = None,
+        shadowing_db: Optional[Real] = None,
+        shadowing_nlos_db: Optional[Real] = None,
+        handset_height_m: Optional[Real] = None,
+        combining: Optional[str] = None,
+        interferer_gain: Optional[str] = None,
     ) -> None: ...
     @property
     def is_paper(self) -> bool: ...
@@ -40,6 +47,14 @@ class Channel:
     def antennas(self) -> int: ...
     @property
     def association(self) -> str: ...
+    @property
+    def handset_height_m(self) -> float: ...
+    @property
+    def combining(self) -> str: ...
+    @property
+    def interferer_gain(self) -> str: ...
+    @property
+    def shadowing(self) -> str: ...
     @property
     def normalized_noise(self) -> float: ...
     def __eq__(self, other: object) -> bool: ...

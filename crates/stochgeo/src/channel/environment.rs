@@ -106,10 +106,14 @@ const EXCESS_LOSS_DB: [[(f64, f64); 4]; 3] = [
     [(0.2, 24.0), (1.2, 23.0), (1.8, 26.0), (2.5, 41.0)],
 ];
 
+/// One environment's fits at one frequency: ((a_LoS, b_LoS), (a_NLoS, b_NLoS)), a in dB and b
+/// per degree.
+type StateFits = ((f64, f64), (f64, f64));
+
 /// The shadowing fits σ_ξ(θ) = a·exp(b·θ) (dB, θ the elevation angle in degrees) of the same
 /// source (`Model_Param.m`, `LoS_sigma` and `NLoS_sigma`): per frequency row and environment,
 /// ((a_LoS, b_LoS), (a_NLoS, b_NLoS)).
-const SHADOWING_FITS: [[((f64, f64), (f64, f64)); 4]; 3] = [
+const SHADOWING_FITS: [[StateFits; 4]; 3] = [
     [
         (
             (11.534_180_150_212_8, -0.058_077_615_436_468_6),
@@ -224,8 +228,7 @@ impl Environment {
     pub fn shadowing_at(self, frequency_hz: f64) -> Result<(ElevationSigma, ElevationSigma)> {
         let (i, t) = frequency_interval(frequency_hz)?;
         let col = |row: usize| SHADOWING_FITS[row][self.column()];
-        let mean =
-            |f: fn(((f64, f64), (f64, f64))) -> f64| (0..3).map(|r| f(col(r))).sum::<f64>() / 3.0;
+        let mean = |f: fn(StateFits) -> f64| (0..3).map(|r| f(col(r))).sum::<f64>() / 3.0;
         let los = ElevationSigma::new(mean(|c| c.0.0), lerp(col(i).0.1, col(i + 1).0.1, t))?;
         let nlos = ElevationSigma::new(lerp(col(i).1.0, col(i + 1).1.0, t), mean(|c| c.1.1))?;
         Ok((los, nlos))
