@@ -162,7 +162,7 @@ fn axis_for(name: &str, ratio: &str) -> Axis {
         "alpha" => Axis::dimensionless("path-loss exponent α"),
         "lambda" => Axis::new("UAV density λ", "/km²"),
         "m" => Axis::dimensionless("Nakagami m"),
-        "omega" => Axis::new("Nakagami spread Ω", "W"),
+        "omega" => Axis::dimensionless("Nakagami spread Ω"),
         "hmin" => Axis::new("lowest UAV height Hmin", "m"),
         "hmax" => Axis::new("highest UAV height Hmax", "m"),
         "height" => Axis::new("UAV height H", "m"),

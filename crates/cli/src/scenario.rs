@@ -39,7 +39,9 @@ pub struct ScenarioArgs {
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub m: Option<f64>,
-    /// Nakagami spread Ω (W, > 0) [default 1].
+    /// Nakagami spread Ω = E‖h‖² (dimensionless mean power gain, > 0; with a link budget it
+    /// scales signal and interference, not the noise: Ω = 2 is +3.01 dB of transmit power)
+    /// [default 1].
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega: Option<f64>,
@@ -115,7 +117,7 @@ pub struct Params {
     pub lambda_per_km2: f64,
     /// Nakagami m.
     pub m: f64,
-    /// Nakagami spread Ω (W).
+    /// Nakagami spread Ω = E‖h‖² (dimensionless).
     pub omega: f64,
     /// Hmin (m).
     pub hmin_m: f64,

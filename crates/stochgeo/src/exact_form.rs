@@ -35,7 +35,7 @@ const ROUTE: &str = "exact";
 /// The measured coverage error of the Gamma(m, Ω/m) interferer gain against the true MRT
 /// projection, the largest over the scenarios of `docs/model.md` ("MRT interferer gain"):
 /// the refusal's message quotes it.
-pub(crate) const PROJECTION_GAMMA_ERROR: f64 = 0.013;
+pub(crate) const PROJECTION_GAMMA_ERROR: f64 = 0.018;
 
 fn refuse(reason: String) -> Error {
     Error::Unsupported {
