@@ -49,6 +49,7 @@ fn check_figures(out: &Path) {
             ("serving", "serving_links"),
             ("claims", "coverage_vs_k"),
             ("channel", "channel"),
+            ("channel-3gpp", "channel_3gpp"),
         ]);
     for (fig, stem) in figures {
         let path = out.join(fig).join(format!("{stem}.layout.json"));

@@ -1,5 +1,6 @@
 //! One job per figure of the paper.
 
+mod channel_3gpp;
 mod channel_figs;
 mod claims_figs;
 mod control_figs;
@@ -72,5 +73,10 @@ pub const JOBS: &[Job] = &[
         name: "channel",
         what: "extension: LoS/NLoS environments with noise, coverage vs threshold and height",
         run: channel_figs::channel,
+    },
+    Job {
+        name: "channel-3gpp",
+        what: "extension: Al-Hourani urban vs 3GPP TR 36.777 aerial channels, coverage vs height (handset 1.5 m, shadowing)",
+        run: channel_3gpp::channel_3gpp,
     },
 ];
