@@ -7,10 +7,9 @@
 //! The simulations run as studies of the cli (`common::simulate_study`): per channel one study
 //! with a `height` axis.
 
-use crate::common::{
-    Ctx, JobReport, JobResult, Meta, f, floats, simulate_study, write_csv, write_meta,
-};
-use output::plot::{Axis, Chart, Figure, Marker, Panel, Series, Source, Style};
+use super::channel_figs::{height_series, report_tail, status, write_height_csv};
+use crate::common::{Ctx, JobReport, JobResult, Meta, f, floats, simulate_study, write_meta};
+use output::plot::{Axis, Chart, Figure, Panel};
 use std::fmt::Write as _;
 use std::time::Instant;
 use uavcomp::stochgeo::{Analysis, Network};
@@ -116,35 +115,18 @@ pub fn channel_3gpp(ctx: &Ctx) -> JobResult<JobReport> {
                 f(c.p),
                 f(c.ci95),
                 a.map_or(String::new(), f),
-                if a.is_some() { "ok" } else { "refused" }.into(),
+                status(a),
             ]);
             sim_pts.push((h, c.p));
             sim_ci.push((c.p - c.ci95, c.p + c.ci95));
         }
-        if !an_pts.is_empty() {
-            series.push(
-                Series::new(format!("Anal. {label}"), an_pts, Style::solid(ci)).with_source(
-                    Source::new(
-                        "coverage_vs_height.csv",
-                        &[("channel", label), ("analysis_status", "ok")],
-                        &["height_m", "analysis"],
-                    ),
-                ),
-            );
-        }
-        series.push(
-            Series::new(
-                format!("Sim. {label}"),
-                sim_pts,
-                Style::markers(ci, Marker::Circle),
-            )
-            .with_errors(sim_ci)
-            .with_source(Source::new(
-                "coverage_vs_height.csv",
-                &[("channel", label)],
-                &["height_m", "sim"],
-            )),
-        );
+        series.extend(height_series(
+            ("channel", label),
+            ci,
+            an_pts,
+            sim_pts,
+            sim_ci,
+        ));
         let _ = writeln!(
             body,
             "| {label} | {} | {} | {} |",
@@ -153,38 +135,8 @@ pub fn channel_3gpp(ctx: &Ctx) -> JobResult<JobReport> {
             best.map_or("—".into(), |b| format!("{:.4}", b.1)),
         );
     }
-    let _ = writeln!(
-        body,
-        "\nThe simulations ran as studies of the cli: {}.",
-        studies
-            .iter()
-            .map(|s| format!("`{s}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    if !fails.is_empty() {
-        let _ = writeln!(
-            body,
-            "\nAnalysis left out (typed errors, not drawn):\n{}",
-            fails
-                .iter()
-                .map(|x| format!("- {x}"))
-                .collect::<Vec<_>>()
-                .join("\n")
-        );
-    }
-    write_csv(
-        &dir.join("coverage_vs_height.csv"),
-        &[
-            "channel",
-            "height_m",
-            "sim",
-            "sim_ci95",
-            "analysis",
-            "analysis_status",
-        ],
-        rows,
-    )?;
+    report_tail(&mut body, &studies, &fails);
+    write_height_csv(&dir, "channel", rows)?;
     let mut panel = Panel::new(
         "Coverage at 0 dB vs UAV height, handset at 1.5 m",
         Axis::new("UAV height", "m").log(),

@@ -53,7 +53,7 @@ fn network(env: Environment, height: Option<f64>) -> JobResult<Network> {
 
 /// The CSV's `analysis_status` of a row: "ok", or "refused" (a typed error, named in REPORT.md;
 /// the analysis cell is then empty and no line is drawn through it).
-fn status(a: Option<f64>) -> String {
+pub(super) fn status(a: Option<f64>) -> String {
     if a.is_some() { "ok" } else { "refused" }.into()
 }
 
@@ -187,30 +187,13 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
             sim_pts.push((h, c.p));
             sim_ci.push((c.p - c.ci95, c.p + c.ci95));
         }
-        if !an_pts.is_empty() {
-            h_series.push(
-                Series::new(format!("Anal. {env}"), an_pts, Style::solid(ei)).with_source(
-                    Source::new(
-                        "coverage_vs_height.csv",
-                        &[("environment", &name), ("analysis_status", "ok")],
-                        &["height_m", "analysis"],
-                    ),
-                ),
-            );
-        }
-        h_series.push(
-            Series::new(
-                format!("Sim. {env}"),
-                sim_pts,
-                Style::markers(ei, Marker::Circle),
-            )
-            .with_errors(sim_ci)
-            .with_source(Source::new(
-                "coverage_vs_height.csv",
-                &[("environment", &name)],
-                &["height_m", "sim"],
-            )),
-        );
+        h_series.extend(height_series(
+            ("environment", &name),
+            ei,
+            an_pts,
+            sim_pts,
+            sim_ci,
+        ));
         let _ = writeln!(
             body,
             "| {env} | {} | {} | {} |",
@@ -219,26 +202,7 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
             best.map_or("—".into(), |b| format!("{:.4}", b.1)),
         );
     }
-    let _ = writeln!(
-        body,
-        "\nThe simulations ran as studies of the cli (`uavcomp study`, checkpointed, resumed by a rerun): {}.",
-        studies
-            .iter()
-            .map(|s| format!("`{s}`"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    if !fails.is_empty() {
-        let _ = writeln!(
-            body,
-            "\nAnalysis left out (typed errors, not drawn):\n{}",
-            fails
-                .iter()
-                .map(|x| format!("- {x}"))
-                .collect::<Vec<_>>()
-                .join("\n")
-        );
-    }
+    report_tail(&mut body, &studies, &fails);
     write_csv(
         &dir.join("coverage.csv"),
         &[
@@ -251,18 +215,7 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
         ],
         rows,
     )?;
-    write_csv(
-        &dir.join("coverage_vs_height.csv"),
-        &[
-            "environment",
-            "height_m",
-            "sim",
-            "sim_ci95",
-            "analysis",
-            "analysis_status",
-        ],
-        h_rows,
-    )?;
+    write_height_csv(&dir, "environment", h_rows)?;
     let mut cov_panel = Panel::new(
         "Coverage, LoS/NLoS + noise (λ = 16 /km²)",
         Axis::new("SINR threshold", "dB"),
@@ -309,4 +262,90 @@ pub fn channel(ctx: &Ctx) -> JobResult<JobReport> {
         title: "Extension: LoS/NLoS environments with noise".into(),
         body,
     })
+}
+
+/// The analysis line (where it answered) and the simulation markers with their intervals of one
+/// curve of a coverage-vs-height panel, both in colour `i`, each naming its rows of
+/// `coverage_vs_height.csv` by `key` = (column, value).
+pub(super) fn height_series(
+    key: (&str, &str),
+    i: usize,
+    analysis: Vec<(f64, f64)>,
+    sim: Vec<(f64, f64)>,
+    sim_ci: Vec<(f64, f64)>,
+) -> Vec<Series> {
+    let mut out = Vec::new();
+    if !analysis.is_empty() {
+        out.push(
+            Series::new(format!("Anal. {}", key.1), analysis, Style::solid(i)).with_source(
+                Source::new(
+                    "coverage_vs_height.csv",
+                    &[key, ("analysis_status", "ok")],
+                    &["height_m", "analysis"],
+                ),
+            ),
+        );
+    }
+    out.push(
+        Series::new(
+            format!("Sim. {}", key.1),
+            sim,
+            Style::markers(i, Marker::Circle),
+        )
+        .with_errors(sim_ci)
+        .with_source(Source::new(
+            "coverage_vs_height.csv",
+            &[key],
+            &["height_m", "sim"],
+        )),
+    );
+    out
+}
+
+/// `coverage_vs_height.csv` in `dir`: per row the curve's `key` column, the height (m), the
+/// simulated coverage and its 95 % half-width, the analysis (empty where refused) and its
+/// status.
+pub(super) fn write_height_csv(
+    dir: &std::path::Path,
+    key: &str,
+    rows: Vec<Vec<String>>,
+) -> JobResult<()> {
+    write_csv(
+        &dir.join("coverage_vs_height.csv"),
+        &[
+            key,
+            "height_m",
+            "sim",
+            "sim_ci95",
+            "analysis",
+            "analysis_status",
+        ],
+        rows,
+    )?;
+    Ok(())
+}
+
+/// The report's tail: the studies the simulations ran as, and the analyses left out (typed
+/// errors, not drawn).
+pub(super) fn report_tail(body: &mut String, studies: &[String], fails: &[String]) {
+    let _ = writeln!(
+        body,
+        "\nThe simulations ran as studies of the cli (`uavcomp study`, checkpointed, resumed by a rerun): {}.",
+        studies
+            .iter()
+            .map(|s| format!("`{s}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    if !fails.is_empty() {
+        let _ = writeln!(
+            body,
+            "\nAnalysis left out (typed errors, not drawn):\n{}",
+            fails
+                .iter()
+                .map(|x| format!("- {x}"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
+    }
 }
