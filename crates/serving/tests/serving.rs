@@ -581,3 +581,42 @@ fn windowed_coverage_is_the_mean_of_each_windows_fractions() {
     assert!(base.clone().window(0.3).build().is_err());
     assert!(base.window(5.0).build().is_err());
 }
+
+/// The channel options the links over time do not follow are typed refusals naming the
+/// option: shadowing always, the MRT projection interferer gain under correlated fading (it is
+/// accepted with independent blocks, and so are the handset height and non-coherent CoMP).
+#[test]
+fn channel_options_without_a_process_over_time_are_refused() {
+    let urban = Channel::environment(Environment::Urban).with_antennas(4);
+    let net = |ch: Channel| {
+        Network::builder()
+            .channel(ch)
+            .k(2)
+            .disk(1000.0)
+            .build()
+            .unwrap()
+    };
+    let shadowed = urban.clone().with_shadowing(stochgeo::Shadowing::Constant {
+        los_db: 3.0,
+        nlos_db: 6.0,
+    });
+    match ServingConfig::builder(net(shadowed)).build() {
+        Err(Error::Unsupported { option, .. }) => assert_eq!(option, "shadowing"),
+        other => panic!("shadowing: {other:?}"),
+    }
+    let projection = urban.with_interferer_gain(stochgeo::InterfererGain::Projection);
+    match ServingConfig::builder(net(projection.clone())).build() {
+        Err(Error::Unsupported { option, .. }) => assert!(option.contains("projection")),
+        other => panic!("projection under Gauss-Markov fading: {other:?}"),
+    }
+    let block = |ch: Channel| {
+        ServingConfig::builder(net(ch))
+            .fading(Fading::Block { coherence: 0.5 })
+            .build()
+    };
+    assert!(block(projection.clone()).is_ok());
+    let other = projection
+        .with_handset_height(1.5)
+        .with_combining(stochgeo::Combining::NonCoherent);
+    assert!(block(other).is_ok());
+}
