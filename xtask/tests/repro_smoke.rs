@@ -50,6 +50,7 @@ fn check_figures(out: &Path) {
             ("claims", "coverage_vs_k"),
             ("channel", "channel"),
             ("design", "design"),
+            ("channel-3gpp", "channel_3gpp"),
         ]);
     for (fig, stem) in figures {
         let path = out.join(fig).join(format!("{stem}.layout.json"));

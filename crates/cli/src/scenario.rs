@@ -39,7 +39,9 @@ pub struct ScenarioArgs {
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub m: Option<f64>,
-    /// Nakagami spread Ω (W, > 0) [default 1].
+    /// Nakagami spread Ω = E‖h‖² (dimensionless mean power gain, > 0; with a link budget it
+    /// scales signal and interference, not the noise: Ω = 2 is +3.01 dB of transmit power)
+    /// [default 1].
     #[arg(long)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub omega: Option<f64>,
@@ -94,7 +96,8 @@ pub struct ScenarioArgs {
     #[arg(long, alias = "variant")]
     #[serde(default, alias = "variant", skip_serializing_if = "Option::is_none")]
     pub analysis: Option<String>,
-    /// The channel: LoS/NLoS environment, link budget (SINR), antennas, association; in TOML a
+    /// The channel: LoS/NLoS environment (Al-Hourani or 3GPP TR 36.777), link budget (SINR),
+    /// antennas, association, shadowing, handset height, combining, interferer gain; in TOML a
     /// `[channel]` table (an overlay replaces it whole). Default: the paper's channel.
     #[command(flatten)]
     #[serde(
@@ -114,7 +117,7 @@ pub struct Params {
     pub lambda_per_km2: f64,
     /// Nakagami m.
     pub m: f64,
-    /// Nakagami spread Ω (W).
+    /// Nakagami spread Ω = E‖h‖² (dimensionless).
     pub omega: f64,
     /// Hmin (m).
     pub hmin_m: f64,

@@ -6,7 +6,7 @@ use montecarlo::DropSampler;
 use serde::Serialize;
 use stochgeo::{Network, Region};
 
-use crate::error::{Result, invalid};
+use crate::error::{Error, Result, invalid};
 use crate::field::{Field, Interferers, MAX_MEAN_UAVS, check_extended_count, user_reach};
 use crate::links::{Blockage, DEFAULT_CARRIER_HZ, Fading, UMA_LOS_CORRELATION_DISTANCE};
 use crate::motion::Motion;
@@ -286,8 +286,30 @@ impl ServingBuilder {
             .cfg
             .fading
             .power_correlation(self.cfg.motion.speed(), self.cfg.dt_out);
+        check_channel(&self.cfg.network, self.cfg.rho2)?;
         Ok(self.cfg)
     }
+}
+
+/// The channel options the links over time do not follow: shadowing (a link's shadowing
+/// would have to move with the geometry, and its redraws be correlated), and the projection
+/// interferer gain under correlated fading (the Markov step keeps a Gamma marginal).
+fn check_channel(network: &Network, rho2: Option<f64>) -> Result<()> {
+    let ch = network.channel();
+    if !ch.shadowing().is_none() {
+        return Err(Error::Unsupported {
+            option: "shadowing",
+            reason: "the links over time carry no shadowing process; use a channel without it",
+        });
+    }
+    if rho2.is_some() && ch.interferer_gain() == stochgeo::InterfererGain::Projection {
+        return Err(Error::Unsupported {
+            option: "interferer gain 'projection'",
+            reason: "correlated fading steps a Gamma(m, Ω/m) interference gain; use block fading \
+                     or the Gamma interferer gain",
+        });
+    }
+    Ok(())
 }
 
 impl ServingConfig {

@@ -8,6 +8,7 @@ use dynamics::Method;
 use montecarlo::{DropSampler, Link, LinkModel, Realisation, Uav, association_set, set_sample};
 use rand::Rng;
 use serde::Serialize;
+use stochgeo::Combining;
 
 use crate::config::{ServingConfig, Strategy, complete_graph};
 use crate::error::{Result, invalid};
@@ -99,7 +100,7 @@ impl Plan {
                 h,
                 phi: 0.0,
                 link: Link {
-                    path_gain: m.path_gain(link.state, r2 + h * h),
+                    path_gain: m.path_gain(link.state, r2, h) * link.shadowing,
                     ..link
                 },
             });
@@ -226,11 +227,18 @@ impl DropState {
 
 /// The SINR of each strategy at one output time: the start set hovering, the association's
 /// current set (`reselect`, entries of the re-selection view), the start set where it flies.
-fn sinr(noise: f64, v: &Views, reselect: Option<&[usize]>, work: &mut Vec<usize>) -> [f64; 3] {
+fn sinr(
+    (noise, combining): (f64, Combining),
+    v: &Views,
+    reselect: Option<&[usize]>,
+    work: &mut Vec<usize>,
+) -> [f64; 3] {
     [
-        set_sample(&v.real[0], &v.hover.serving, noise, work).sir(),
-        reselect.map_or(0.0, |set| set_sample(&v.real[1], set, noise, work).sir()),
-        set_sample(&v.real[2], &v.track.serving, noise, work).sir(),
+        set_sample(&v.real[0], &v.hover.serving, noise, combining, work).sir(),
+        reselect.map_or(0.0, |set| {
+            set_sample(&v.real[1], set, noise, combining, work).sir()
+        }),
+        set_sample(&v.real[2], &v.track.serving, noise, combining, work).sir(),
     ]
 }
 
@@ -358,7 +366,7 @@ pub fn simulate_drop<R: Rng + ?Sized>(
         .iter()
         .map(|d| 10f64.powf(d / 10.0))
         .collect();
-    let noise = model.noise();
+    let noise = (model.noise(), model.combining());
     let mut views = Views::default();
     let mut reselect: Vec<usize> = start.clone();
     let mut is_reselect = vec![false; d.field.len()];
@@ -480,7 +488,12 @@ fn conditional_coverage<R: Rng + ?Sized>(
     for _ in 0..draws {
         extra.fresh(model, field_geo, alt_geo, rng)?;
         views.fill(model, &extra);
-        let x = sinr(model.noise(), views, reselect, &mut work);
+        let x = sinr(
+            (model.noise(), model.combining()),
+            views,
+            reselect,
+            &mut work,
+        );
         for s in 0..3 {
             for (c, &g) in cov[s].iter_mut().zip(thr) {
                 *c += u64::from(x[s] > g);

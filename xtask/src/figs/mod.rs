@@ -1,5 +1,6 @@
 //! One job per figure of the paper.
 
+mod channel_3gpp;
 mod channel_figs;
 mod claims_figs;
 mod control_figs;
@@ -78,5 +79,10 @@ pub const JOBS: &[Job] = &[
         name: "design",
         what: "extension: the coverage-optimal UAV altitude per environment vs density, beside the single-UAV optimum (uavcomp optimize)",
         run: design_figs::design,
+    },
+    Job {
+        name: "channel-3gpp",
+        what: "extension: Al-Hourani urban vs 3GPP TR 36.777 aerial channels, coverage vs height (handset 1.5 m, shadowing)",
+        run: channel_3gpp::channel_3gpp,
     },
 ];

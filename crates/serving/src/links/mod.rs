@@ -298,6 +298,7 @@ impl Gains {
             path_gain: 0.0,
             amplitude: self.amplitude,
             interference_gain: self.interference,
+            shadowing: 1.0,
         }
     }
 }
