@@ -117,10 +117,7 @@ fn main() {
             }
         };
         let ch = net.channel();
-        let (m_los, m_nlos) = (
-            ch.state_m(0, net.fading().m),
-            ch.state_m(1, net.fading().m),
-        );
+        let (m_los, m_nlos) = (ch.state_m(0, net.fading().m), ch.state_m(1, net.fading().m));
         let desc = format!(
             "{} {} N={} {} k={} m={m_los:.2}/{m_nlos:.2} h={:?} R={:.0} m λ={:.2}/km²",
             Environment::ALL[(i as usize % DESIGN / 2) % 4],
