@@ -147,7 +147,7 @@ impl Network {
 }
 
 /// Checks every threshold is a linear SIR in [`MIN_THRESHOLD`, `MAX_THRESHOLD`].
-fn check_thresholds(thresholds: &[f64]) -> Result<()> {
+pub(crate) fn check_thresholds(thresholds: &[f64]) -> Result<()> {
     for &g in thresholds {
         if !(MIN_THRESHOLD..=MAX_THRESHOLD).contains(&g) {
             return Err(Error::InvalidParameter {

@@ -28,6 +28,7 @@ mod evaluator;
 mod exact;
 mod exact_logt;
 mod lemmas;
+pub mod meta;
 mod network;
 pub mod numerics;
 #[cfg(test)]

@@ -8,6 +8,7 @@
 use crate::network::{HeightLaw, Network};
 use crate::{Error, Result};
 
+mod copies;
 mod euler;
 #[cfg(test)]
 mod tests;
