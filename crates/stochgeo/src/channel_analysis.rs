@@ -44,6 +44,7 @@
 use crate::channel::{Association, LinkState};
 use crate::network::{HeightLaw, Network, Region};
 use crate::numerics::{GaussLegendre, ln_gamma};
+use crate::toolkit::amplitude::Scale;
 use crate::toolkit::fft::Convolver;
 use crate::toolkit::grids::{Y_GRID, y_points_per_unit};
 use crate::toolkit::interp::Hermite;
@@ -76,10 +77,6 @@ const PANEL_POINTS: usize = 8;
 const TABLE_HEIGHTS: usize = 10;
 /// Gauss points per smooth height piece of the strongest association (`Prepared::heights_for`).
 const STRONGEST_HEIGHT_POINTS: usize = 16;
-/// Gamma(M, 1) upper quantile used to bound the amplitude: P(X > M + 12√M + 40) < 1e-16.
-fn gamma_upper_bound(m: f64) -> f64 {
-    m + 12.0 * m.sqrt() + 40.0
-}
 
 /// The link states of the channel (1 for a single-state channel, 2 for LoS/NLoS), from the
 /// link model ([`crate::Channel::states`]; probabilities by
@@ -98,14 +95,6 @@ impl States {
     fn prob(net: &Network, xi: usize, r: f64, h: f64) -> f64 {
         net.channel().state_probability(xi, r, h)
     }
-}
-
-/// One scale of a serving term's mixture: the term is c·A, A ~ Nakagami(N m_ξ, NΩ).
-#[derive(Clone, Copy)]
-struct Scale {
-    c: f64,
-    w: f64,
-    state: usize,
 }
 
 /// Gauss–Legendre nodes (x, weight) on [a, b] in panels of width ≤ [`PANEL_WIDTH`].

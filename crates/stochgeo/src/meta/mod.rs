@@ -10,17 +10,26 @@
 //!   m (every b ≥ 1; Rayleigh: every real and imaginary b), M_1 alone (the exact analysis'
 //!   coverage) elsewhere, with a typed `Unsupported` naming why;
 //! * the meta distribution from moments (`distribution.rs`): [`beta_approximation`] (an
-//!   approximation) and [`MetaAnalysis::gil_pelaez`] (Gil–Pelaez over the imaginary moments).
+//!   approximation) and [`MetaAnalysis::gil_pelaez`] (Gil–Pelaez over the imaginary moments);
+//! * [`ConditionalSuccess`] (`given.rs`): P_s(θ | Φ) of one drop, the fading averaged out
+//!   exactly given the geometry, for the Monte Carlo engine's meta estimator (a closed form
+//!   without CoMP, else the drop's interference CDF by Gil–Pelaez and the serving amplitude's
+//!   law on lattices).
 //!
 //! `docs/model.md` ("Meta distribution") has the definitions, the derivations and the
 //! accuracy of each method.
 
 mod distribution;
+mod given;
 mod moments;
 mod taylor;
 
 pub use distribution::{
     GP_TRUNCATION_TOLERANCE, InvertedPoint, beta_approximation, check_reliabilities,
+};
+pub use given::{
+    ConditionalSuccess, ConditionalWork, Evaluation, GRID_TOLERANCE, InterferingTerm, MAX_CELLS,
+    MAX_CLOSED_SHAPE, START_CELLS, ServingTerm,
 };
 pub use moments::{DEFAULT_MOMENT_ORDERS, MAX_MOMENT_ORDER, MetaAnalysis, check_order};
 

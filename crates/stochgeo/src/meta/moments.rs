@@ -318,7 +318,7 @@ impl MetaAnalysis {
         // c_i = (m)_i / i!.
         let mut c = vec![1.0; mm];
         for i in 1..mm {
-            c[i] = c[i - 1] * (m as f64 + (i - 1) as f64) / i as f64;
+            c[i] = c[i - 1] * (f64::from(m) + (i - 1) as f64) / i as f64;
         }
         let exps: Vec<f64> = orders
             .iter()

@@ -91,7 +91,7 @@ pub(crate) fn box_sum(m: usize, b: usize, c: &[f64], w: &[f64]) -> f64 {
             1.0
         } else {
             // Σ over 0 < i ≤ n (componentwise) of |i|·a_i·E_{n−i}.
-            i.iter_mut().for_each(|x| *x = 0);
+            i.fill(0);
             let mut acc = 0.0;
             loop {
                 // Next i in the box Π [0, n_l] (odometer), skipping i = 0.

@@ -13,7 +13,7 @@ fn hyp2f1_haenggi(b: Complex64, delta: f64, theta: f64) -> Complex64 {
     let w = theta / (1.0 + theta);
     let (mut term, mut sum) = (Complex64::new(1.0, 0.0), Complex64::new(1.0, 0.0));
     for n in 0..20_000 {
-        let nf = n as f64;
+        let nf = f64::from(n);
         term *= (b + nf) / (1.0 - delta + nf) * w;
         sum += term;
         if term.norm() < 1e-17 * sum.norm() && n > 10 {
@@ -268,7 +268,7 @@ fn gil_pelaez_matches_an_inversion_of_the_closed_form() {
     let h = 0.1;
     let ms: Vec<(f64, Complex64)> = (0..6000)
         .map(|k| {
-            let t = (k as f64 + 0.5) * h;
+            let t = (f64::from(k) + 0.5) * h;
             (t, moment(t))
         })
         .collect();

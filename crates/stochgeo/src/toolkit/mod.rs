@@ -1,6 +1,8 @@
 //! The analysis toolkit: the numerical parts that every analysis route shares, each written
 //! once, so that a fix made here reaches every route.
 //!
+//! * [`amplitude`]: the Nakagami serving amplitude's law and its exact cell masses on a
+//!   lattice (single terms, scale mixtures, convolutions);
 //! * [`rate`]: the threshold integral of the ergodic rate with its tail check, and the checks
 //!   that keep a failed computation from becoming a number;
 //! * [`interp`]: the cubic Hermite interpolation rules of the tabulated CDFs;
@@ -12,6 +14,7 @@
 //! The routes (`exact`, `exact_logt`, `channel_analysis`) bring the model and call these parts;
 //! only the Ψ table's builders read the network's geometry.
 
+pub(crate) mod amplitude;
 pub(crate) mod fft;
 pub(crate) mod grids;
 pub(crate) mod interp;

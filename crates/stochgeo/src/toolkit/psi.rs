@@ -13,9 +13,9 @@ mod euler;
 #[cfg(test)]
 mod tests;
 
-pub(crate) use euler::InterferenceLaw;
 #[cfg(test)]
 pub(crate) use euler::{EULER_CHECK_TOLERANCE, LARGE_Z_CUT};
+pub(crate) use euler::{InterferenceLaw, checked_inversion};
 
 /// The interference beyond r_k = √(u_k/λπ) tabulated for its log-Laplace transform
 /// Ψ(s) = πλ·E_h∫_{w₀}^{W} [1 − (1 + s·p(w))^{−m}] dw, p(w) = Ω w^{−α/2}/m, w = r² + h², and its
