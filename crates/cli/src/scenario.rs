@@ -299,7 +299,7 @@ impl ScenarioArgs {
             .nakagami(m, omega)
             .heights(heights)
             .disk(radius)
-            .k(self.comp_size()?)
+            .k(self.network_k()?)
             .channel(self.channel.channel()?)
             .build()?;
         let scheme = Scheme::parse_for(self.scheme_text(), network.k())?;
@@ -385,7 +385,7 @@ impl ScenarioArgs {
     /// (`proposed3`, `conventional2`, `without` = 1, `delaunay` = 3), else the network's
     /// default. A `--k` that disagrees with the size the name states is an error naming both
     /// (never one silently winning).
-    fn comp_size(&self) -> Result<usize> {
+    fn network_k(&self) -> Result<usize> {
         let name = self.scheme_text();
         let stated = Scheme::stated_size(name).map_err(|_| {
             Error::invalid(

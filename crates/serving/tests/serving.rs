@@ -5,8 +5,8 @@
 use montecarlo::{RunConfig, Scheme};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use stochgeo::{Analysis, Association, Channel, Environment, Network, Noise, Region};
-use uavcomp_serving::{Error, Motion, ServingConfig, Strategy, run, simulate_drop};
+use stochgeo::{Analysis, Channel, Environment, Network, Noise, Region};
+use uavcomp_serving::{Error, Fading, Motion, ServingConfig, Strategy, run, simulate_drop};
 
 fn static_cfg(k: usize, tau: f64) -> ServingConfig {
     let net = Network::builder().k(k).build().unwrap();
@@ -14,7 +14,7 @@ fn static_cfg(k: usize, tau: f64) -> ServingConfig {
         .motion(Motion::Static)
         .horizon(2.0)
         .output_interval(0.5)
-        .coherence(0.5)
+        .fading(Fading::Block { coherence: 0.5 })
         .tau(tau)
         .thresholds_db(vec![-5.0, 0.0, 5.0])
         .build()
@@ -58,32 +58,15 @@ fn static_user_small_tau_matches_the_exact_analysis() {
     }
 }
 
-/// The networks of the t = 0 checks: the paper's channel, and two Al-Hourani environments
-/// (urban with 4 antennas and noise, high-rise urban with the strongest association).
+mod common;
+
+/// The networks of the t = 0 checks: the paper's channel (k = 3), and two Al-Hourani
+/// environments (urban with 4 antennas and noise, high-rise urban with the strongest
+/// association).
 fn channel_networks() -> Vec<Network> {
-    let noise = Noise::new(30.0, 2e9, 10e6, 7.0).unwrap();
-    vec![
-        Network::builder().k(3).build().unwrap(),
-        Network::builder()
-            .k(3)
-            .disk(1500.0)
-            .channel(
-                Channel::environment(Environment::Urban)
-                    .with_antennas(4)
-                    .with_noise(noise),
-            )
-            .build()
-            .unwrap(),
-        Network::builder()
-            .k(2)
-            .disk(1500.0)
-            .channel(
-                Channel::environment(Environment::HighRiseUrban)
-                    .with_association(Association::StrongestAverage),
-            )
-            .build()
-            .unwrap(),
-    ]
+    let mut v = vec![Network::builder().k(3).build().unwrap()];
+    v.extend(common::al_hourani_networks());
+    v
 }
 
 /// The first output time is the snapshot engine's drop: the SINR of every strategy at t = 0
@@ -256,7 +239,7 @@ fn tracking_beats_hovering_for_a_moving_user() {
         .motion(Motion::Straight { speed: 20.0 })
         .horizon(20.0)
         .output_interval(1.0)
-        .coherence(1.0)
+        .fading(Fading::Block { coherence: 1.0 })
         .thresholds_db(vec![0.0])
         .build()
         .unwrap();
@@ -269,8 +252,8 @@ fn tracking_beats_hovering_for_a_moving_user() {
     );
     assert!(est.handovers_per_drop(Strategy::Reselect) > 1.0);
     assert!(est.impulses_per_drop(Strategy::Track) > 100.0);
-    assert!(est.effort_per_drop(Strategy::Track) > 0.0);
-    assert_eq!(est.effort_per_drop(Strategy::Hover), 0.0);
+    assert!(est.effort(Strategy::Track).unwrap().0 > 0.0);
+    assert_eq!(est.effort(Strategy::Hover).unwrap(), (0.0, 0.0));
 }
 
 #[test]
@@ -306,13 +289,50 @@ fn bad_input_is_a_typed_error_naming_the_parameter() {
     named(b().horizon(1.25).output_interval(0.5).build(), "horizon");
     named(b().horizon(f64::INFINITY).build(), "horizon");
     named(b().output_interval(0.0).build(), "output interval");
-    named(b().coherence(-1.0).build(), "coherence");
+    named(
+        b().fading(Fading::Block { coherence: -1.0 }).build(),
+        "coherence",
+    );
     named(b().tau(0.0).build(), "τ");
     named(b().thresholds_db(vec![]).build(), "thresholds");
     named(b().thresholds_db(vec![f64::NAN]).build(), "threshold");
     named(b().saturation(-1.0, 0.2).build(), "δx");
     let big = Network::builder().disk(1e6).build().unwrap();
     named(ServingConfig::builder(big).build(), "mean UAV count");
+    named(
+        b().fading(Fading::GaussMarkov { carrier_hz: 0.0 }).build(),
+        "carrier",
+    );
+    named(
+        b().blockage(uavcomp_serving::Blockage::Exponential { distance: -5.0 })
+            .build(),
+        "correlation distance",
+    );
+    named(
+        b().interferers(uavcomp_serving::Interferers::RandomWaypoint {
+            speed: 0.0,
+            radius: 100.0,
+        })
+        .build(),
+        "interferer speed",
+    );
+    named(
+        b().interferers(uavcomp_serving::Interferers::RandomWaypoint {
+            speed: 5.0,
+            radius: f64::NAN,
+        })
+        .build(),
+        "interferer waypoint radius",
+    );
+    named(b().r0(-1e-3).build(), "R₀");
+    // A following disk must hold the user's whole reach: 100 m/s for an hour is 360 km.
+    named(
+        b().motion(Motion::Straight { speed: 100.0 })
+            .horizon(3600.0)
+            .output_interval(1.0)
+            .build(),
+        "disk that follows the user",
+    );
     let cfg = b().build().unwrap();
     assert!(matches!(
         run(&cfg, 0, 1, &|_, _| {}),
@@ -345,4 +365,219 @@ fn with_noise_the_rate_is_reported_on_a_small_disk() {
     ));
     let (r, ci) = go(noisy).time_averaged_rate(Strategy::Track).unwrap();
     assert!(r.is_finite() && r > 0.0 && ci > 0.0, "{r} ± {ci}");
+}
+
+/// The paired statistics are the differences of the strategies' own estimates (the mean of
+/// the differences is the difference of the means, to rounding), with intervals narrower than
+/// the two intervals combined — common random numbers; a difference with itself is refused.
+#[test]
+fn paired_differences_are_differences_of_the_means_with_narrower_intervals() {
+    let net = Network::builder().build().unwrap();
+    let cfg = ServingConfig::builder(net)
+        .motion(Motion::Straight { speed: 10.0 })
+        .horizon(10.0)
+        .output_interval(0.5)
+        .build()
+        .unwrap();
+    let est = run(&cfg, 300, 17, &|_, _| {}).unwrap();
+    for (a, b) in uavcomp_serving::CONTRASTS {
+        let (ca, cb) = (
+            est.time_averaged_coverage(a).unwrap(),
+            est.time_averaged_coverage(b).unwrap(),
+        );
+        let d = est.coverage_difference(a, b).unwrap();
+        let rev = est.coverage_difference(b, a).unwrap();
+        for i in 0..3 {
+            assert!(
+                (d[i].0 - (ca[i].0 - cb[i].0)).abs() < 1e-12,
+                "{a:?} − {b:?}"
+            );
+            assert_eq!((rev[i].0, rev[i].1), (-d[i].0, d[i].1));
+            assert!(d[i].1 < (ca[i].1.powi(2) + cb[i].1.powi(2)).sqrt() || d[i].1 == 0.0);
+        }
+        let over = est.coverage_difference_over_time(a, b).unwrap();
+        let (pa, pb) = (
+            est.coverage_over_time(a).unwrap(),
+            est.coverage_over_time(b).unwrap(),
+        );
+        for (j, row) in over.iter().enumerate() {
+            for (i, &(x, ci)) in row.iter().enumerate() {
+                assert!((x - (pa[j][i].p - pb[j][i].p)).abs() < 1e-12);
+                assert!(ci >= 0.0 && ci.is_finite());
+            }
+        }
+        let (r, _) = est.rate_difference(a, b).unwrap();
+        let want = est.time_averaged_rate(a).unwrap().0 - est.time_averaged_rate(b).unwrap().0;
+        assert!((r - want).abs() < 1e-12);
+    }
+    assert!(
+        est.coverage_difference(Strategy::Track, Strategy::Track)
+            .is_err()
+    );
+}
+
+/// Outage, handover and impulse statistics against a direct computation over the same drops
+/// (the chunk streams of `run` replayed by `simulate_drop`): outages per second, the mean
+/// duration of the complete outages, handovers per second and per km, impulses per second.
+#[test]
+fn outage_and_handover_statistics_match_a_direct_count() {
+    let net = Network::builder().build().unwrap();
+    let cfg = ServingConfig::builder(net)
+        .motion(Motion::Zigzag { speed: 15.0 })
+        .horizon(8.0)
+        .output_interval(0.25)
+        .build()
+        .unwrap();
+    let (drops, seed) = (40u64, 23u64);
+    let est = run(&cfg, drops, seed, &|_, _| {}).unwrap();
+    let g = 1.0; // 0 dB, the second threshold
+    let (mut runs, mut complete, mut time, mut handovers, mut impulses) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut km = 0.0;
+    for c in 0..drops.div_ceil(uavcomp_serving::CHUNK) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(c);
+        for _ in 0..uavcomp_serving::CHUNK {
+            let d = simulate_drop(&cfg, 0, &mut rng).unwrap();
+            let x = &d.sir[Strategy::Track as usize];
+            let mut run_len = 0;
+            for &v in x {
+                if v > g {
+                    if run_len > 0 {
+                        complete += 1.0;
+                        time += f64::from(run_len) * 0.25;
+                    }
+                    run_len = 0;
+                } else {
+                    if run_len == 0 {
+                        runs += 1.0;
+                    }
+                    run_len += 1;
+                }
+            }
+            handovers += d.handovers[Strategy::Reselect as usize] as f64;
+            impulses += d.impulses as f64;
+            km += d.distance / 1000.0;
+        }
+    }
+    let n = drops as f64;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1e-300);
+    assert!(close(
+        est.outage_rate(Strategy::Track).unwrap()[1].0,
+        runs / n / 8.0
+    ));
+    assert!(close(
+        est.mean_outage_duration(Strategy::Track).unwrap()[1].0,
+        time / complete
+    ));
+    assert!(close(
+        est.handover_rate(Strategy::Reselect).unwrap().0,
+        handovers / n / 8.0
+    ));
+    assert!(close(
+        est.handovers_per_km(Strategy::Reselect).unwrap().0,
+        handovers / km
+    ));
+    assert!(close(
+        est.impulse_rate(Strategy::Track).unwrap().0,
+        impulses / n / 8.0
+    ));
+    assert_eq!(est.impulse_rate(Strategy::Hover).unwrap(), (0.0, 0.0));
+    let (hist, censored) = est.outage_durations(Strategy::Track, 1).unwrap();
+    assert_eq!(hist.iter().map(|h| h.1).sum::<u64>() as f64, complete);
+    assert_eq!(censored as f64 + complete, runs);
+    assert!(est.outage_durations(Strategy::Track, 3).is_err());
+}
+
+/// Variants on common drops: the first variant's estimate is `run`'s, bit for bit; a variant
+/// equal to the first differs from it by exactly 0 with a zero interval; a variant that changes
+/// R₀ changes the impulses, not the drop (same UAV count, same hovering SINR).
+#[test]
+fn variants_run_on_common_drops() {
+    let net = Network::builder().build().unwrap();
+    let cfg = ServingConfig::builder(net)
+        .motion(Motion::Straight { speed: 10.0 })
+        .horizon(6.0)
+        .output_interval(0.5)
+        .build()
+        .unwrap();
+    let coarse = cfg.to_builder().r0(0.05).build().unwrap();
+    let v = uavcomp_serving::run_variants(&[cfg.clone(), cfg.clone(), coarse], 40, 3, &|_, _| {})
+        .unwrap();
+    let plain = run(&cfg, 40, 3, &|_, _| {}).unwrap();
+    assert_eq!(
+        serde_json::to_string(&v.estimates[0]).unwrap(),
+        serde_json::to_string(&plain).unwrap()
+    );
+    for (d, ci) in v.coverage_difference(1, Strategy::Track).unwrap() {
+        assert_eq!((d, ci), (0.0, 0.0));
+    }
+    let (hover, _) = v.coverage_difference(2, Strategy::Hover).unwrap()[1];
+    assert_eq!(hover, 0.0);
+    assert!(
+        v.estimates[2].impulses_per_drop(Strategy::Track)
+            < v.estimates[0].impulses_per_drop(Strategy::Track)
+    );
+    assert!(v.coverage_difference(0, Strategy::Track).is_err());
+    assert!(uavcomp_serving::run_variants(&[], 10, 1, &|_, _| {}).is_err());
+    let other = cfg.to_builder().thresholds_db(vec![1.0]).build().unwrap();
+    assert!(uavcomp_serving::run_variants(&[cfg, other], 10, 1, &|_, _| {}).is_err());
+}
+
+/// The windowed curves: one window over the whole horizon is the time-averaged coverage and
+/// its paired difference; 1 s windows are the per-drop fractions of each window's output times
+/// (every window holds 4 of the 0.25 s steps, the last also the time at the horizon), against a
+/// direct count over the replayed drops; a window that is not a multiple of the output
+/// interval is refused.
+#[test]
+fn windowed_coverage_is_the_mean_of_each_windows_fractions() {
+    let net = Network::builder().build().unwrap();
+    let base = ServingConfig::builder(net)
+        .motion(Motion::Straight { speed: 15.0 })
+        .horizon(4.0)
+        .output_interval(0.25);
+    let whole = base.clone().window(4.0).build().unwrap();
+    let (drops, seed) = (24u64, 5u64);
+    let e = run(&whole, drops, seed, &|_, _| {}).unwrap();
+    assert_eq!(e.windows, vec![(0.0, 4.0)]);
+    for s in Strategy::ALL {
+        let w = e.windowed_coverage(s).unwrap();
+        let t = e.time_averaged_coverage(s).unwrap();
+        for i in 0..3 {
+            assert!((w[0][i].0 - t[i].0).abs() < 1e-12 && (w[0][i].1 - t[i].1).abs() < 1e-9);
+        }
+    }
+    let (wd, td) = (
+        e.windowed_difference(Strategy::Track, Strategy::Hover)
+            .unwrap(),
+        e.coverage_difference(Strategy::Track, Strategy::Hover)
+            .unwrap(),
+    );
+    assert!((wd[0][1].0 - td[1].0).abs() < 1e-12);
+    let cfg = base.clone().window(1.0).build().unwrap();
+    assert_eq!(cfg.windows().len(), 4);
+    let e = run(&cfg, drops, seed, &|_, _| {}).unwrap();
+    let mut want = [0.0f64; 4];
+    for c in 0..drops.div_ceil(uavcomp_serving::CHUNK) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(c);
+        for _ in 0..uavcomp_serving::CHUNK {
+            let d = simulate_drop(&cfg, 0, &mut rng).unwrap();
+            for (j, &x) in d.sir[Strategy::Hover as usize].iter().enumerate() {
+                let w = (j / 4).min(3);
+                let n = if w == 3 { 5.0 } else { 4.0 };
+                want[w] += f64::from(u8::from(x > 1.0)) / n / drops as f64;
+            }
+        }
+    }
+    let got = e.windowed_coverage(Strategy::Hover).unwrap();
+    for w in 0..4 {
+        assert!(
+            (got[w][1].0 - want[w]).abs() < 1e-12,
+            "window {w}: {} vs {}",
+            got[w][1].0,
+            want[w]
+        );
+    }
+    assert!(base.clone().window(0.3).build().is_err());
+    assert!(base.window(5.0).build().is_err());
 }
