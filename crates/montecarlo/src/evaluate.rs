@@ -235,6 +235,52 @@ pub(crate) struct Scratch {
     samples: Vec<Option<DropSample>>,
 }
 
+/// The CoMP set `target` chooses on an engine drop (indices into `drop`; for the strongest
+/// association in selection order), `None` where the drop cannot serve it. `rankings` must
+/// have been prepared for a target list containing `target`.
+fn select<'a>(
+    drop: &Realisation,
+    target: Target,
+    rules: &Rules,
+    idx: &'a mut Vec<usize>,
+    rankings: &'a Rankings,
+) -> Option<&'a [usize]> {
+    let n = target.size();
+    if drop.uavs.len() < n || n == 0 {
+        return None;
+    }
+    Some(match target.scheme {
+        Scheme::Proposed | Scheme::WithoutComp => {
+            if rules.association == Association::StrongestAverage {
+                strongest_first(drop, n, idx);
+                &idx[..n]
+            } else {
+                association_set(drop, rules.association, n, idx)?;
+                idx
+            }
+        }
+        Scheme::Conventional { n } => &rankings.power[..n],
+        Scheme::Nearest3d { n } => &rankings.distance[..n],
+        Scheme::DelaunayTriangle => {
+            delaunay_set(drop, rules.lambda_pi, idx)?;
+            idx
+        }
+    })
+}
+
+/// The CoMP set of `target` on the drop last passed to [`evaluate_all`] with `scratch` (whose
+/// rankings it prepared; `target` one of its targets): the set the drop's sample was
+/// computed on, `None` where the drop cannot serve it.
+pub(crate) fn chosen_set<'a>(
+    drop: &Realisation,
+    target: Target,
+    rules: &Rules,
+    scratch: &'a mut Scratch,
+) -> Option<&'a [usize]> {
+    let Scratch { idx, rankings, .. } = scratch;
+    select(drop, target, rules, idx, rankings)
+}
+
 /// Evaluates `target` on an engine drop. `None` if the drop holds too few UAVs for it (or, for
 /// the Delaunay scheme, if the user is outside the hull). `rankings` must have been prepared
 /// for a target list containing `target`.
@@ -272,18 +318,7 @@ fn evaluate(
             interference: i + rules.noise,
         });
     }
-    let set: &[usize] = match target.scheme {
-        Scheme::Proposed | Scheme::WithoutComp => {
-            association_set(drop, rules.association, n, idx)?;
-            idx
-        }
-        Scheme::Conventional { n } => &rankings.power[..n],
-        Scheme::Nearest3d { n } => &rankings.distance[..n],
-        Scheme::DelaunayTriangle => {
-            delaunay_set(drop, rules.lambda_pi, idx)?;
-            idx
-        }
-    };
+    let set = select(drop, target, rules, idx, rankings)?;
     let mut t = 0.0;
     let mut own = 0.0;
     for &i in set {

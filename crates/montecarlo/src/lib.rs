@@ -17,6 +17,9 @@
 //!   log-binned densities of S, I and SIR, the short-drop (outage) fraction — merged exactly
 //!   (integer counts, exact float sums), serialisable for shards; the interval estimators are
 //!   [`stats`], the one implementation of the workspace;
+//! * [`run_meta`]: the meta distribution — per drop and scheme P_s(θ | Φ), the fading averaged
+//!   out exactly given the drop, then F̄(θ, x) and the moments M_b with intervals
+//!   ([`MetaEstimate`]);
 //! * [`run`] / [`run_chunks`]: rayon over fixed-size chunks ([`CHUNK`]), one ChaCha8 stream per
 //!   chunk from (seed, chunk) — and, on the proposed scheme's fast path, the interferers from
 //!   Philox4x32-7 counters (interferer, drop within the chunk, chunk) under key = seed:
@@ -38,6 +41,7 @@ mod evaluate;
 mod exact_sum;
 mod fastmath;
 mod link;
+mod meta;
 mod paper;
 mod realisation;
 mod runner;
@@ -50,6 +54,10 @@ pub use estimate::{
 };
 pub use evaluate::{association_set, set_sample};
 pub use link::LinkModel;
+pub use meta::{
+    MAX_INVERSE_SHARE, MAX_RELIABILITIES, META_ORDERS, MetaConfig, MetaCurve, MetaEstimate,
+    MomentEstimate, check_reliabilities, run_meta,
+};
 pub use realisation::{DropSample, Link, Realisation, Uav};
 pub use runner::{
     CHUNK, DropSampler, MAX_COMP_SIZE, MAX_DROPS, MAX_MEAN_UAVS, MAX_SCHEMES, RunConfig,
@@ -123,6 +131,9 @@ pub enum Error {
         /// Chunks of the run.
         n_chunks: u64,
     },
+    /// A quantity the engine cannot estimate for this configuration, with the reason.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
     /// Error from the network model.
     #[error(transparent)]
     Model(#[from] stochgeo::Error),

@@ -313,7 +313,7 @@ pub fn n_chunks(cfg: &RunConfig) -> u64 {
     cfg.drops.div_ceil(CHUNK)
 }
 
-fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
+pub(crate) fn chunk_rng(seed: u64, chunk: u64) -> ChaCha8Rng {
     let mut r = ChaCha8Rng::seed_from_u64(seed);
     r.set_stream(chunk);
     r
