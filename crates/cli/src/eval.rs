@@ -1,4 +1,7 @@
-//! `uavcomp eval` (and `cargo xtask eval`): one scenario, analysis beside simulation.
+//! `uavcomp eval` (and `cargo xtask eval`): one scenario, analysis beside simulation; with
+//! `--meta` also its meta distribution ([`meta`]).
+
+pub mod meta;
 
 use crate::engine::{fold, n_chunks, run_chunks};
 use crate::error::finite;
@@ -21,6 +24,21 @@ pub struct EvalArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also the meta distribution: per drop the success probability P_s(θ | Φ) with the
+    /// fading averaged out, its moments M_b and F̄(θ, x) = P(P_s > x), simulated with
+    /// intervals and analysed where the analysis answers.
+    #[arg(long)]
+    pub meta: bool,
+    /// Reliabilities x of `--meta`, each in [0, 1] [default 0, 0.1, …, 0.9, 0.99].
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub reliabilities: Option<Vec<f64>>,
+    /// Moment orders b of `--meta`, from 1, 2, 3, 4, -1 (the mean local delay) [default all].
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub orders: Option<Vec<i32>>,
+    /// With `--meta`: also F̄(θ, x) by Gil–Pelaez inversion of the analytic imaginary moments
+    /// (Rayleigh, k = 1; slow on a disk: 2048 moments, each an adaptive integral over u_1).
+    #[arg(long)]
+    pub gil_pelaez: bool,
     /// TOML file with any of the scenario's keys (alpha, lambda, m, omega, hmin, hmax, height,
     /// radius, scheme, k, drops, seed, thresholds_db, analysis, channel).
     #[arg(long)]
@@ -90,6 +108,9 @@ pub struct EvalOut {
     pub analysis: Option<AnalysisOut>,
     /// The simulation.
     pub simulation: SimOut,
+    /// The meta distribution (`--meta` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub meta: Option<meta::MetaOut>,
     /// Why a quantity is absent, if one is.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
@@ -116,6 +137,23 @@ pub fn resolve(a: &EvalArgs) -> Result<Scenario> {
 /// Invalid input; engine failures; non-finite simulated values.
 pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
     let sc = resolve(a)?;
+    let reliabilities = a
+        .reliabilities
+        .clone()
+        .unwrap_or_else(|| meta::DEFAULT_RELIABILITIES.to_vec());
+    let orders = a
+        .orders
+        .clone()
+        .unwrap_or_else(|| uavcomp::montecarlo::META_ORDERS.to_vec());
+    if a.meta {
+        meta::check_meta_input(&reliabilities, &orders)?;
+    } else if a.reliabilities.is_some() || a.orders.is_some() || a.gil_pelaez {
+        return Err(crate::Error::invalid(
+            "--reliabilities / --orders / --gil-pelaez",
+            "given without --meta",
+            "used with --meta only",
+        ));
+    }
     let pool = pool(a.threads.unwrap_or(1))?;
     let ctx = sc.context();
     let mut notes: Vec<String> = sc.rate_note().into_iter().collect();
@@ -159,6 +197,11 @@ pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
     progress.finish();
     let elapsed = t0.elapsed().as_secs_f64();
     let est = fold(cfg, &[run])?.swap_remove(0);
+    let meta = if a.meta {
+        Some(pool.install(|| meta::meta(&sc, &reliabilities, &orders, a.gil_pelaez, &mut notes))?)
+    } else {
+        None
+    };
     let mut coverage = Vec::new();
     for c in est.coverage()? {
         let what = format!("simulated coverage at {} dB", c.threshold_db);
@@ -192,6 +235,7 @@ pub fn eval(a: &EvalArgs) -> Result<EvalOut> {
             elapsed_s: elapsed,
             drops_per_s: sc.params().drops as f64 / elapsed.max(1e-9),
         },
+        meta,
         notes,
     })
 }
@@ -240,6 +284,9 @@ pub fn eval_and_print(a: &EvalArgs) -> Result<()> {
         out.simulation.elapsed_s,
         out.simulation.drops_per_s
     );
+    if let Some(m) = &out.meta {
+        meta::print(m);
+    }
     for n in &out.notes {
         println!("note: {n}");
     }

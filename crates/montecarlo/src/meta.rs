@@ -15,7 +15,8 @@
 //! checks the per-drop average against the drawn fading. Estimates merge exactly (integer
 //! counts, exact sums): byte-identical results for any thread count.
 //!
-//! A drop the scheme cannot serve has P_s = 0 (the engine's short-drop convention).
+//! A drop the scheme cannot serve has P_s = 0 (the engine's short-drop convention) in F̄ and
+//! M_b, b ≥ 1; M_{−1} is over the served drops.
 //! The conventional scheme chooses its set by the drawn fading, so its P_s given the
 //! geometry is not the success probability of one set: it is refused ([`Error::Unsupported`]).
 
@@ -43,6 +44,10 @@ pub const MAX_RELIABILITIES: usize = 1024;
 /// reliable: beyond it the sample is dominated by its largest term (a heavy tail, as where
 /// the mean local delay is infinite), and the CLT interval means nothing.
 pub const MAX_INVERSE_SHARE: f64 = 0.01;
+
+/// Fewest served drops for an M_{−1} interval to be called reliable (below, the largest
+/// term's share cannot be told from a heavy tail: it is ≥ 1/n for any law).
+pub const MIN_INVERSE_DROPS: u64 = 1000;
 
 /// What to simulate: a run configuration (network, schemes, thresholds, drops, seed) and the
 /// reliabilities x ∈ [0, 1] of the meta distribution.
@@ -129,9 +134,9 @@ pub struct MetaEstimate {
     above: Vec<u64>,
     /// E[P_s^b], b = 1..4, thresholds × 4 (row-major).
     powers: Vec<Mean>,
-    /// 1/P_s over the drops with P_s > 0, per threshold.
+    /// 1/P_s over the served drops with P_s > 0, per threshold.
     inverse: Vec<Mean>,
-    /// Drops with P_s = 0 (1/P_s = +∞), per threshold.
+    /// Served drops with P_s = 0 (1/P_s = +∞), per threshold.
     zero: Vec<u64>,
     /// The largest 1/P_s of the drops with P_s > 0, per threshold.
     inverse_max: Vec<f64>,
@@ -148,12 +153,16 @@ pub struct MomentEstimate {
     pub threshold_db: f64,
     /// The order b.
     pub b: i32,
-    /// The estimate (dimensionless); +∞ for b = −1 when some drop has P_s = 0.
+    /// The estimate (dimensionless); +∞ for b = −1 when some served drop has P_s = 0. M_b
+    /// for b ≥ 1 counts a drop the scheme cannot serve as P_s = 0; M_{−1} is over the served
+    /// drops (the mean local delay of a user who has a serving set), as in the analysis.
     pub value: f64,
     /// Half-width of the 95 % interval (+∞ where `value` is).
     pub ci95: f64,
     /// Whether the interval is credible: always for b ≥ 1; for b = −1 only without a drop of
-    /// P_s = 0 and with no drop holding more than [`MAX_INVERSE_SHARE`] of Σ 1/P_s.
+    /// P_s = 0, with at least [`MIN_INVERSE_DROPS`] served drops and none holding more than
+    /// [`MAX_INVERSE_SHARE`] of Σ 1/P_s (a heuristic: a sample dominated by one term has a
+    /// heavy tail, as where the mean local delay is infinite).
     pub reliable: bool,
 }
 
@@ -192,7 +201,7 @@ impl MetaEstimate {
     }
 
     /// Adds one drop: P_s at every threshold and the drawn coverage indicators.
-    fn add(&mut self, ps: &[f64], covered: &[bool], error: f64) {
+    fn add(&mut self, ps: &[f64], covered: &[bool], served: bool, error: f64) {
         self.drops += 1;
         self.worst_error = self.worst_error.max(error);
         let nx = self.reliabilities.len();
@@ -207,7 +216,9 @@ impl MetaEstimate {
                 pb *= p;
                 self.powers[i * 4 + b].add(pb);
             }
-            if p > 0.0 {
+            if !served {
+                // M_{−1} is the mean local delay of a user who has a serving set.
+            } else if p > 0.0 {
                 let inv = 1.0 / p;
                 self.inverse[i].add(inv);
                 self.inverse_max[i] = self.inverse_max[i].max(inv);
@@ -317,13 +328,13 @@ impl MetaEstimate {
             });
         }
         let (value, ci95) = self.inverse[i].estimate("mean local delay M_{-1}")?;
-        let share = self.inverse_max[i] / (value * self.drops as f64);
+        let share = self.inverse_max[i] / (value * self.inverse[i].count() as f64);
         Ok(MomentEstimate {
             threshold_db: db,
             b: -1,
             value,
             ci95,
-            reliable: share <= MAX_INVERSE_SHARE,
+            reliable: share <= MAX_INVERSE_SHARE && self.inverse[i].count() >= MIN_INVERSE_DROPS,
         })
     }
 
@@ -355,14 +366,14 @@ struct MetaWork {
 }
 
 /// P_s of `target` on the drop in `w.drop` (after [`evaluate_all`] on it) into `w.ps`, and
-/// its error estimate; P_s = 0 where the scheme cannot serve the drop.
+/// its error estimate; `None` (and P_s = 0) where the scheme cannot serve the drop.
 fn drop_success(
     sampler: &DropSampler,
     cs: &ConditionalSuccess,
     target: Target,
     rules: &Rules,
     w: &mut MetaWork,
-) -> Result<f64> {
+) -> Result<Option<f64>> {
     let model = sampler.link_model();
     let MetaWork {
         drop,
@@ -377,7 +388,7 @@ fn drop_success(
     ps.clear();
     ps.resize(cs.thresholds().len(), 0.0);
     let Some(set) = chosen_set(drop, target, rules, scratch) else {
-        return Ok(0.0);
+        return Ok(None);
     };
     member.clear();
     member.resize(drop.uavs().len(), false);
@@ -400,7 +411,7 @@ fn drop_success(
         });
     }
     let ev = cs.evaluate(serving, interferers, cond, ps)?;
-    Ok(ev.error_estimate)
+    Ok(Some(ev.error_estimate))
 }
 
 /// Runs the meta distribution on the current rayon pool: every chunk of the run, one
@@ -458,7 +469,7 @@ pub fn run_meta(
                             w.covered.clear();
                             w.covered
                                 .extend(thresholds.iter().map(|&g| s.is_some_and(|s| s.sir() > g)));
-                            e.add(&w.ps, &w.covered, err);
+                            e.add(&w.ps, &w.covered, err.is_some(), err.unwrap_or(0.0));
                         }
                     }
                     Ok(est)
