@@ -55,8 +55,8 @@ pub use estimate::{
 pub use evaluate::{association_set, set_sample};
 pub use link::LinkModel;
 pub use meta::{
-    MAX_INVERSE_SHARE, MAX_RELIABILITIES, META_ORDERS, MIN_INVERSE_DROPS, MetaConfig, MetaCurve, MetaEstimate,
-    MomentEstimate, check_reliabilities, run_meta,
+    MAX_INVERSE_SHARE, MAX_RELIABILITIES, META_ORDERS, MIN_INVERSE_DROPS, MetaConfig, MetaCurve,
+    MetaEstimate, MomentEstimate, check_reliabilities, run_meta,
 };
 pub use realisation::{DropSample, Link, Realisation, Uav};
 pub use runner::{

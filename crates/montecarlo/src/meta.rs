@@ -57,10 +57,12 @@ pub struct MetaConfig {
     reliabilities: Vec<f64>,
 }
 
-/// Checks reliabilities: 1..=[`MAX_RELIABILITIES`] values, each finite in [0, 1].
+/// Checks reliabilities: 1..=[`MAX_RELIABILITIES`] values, each in [0, 1]
+/// ([`stochgeo::meta::check_reliabilities`]).
 ///
 /// # Errors
-/// [`Error::InvalidParameter`] naming the value.
+/// [`Error::InvalidParameter`] for the count; the model's error naming a value outside
+/// [0, 1].
 pub fn check_reliabilities(xs: &[f64]) -> Result<()> {
     if xs.is_empty() || xs.len() > MAX_RELIABILITIES {
         return Err(Error::InvalidParameter {
@@ -69,15 +71,7 @@ pub fn check_reliabilities(xs: &[f64]) -> Result<()> {
             valid: "1..=1024 (MAX_RELIABILITIES)",
         });
     }
-    for &x in xs {
-        if !(0.0..=1.0).contains(&x) {
-            return Err(Error::InvalidParameter {
-                name: "reliability x of the meta distribution",
-                value: x,
-                valid: "in [0, 1]",
-            });
-        }
-    }
+    stochgeo::meta::check_reliabilities(xs)?;
     Ok(())
 }
 

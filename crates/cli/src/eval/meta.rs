@@ -121,17 +121,9 @@ pub struct MetaOut {
 /// simulated orders 1, 2, 3, 4, −1.
 ///
 /// # Errors
-/// [`Error::Invalid`] naming the flag and the value.
+/// [`Error::Invalid`] naming the flag and the order; the engine's error naming a reliability
+/// outside [0, 1].
 pub fn check_meta_input(reliabilities: &[f64], orders: &[i32]) -> Result<()> {
-    for &x in reliabilities {
-        if !(0.0..=1.0).contains(&x) {
-            return Err(Error::invalid(
-                "reliability x (--reliabilities)",
-                x,
-                "in [0, 1]",
-            ));
-        }
-    }
     check_reliabilities(reliabilities)?;
     if orders.is_empty() {
         return Err(Error::invalid(
