@@ -1,8 +1,7 @@
 //! The law of a serving amplitude c·A, A ~ Nakagami(M, Ω_A), and of sums of such terms on a
 //! lattice of cells [j·dt, (j+1)·dt): per-law constants, exact cell masses of scale mixtures,
 //! and the cell masses of a convolution from a product of the toolkit convolver's spectra.
-//! Used by the channel analysis (T's law given the conditioning) and by the meta
-//! distribution's per-drop success probability (T's law given the drop).
+//! Used by the meta distribution's per-drop success probability (T's law given the drop).
 //!
 //! Accuracy: integer shapes ≤ [`MAX_CLOSED_SHAPE`] and narrow components get exact cell masses
 //! (closed upper tail / P(M, ·) at the cell edges, rounding only); wide non-integer components

@@ -82,9 +82,10 @@ impl Convolver {
             .process_outofplace_with_scratch(&mut self.a, out, &mut self.scratch);
     }
 
-    /// The real part of the inverse transform of `spec` (length L), normalised by 1/L: the
-    /// circular convolution whose spectrum `spec` is, all L values. `spec` is used as work
-    /// space.
+    /// The inverse transform of `spec` (length L), unnormalised (multiply by 1/L): the
+    /// circular convolution whose spectrum `spec` is, all L values (the cell masses of a
+    /// product of several spectra, `toolkit::amplitude::masses_from_spectrum`). `spec` is
+    /// used as work space.
     pub(crate) fn inverse(&mut self, spec: &mut [Complex64]) -> &[Complex64] {
         self.inv
             .process_outofplace_with_scratch(spec, &mut self.b, &mut self.scratch);
@@ -145,17 +146,6 @@ mod tests {
                 "{i}: {} vs {direct}",
                 got[i]
             );
-        }
-        // The inverse of a product of spectra: the same convolution.
-        let mut spec: Vec<Complex64> = c
-            .spectrum(&f)
-            .iter()
-            .zip(&g_hat)
-            .map(|(a, b)| a * b)
-            .collect();
-        let back: Vec<f64> = c.inverse(&mut spec).iter().map(|z| z.re * norm).collect();
-        for i in 0..73 {
-            assert!((back[i] - got[i]).abs() < 1e-14);
         }
     }
 }

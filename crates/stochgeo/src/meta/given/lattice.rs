@@ -1,5 +1,5 @@
 //! The law of the coherent serving amplitude T = Σ_i X_i of one drop (X_i² ~ Gamma(M_i, s_i),
-//! independent) on two nested lattices, by the channel route's exact cell masses
+//! independent) on two nested lattices, by the toolkit's exact cell masses
 //! (`toolkit::amplitude::mixture_masses`) and products of the toolkit convolver's
 //! spectra.
 //!
