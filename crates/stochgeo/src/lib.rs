@@ -27,6 +27,7 @@ mod evaluator;
 mod exact;
 mod exact_form;
 mod lemmas;
+pub mod meta;
 mod network;
 pub mod numerics;
 #[cfg(test)]

@@ -82,6 +82,16 @@ impl Convolver {
             .process_outofplace_with_scratch(&mut self.a, out, &mut self.scratch);
     }
 
+    /// The inverse transform of `spec` (length L), unnormalised (multiply by 1/L): the
+    /// circular convolution whose spectrum `spec` is, all L values (the cell masses of a
+    /// product of several spectra, `toolkit::amplitude::masses_from_spectrum`). `spec` is
+    /// used as work space.
+    pub(crate) fn inverse(&mut self, spec: &mut [Complex64]) -> &[Complex64] {
+        self.inv
+            .process_outofplace_with_scratch(spec, &mut self.b, &mut self.scratch);
+        &self.b
+    }
+
     /// The spectrum of `x` multiplied by `other` (length L), inverted: the full linear
     /// convolution of `x` with the sequence of spectrum `other`, unnormalised (multiply by
     /// 1/L), as the complex buffer of length L.
