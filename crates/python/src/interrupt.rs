@@ -44,18 +44,3 @@ pub(crate) fn interruptible<T: Send + 'static>(
         }
     }
 }
-
-/// A pure-CPU wait used by the test suite to check that Ctrl-C interrupts a long call within a
-/// second: spins for `seconds` s (bounded to 600 s) on a worker thread, GIL released.
-#[pyfunction]
-pub(crate) fn _busy_wait(py: Python<'_>, seconds: f64) -> PyResult<()> {
-    if !(seconds.is_finite() && (0.0..=600.0).contains(&seconds)) {
-        return Err(crate::errors::invalid("seconds", seconds, "in [0, 600]"));
-    }
-    interruptible(py, move |cancel| {
-        let end = std::time::Instant::now() + Duration::from_secs_f64(seconds);
-        while std::time::Instant::now() < end && !cancel.load(Ordering::Relaxed) {
-            std::hint::spin_loop();
-        }
-    })
-}

@@ -40,7 +40,6 @@ fn _uavcomp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(optimize::_optimize, m)?)?;
     m.add_function(wrap_pyfunction!(studies::_formation_case_study, m)?)?;
     m.add_function(wrap_pyfunction!(studies::_tracking_case_study, m)?)?;
-    m.add_function(wrap_pyfunction!(interrupt::_busy_wait, m)?)?;
     m.add(
         "UnsupportedError",
         py.get_type::<errors::UnsupportedError>(),
