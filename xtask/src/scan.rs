@@ -15,6 +15,7 @@
 //! wall-clock seconds of this process on an otherwise unknown machine: the report records the
 //! load average at the start and the end, and only runs on an idle machine compare with targets.
 
+use output::num::shortest;
 use rand::{RngExt, SeedableRng};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -75,11 +76,11 @@ impl Scenario {
         format!(
             "--k {} --m {} --alpha {} --lambda {} --hmin {} --hmax {}",
             self.k,
-            short(self.m),
-            short(self.alpha),
-            short(self.lambda_per_km2),
-            short(self.hmin),
-            short(self.hmax)
+            shortest(self.m),
+            shortest(self.alpha),
+            shortest(self.lambda_per_km2),
+            shortest(self.hmin),
+            shortest(self.hmax)
         )
     }
 }
@@ -149,13 +150,6 @@ fn random(n: usize, seed: u64) -> Vec<Scenario> {
             }
         })
         .collect()
-}
-
-/// At most four decimals, trailing zeros dropped, as a person writes a parameter.
-fn short(x: f64) -> String {
-    let s = format!("{x:.4}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    s.to_string()
 }
 
 fn load_average() -> String {
